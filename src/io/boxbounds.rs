@@ -1,0 +1,207 @@
+//! `ITEM: BOX BOUNDS` in its three forms: orthogonal (`xlo xhi` per axis), LAMMPS's restricted
+//! triclinic (`xy xz yz`, whose lo/hi are the BOUNDING box, not the cell), and the general
+//! triclinic `abc origin` of LAMMPS 2024 and later; each with optional boundary flags.
+
+use super::frame::shorten;
+use super::lines::LineReader;
+use crate::cell::{Boundary, Cell, Dim};
+use crate::error::{ParseErrorKind, Result};
+
+/// The box as a dump states it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BoxShape {
+    /// `xlo xhi`, `ylo yhi`, `zlo zhi`.
+    Orthogonal {
+        /// Lower bounds.
+        lo: [f64; 3],
+        /// Upper bounds.
+        hi: [f64; 3],
+    },
+    /// `xlo_bound xhi_bound xy`, `ylo_bound yhi_bound xz`, `zlo_bound zhi_bound yz`.
+    Triclinic {
+        /// Lower bounds of the bounding box.
+        lo_bound: [f64; 3],
+        /// Upper bounds of the bounding box.
+        hi_bound: [f64; 3],
+        /// `xy xz yz`.
+        tilt: [f64; 3],
+    },
+    /// `ax ay az xlo`, `bx by bz ylo`, `cx cy cz zlo`.
+    General {
+        /// Edge vectors.
+        edges: [[f64; 3]; 3],
+        /// Origin.
+        origin: [f64; 3],
+    },
+}
+
+/// `ITEM: BOX BOUNDS` with its flags.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BoxBounds {
+    /// The shape.
+    pub shape: BoxShape,
+    /// Boundary flags per axis and end; `pp pp pp` when the dump gives none (LAMMPS's default).
+    pub boundary: [[Boundary; 2]; 3],
+    /// Whether the dump gave boundary flags.
+    pub flags_given: bool,
+}
+
+impl BoxBounds {
+    /// Parse the rest of an `ITEM: BOX BOUNDS` line and the three lines after it.
+    pub fn read(r: &mut LineReader, rest: &str) -> Result<BoxBounds> {
+        let words: Vec<&str> = rest.split_whitespace().collect();
+        let unknown = |r: &LineReader| {
+            r.error(ParseErrorKind::UnknownBoxFormat {
+                found: shorten(&format!("ITEM: BOX BOUNDS {rest}")),
+            })
+        };
+        let (form, flag_words) = match words.as_slice() {
+            ["xy", "xz", "yz", f @ ..] => (1, f),
+            ["abc", "origin", f @ ..] => (2, f),
+            f => (0, f),
+        };
+        let boundary = match flag_words {
+            [] => [[Boundary::Periodic; 2]; 3],
+            [a, b, c] => {
+                let mut out = [[Boundary::Periodic; 2]; 3];
+                for (k, w) in [a, b, c].iter().enumerate() {
+                    let cs: Vec<char> = w.chars().collect();
+                    match cs.as_slice() {
+                        [lo, hi] => match (Boundary::from_char(*lo), Boundary::from_char(*hi)) {
+                            (Some(lo), Some(hi)) => out[k] = [lo, hi],
+                            _ => return Err(unknown(r)),
+                        },
+                        _ => return Err(unknown(r)),
+                    }
+                }
+                out
+            }
+            _ => return Err(unknown(r)),
+        };
+        let ncol = if form == 0 {
+            2
+        } else if form == 1 {
+            3
+        } else {
+            4
+        };
+        let mut rows = [[0.0f64; 4]; 3];
+        for row in rows.iter_mut() {
+            let line = r.next_line()?.ok_or_else(|| {
+                r.error_at(
+                    r.line_number() + 1,
+                    ParseErrorKind::Truncated {
+                        expected: "three lines of box bounds".into(),
+                    },
+                )
+            })?;
+            let toks: Vec<&str> = line.split_whitespace().collect();
+            if toks.len() != ncol {
+                return Err(r.error(ParseErrorKind::UnknownBoxFormat {
+                    found: format!(
+                        "a bounds line with {} values where `ITEM: BOX BOUNDS {rest}` needs {ncol}",
+                        toks.len()
+                    ),
+                }));
+            }
+            for (k, t) in toks.iter().enumerate() {
+                let v: f64 = t.parse().map_err(|_| {
+                    r.error(ParseErrorKind::NotANumber {
+                        column: "BOX BOUNDS".into(),
+                        token: shorten(t),
+                    })
+                })?;
+                if !v.is_finite() {
+                    return Err(r.error(ParseErrorKind::NonFinite {
+                        column: "BOX BOUNDS".into(),
+                    }));
+                }
+                row[k] = v;
+            }
+        }
+        let shape = match form {
+            0 => BoxShape::Orthogonal {
+                lo: [rows[0][0], rows[1][0], rows[2][0]],
+                hi: [rows[0][1], rows[1][1], rows[2][1]],
+            },
+            1 => BoxShape::Triclinic {
+                lo_bound: [rows[0][0], rows[1][0], rows[2][0]],
+                hi_bound: [rows[0][1], rows[1][1], rows[2][1]],
+                tilt: [rows[0][2], rows[1][2], rows[2][2]],
+            },
+            _ => BoxShape::General {
+                edges: [
+                    [rows[0][0], rows[0][1], rows[0][2]],
+                    [rows[1][0], rows[1][1], rows[1][2]],
+                    [rows[2][0], rows[2][1], rows[2][2]],
+                ],
+                origin: [rows[0][3], rows[1][3], rows[2][3]],
+            },
+        };
+        let b = BoxBounds {
+            shape,
+            boundary,
+            flags_given: !flag_words.is_empty(),
+        };
+        // Reject degenerate boxes here, where the line number is known.
+        b.to_cell(Dim::Three)
+            .map_err(|kind| r.error(kind))
+            .and_then(|c| {
+                let bad = c.edges.iter().enumerate().any(|(k, e)| e[k] <= 0.0 && !matches!(b.shape, BoxShape::General { .. }));
+                if bad {
+                    Err(r.error(ParseErrorKind::DegenerateBox {
+                        why: "an edge has zero or negative length (hi <= lo)".into(),
+                    }))
+                } else {
+                    Ok(())
+                }
+            })?;
+        Ok(b)
+    }
+
+    /// The real cell. For the restricted triclinic form this undoes LAMMPS's bounding box:
+    /// `xlo = xlo_bound - min(0, xy, xz, xy+xz)`, `xhi = xhi_bound - max(0, xy, xz, xy+xz)`,
+    /// `ylo = ylo_bound - min(0, yz)`, `yhi = yhi_bound - max(0, yz)`.
+    pub fn to_cell(&self, dim: Dim) -> std::result::Result<Cell, ParseErrorKind> {
+        let (origin, edges) = match &self.shape {
+            BoxShape::Orthogonal { lo, hi } => (
+                *lo,
+                [
+                    [hi[0] - lo[0], 0.0, 0.0],
+                    [0.0, hi[1] - lo[1], 0.0],
+                    [0.0, 0.0, hi[2] - lo[2]],
+                ],
+            ),
+            BoxShape::Triclinic {
+                lo_bound,
+                hi_bound,
+                tilt,
+            } => {
+                let [xy, xz, yz] = *tilt;
+                let xlo = lo_bound[0] - 0f64.min(xy).min(xz).min(xy + xz);
+                let xhi = hi_bound[0] - 0f64.max(xy).max(xz).max(xy + xz);
+                let ylo = lo_bound[1] - 0f64.min(yz);
+                let yhi = hi_bound[1] - 0f64.max(yz);
+                let (zlo, zhi) = (lo_bound[2], hi_bound[2]);
+                (
+                    [xlo, ylo, zlo],
+                    [[xhi - xlo, 0.0, 0.0], [xy, yhi - ylo, 0.0], [xz, yz, zhi - zlo]],
+                )
+            }
+            BoxShape::General { edges, origin } => (*origin, *edges),
+        };
+        let cell = Cell {
+            origin,
+            edges,
+            boundary: self.boundary,
+            dim,
+        };
+        let v = Cell { dim: Dim::Three, ..cell.clone() }.volume();
+        if !(v > 0.0) || !v.is_finite() {
+            return Err(ParseErrorKind::DegenerateBox {
+                why: format!("the cell has volume {v}"),
+            });
+        }
+        Ok(cell)
+    }
+}

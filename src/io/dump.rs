@@ -1,0 +1,462 @@
+//! Particle dumps (`dump atom`, `dump custom`, LIGGGHTS's `dump custom`): the meaning of the
+//! columns, the conversion of one frame into a [`Packing`], and a streaming reader that walks a
+//! trajectory one frame at a time, so that a file of any size is read in the memory of a frame.
+
+use super::frame::{self, RawFrame, Section};
+use super::lines::LineReader;
+use crate::cell::{CellGeometry, Dim};
+use crate::error::{Error, ParseErrorKind, Result};
+use crate::packing::{Field, Packing};
+use std::collections::HashMap;
+use std::path::Path;
+
+/// How to read a particle dump.
+#[derive(Debug, Clone, Default)]
+pub struct ReadOptions {
+    /// Force 2D or 3D; `None` detects it (see [`detect_dim`]).
+    pub dim: Option<Dim>,
+    /// Radius for dumps without a `radius` or `diameter` column (`dump atom`).
+    pub default_radius: Option<f64>,
+}
+
+/// Which frames of a trajectory to read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FrameSelection {
+    /// Every frame.
+    All,
+    /// The first frame.
+    First,
+    /// The last frame (the file is scanned to its end, one frame in memory at a time).
+    Last,
+    /// The frame with this 0-based index.
+    Index(usize),
+    /// Every `step`-th frame, starting with frame 0.
+    Every(usize),
+}
+
+impl std::str::FromStr for FrameSelection {
+    type Err = Error;
+    /// `all`, `first`, `last`, an index (`7`), or `every:K`.
+    fn from_str(s: &str) -> Result<FrameSelection> {
+        let bad = || Error::Invalid(format!("frame selection `{s}`: expected all, first, last, an index such as 3, or every:K"));
+        Ok(match s {
+            "all" => FrameSelection::All,
+            "first" => FrameSelection::First,
+            "last" => FrameSelection::Last,
+            _ => {
+                if let Some(k) = s.strip_prefix("every:") {
+                    let k: usize = k.parse().map_err(|_| bad())?;
+                    if k == 0 {
+                        return Err(bad());
+                    }
+                    FrameSelection::Every(k)
+                } else {
+                    FrameSelection::Index(s.parse().map_err(|_| bad())?)
+                }
+            }
+        })
+    }
+}
+
+impl FrameSelection {
+    fn wants(self, index: usize) -> bool {
+        match self {
+            FrameSelection::All => true,
+            FrameSelection::First => index == 0,
+            FrameSelection::Last => false,
+            FrameSelection::Index(k) => index == k,
+            FrameSelection::Every(k) => index % k == 0,
+        }
+    }
+}
+
+/// Decide 2D or 3D for a frame: 2D when there is no `z`-like column, or when every particle
+/// has exactly the same `z` (LAMMPS `dimension 2` writes `z = 0`); 3D otherwise.
+pub fn detect_dim(has_z: bool, z: impl Iterator<Item = f64>) -> Dim {
+    if !has_z {
+        return Dim::Two;
+    }
+    let mut z = z.peekable();
+    let Some(z0) = z.next() else {
+        return Dim::Three;
+    };
+    let mut n = 1;
+    for v in z {
+        n += 1;
+        if v != z0 {
+            return Dim::Three;
+        }
+    }
+    if n >= 2 { Dim::Two } else { Dim::Three }
+}
+
+/// Coordinate column conventions, in order of preference.
+const COORDS: [([&str; 3], bool, bool); 4] = [
+    (["x", "y", "z"], false, false),
+    (["xu", "yu", "zu"], false, true),
+    (["xs", "ys", "zs"], true, false),
+    (["xsu", "ysu", "zsu"], true, true),
+];
+
+/// Turn a parsed `ITEM: ATOMS` frame into a packing, checking every value a packing needs.
+pub fn to_packing(raw: &RawFrame, opts: &ReadOptions, file: &Path) -> Result<Packing> {
+    let h = &raw.header;
+    let err = |line: usize, kind| Error::Parse {
+        file: file.to_path_buf(),
+        line,
+        kind,
+    };
+    if h.section != Section::Atoms {
+        return Err(err(
+            h.first_line,
+            ParseErrorKind::UnexpectedItem {
+                expected: "a particle dump (`ITEM: ATOMS`)".into(),
+                found: "a local dump (`ITEM: ENTRIES`); read it as a contact list".into(),
+            },
+        ));
+    }
+    let col_line = h.data_line.saturating_sub(1);
+    let n = h.count;
+    let col = |name: &str| raw.column(name);
+    // Coordinates.
+    let mut coord = None;
+    for (names, scaled, unwrapped) in COORDS {
+        if let (Some(cx), Some(cy)) = (col(names[0]), col(names[1])) {
+            coord = Some(([cx, cy], col(names[2]), scaled, unwrapped));
+            break;
+        }
+    }
+    let Some(([cx, cy], cz, scaled, _unwrapped)) = coord else {
+        return Err(err(
+            col_line,
+            ParseErrorKind::MissingColumn {
+                needed: "coordinates: x y z, xu yu zu, xs ys zs or xsu ysu zsu".into(),
+            },
+        ));
+    };
+    let dim = opts
+        .dim
+        .unwrap_or_else(|| detect_dim(cz.is_some(), (0..n).map(|i| raw.at(i, cz.unwrap_or(0)))));
+    let bounds = h.bounds.as_ref().ok_or_else(|| {
+        err(
+            col_line,
+            ParseErrorKind::UnexpectedItem {
+                expected: "`ITEM: BOX BOUNDS`".into(),
+                found: "none".into(),
+            },
+        )
+    })?;
+    let cell = bounds.to_cell(dim).map_err(|k| err(h.first_line, k))?;
+    let geom = CellGeometry::new(&cell).ok_or_else(|| {
+        err(
+            h.first_line,
+            ParseErrorKind::DegenerateBox {
+                why: "the cell cannot be inverted".into(),
+            },
+        )
+    })?;
+    // Radii.
+    let (rcol, rscale) = match (col("radius"), col("diameter")) {
+        (Some(c), _) => (Some(c), 1.0),
+        (None, Some(c)) => (Some(c), 0.5),
+        (None, None) => (None, 1.0),
+    };
+    if rcol.is_none() && opts.default_radius.is_none() {
+        return Err(err(
+            col_line,
+            ParseErrorKind::MissingColumn {
+                needed: "radius or diameter (or give a default radius)".into(),
+            },
+        ));
+    }
+    let id_col = col("id");
+    let type_col = col("type");
+    let img = match (col("ix"), col("iy"), col("iz")) {
+        (Some(a), Some(b), c) => Some([Some(a), Some(b), c]),
+        _ => None,
+    };
+    let mut used = vec![cx, cy];
+    used.extend(cz);
+    used.extend(rcol);
+    used.extend(id_col);
+    used.extend(type_col);
+    if let Some(i) = img {
+        used.extend(i.iter().flatten());
+    }
+
+    let mut ids = Vec::with_capacity(n);
+    let mut types = Vec::with_capacity(n);
+    let mut positions = Vec::with_capacity(n);
+    let mut radii = Vec::with_capacity(n);
+    let mut images = img.map(|_| Vec::with_capacity(n));
+    let mut seen: HashMap<u64, usize> = HashMap::with_capacity(n);
+    let integer = |v: f64, name: &str, line: usize, max: f64| -> Result<f64> {
+        if v.fract() != 0.0 || v.abs() > max {
+            Err(err(
+                line,
+                ParseErrorKind::OutOfRange {
+                    column: name.into(),
+                    why: format!("{v} is not an integer in range"),
+                },
+            ))
+        } else {
+            Ok(v)
+        }
+    };
+    let periodic = geom.periodic();
+    for i in 0..n {
+        let line = h.data_line + i;
+        let id = match id_col {
+            Some(c) => {
+                let v = integer(raw.at(i, c), "id", line, 9.007_199_254_740_992e15)?;
+                if v < 0.0 {
+                    return Err(err(
+                        line,
+                        ParseErrorKind::OutOfRange {
+                            column: "id".into(),
+                            why: format!("{v} is negative"),
+                        },
+                    ));
+                }
+                v as u64
+            }
+            None => i as u64 + 1,
+        };
+        if let Some(first) = seen.insert(id, line) {
+            return Err(err(line, ParseErrorKind::DuplicateId { id, first_line: first }));
+        }
+        ids.push(id);
+        let t = match type_col {
+            Some(c) => {
+                let v = integer(raw.at(i, c), "type", line, u32::MAX as f64)?;
+                if v < 0.0 {
+                    return Err(err(
+                        line,
+                        ParseErrorKind::OutOfRange {
+                            column: "type".into(),
+                            why: format!("{v} is negative"),
+                        },
+                    ));
+                }
+                v as u32
+            }
+            None => 1,
+        };
+        types.push(t);
+        let mut x = [raw.at(i, cx), raw.at(i, cy), cz.map_or(0.0, |c| raw.at(i, c))];
+        if scaled {
+            x = geom.to_cartesian(x);
+        }
+        // Non-periodic axes: the particle must be inside the box (with room for %g rounding).
+        let s = geom.to_fractional(x);
+        for k in 0..dim.n() {
+            if !periodic[k] && !(-1e-6..=1.0 + 1e-6).contains(&s[k]) {
+                let lo = cell.origin[k];
+                let hi = lo + cell.edges[k][k];
+                return Err(err(
+                    line,
+                    ParseErrorKind::OutsideBox {
+                        id,
+                        axis: ['x', 'y', 'z'][k],
+                        value: x[k],
+                        lo,
+                        hi,
+                    },
+                ));
+            }
+        }
+        positions.push(x);
+        let r = match rcol {
+            Some(c) => raw.at(i, c) * rscale,
+            None => opts.default_radius.unwrap_or(1.0),
+        };
+        if !(r > 0.0) {
+            return Err(err(line, ParseErrorKind::NonPositiveRadius { id, radius: r }));
+        }
+        radii.push(r);
+        if let (Some(cols), Some(out)) = (img, images.as_mut()) {
+            let mut im = [0i32; 3];
+            for (k, c) in cols.iter().enumerate() {
+                if let Some(c) = c {
+                    im[k] = integer(raw.at(i, *c), ["ix", "iy", "iz"][k], line, i32::MAX as f64)? as i32;
+                }
+            }
+            out.push(im);
+        }
+    }
+    let fields = h
+        .columns
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| !used.contains(k))
+        .map(|(k, name)| Field {
+            name: name.clone(),
+            values: raw.column_values(k),
+        })
+        .collect();
+    Ok(Packing {
+        timestep: h.timestep,
+        cell,
+        ids,
+        types,
+        positions,
+        radii,
+        images,
+        fields,
+    })
+}
+
+/// A streaming reader over the frames of a dump file.
+pub struct DumpReader {
+    lines: LineReader,
+    block: Vec<u8>,
+    index: usize,
+    previous_count: Option<usize>,
+}
+
+impl DumpReader {
+    /// Open a dump (plain or gzip).
+    pub fn open(path: &Path) -> Result<DumpReader> {
+        Ok(DumpReader {
+            lines: LineReader::open(path)?,
+            block: Vec::new(),
+            index: 0,
+            previous_count: None,
+        })
+    }
+
+    /// The file being read.
+    pub fn path(&self) -> &Path {
+        self.lines.path()
+    }
+
+    /// The 0-based index the next frame will have.
+    pub fn next_index(&self) -> usize {
+        self.index
+    }
+
+    /// Read and parse the next frame, or `None` at the end.
+    pub fn next_raw(&mut self) -> Result<Option<RawFrame>> {
+        let f = frame::read_frame(&mut self.lines, self.previous_count, &mut self.block)?;
+        if let Some(f) = &f {
+            self.previous_count = Some(f.header.count);
+            self.index += 1;
+        }
+        Ok(f)
+    }
+
+    /// Skip the next frame without parsing its numbers; `false` at the end.
+    pub fn skip(&mut self) -> Result<bool> {
+        let Some(h) = frame::read_header(&mut self.lines, self.previous_count)? else {
+            return Ok(false);
+        };
+        frame::read_block(&mut self.lines, &h, &mut self.block)?;
+        self.previous_count = Some(h.count);
+        self.index += 1;
+        Ok(true)
+    }
+
+    /// Read the frames that `sel` names, each turned into a packing, one at a time.
+    pub fn packings(self, sel: FrameSelection, opts: ReadOptions) -> Packings {
+        Packings {
+            reader: Some(self),
+            sel,
+            opts,
+        }
+    }
+
+    /// Read the frame that `sel` names (the first one it names for `All` and `Every`).
+    pub fn read_one(mut self, sel: FrameSelection, opts: &ReadOptions) -> Result<(usize, Packing)> {
+        if sel == FrameSelection::Last {
+            // Keep only the newest frame's raw text; parse it once at the end.
+            let mut last: Option<(frame::FrameHeader, Vec<u8>)> = None;
+            let mut spare = Vec::new();
+            while let Some(h) = frame::read_header(&mut self.lines, self.previous_count)? {
+                frame::read_block(&mut self.lines, &h, &mut spare)?;
+                self.previous_count = Some(h.count);
+                self.index += 1;
+                let old = last.replace((h, std::mem::take(&mut spare)));
+                if let Some((_, buf)) = old {
+                    spare = buf;
+                }
+            }
+            let Some((h, block)) = last else {
+                return Err(self.lines.error_at(
+                    0,
+                    ParseErrorKind::NoSuchFrame {
+                        requested: "last".into(),
+                        available: 0,
+                    },
+                ));
+            };
+            let data = frame::parse_block(&self.lines, &h, &block)?;
+            let raw = RawFrame { header: h, data };
+            return Ok((self.index - 1, to_packing(&raw, opts, self.lines.path())?));
+        }
+        let path = self.lines.path().to_path_buf();
+        loop {
+            let index = self.index;
+            if sel.wants(index) {
+                return match self.next_raw()? {
+                    Some(raw) => Ok((index, to_packing(&raw, opts, &path)?)),
+                    None => break,
+                };
+            }
+            if !self.skip()? {
+                break;
+            }
+        }
+        Err(Error::Parse {
+            file: path,
+            line: 0,
+            kind: ParseErrorKind::NoSuchFrame {
+                requested: format!("{sel:?}").to_lowercase(),
+                available: self.index,
+            },
+        })
+    }
+}
+
+/// The iterator of [`DumpReader::packings`]: `(frame index, packing)` pairs. It stops after
+/// the first error.
+pub struct Packings {
+    reader: Option<DumpReader>,
+    sel: FrameSelection,
+    opts: ReadOptions,
+}
+
+impl Iterator for Packings {
+    type Item = Result<(usize, Packing)>;
+    fn next(&mut self) -> Option<Self::Item> {
+        let sel = self.sel;
+        if matches!(sel, FrameSelection::Last | FrameSelection::First | FrameSelection::Index(_)) {
+            // A single frame: hand over to read_one, which keeps only what it needs.
+            return self.reader.take().map(|r| r.read_one(sel, &self.opts));
+        }
+        let reader = self.reader.as_mut()?;
+        let step = loop {
+            let index = reader.index;
+            if sel.wants(index) {
+                break match reader.next_raw() {
+                    Ok(Some(raw)) => Some(to_packing(&raw, &self.opts, reader.path()).map(|p| (index, p))),
+                    Ok(None) => None,
+                    Err(e) => Some(Err(e)),
+                };
+            }
+            match reader.skip() {
+                Ok(true) => {}
+                Ok(false) => break None,
+                Err(e) => break Some(Err(e)),
+            }
+        };
+        if !matches!(step, Some(Ok(_))) {
+            self.reader = None;
+        }
+        step
+    }
+}
+
+/// Read one frame of a dump file into a packing.
+pub fn read_packing(path: &Path, sel: FrameSelection, opts: &ReadOptions) -> Result<Packing> {
+    DumpReader::open(path)?.read_one(sel, opts).map(|(_, p)| p)
+}

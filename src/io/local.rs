@@ -1,0 +1,270 @@
+//! Contact lists from `dump local`: LAMMPS `compute property/local patom1 patom2` with
+//! `compute pair/local`, or LIGGGHTS `compute pair/gran/local`. Their columns are only named
+//! `c_ID[N]`, so a [`LocalMap`] says which column holds what; the entries are then mapped to
+//! particle indices of a [`Packing`].
+
+use super::frame::{self, RawFrame, Section};
+use super::lines::LineReader;
+use crate::error::{Error, ParseErrorKind, Result};
+use crate::packing::{Field, Packing};
+use std::path::Path;
+
+/// What a column of a contact dump holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LocalRole {
+    /// Id of the first particle.
+    Id1,
+    /// Id of the second particle.
+    Id2,
+    /// Centre distance.
+    Dist,
+    /// Overlap `r_a + r_b - |l|`.
+    Overlap,
+    /// Force components (on the first particle by the second, as the engine defines it).
+    Fx,
+    /// See [`LocalRole::Fx`].
+    Fy,
+    /// See [`LocalRole::Fx`].
+    Fz,
+}
+
+impl LocalRole {
+    fn from_name(s: &str) -> Option<LocalRole> {
+        Some(match s {
+            "id1" => LocalRole::Id1,
+            "id2" => LocalRole::Id2,
+            "dist" => LocalRole::Dist,
+            "overlap" | "delta" => LocalRole::Overlap,
+            "fx" => LocalRole::Fx,
+            "fy" => LocalRole::Fy,
+            "fz" => LocalRole::Fz,
+            _ => return None,
+        })
+    }
+}
+
+/// Which column (0-based) holds what.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LocalMap {
+    /// `(role, column)` pairs.
+    pub roles: Vec<(LocalRole, usize)>,
+}
+
+/// Where a contact dump's columns are described.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub enum LocalLayout {
+    /// Columns named `id1`, `id2`, ... (as granmod writes them), else ids in the first two
+    /// columns and nothing else interpreted.
+    #[default]
+    Auto,
+    /// A spec such as `id1=1,id2=2,dist=3,fx=4,fy=5,fz=6` (1-based column numbers or column
+    /// names from the `ITEM: ENTRIES` line).
+    Spec(String),
+}
+
+impl LocalLayout {
+    /// Resolve against the column names of a frame.
+    pub fn resolve(&self, columns: &[String]) -> std::result::Result<LocalMap, ParseErrorKind> {
+        let find = |c: &str| columns.iter().position(|x| x == c);
+        match self {
+            LocalLayout::Auto => {
+                let mut roles = Vec::new();
+                for name in ["id1", "id2", "dist", "overlap", "fx", "fy", "fz"] {
+                    if let (Some(c), Some(role)) = (find(name), LocalRole::from_name(name)) {
+                        roles.push((role, c));
+                    }
+                }
+                if !roles.iter().any(|(r, _)| *r == LocalRole::Id1) {
+                    if columns.len() < 2 {
+                        return Err(ParseErrorKind::MissingColumn {
+                            needed: "two id columns in a contact dump".into(),
+                        });
+                    }
+                    roles = vec![(LocalRole::Id1, 0), (LocalRole::Id2, 1)];
+                }
+                Ok(LocalMap { roles })
+            }
+            LocalLayout::Spec(spec) => {
+                let mut roles = Vec::new();
+                for part in spec.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+                    let bad = || ParseErrorKind::Other(format!(
+                        "contact column spec `{part}`: expected role=column with role one of id1, id2, dist, overlap, fx, fy, fz and column a 1-based number or a name of the ENTRIES line ({})",
+                        columns.join(" ")
+                    ));
+                    let (role, c) = part.split_once('=').ok_or_else(bad)?;
+                    let role = LocalRole::from_name(role.trim()).ok_or_else(bad)?;
+                    let c = c.trim();
+                    let col = match c.parse::<usize>() {
+                        Ok(k) if k >= 1 && k <= columns.len() => k - 1,
+                        Ok(_) => return Err(bad()),
+                        Err(_) => find(c).ok_or_else(bad)?,
+                    };
+                    roles.push((role, col));
+                }
+                for need in [LocalRole::Id1, LocalRole::Id2] {
+                    if !roles.iter().any(|(r, _)| *r == need) {
+                        return Err(ParseErrorKind::MissingColumn {
+                            needed: format!("{need:?} in the contact column spec").to_lowercase(),
+                        });
+                    }
+                }
+                Ok(LocalMap { roles })
+            }
+        }
+    }
+}
+
+impl LocalMap {
+    fn get(&self, role: LocalRole) -> Option<usize> {
+        self.roles.iter().find(|(r, _)| *r == role).map(|(_, c)| *c)
+    }
+}
+
+/// One frame of a contact dump.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactList {
+    /// The timestep.
+    pub timestep: u64,
+    /// Particle id pairs, one per entry, in file order.
+    pub pairs: Vec<(u64, u64)>,
+    /// Centre distances, where the dump has them.
+    pub dist: Option<Vec<f64>>,
+    /// Overlaps, where the dump has them.
+    pub overlap: Option<Vec<f64>>,
+    /// Force vectors, where the dump has them.
+    pub force: Option<Vec<[f64; 3]>>,
+    /// Every column, by name.
+    pub columns: Vec<Field>,
+    /// Line of the first entry (for error messages).
+    pub data_line: usize,
+}
+
+fn to_contacts(raw: &RawFrame, layout: &LocalLayout, file: &Path) -> Result<ContactList> {
+    let h = &raw.header;
+    let err = |line, kind| Error::Parse {
+        file: file.to_path_buf(),
+        line,
+        kind,
+    };
+    if h.section != Section::Entries {
+        return Err(err(
+            h.first_line,
+            ParseErrorKind::UnexpectedItem {
+                expected: "a local dump (`ITEM: ENTRIES`)".into(),
+                found: "a particle dump (`ITEM: ATOMS`)".into(),
+            },
+        ));
+    }
+    let map = layout
+        .resolve(&h.columns)
+        .map_err(|k| err(h.data_line.saturating_sub(1), k))?;
+    let (Some(c1), Some(c2)) = (map.get(LocalRole::Id1), map.get(LocalRole::Id2)) else {
+        return Err(err(
+            h.data_line.saturating_sub(1),
+            ParseErrorKind::MissingColumn {
+                needed: "id1 and id2".into(),
+            },
+        ));
+    };
+    let mut pairs = Vec::with_capacity(h.count);
+    for i in 0..h.count {
+        let (a, b) = (raw.at(i, c1), raw.at(i, c2));
+        for v in [a, b] {
+            if v < 0.0 || v.fract() != 0.0 || v > 9.0e15 {
+                return Err(err(
+                    h.data_line + i,
+                    ParseErrorKind::OutOfRange {
+                        column: "particle id".into(),
+                        why: format!("{v} is not a valid id"),
+                    },
+                ));
+            }
+        }
+        pairs.push((a as u64, b as u64));
+    }
+    let take = |role| map.get(role).map(|c| raw.column_values(c));
+    let force = match (map.get(LocalRole::Fx), map.get(LocalRole::Fy), map.get(LocalRole::Fz)) {
+        (Some(x), Some(y), z) => Some(
+            (0..h.count)
+                .map(|i| [raw.at(i, x), raw.at(i, y), z.map_or(0.0, |z| raw.at(i, z))])
+                .collect(),
+        ),
+        _ => None,
+    };
+    Ok(ContactList {
+        timestep: h.timestep,
+        pairs,
+        dist: take(LocalRole::Dist),
+        overlap: take(LocalRole::Overlap),
+        force,
+        columns: h
+            .columns
+            .iter()
+            .enumerate()
+            .map(|(k, name)| Field {
+                name: name.clone(),
+                values: raw.column_values(k),
+            })
+            .collect(),
+        data_line: h.data_line,
+    })
+}
+
+/// Read frame `index` (0-based; `None` for the last) of a contact dump.
+pub fn read_contacts(path: &Path, index: Option<usize>, layout: &LocalLayout) -> Result<ContactList> {
+    let mut lines = LineReader::open(path)?;
+    let mut block = Vec::new();
+    let mut prev = None;
+    let mut last = None;
+    let mut k = 0;
+    while let Some(raw) = frame::read_frame(&mut lines, prev, &mut block)? {
+        prev = Some(raw.header.count);
+        if index == Some(k) {
+            return to_contacts(&raw, layout, path);
+        }
+        last = Some(raw);
+        k += 1;
+    }
+    match (index, last) {
+        (None, Some(raw)) => to_contacts(&raw, layout, path),
+        _ => Err(lines.error_at(
+            0,
+            ParseErrorKind::NoSuchFrame {
+                requested: index.map_or("last".into(), |i| i.to_string()),
+                available: k,
+            },
+        )),
+    }
+}
+
+impl ContactList {
+    /// Number of entries.
+    pub fn len(&self) -> usize {
+        self.pairs.len()
+    }
+
+    /// Whether there are no entries.
+    pub fn is_empty(&self) -> bool {
+        self.pairs.is_empty()
+    }
+
+    /// Map the id pairs to particle indices of `packing`; an unknown id is an error naming the
+    /// entry's line in `file`.
+    pub fn indices(&self, packing: &Packing, file: &Path) -> Result<Vec<(usize, usize)>> {
+        let by_id = packing.index_by_id();
+        self.pairs
+            .iter()
+            .enumerate()
+            .map(|(k, (a, b))| {
+                let look = |id: &u64| {
+                    by_id.get(id).copied().ok_or_else(|| Error::Parse {
+                        file: file.to_path_buf(),
+                        line: self.data_line + k,
+                        kind: ParseErrorKind::UnknownId { id: *id },
+                    })
+                };
+                Ok((look(a)?, look(b)?))
+            })
+            .collect()
+    }
+}

@@ -1,0 +1,158 @@
+//! The particles of one frame: ids, types, positions, radii, image flags and any other
+//! per-particle columns the dump carried, together with the cell they live in.
+
+use crate::cell::{Cell, CellGeometry, Dim};
+use serde::Serialize;
+use std::collections::HashMap;
+
+/// A per-particle column kept by name (`vx`, `c_coord`, `f_...`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Field {
+    /// The column name as the dump header gives it.
+    pub name: String,
+    /// One value per particle, in the packing's order.
+    pub values: Vec<f64>,
+}
+
+/// The particles of one frame.
+///
+/// Particles are kept in the order of the file. Positions are as read (converted from scaled
+/// or unwrapped coordinates to Cartesian ones inside the cell); use [`Packing::wrapped`] for
+/// positions folded into the primary cell.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Packing {
+    /// The simulation step the frame was written at.
+    pub timestep: u64,
+    /// The cell.
+    pub cell: Cell,
+    /// Particle ids (unique).
+    pub ids: Vec<u64>,
+    /// Particle types (1 where the dump has no type column).
+    pub types: Vec<u32>,
+    /// Centres, Cartesian. In 2D the z component is the dump's (usually 0).
+    pub positions: Vec<[f64; 3]>,
+    /// Radii (positive).
+    pub radii: Vec<f64>,
+    /// Image flags where the dump carried them (`ix iy iz`, or derived from unwrapped
+    /// coordinates).
+    pub images: Option<Vec<[i32; 3]>>,
+    /// Every other column, by name, in header order.
+    pub fields: Vec<Field>,
+}
+
+/// Summary statistics of a list of numbers.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Stats {
+    /// Count.
+    pub n: usize,
+    /// Smallest value.
+    pub min: f64,
+    /// Largest value.
+    pub max: f64,
+    /// Arithmetic mean.
+    pub mean: f64,
+    /// Population standard deviation.
+    pub std: f64,
+}
+
+impl Stats {
+    /// Statistics of `v` (zeros for an empty list).
+    pub fn of(v: &[f64]) -> Stats {
+        if v.is_empty() {
+            return Stats {
+                n: 0,
+                min: 0.0,
+                max: 0.0,
+                mean: 0.0,
+                std: 0.0,
+            };
+        }
+        let n = v.len() as f64;
+        let mean = v.iter().sum::<f64>() / n;
+        let var = v.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n;
+        Stats {
+            n: v.len(),
+            min: v.iter().copied().fold(f64::INFINITY, f64::min),
+            max: v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            mean,
+            std: var.sqrt(),
+        }
+    }
+}
+
+impl Packing {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.ids.len()
+    }
+
+    /// Whether there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.ids.is_empty()
+    }
+
+    /// 2D or 3D.
+    pub fn dim(&self) -> Dim {
+        self.cell.dim
+    }
+
+    /// A map from particle id to index in this packing.
+    pub fn index_by_id(&self) -> HashMap<u64, usize> {
+        self.ids.iter().enumerate().map(|(i, id)| (*id, i)).collect()
+    }
+
+    /// The column named `name`, if the dump had it.
+    pub fn field(&self, name: &str) -> Option<&[f64]> {
+        self.fields
+            .iter()
+            .find(|f| f.name == name)
+            .map(|f| f.values.as_slice())
+    }
+
+    /// Solid volume of particle `i`: `4/3 π r³`, or `π r²` (an area) in 2D.
+    pub fn solid_volume_of(&self, i: usize) -> f64 {
+        let r = self.radii[i];
+        match self.dim() {
+            Dim::Three => 4.0 / 3.0 * std::f64::consts::PI * r * r * r,
+            Dim::Two => std::f64::consts::PI * r * r,
+        }
+    }
+
+    /// Total solid volume (area in 2D), overlaps not subtracted.
+    pub fn solid_volume(&self) -> f64 {
+        (0..self.len()).map(|i| self.solid_volume_of(i)).sum()
+    }
+
+    /// Solid volume over cell volume (overlaps not subtracted).
+    pub fn volume_fraction(&self) -> f64 {
+        self.solid_volume() / self.cell.volume()
+    }
+
+    /// Void ratio `e = (V - Σ v^a) / Σ v^a` with `V` the cell volume.
+    pub fn void_ratio(&self) -> f64 {
+        let vs = self.solid_volume();
+        (self.cell.volume() - vs) / vs
+    }
+
+    /// Radius statistics over all particles.
+    pub fn radius_stats(&self) -> Stats {
+        Stats::of(&self.radii)
+    }
+
+    /// Radius statistics per particle type, sorted by type.
+    pub fn radius_stats_by_type(&self) -> Vec<(u32, Stats)> {
+        let mut by: std::collections::BTreeMap<u32, Vec<f64>> = Default::default();
+        for (t, r) in self.types.iter().zip(&self.radii) {
+            by.entry(*t).or_default().push(*r);
+        }
+        by.into_iter().map(|(t, v)| (t, Stats::of(&v))).collect()
+    }
+
+    /// Positions folded into the primary cell along periodic axes.
+    pub fn wrapped(&self) -> Vec<[f64; 3]> {
+        match CellGeometry::new(&self.cell) {
+            Some(g) => self.positions.iter().map(|x| g.wrap(*x).0).collect(),
+            None => self.positions.clone(),
+        }
+    }
+}
