@@ -201,19 +201,16 @@ impl CellGeometry {
         if cell.dim == Dim::Two {
             periodic[2] = false;
         }
-        let h = cell.h();
-        let h_inv = if cell.dim == Dim::Two {
-            // The z edge of a 2D cell is irrelevant; invert the in-plane block only.
-            let mut h2 = h;
-            h2[(0, 2)] = 0.0;
-            h2[(1, 2)] = 0.0;
-            h2[(2, 0)] = 0.0;
-            h2[(2, 1)] = 0.0;
-            h2[(2, 2)] = 1.0;
-            h2.try_inverse()?
-        } else {
-            h.try_inverse()?
-        };
+        let mut h = cell.h();
+        if cell.dim == Dim::Two {
+            // The z edge of a 2D cell is irrelevant: keep z as it is and the plane to itself.
+            h[(0, 2)] = 0.0;
+            h[(1, 2)] = 0.0;
+            h[(2, 0)] = 0.0;
+            h[(2, 1)] = 0.0;
+            h[(2, 2)] = 1.0;
+        }
+        let h_inv = h.try_inverse()?;
         Some(CellGeometry {
             h,
             h_inv,

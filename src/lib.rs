@@ -20,10 +20,13 @@
 //! ```
 
 pub mod cell;
+pub mod contact;
 pub mod error;
 pub mod io;
 pub mod packing;
 pub mod report;
+pub mod tile;
+pub mod volume;
 
 pub use cell::{Cell, Dim};
 pub use error::{Error, ParseErrorKind, Result};

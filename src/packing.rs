@@ -81,6 +81,21 @@ impl Stats {
 }
 
 impl Packing {
+    /// A packing of particles with ids `1..=n` and type 1, without extra fields.
+    pub fn new(cell: Cell, positions: Vec<[f64; 3]>, radii: Vec<f64>) -> Packing {
+        let n = positions.len();
+        Packing {
+            timestep: 0,
+            cell,
+            ids: (1..=n as u64).collect(),
+            types: vec![1; n],
+            positions,
+            radii,
+            images: None,
+            fields: Vec::new(),
+        }
+    }
+
     /// Number of particles.
     pub fn len(&self) -> usize {
         self.ids.len()

@@ -1,0 +1,106 @@
+//! The contact network as a graph: contacts per particle, rattlers, mean coordination.
+
+use super::detect::Contacts;
+use serde::Serialize;
+
+/// How rattlers are identified.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum RattlerCriterion {
+    /// Remove, repeatedly, every particle with fewer than `k` contacts with the particles that
+    /// remain, until none is left to remove. `k = d + 1` (4 in 3D, 3 in 2D) is the default: a
+    /// particle held by fewer contacts cannot be in stable mechanical equilibrium under
+    /// compressive normal forces alone.
+    Iterative(usize),
+}
+
+impl RattlerCriterion {
+    /// The default for a dimension: iterative removal below `d + 1` contacts.
+    pub fn default_for(dim: crate::Dim) -> RattlerCriterion {
+        RattlerCriterion::Iterative(dim.n() + 1)
+    }
+}
+
+/// Coordination numbers and rattlers.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Coordination {
+    /// Contacts per particle (a contact with an image of itself counts twice).
+    pub per_particle: Vec<u32>,
+    /// Whether each particle is a rattler.
+    pub rattler: Vec<bool>,
+    /// The criterion used.
+    pub criterion: RattlerCriterion,
+    /// Particles with no contact at all.
+    pub zero_contacts: usize,
+    /// Particles flagged as rattlers by the criterion (includes the zero-contact ones).
+    pub rattlers: usize,
+    /// `2 N_c / N` over all particles.
+    pub mean: f64,
+    /// `2 N_c' / N'` over the non-rattlers and the contacts between them (0 if none remain).
+    pub mean_without_rattlers: f64,
+    /// Contacts between non-rattlers.
+    pub contacts_without_rattlers: usize,
+    /// `histogram[k]` = particles with `k` contacts.
+    pub histogram: Vec<usize>,
+}
+
+impl Coordination {
+    /// Analyse `contacts` with the given criterion.
+    pub fn new(contacts: &Contacts, criterion: RattlerCriterion) -> Coordination {
+        let n = contacts.n_particles;
+        let mut z = vec![0u32; n];
+        for c in &contacts.list {
+            z[c.a] += 1;
+            z[c.b] += 1;
+        }
+        let RattlerCriterion::Iterative(k) = criterion;
+        // Iterative removal with a work list: O(N + N_c).
+        let mut adjacency: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for c in &contacts.list {
+            adjacency[c.a].push(c.b);
+            adjacency[c.b].push(c.a);
+        }
+        let mut live = z.clone();
+        let mut rattler = vec![false; n];
+        let mut stack: Vec<usize> = (0..n).filter(|&i| (live[i] as usize) < k).collect();
+        while let Some(i) = stack.pop() {
+            if rattler[i] {
+                continue;
+            }
+            rattler[i] = true;
+            for &j in &adjacency[i] {
+                if !rattler[j] {
+                    live[j] -= 1;
+                    if (live[j] as usize) < k {
+                        stack.push(j);
+                    }
+                }
+            }
+        }
+        let contacts_without_rattlers = contacts
+            .list
+            .iter()
+            .filter(|c| !rattler[c.a] && !rattler[c.b])
+            .count();
+        let kept = rattler.iter().filter(|r| !**r).count();
+        let zmax = z.iter().copied().max().unwrap_or(0) as usize;
+        let mut histogram = vec![0; zmax + 1];
+        for zi in &z {
+            histogram[*zi as usize] += 1;
+        }
+        Coordination {
+            zero_contacts: histogram.first().copied().unwrap_or(0),
+            rattlers: n - kept,
+            mean: if n > 0 { 2.0 * contacts.len() as f64 / n as f64 } else { 0.0 },
+            mean_without_rattlers: if kept > 0 {
+                2.0 * contacts_without_rattlers as f64 / kept as f64
+            } else {
+                0.0
+            },
+            contacts_without_rattlers,
+            per_particle: z,
+            rattler,
+            criterion,
+            histogram,
+        }
+    }
+}

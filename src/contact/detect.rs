@@ -1,0 +1,337 @@
+//! Contact detection: every pair with `|x_b - x_a| <= r_a + r_b + tol`, through the right
+//! periodic image, found with kiddo kd-trees.
+//!
+//! How it stays fast and exact:
+//! - Periodic cells (orthogonal or triclinic, any tilt, even cells thinner than a particle)
+//!   are handled with explicit ghost images: every particle image within a halo of the primary
+//!   cell (tested in fractional coordinates, so triclinic cells need nothing special) joins the
+//!   tree. A particle may then touch several images of another, or an image of itself; each is
+//!   a contact of its own.
+//! - Polydisperse packings are split into radius classes (factors of two); a particle searches
+//!   each class of equal or smaller radii with the radius `r_a + r_max(class) + tol`, so a large
+//!   particle never scans a ball twice its size full of small ones, and the search stays
+//!   near-linear for size ratios of 1:20 and beyond.
+//! - The output is sorted by `(a, b, image)` whatever the thread count.
+
+use crate::cell::{CellGeometry, Dim};
+use crate::error::{Error, Result};
+use crate::packing::Packing;
+use kiddo::{ImmutableKdTree, SquaredEuclidean};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// One contact between particles `a < b` (or `a == b` through a periodic image).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Contact {
+    /// Index of the first particle in the packing.
+    pub a: usize,
+    /// Index of the second particle.
+    pub b: usize,
+    /// Branch vector from the centre of `a` to the centre of (the image of) `b`.
+    pub l: [f64; 3],
+    /// Unit normal `l / |l|`.
+    pub n: [f64; 3],
+    /// `r_a + r_b - |l|` (negative for pairs inside the tolerance but not touching).
+    pub overlap: f64,
+    /// Image of `b` relative to the wrapped position of `a`: `l = x_b + h·image - x_a` with
+    /// both positions folded into the primary cell.
+    pub image: [i32; 3],
+}
+
+impl Contact {
+    /// `|l|`.
+    pub fn length(&self) -> f64 {
+        norm(self.l)
+    }
+}
+
+/// The contacts of a packing.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Contacts {
+    /// Number of particles of the packing.
+    pub n_particles: usize,
+    /// 2D or 3D.
+    pub dim: Dim,
+    /// Contacts sorted by `(a, b, image)`.
+    pub list: Vec<Contact>,
+    /// Pairs whose centres coincide (`|l| = 0`): no normal exists, so they are left out of
+    /// `list` and reported here.
+    pub coincident: Vec<(usize, usize)>,
+    /// The tolerance used.
+    pub tolerance: f64,
+}
+
+impl Contacts {
+    /// Number of contacts.
+    pub fn len(&self) -> usize {
+        self.list.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.list.is_empty()
+    }
+}
+
+/// Options for [`detect`].
+#[derive(Debug, Clone, Copy, Default)]
+pub struct DetectOptions {
+    /// Pairs with `|l| <= r_a + r_b + tolerance` are contacts (length units; default 0).
+    pub tolerance: f64,
+}
+
+fn norm(v: [f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+/// A point in a search tree: a particle or one of its periodic images.
+#[derive(Debug, Clone, Copy)]
+struct Site {
+    particle: u32,
+    image: [i32; 3],
+}
+
+/// The tree of one radius class, with ghosts.
+struct ClassTree {
+    tree: Option<ImmutableKdTree<f64, 3>>,
+    sites: Vec<Site>,
+    r_max: f64,
+}
+
+/// Radius classes: particle `i` is in class `floor(log2(r_i / r_min))`.
+fn radius_classes(radii: &[f64]) -> Vec<Vec<usize>> {
+    let r_min = radii.iter().copied().fold(f64::INFINITY, f64::min);
+    let mut classes: Vec<Vec<usize>> = Vec::new();
+    for (i, r) in radii.iter().enumerate() {
+        let c = ((r / r_min).log2().floor().max(0.0) as usize).min(64);
+        if classes.len() <= c {
+            classes.resize(c + 1, Vec::new());
+        }
+        classes[c].push(i);
+    }
+    classes.retain(|c| !c.is_empty());
+    classes
+}
+
+/// Image offsets `-m..=m` per axis that can bring a point within `halo` of the primary cell.
+fn image_range(geom: &CellGeometry, widths: [f64; 3], halo: f64) -> [i32; 3] {
+    let p = geom.periodic();
+    let mut m = [0i32; 3];
+    for k in 0..3 {
+        if p[k] {
+            m[k] = (halo / widths[k]).ceil() as i32 + 1;
+        }
+    }
+    m
+}
+
+/// Find every contact of `packing`.
+pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
+    let tol = opts.tolerance;
+    if !(tol.is_finite()) {
+        return Err(Error::Invalid(format!("contact tolerance {tol} is not finite")));
+    }
+    let n = packing.len();
+    if n >= u32::MAX as usize {
+        return Err(Error::Invalid(format!("{n} particles: at most {} are supported", u32::MAX - 1)));
+    }
+    let cell = &packing.cell;
+    let geom = CellGeometry::new(cell).ok_or_else(|| Error::Invalid("degenerate cell".into()))?;
+    // Fold every particle into the primary cell; work in the plane in 2D.
+    let wrapped: Vec<[f64; 3]> = packing
+        .positions
+        .iter()
+        .map(|x| {
+            let mut w = geom.wrap(*x).0;
+            if packing.dim() == Dim::Two {
+                w[2] = 0.0;
+            }
+            w
+        })
+        .collect();
+    let frac: Vec<[f64; 3]> = wrapped.iter().map(|w| geom.to_fractional(*w)).collect();
+    let radii = &packing.radii;
+    let r_max_all = radii.iter().copied().fold(0.0, f64::max);
+    let widths = cell.widths();
+    let classes = radius_classes(radii);
+    let shift = |im: [i32; 3]| {
+        let mut s = cell.image_shift(im);
+        if packing.dim() == Dim::Two {
+            s[2] = 0.0;
+        }
+        s
+    };
+
+    // One tree per class, with the ghosts a search from any class can reach.
+    let trees: Vec<ClassTree> = classes
+        .par_iter()
+        .map(|members| {
+            let r_max = members.iter().map(|&i| radii[i]).fold(0.0, f64::max);
+            let halo = (r_max_all + r_max + tol).max(0.0);
+            let m = image_range(&geom, widths, halo);
+            let mut pts = Vec::with_capacity(members.len());
+            let mut sites = Vec::with_capacity(members.len());
+            for &i in members {
+                for ix in -m[0]..=m[0] {
+                    for iy in -m[1]..=m[1] {
+                        for iz in -m[2]..=m[2] {
+                            let im = [ix, iy, iz];
+                            let keep = (0..3).all(|k| {
+                                let s = frac[i][k] + f64::from(im[k]);
+                                im[k] == 0 || (s >= -halo / widths[k] && s <= 1.0 + halo / widths[k])
+                            });
+                            if !keep {
+                                continue;
+                            }
+                            let d = shift(im);
+                            pts.push([wrapped[i][0] + d[0], wrapped[i][1] + d[1], wrapped[i][2] + d[2]]);
+                            sites.push(Site {
+                                particle: i as u32,
+                                image: im,
+                            });
+                        }
+                    }
+                }
+            }
+            let tree = ImmutableKdTree::<f64, 3>::new_from_slice(&pts).ok();
+            ClassTree { tree, sites, r_max }
+        })
+        .collect();
+    if trees.iter().any(|t| t.tree.is_none() && !t.sites.is_empty()) {
+        return Err(Error::Invalid("the kd-tree could not be built".into()));
+    }
+    let class_of: Vec<usize> = {
+        let mut c = vec![0; n];
+        for (k, members) in classes.iter().enumerate() {
+            for &i in members {
+                c[i] = k;
+            }
+        }
+        c
+    };
+
+    // Search from every particle into its own class and every smaller one.
+    let found: Vec<(Vec<Contact>, Vec<(usize, usize)>)> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let mut out = Vec::new();
+            let mut same = Vec::new();
+            let xi = wrapped[i];
+            for (k, t) in trees.iter().enumerate().take(class_of[i] + 1) {
+                let Some(tree) = &t.tree else { continue };
+                let q = radii[i] + t.r_max + tol;
+                if q < 0.0 {
+                    continue;
+                }
+                let hits = tree.query(&xi).within::<SquaredEuclidean<f64>>(q * q).unsorted().execute();
+                for h in hits {
+                    let site = t.sites[h.item as usize];
+                    let j = site.particle as usize;
+                    let own_class = k == class_of[i];
+                    // Each pair once: within a class keep i < j (or a positive self-image);
+                    // across classes the search runs from the larger class only.
+                    if own_class {
+                        if j < i || (j == i && site.image <= [0, 0, 0]) {
+                            continue;
+                        }
+                    }
+                    let d = shift(site.image);
+                    let xj = [wrapped[j][0] + d[0], wrapped[j][1] + d[1], wrapped[j][2] + d[2]];
+                    let mut l = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
+                    let len = norm(l);
+                    let reach = radii[i] + radii[j];
+                    if len > reach + tol {
+                        continue;
+                    }
+                    let (mut a, mut b, mut image) = (i, j, site.image);
+                    if j < i {
+                        // Orient from the lower index.
+                        (a, b) = (j, i);
+                        l = [-l[0], -l[1], -l[2]];
+                        image = [-image[0], -image[1], -image[2]];
+                    }
+                    if len == 0.0 {
+                        same.push((a, b));
+                        continue;
+                    }
+                    out.push(Contact {
+                        a,
+                        b,
+                        l,
+                        n: [l[0] / len, l[1] / len, l[2] / len],
+                        overlap: reach - len,
+                        image,
+                    });
+                }
+            }
+            (out, same)
+        })
+        .collect();
+    let mut list: Vec<Contact> = Vec::with_capacity(found.iter().map(|f| f.0.len()).sum());
+    let mut coincident = Vec::new();
+    for (c, s) in found {
+        list.extend(c);
+        coincident.extend(s);
+    }
+    list.par_sort_unstable_by(|x, y| (x.a, x.b, x.image).cmp(&(y.a, y.b, y.image)));
+    coincident.sort_unstable();
+    Ok(Contacts {
+        n_particles: n,
+        dim: packing.dim(),
+        list,
+        coincident,
+        tolerance: tol,
+    })
+}
+
+/// Build contacts from a given list of index pairs (an engine's `dump local`), with branch
+/// vectors by minimum image. Pairs whose minimum image is ambiguous (a cell thinner than two
+/// contact distances) get the image nearest in distance.
+pub fn from_list(packing: &Packing, pairs: &[(usize, usize)]) -> Result<Contacts> {
+    let geom = CellGeometry::new(&packing.cell).ok_or_else(|| Error::Invalid("degenerate cell".into()))?;
+    let wrapped = packing.wrapped();
+    let mut list = Vec::with_capacity(pairs.len());
+    let mut coincident = Vec::new();
+    let h_inv = packing
+        .cell
+        .h_inv()
+        .ok_or_else(|| Error::Invalid("degenerate cell".into()))?;
+    for &(p, q) in pairs {
+        let (a, b) = if p <= q { (p, q) } else { (q, p) };
+        if a >= packing.len() || b >= packing.len() {
+            return Err(Error::Invalid(format!("contact ({a}, {b}) names a particle beyond {}", packing.len())));
+        }
+        let mut d = [0.0; 3];
+        for k in 0..3 {
+            d[k] = wrapped[b][k] - wrapped[a][k];
+        }
+        if packing.dim() == Dim::Two {
+            d[2] = 0.0;
+        }
+        let l = geom.minimum_image(d);
+        // The image that was applied, recovered in fractional units.
+        let s = h_inv * nalgebra::Vector3::from([l[0] - d[0], l[1] - d[1], l[2] - d[2]]);
+        let image = [s[0].round() as i32, s[1].round() as i32, s[2].round() as i32];
+        let len = norm(l);
+        if len == 0.0 {
+            coincident.push((a, b));
+            continue;
+        }
+        list.push(Contact {
+            a,
+            b,
+            l,
+            n: [l[0] / len, l[1] / len, l[2] / len],
+            overlap: packing.radii[a] + packing.radii[b] - len,
+            image,
+        });
+    }
+    list.sort_by(|x, y| (x.a, x.b, x.image).cmp(&(y.a, y.b, y.image)));
+    Ok(Contacts {
+        n_particles: packing.len(),
+        dim: packing.dim(),
+        list,
+        coincident,
+        tolerance: 0.0,
+    })
+}

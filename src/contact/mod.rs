@@ -1,0 +1,11 @@
+//! The contact network: which particles touch ([`detect`]), how stiff each contact is
+//! ([`law`]), and what the network looks like as a graph ([`coordination`]: coordination
+//! numbers and rattlers).
+
+pub mod coordination;
+pub mod detect;
+pub mod law;
+
+pub use coordination::{Coordination, RattlerCriterion};
+pub use detect::{Contact, Contacts, DetectOptions, detect, from_list};
+pub use law::{ContactLaw, Stiffness};
