@@ -232,23 +232,31 @@ impl CellGeometry {
     /// Map a point into the primary cell along periodic axes; returns the wrapped point and the
     /// image offsets that were removed (`x = wrapped + shift(image)`).
     pub fn wrap(&self, x: [f64; 3]) -> ([f64; 3], [i32; 3]) {
-        let mut s = self.to_fractional(x);
+        let s = self.to_fractional(x);
         let mut image = [0i32; 3];
+        let mut n = Vector3::zeros();
         for k in 0..3 {
             if self.periodic[k] {
                 let f = s[k].floor();
-                s[k] -= f;
-                // Rounding can leave exactly 1.0; fold it back to 0.
-                if s[k] >= 1.0 {
-                    s[k] -= 1.0;
-                }
                 image[k] = f as i32;
+                n[k] = f;
             }
         }
-        // Keep the non-periodic coordinates exactly as given.
-        let mut out = self.to_cartesian(s);
         if image == [0, 0, 0] {
-            out = x;
+            return (x, image);
+        }
+        // Subtract whole cell vectors (exact for orthogonal cells), then fold a result that
+        // rounding left on the upper face back to the lower one.
+        let mut out: [f64; 3] = (Vector3::from(x) - self.h * n).into();
+        let s2 = self.to_fractional(out);
+        for k in 0..3 {
+            if self.periodic[k] && s2[k] >= 1.0 {
+                let e = self.h.column(k);
+                for i in 0..3 {
+                    out[i] -= e[i];
+                }
+                image[k] += 1;
+            }
         }
         (out, image)
     }
@@ -258,18 +266,16 @@ impl CellGeometry {
     /// This is the true minimum image whenever `|d|` is below half the smallest cell width;
     /// the contact search handles larger separations with explicit images.
     pub fn minimum_image(&self, d: [f64; 3]) -> [f64; 3] {
-        let mut s = self.h_inv * Vector3::from(d);
+        let s = self.h_inv * Vector3::from(d);
+        let mut n = Vector3::zeros();
         let mut changed = false;
         for k in 0..3 {
             if self.periodic[k] {
-                let r = s[k].round();
-                if r != 0.0 {
-                    s[k] -= r;
-                    changed = true;
-                }
+                n[k] = s[k].round();
+                changed |= n[k] != 0.0;
             }
         }
-        if changed { (self.h * s).into() } else { d }
+        if changed { (Vector3::from(d) - self.h * n).into() } else { d }
     }
 
     /// Periodic flags as used for geometry (in 2D, z is never periodic).

@@ -25,6 +25,7 @@ pub mod error;
 pub mod io;
 pub mod packing;
 pub mod report;
+pub mod tensor;
 pub mod tile;
 pub mod volume;
 

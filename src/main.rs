@@ -1,7 +1,7 @@
 //! The `granmod` command line: argument parsing and printing only; the library does the work.
 
 use clap::{Parser, Subcommand};
-use granmod::io::{DumpReader, FrameSelection, ReadOptions};
+use granmod::io::{DumpReader, FrameSelection, ReadOptions, write};
 use granmod::report::info::PackingInfo;
 use granmod::{Dim, Error};
 use std::path::PathBuf;
@@ -31,6 +31,11 @@ struct Input {
 }
 
 impl Input {
+    fn read(&self) -> Result<(usize, granmod::Packing), Error> {
+        let sel: FrameSelection = self.frame.parse()?;
+        DumpReader::open(&self.file)?.read_one(sel, &self.options()?)
+    }
+
     fn options(&self) -> Result<ReadOptions, Error> {
         let dim = match self.dim {
             None => None,
@@ -45,8 +50,69 @@ impl Input {
     }
 }
 
+/// Where the contacts come from and how they are read.
+#[derive(clap::Args)]
+struct Network {
+    /// Take contacts from this `dump local` instead of searching (the same frame's timestep).
+    #[arg(long, value_name = "FILE")]
+    contacts_from: Option<PathBuf>,
+    /// Columns of the contact dump: e.g. `id1=1,id2=2,dist=3` (1-based numbers or names).
+    #[arg(long, value_name = "SPEC")]
+    contact_columns: Option<String>,
+    /// Pairs with |l| <= r_a + r_b + TOL are contacts (length units).
+    #[arg(long, default_value_t = 0.0)]
+    tol: f64,
+}
+
+impl Network {
+    fn contacts(&self, p: &granmod::Packing) -> Result<(String, granmod::contact::Contacts), Error> {
+        match &self.contacts_from {
+            None => Ok((
+                "kd-tree".into(),
+                granmod::contact::detect(p, &granmod::contact::DetectOptions { tolerance: self.tol })?,
+            )),
+            Some(path) => {
+                let layout = match &self.contact_columns {
+                    Some(s) => granmod::io::LocalLayout::Spec(s.clone()),
+                    None => granmod::io::LocalLayout::Auto,
+                };
+                let list = granmod::io::read_contacts(path, None, &layout)?;
+                let pairs = list.indices(p, path)?;
+                Ok((path.display().to_string(), granmod::contact::from_list(p, &pairs)?))
+            }
+        }
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
+    /// The contact network: counts, overlaps, coordination, rattlers, void ratio; writes the list.
+    Contacts {
+        #[command(flatten)]
+        input: Input,
+        #[command(flatten)]
+        network: Network,
+        /// Write the contacts as CSV.
+        #[arg(long, value_name = "FILE")]
+        csv: Option<PathBuf>,
+        /// Write the contacts as a LAMMPS `dump local` (named columns; .gz to compress).
+        #[arg(long, value_name = "FILE")]
+        local: Option<PathBuf>,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Tile a periodic packing NX x NY x NZ times and write it as a dump (for large tests).
+    Tile {
+        #[command(flatten)]
+        input: Input,
+        /// Copies along a, b, c, e.g. 10x10x10 (NXxNY in 2D).
+        #[arg(long)]
+        reps: String,
+        /// Output dump (.gz to compress).
+        #[arg(long, short)]
+        out: PathBuf,
+    },
     /// A first look at a dump frame: particles, dimension, cell, radii, volume fraction, void ratio.
     Info {
         #[command(flatten)]
@@ -60,21 +126,60 @@ enum Command {
 fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
         Command::Info { input, json } => {
-            let opts = input.options()?;
-            let sel: FrameSelection = input.frame.parse()?;
-            let reader = DumpReader::open(&input.file)?;
-            let (index, p) = reader.read_one(sel, &opts)?;
-            let frames = (sel == FrameSelection::Last).then_some(index + 1);
+            let (index, p) = input.read()?;
+            let frames = (input.frame == "last").then_some(index + 1);
             let info = PackingInfo::new(&input.file.display().to_string(), index, frames, &p);
             if json {
-                let s = serde_json::to_string_pretty(&info).map_err(|e| Error::Invalid(e.to_string()))?;
-                println!("{s}");
+                println!("{}", to_json(&info)?);
             } else {
                 print!("{info}");
             }
         }
+        Command::Contacts {
+            input,
+            network,
+            csv,
+            local,
+            json,
+        } => {
+            let (_, p) = input.read()?;
+            let (source, c) = network.contacts(&p)?;
+            let z = granmod::contact::Coordination::new(&c, granmod::contact::RattlerCriterion::default_for(p.dim()));
+            let v = granmod::volume::volumes(&p, granmod::volume::VolumeMethod::Cell)?;
+            let summary = granmod::report::contacts::ContactSummary::new(&source, &p, &c, &z, &v);
+            if let Some(path) = &csv {
+                write::write_file(path, |w| write::write_contacts_csv(w, &p, &c))?;
+            }
+            if let Some(path) = &local {
+                write::write_file(path, |w| write::write_contacts_local(w, &p, &c))?;
+            }
+            if json {
+                println!("{}", to_json(&summary)?);
+            } else {
+                print!("{summary}");
+            }
+        }
+        Command::Tile { input, reps, out } => {
+            let (_, p) = input.read()?;
+            let bad = || Error::Invalid(format!("--reps {reps}: expected NXxNYxNZ such as 4x4x4 (NXxNY in 2D)"));
+            let mut r = [1usize; 3];
+            let parts: Vec<&str> = reps.split('x').collect();
+            if parts.len() != p.dim().n() {
+                return Err(bad());
+            }
+            for (k, s) in parts.iter().enumerate() {
+                r[k] = s.parse().map_err(|_| bad())?;
+            }
+            let t = granmod::tile::tile(&p, r)?;
+            write::write_file(&out, |w| write::write_dump(w, &t, &[]))?;
+            eprintln!("wrote {} particles to {}", t.len(), out.display());
+        }
     }
     Ok(())
+}
+
+fn to_json<T: serde::Serialize>(v: &T) -> Result<String, Error> {
+    serde_json::to_string_pretty(v).map_err(|e| Error::Invalid(format!("JSON: {e}")))
 }
 
 fn main() -> ExitCode {

@@ -6,6 +6,7 @@ pub mod dump;
 pub mod frame;
 pub mod lines;
 pub mod local;
+pub mod write;
 
 pub use dump::{DumpReader, FrameSelection, ReadOptions, read_packing};
 pub use local::{ContactList, LocalLayout, read_contacts};

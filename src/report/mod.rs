@@ -1,3 +1,4 @@
 //! What granmod shows a user: summaries of packings and analyses, as text tables and JSON.
 
+pub mod contacts;
 pub mod info;
