@@ -20,7 +20,9 @@
 //! ```
 
 pub mod cell;
+pub mod closed_form;
 pub mod contact;
+pub mod estimate;
 pub mod error;
 pub mod io;
 pub mod packing;

@@ -1,0 +1,136 @@
+//! The estimates of the paper, each an 81-component tensor with the moduli it implies:
+//! [`voigt`] (eqn 26), [`best_fit`] (eqn 30), [`piecewise`] (eqn 32, and its energy-consistent
+//! variant), built on the global and local fabrics of [`fabric`]; and the kinematic and static
+//! relations users apply to DEM data directly ([`kinematics`]: eqns 9, 13, 21, 22).
+
+pub mod assemble;
+pub mod best_fit;
+pub mod fabric;
+pub mod kinematics;
+pub mod piecewise;
+pub mod voigt;
+
+use crate::cell::Dim;
+use crate::contact::Contact;
+use crate::tensor::{InversionReport, Isotropic, SymTensor4, SymmetryDefects, Tensor4};
+use serde::Serialize;
+
+/// The contact network as the estimates see it: geometry, stiffness and volumes.
+#[derive(Debug, Clone, Copy)]
+pub struct Network<'a> {
+    /// 2D or 3D.
+    pub dim: Dim,
+    /// Assembly volume `V` (area in 2D).
+    pub volume: f64,
+    /// Number of particles.
+    pub n_particles: usize,
+    /// The contacts.
+    pub contacts: &'a [Contact],
+    /// Normal stiffness per contact.
+    pub kn: &'a [f64],
+    /// Tangential stiffness per contact.
+    pub ks: &'a [f64],
+    /// Local volumes `V^a` per particle.
+    pub local_volume: &'a [f64],
+}
+
+/// Whether an estimate's defining sum is a stiffness or a flexibility.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Kind {
+    /// `σ = C : ε`.
+    Stiffness,
+    /// `ε = H : σ`.
+    Flexibility,
+}
+
+/// One estimate of the elastic tensor.
+#[derive(Debug, Clone)]
+pub struct Estimate {
+    /// `voigt`, `best_fit`, `piecewise`, ...
+    pub name: String,
+    /// What `raw` is.
+    pub kind: Kind,
+    /// The tensor as the paper's sum defines it, unsymmetrized (for a flexibility with `ks = 0`
+    /// contacts, the finite part only).
+    pub raw: Tensor4,
+    /// The symmetric flexibility (finite part), for flexibility estimates.
+    pub flexibility: Option<SymTensor4>,
+    /// The symmetric stiffness: the symmetrized `C`, or the inverse of the symmetrized `H`.
+    pub stiffness: SymTensor4,
+    /// What the inversion did, for flexibility estimates.
+    pub inversion: Option<InversionReport>,
+    /// Isotropic projection of the stiffness.
+    pub moduli: Isotropic,
+    /// Relative norm of the non-isotropic part of the stiffness.
+    pub anisotropy: f64,
+    /// Symmetry defects of `raw`.
+    pub defects: SymmetryDefects,
+    /// Contacts whose compliance is infinite (`ks = 0` in a flexibility).
+    pub infinite_compliance_contacts: usize,
+}
+
+impl Estimate {
+    /// An estimate from a stiffness sum.
+    pub fn from_stiffness(name: &str, raw: Tensor4, sym: SymTensor4) -> Estimate {
+        Estimate {
+            name: name.into(),
+            kind: Kind::Stiffness,
+            defects: raw.symmetry_defects(),
+            raw,
+            flexibility: None,
+            moduli: sym.isotropic(),
+            anisotropy: sym.anisotropy(),
+            stiffness: sym,
+            inversion: None,
+            infinite_compliance_contacts: 0,
+        }
+    }
+
+    /// An estimate from a flexibility sum, inverted on the symmetric subspace (in the limit
+    /// of infinite compliance for the part `infinite`).
+    pub fn from_flexibility(name: &str, raw: Tensor4, sym: SymTensor4, infinite: SymTensor4, n_infinite: usize) -> Estimate {
+        let (stiffness, report) = sym.limit_inverse((n_infinite > 0).then_some(&infinite));
+        Estimate {
+            name: name.into(),
+            kind: Kind::Flexibility,
+            defects: raw.symmetry_defects(),
+            raw,
+            moduli: stiffness.isotropic(),
+            anisotropy: stiffness.anisotropy(),
+            stiffness,
+            flexibility: Some(sym),
+            inversion: Some(report),
+            infinite_compliance_contacts: n_infinite,
+        }
+    }
+}
+
+/// A unit vector orthogonal to `n` and a second completing the right-handed frame (3D), or
+/// the in-plane tangent (2D).
+pub(crate) fn tangents(dim: Dim, n: [f64; 3]) -> ([f64; 3], Option<[f64; 3]>) {
+    match dim {
+        Dim::Two => ([-n[1], n[0], 0.0], None),
+        Dim::Three => {
+            // Cross with the axis least aligned with n, for a well-conditioned frame.
+            let a = if n[0].abs() <= n[1].abs() && n[0].abs() <= n[2].abs() {
+                [1.0, 0.0, 0.0]
+            } else if n[1].abs() <= n[2].abs() {
+                [0.0, 1.0, 0.0]
+            } else {
+                [0.0, 0.0, 1.0]
+            };
+            let t1 = cross(n, a);
+            let k = norm(t1);
+            let t1 = [t1[0] / k, t1[1] / k, t1[2] / k];
+            (t1, Some(cross(n, t1)))
+        }
+    }
+}
+
+pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+
+pub(crate) fn norm(a: [f64; 3]) -> f64 {
+    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+}

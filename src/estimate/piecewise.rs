@@ -1,0 +1,71 @@
+//! The piece-wise best-fit flexibility, eqn 32 (the paper prints it garbled; the form here is
+//! re-derived in `shared/paper/NOTES.md`): each particle's region is fitted on its own,
+//! `ε^a = (1/(2V^a)) Σ_{c∈a} Δ ⊗ A^a l`, the overall strain is the volume average (eqn 21),
+//! and the mean contact force seen from `a` is `σ A^a l` (eqn 22), so
+//! `H_ijkl = (1/(2V)) Σ_a Σ_{c∈a} S_ik (A^a l)_j (A^a l)_l`.
+//!
+//! The energy-consistent variant uses one fabric per contact, `Ā = (A^a + A^b)/2`:
+//! `H = (1/V) Σ_c S_ik (Ā l)_j (Ā l)_l`. With equal local fabrics both equal eqn 30.
+
+use super::assemble::{Layout, Sums, Term, assemble};
+use super::best_fit::flexibility_terms;
+use super::fabric::LocalFabrics;
+use super::{Estimate, Network};
+use serde::{Deserialize, Serialize};
+
+/// Which piece-wise form.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum PiecewiseForm {
+    /// The paper's form (eqn 32): each contact counted from both ends with its own `A^a`.
+    #[default]
+    Paper,
+    /// One averaged fabric per contact, `(A^a + A^b)/2`.
+    EnergyConsistent,
+}
+
+/// The piece-wise estimate.
+pub fn piecewise(net: &Network, local: &LocalFabrics, form: PiecewiseForm) -> Estimate {
+    let fab = &local.fabrics;
+    let inc = &local.included;
+    let Sums {
+        raw,
+        sym,
+        infinite,
+        n_infinite,
+    } = assemble(net.dim, Layout::Flexibility, net.contacts.len(), 1.0 / net.volume, |c, out: &mut Vec<Term>| {
+        let k = &net.contacts[c];
+        match form {
+            PiecewiseForm::Paper => {
+                for p in [k.a, k.b] {
+                    if inc[p] {
+                        flexibility_terms(net, c, &fab[p].a, 0.5, out);
+                    }
+                }
+            }
+            PiecewiseForm::EnergyConsistent => {
+                let (a, b) = (&fab[k.a].a, &fab[k.b].a);
+                let (ia, ib) = (inc[k.a], inc[k.b]);
+                if !(ia || ib) {
+                    return;
+                }
+                // An excluded end leaves the other end's fabric alone.
+                let mut avg = [[0.0; 3]; 3];
+                for i in 0..3 {
+                    for j in 0..3 {
+                        avg[i][j] = match (ia, ib) {
+                            (true, true) => 0.5 * (a[i][j] + b[i][j]),
+                            (true, false) => a[i][j],
+                            _ => b[i][j],
+                        };
+                    }
+                }
+                flexibility_terms(net, c, &avg, 1.0, out);
+            }
+        }
+    });
+    let name = match form {
+        PiecewiseForm::Paper => "piecewise",
+        PiecewiseForm::EnergyConsistent => "piecewise_energy",
+    };
+    Estimate::from_flexibility(name, raw, sym, infinite, n_infinite)
+}
