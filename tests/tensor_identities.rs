@@ -192,7 +192,7 @@ fn piecewise_equals_best_fit_when_local_fabrics_are_equal() {
 }
 
 /// A random periodic packing with contacts from a tolerance (no engine needed).
-fn random_packing(seed: u64, n: usize, dim: Dim) -> (Packing, granmod::contact::Contacts) {
+fn random_packing(seed: u64, n: usize, dim: Dim, tol: f64) -> (Packing, granmod::contact::Contacts) {
     let mut s = seed | 1;
     let mut next = move || {
         s ^= s << 13;
@@ -205,14 +205,14 @@ fn random_packing(seed: u64, n: usize, dim: Dim) -> (Packing, granmod::contact::
     let pos: Vec<[f64; 3]> = (0..n).map(|_| [l * next(), l * next(), if dim == Dim::Two { 0.0 } else { l * next() }]).collect();
     let rad: Vec<f64> = (0..n).map(|_| 0.4 + 0.3 * next()).collect();
     let p = Packing::new(cell, pos, rad);
-    let c = detect(&p, &DetectOptions { tolerance: 0.3 }).unwrap();
+    let c = detect(&p, &DetectOptions { tolerance: tol }).unwrap();
     (p, c)
 }
 
 #[test]
 fn volume_average_of_local_fabrics_is_the_fabric() {
     for dim in [Dim::Three, Dim::Two] {
-        let (p, c) = random_packing(7, 300, dim);
+        let (p, c) = random_packing(7, 300, dim, 0.3);
         let vol = granmod::volume::volumes(&p, Default::default()).unwrap();
         let sum_local: f64 = vol.local.iter().sum();
         assert!(rel(sum_local, vol.total) < 1e-12);
@@ -240,7 +240,7 @@ fn volume_average_of_local_fabrics_is_the_fabric() {
 #[test]
 fn average_strain_of_an_affine_field_is_that_strain() {
     for dim in [Dim::Three, Dim::Two] {
-        let (p, c) = random_packing(11, 300, dim);
+        let (p, c) = random_packing(11, 300, dim, 1.0);
         let vol = granmod::volume::volumes(&p, Default::default()).unwrap();
         let kn = vec![1.0; c.len()];
         let net = network_of(&p, &c.list, &kn, &kn, &vol.local);
@@ -257,13 +257,12 @@ fn average_strain_of_an_affine_field_is_that_strain() {
         let local = fabric::local(&net, fabric::LocalPolicy::Exclude);
         // Eqn 21 is exact only when every particle's own fit is exact: all regular.
         let got_local = kinematics::average_strain_piecewise(&net, &local, &delta);
-        let all_regular = local.counts.singular + local.counts.ill_conditioned == 0;
+        let all_regular = local.counts.singular + local.counts.ill_conditioned + local.counts.no_contacts == 0;
+        assert!(all_regular, "{dim:?}: the test packing must have only regular local fabrics: {:?}", local.counts);
         for i in 0..d {
             for j in 0..d {
                 assert!((got[i][j] - eps[i][j]).abs() < 1e-15, "eqn 9 {dim:?} [{i}][{j}]: {} vs {}", got[i][j], eps[i][j]);
-                if all_regular && local.counts.no_contacts == 0 {
-                    assert!((got_local[i][j] - eps[i][j]).abs() < 1e-15, "eqn 21 {dim:?}");
-                }
+                assert!((got_local[i][j] - eps[i][j]).abs() < 1e-14, "eqn 21 {dim:?}");
             }
         }
         // Mean-field forces for a stress do the work of the stress (eqn 3 with eqn 9): for any
@@ -279,7 +278,7 @@ fn average_strain_of_an_affine_field_is_that_strain() {
 #[test]
 fn voigt_bulk_and_shear_identities_hold_on_any_packing() {
     for dim in [Dim::Three, Dim::Two] {
-        let (p, c) = random_packing(3, 400, dim);
+        let (p, c) = random_packing(3, 400, dim, 0.3);
         let (knu, ksu) = (1e5, 4e4);
         let kn = vec![knu; c.len()];
         let ks = vec![ksu; c.len()];
