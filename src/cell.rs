@@ -93,7 +93,12 @@ impl Cell {
     }
 
     /// A cell from its origin and edge vectors; each axis either fully periodic or fixed.
-    pub fn triclinic(origin: [f64; 3], edges: [[f64; 3]; 3], periodic: [bool; 3], dim: Dim) -> Cell {
+    pub fn triclinic(
+        origin: [f64; 3],
+        edges: [[f64; 3]; 3],
+        periodic: [bool; 3],
+        dim: Dim,
+    ) -> Cell {
         let flag = |p: bool| {
             if p {
                 [Boundary::Periodic; 2]
@@ -137,7 +142,12 @@ impl Cell {
     /// Whether the edges are along the coordinate axes.
     pub fn is_orthogonal(&self) -> bool {
         let e = &self.edges;
-        e[0][1] == 0.0 && e[0][2] == 0.0 && e[1][0] == 0.0 && e[1][2] == 0.0 && e[2][0] == 0.0 && e[2][1] == 0.0
+        e[0][1] == 0.0
+            && e[0][2] == 0.0
+            && e[1][0] == 0.0
+            && e[1][2] == 0.0
+            && e[2][0] == 0.0
+            && e[2][1] == 0.0
     }
 
     /// The LAMMPS tilt factors `xy, xz, yz` (zero for orthogonal boxes).
@@ -164,7 +174,11 @@ impl Cell {
         match self.dim {
             Dim::Three => {
                 let v = self.volume();
-                [v / b.cross(&c).norm(), v / c.cross(&a).norm(), v / a.cross(&b).norm()]
+                [
+                    v / b.cross(&c).norm(),
+                    v / c.cross(&a).norm(),
+                    v / a.cross(&b).norm(),
+                ]
             }
             Dim::Two => {
                 let area = self.volume();
@@ -275,7 +289,11 @@ impl CellGeometry {
                 changed |= n[k] != 0.0;
             }
         }
-        if changed { (Vector3::from(d) - self.h * n).into() } else { d }
+        if changed {
+            (Vector3::from(d) - self.h * n).into()
+        } else {
+            d
+        }
     }
 
     /// Periodic flags as used for geometry (in 2D, z is never periodic).
@@ -332,6 +350,6 @@ mod tests {
     fn area_in_two_dimensions_ignores_z() {
         let c = Cell::orthogonal([0.0, 0.0, -0.5], [3.0, 2.0, 0.5], [true; 3], Dim::Two);
         assert_eq!(c.volume(), 6.0);
-        assert!(CellGeometry::new(&c).unwrap().periodic()[2] == false);
+        assert!(!CellGeometry::new(&c).unwrap().periodic()[2]);
     }
 }

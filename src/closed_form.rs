@@ -23,7 +23,11 @@ pub struct ClosedFormInput {
 
 fn from_e_nu(e: f64, nu: f64, bulk: f64) -> Isotropic {
     // G = E / (2(1+ν)) by the 3D law and by the 2D law alike.
-    let shear = if e == 0.0 { 0.0 } else { e / (2.0 * (1.0 + nu)) };
+    let shear = if e == 0.0 {
+        0.0
+    } else {
+        e / (2.0 * (1.0 + nu))
+    };
     Isotropic {
         bulk,
         shear,

@@ -141,10 +141,16 @@ impl fmt::Display for ParseErrorKind {
             NonFinite { column } => write!(f, "`{column}` is NaN or infinite"),
             OutOfRange { column, why } => write!(f, "`{column}`: {why}"),
             DuplicateId { id, first_line } => {
-                write!(f, "particle id {id} appears twice (first at line {first_line})")
+                write!(
+                    f,
+                    "particle id {id} appears twice (first at line {first_line})"
+                )
             }
             NonPositiveRadius { id, radius } => {
-                write!(f, "particle {id} has radius {radius}: radii must be positive")
+                write!(
+                    f,
+                    "particle {id} has radius {radius}: radii must be positive"
+                )
             }
             OutsideBox {
                 id,

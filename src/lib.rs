@@ -19,11 +19,12 @@
 //! # Ok::<(), granmod::Error>(())
 //! ```
 
+pub mod analysis;
 pub mod cell;
 pub mod closed_form;
 pub mod contact;
-pub mod estimate;
 pub mod error;
+pub mod estimate;
 pub mod io;
 pub mod packing;
 pub mod report;

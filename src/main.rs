@@ -8,7 +8,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "granmod", version, about = "Micromechanics of granular packings from LAMMPS and LIGGGHTS dumps")]
+#[command(
+    name = "granmod",
+    version,
+    about = "Micromechanics of granular packings from LAMMPS and LIGGGHTS dumps"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -65,11 +69,19 @@ struct Network {
 }
 
 impl Network {
-    fn contacts(&self, p: &granmod::Packing) -> Result<(String, granmod::contact::Contacts), Error> {
+    fn contacts(
+        &self,
+        p: &granmod::Packing,
+    ) -> Result<(String, granmod::contact::Contacts), Error> {
         match &self.contacts_from {
             None => Ok((
                 "kd-tree".into(),
-                granmod::contact::detect(p, &granmod::contact::DetectOptions { tolerance: self.tol })?,
+                granmod::contact::detect(
+                    p,
+                    &granmod::contact::DetectOptions {
+                        tolerance: self.tol,
+                    },
+                )?,
             )),
             Some(path) => {
                 let layout = match &self.contact_columns {
@@ -78,9 +90,112 @@ impl Network {
                 };
                 let list = granmod::io::read_contacts(path, None, &layout)?;
                 let pairs = list.indices(p, path)?;
-                Ok((path.display().to_string(), granmod::contact::from_list(p, &pairs)?))
+                Ok((
+                    path.display().to_string(),
+                    granmod::contact::from_list(p, &pairs)?,
+                ))
             }
         }
+    }
+}
+
+/// The contact law, from flags.
+#[derive(clap::Args, Clone)]
+struct Law {
+    /// Linear law: normal stiffness (LAMMPS gran/hooke `Kn`).
+    #[arg(long)]
+    kn: Option<f64>,
+    /// Linear law: tangential stiffness (LAMMPS gran/hooke `Kt`).
+    #[arg(long)]
+    ks: Option<f64>,
+    /// Linear law: tangential stiffness as a ratio of kn.
+    #[arg(long, conflicts_with = "ks")]
+    ks_ratio: Option<f64>,
+    /// Hertz-Mindlin from Young's modulus and Poisson ratio, per type: `E:nu[,E:nu...]`.
+    #[arg(long, value_name = "E:NU,...", conflicts_with_all = ["kn", "ks", "ks_ratio"])]
+    hertz: Option<String>,
+    /// LAMMPS gran/hertz/history constants `Kn,Kt`.
+    #[arg(long, value_name = "KN,KT", conflicts_with_all = ["kn", "ks", "ks_ratio", "hertz"])]
+    hertz_lammps: Option<String>,
+}
+
+impl Law {
+    fn law(&self) -> Result<granmod::contact::ContactLaw, Error> {
+        use granmod::contact::ContactLaw;
+        use granmod::contact::law::{Material, Tangential};
+        let num = |s: &str, what: &str| -> Result<f64, Error> {
+            s.trim()
+                .parse::<f64>()
+                .map_err(|_| Error::Invalid(format!("{what}: `{s}` is not a number")))
+        };
+        let law = if let Some(spec) = &self.hertz {
+            let mut materials = Vec::new();
+            for part in spec.split(',') {
+                let (e, nu) = part
+                    .split_once(':')
+                    .ok_or_else(|| Error::Invalid(format!("--hertz `{part}`: expected E:nu")))?;
+                materials.push(Material {
+                    youngs_modulus: num(e, "--hertz E")?,
+                    poisson_ratio: num(nu, "--hertz nu")?,
+                });
+            }
+            ContactLaw::HertzMindlin { materials }
+        } else if let Some(spec) = &self.hertz_lammps {
+            let (kn, kt) = spec.split_once(',').ok_or_else(|| {
+                Error::Invalid(format!("--hertz-lammps `{spec}`: expected Kn,Kt"))
+            })?;
+            ContactLaw::HertzLammps {
+                kn: num(kn, "--hertz-lammps Kn")?,
+                kt: num(kt, "--hertz-lammps Kt")?,
+            }
+        } else if let Some(kn) = self.kn {
+            let ks = match (self.ks, self.ks_ratio) {
+                (Some(v), _) => Tangential::Value(v),
+                (None, Some(r)) => Tangential::Ratio(r),
+                (None, None) => {
+                    return Err(Error::Invalid("--kn needs --ks or --ks-ratio".into()));
+                }
+            };
+            ContactLaw::Linear { kn, ks }
+        } else {
+            return Err(Error::Invalid(
+                "give a contact law: --kn K --ks K (or --ks-ratio R), --hertz E:nu, or --hertz-lammps Kn,Kt".into(),
+            ));
+        };
+        law.validate()?;
+        Ok(law)
+    }
+}
+
+fn describe_law(law: &granmod::contact::ContactLaw) -> String {
+    use granmod::contact::ContactLaw;
+    use granmod::contact::law::Tangential;
+    match law {
+        ContactLaw::Linear {
+            kn,
+            ks: Tangential::Value(ks),
+        } => format!("linear, kn = {kn:e}, ks = {ks:e} (ks/kn = {:.4})", ks / kn),
+        ContactLaw::Linear {
+            kn,
+            ks: Tangential::Ratio(r),
+        } => format!("linear, kn = {kn:e}, ks = {r} kn"),
+        ContactLaw::HertzLammps { kn, kt } => format!(
+            "Hertz (LAMMPS gran/hertz/history Kn = {kn:e}, Kt = {kt:e}), tangent stiffness at the current overlap"
+        ),
+        ContactLaw::HertzMindlin { materials } => format!(
+            "Hertz-Mindlin tangent stiffness, {}",
+            materials
+                .iter()
+                .enumerate()
+                .map(|(k, m)| format!(
+                    "type {}: E = {:e}, nu = {}",
+                    k + 1,
+                    m.youngs_modulus,
+                    m.poisson_ratio
+                ))
+                .collect::<Vec<_>>()
+                .join("; ")
+        ),
     }
 }
 
@@ -101,6 +216,27 @@ enum Command {
         /// Print JSON instead of a table.
         #[arg(long)]
         json: bool,
+    },
+    /// The elastic estimates of Liao et al. (1997): Voigt, best fit, piece-wise; closed forms.
+    Analyze {
+        #[command(flatten)]
+        input: Input,
+        #[command(flatten)]
+        network: Network,
+        #[command(flatten)]
+        law: Law,
+        /// Which estimates: voigt,best-fit,piecewise,piecewise-energy.
+        #[arg(long, default_value = "voigt,best-fit,piecewise")]
+        estimates: String,
+        /// Local fabric policy for the piece-wise estimate: pinv, exclude, or regularize:LAMBDA.
+        #[arg(long, default_value = "pinv")]
+        local_policy: String,
+        /// Print the full record as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Print only the result (one line per estimate, or the JSON).
+        #[arg(long, short)]
+        quiet: bool,
     },
     /// Tile a periodic packing NX x NY x NZ times and write it as a dump (for large tests).
     Tile {
@@ -144,7 +280,10 @@ fn run(cli: Cli) -> Result<(), Error> {
         } => {
             let (_, p) = input.read()?;
             let (source, c) = network.contacts(&p)?;
-            let z = granmod::contact::Coordination::new(&c, granmod::contact::RattlerCriterion::default_for(p.dim()));
+            let z = granmod::contact::Coordination::new(
+                &c,
+                granmod::contact::RattlerCriterion::default_for(p.dim()),
+            );
             let v = granmod::volume::volumes(&p, granmod::volume::VolumeMethod::Cell)?;
             let summary = granmod::report::contacts::ContactSummary::new(&source, &p, &c, &z, &v);
             if let Some(path) = &csv {
@@ -159,9 +298,71 @@ fn run(cli: Cli) -> Result<(), Error> {
                 print!("{summary}");
             }
         }
+        Command::Analyze {
+            input,
+            network,
+            law,
+            estimates,
+            local_policy,
+            json,
+            quiet,
+        } => {
+            use granmod::estimate::fabric::LocalPolicy;
+            let law = law.law()?;
+            let local_policy = match local_policy.as_str() {
+                "pinv" | "pseudo-inverse" => LocalPolicy::PseudoInverse,
+                "exclude" => LocalPolicy::Exclude,
+                s => match s.strip_prefix("regularize:").map(str::parse::<f64>) {
+                    Some(Ok(l)) if l > 0.0 && l.is_finite() => LocalPolicy::Regularize(l),
+                    _ => {
+                        return Err(Error::Invalid(format!(
+                            "--local-policy {s}: expected pinv, exclude or regularize:LAMBDA with LAMBDA > 0"
+                        )));
+                    }
+                },
+            };
+            let (index, p) = input.read()?;
+            let (source, c) = network.contacts(&p)?;
+            let opts = granmod::analysis::AnalysisOptions {
+                law: law.clone(),
+                estimates: estimates.parse()?,
+                local_policy,
+                volume: granmod::volume::VolumeMethod::Cell,
+            };
+            let a = granmod::analysis::analyze(&p, &c, &opts)?;
+            if json {
+                let input = serde_json::json!({
+                    "file": input.file.display().to_string(),
+                    "frame": index,
+                    "timestep": p.timestep,
+                    "contacts_from": source,
+                });
+                let law = serde_json::to_value(&law).map_err(|e| Error::Invalid(e.to_string()))?;
+                println!(
+                    "{}",
+                    to_json(&granmod::report::analysis::to_json(&a, input, law))?
+                );
+            } else if quiet {
+                print!("{}", granmod::report::analysis::quiet(&a));
+            } else {
+                let header = format!(
+                    "granmod analyze {} (frame {index}, timestep {}; contacts: {source})",
+                    input.file.display(),
+                    p.timestep
+                );
+                print!(
+                    "{}",
+                    granmod::report::analysis::table(&a, &header, &describe_law(&law))
+                );
+            }
+        }
         Command::Tile { input, reps, out } => {
             let (_, p) = input.read()?;
-            let bad = || Error::Invalid(format!("--reps {reps}: expected NXxNYxNZ such as 4x4x4 (NXxNY in 2D)"));
+            let bad = || {
+                Error::Invalid(format!(
+                    "--reps {reps}: expected NXxNYxNZ such as 4x4x4 (NXxNY in 2D)"
+                ))
+            };
             let mut r = [1usize; 3];
             let parts: Vec<&str> = reps.split('x').collect();
             if parts.len() != p.dim().n() {

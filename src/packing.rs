@@ -113,7 +113,11 @@ impl Packing {
 
     /// A map from particle id to index in this packing.
     pub fn index_by_id(&self) -> HashMap<u64, usize> {
-        self.ids.iter().enumerate().map(|(i, id)| (*id, i)).collect()
+        self.ids
+            .iter()
+            .enumerate()
+            .map(|(i, id)| (*id, i))
+            .collect()
     }
 
     /// The column named `name`, if the dump had it.

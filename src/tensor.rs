@@ -163,7 +163,10 @@ impl Tensor4 {
     }
 
     /// `T` with each component permuted by `p(i,j,k,l)`.
-    fn permuted(&self, p: impl Fn(usize, usize, usize, usize) -> (usize, usize, usize, usize)) -> Tensor4 {
+    fn permuted(
+        &self,
+        p: impl Fn(usize, usize, usize, usize) -> (usize, usize, usize, usize),
+    ) -> Tensor4 {
         Tensor4::from_fn(self.dim, |i, j, k, l| {
             let (a, b, c, d) = p(i, j, k, l);
             self.get(a, b, c, d)
@@ -173,13 +176,18 @@ impl Tensor4 {
     /// The part symmetric in `(ij)` and in `(kl)`.
     pub fn minor_symmetrized(&self) -> Tensor4 {
         Tensor4::from_fn(self.dim, |i, j, k, l| {
-            0.25 * (self.get(i, j, k, l) + self.get(j, i, k, l) + self.get(i, j, l, k) + self.get(j, i, l, k))
+            0.25 * (self.get(i, j, k, l)
+                + self.get(j, i, k, l)
+                + self.get(i, j, l, k)
+                + self.get(j, i, l, k))
         })
     }
 
     /// The part symmetric under `(ij) ↔ (kl)`.
     pub fn major_symmetrized(&self) -> Tensor4 {
-        Tensor4::from_fn(self.dim, |i, j, k, l| 0.5 * (self.get(i, j, k, l) + self.get(k, l, i, j)))
+        Tensor4::from_fn(self.dim, |i, j, k, l| {
+            0.5 * (self.get(i, j, k, l) + self.get(k, l, i, j))
+        })
     }
 
     /// The size of each symmetry defect.
@@ -207,8 +215,18 @@ impl Tensor4 {
         let mut tmp = Mat::zeros(d * d, d * d);
         faer::linalg::matmul::matmul(&mut tmp, Accum::Replace, &rr, &self.m, 1.0, Par::Seq);
         let mut out = Mat::zeros(d * d, d * d);
-        faer::linalg::matmul::matmul(&mut out, Accum::Replace, &tmp, rr.transpose(), 1.0, Par::Seq);
-        Tensor4 { dim: self.dim, m: out }
+        faer::linalg::matmul::matmul(
+            &mut out,
+            Accum::Replace,
+            &tmp,
+            rr.transpose(),
+            1.0,
+            Par::Seq,
+        );
+        Tensor4 {
+            dim: self.dim,
+            m: out,
+        }
     }
 
     /// The Mandel matrix of the minor-symmetrized tensor (`6 × 6`, `3 × 3` in 2D).
@@ -254,7 +272,10 @@ impl Isotropic {
                 if den == 0.0 {
                     (0.0, 0.0)
                 } else {
-                    (9.0 * bulk * shear / den, (3.0 * bulk - 2.0 * shear) / (2.0 * den))
+                    (
+                        9.0 * bulk * shear / den,
+                        (3.0 * bulk - 2.0 * shear) / (2.0 * den),
+                    )
                 }
             }
             Dim::Two => {
@@ -423,7 +444,10 @@ impl SymTensor4 {
                         let top = vals.iter().copied().fold(0.0, f64::max);
                         let keep: Vec<usize> = (0..m).filter(|&i| vals[i] <= 1e-10 * top).collect();
                         let u = e.U();
-                        (Mat::from_fn(m, keep.len(), |r, c| u[(r, keep[c])]), m - keep.len())
+                        (
+                            Mat::from_fn(m, keep.len(), |r, c| u[(r, keep[c])]),
+                            m - keep.len(),
+                        )
                     }
                     Err(_) => (Mat::identity(m, m), 0),
                 }
@@ -461,7 +485,11 @@ impl SymTensor4 {
                         }
                     }
                 }
-                condition = if smallest.is_finite() { top / smallest } else { f64::INFINITY };
+                condition = if smallest.is_finite() {
+                    top / smallest
+                } else {
+                    f64::INFINITY
+                };
             } else {
                 dropped = k;
             }

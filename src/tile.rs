@@ -22,7 +22,9 @@ pub fn tile(p: &Packing, reps: [usize; 3]) -> Result<Packing> {
     }
     let copies = reps[0] * reps[1] * reps[2];
     let n = p.len();
-    let total = n.checked_mul(copies).ok_or_else(|| Error::Invalid("tiled packing too large".into()))?;
+    let total = n
+        .checked_mul(copies)
+        .ok_or_else(|| Error::Invalid("tiled packing too large".into()))?;
     let wrapped = p.wrapped();
     let max_id = p.ids.iter().copied().max().unwrap_or(0);
     let mut out = Packing {
@@ -54,7 +56,11 @@ pub fn tile(p: &Packing, reps: [usize; 3]) -> Result<Packing> {
                     out.ids.push(p.ids[i] + copy * max_id);
                     out.types.push(p.types[i]);
                     let x = wrapped[i];
-                    let z = if p.dim() == Dim::Two { x[2] } else { x[2] + s[2] };
+                    let z = if p.dim() == Dim::Two {
+                        x[2]
+                    } else {
+                        x[2] + s[2]
+                    };
                     out.positions.push([x[0] + s[0], x[1] + s[1], z]);
                     out.radii.push(p.radii[i]);
                 }

@@ -79,8 +79,11 @@ pub fn hull_volume(packing: &Packing) -> Result<f64> {
             }
         }
     }
-    let hull = ConvexPolyhedron::from_convex_hull(&pts)
-        .ok_or_else(|| Error::Invalid("the convex hull of the particles is degenerate (too few or coplanar particles)".into()))?;
+    let hull = ConvexPolyhedron::from_convex_hull(&pts).ok_or_else(|| {
+        Error::Invalid(
+            "the convex hull of the particles is degenerate (too few or coplanar particles)".into(),
+        )
+    })?;
     Ok(hull.mass_properties(1.0).mass())
 }
 
@@ -89,18 +92,26 @@ pub fn volumes(packing: &Packing, method: VolumeMethod) -> Result<Volumes> {
     let total = match method {
         VolumeMethod::Cell => packing.cell.volume(),
         VolumeMethod::ConvexHull => {
-            if packing.cell.periodic()[..packing.dim().n()].iter().any(|p| *p) {
+            if packing.cell.periodic()[..packing.dim().n()]
+                .iter()
+                .any(|p| *p)
+            {
                 return Err(Error::Invalid(
-                    "a convex-hull volume needs a non-periodic packing; this cell is periodic".into(),
+                    "a convex-hull volume needs a non-periodic packing; this cell is periodic"
+                        .into(),
                 ));
             }
             hull_volume(packing)?
         }
     };
-    let v: Vec<f64> = (0..packing.len()).map(|i| packing.solid_volume_of(i)).collect();
+    let v: Vec<f64> = (0..packing.len())
+        .map(|i| packing.solid_volume_of(i))
+        .collect();
     let solid: f64 = v.iter().sum();
     if !(solid > 0.0) {
-        return Err(Error::Invalid("the packing has no solid volume (no particles)".into()));
+        return Err(Error::Invalid(
+            "the packing has no solid volume (no particles)".into(),
+        ));
     }
     // V^a = v^a (1+e) = v^a V / Σv: written as a ratio so that Σ V^a = V to rounding.
     let scale = total / solid;

@@ -6,7 +6,9 @@ use granmod::io::{FrameSelection, LocalLayout, ReadOptions, read_contacts, read_
 use std::path::PathBuf;
 
 fn path(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/bad_inputs").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/bad_inputs")
+        .join(name)
 }
 
 /// Read every frame of `name`; return the first error.
@@ -26,7 +28,8 @@ fn first_error(name: &str) -> granmod::Error {
     }
     if n == 0 {
         // An empty file: reading one frame must fail.
-        return read_packing(&p, FrameSelection::First, &ReadOptions::default()).expect_err("no frame");
+        return read_packing(&p, FrameSelection::First, &ReadOptions::default())
+            .expect_err("no frame");
     }
     panic!("{name}: read {n} frames without an error");
 }
@@ -36,51 +39,196 @@ macro_rules! bad {
         #[test]
         fn $test() {
             let e = first_error($file);
-            let kind = e.parse_kind().unwrap_or_else(|| panic!("not a parse error: {e}"));
-            assert!(matches!(kind, $pat), "{}: unexpected error kind: {e}", $file);
+            let kind = e
+                .parse_kind()
+                .unwrap_or_else(|| panic!("not a parse error: {e}"));
+            assert!(
+                matches!(kind, $pat),
+                "{}: unexpected error kind: {e}",
+                $file
+            );
             assert_eq!(e.line(), Some($line), "{}: wrong line in `{e}`", $file);
         }
     };
 }
 
-bad!(truncated_atoms, "truncated_atoms.dump", 12, K::Truncated { .. });
-bad!(truncated_header, "truncated_header.dump", 5, K::Truncated { .. });
+bad!(
+    truncated_atoms,
+    "truncated_atoms.dump",
+    12,
+    K::Truncated { .. }
+);
+bad!(
+    truncated_header,
+    "truncated_header.dump",
+    5,
+    K::Truncated { .. }
+);
 bad!(truncated_box, "truncated_box.dump", 7, K::Truncated { .. });
-bad!(count_too_high, "count_too_high.dump", 13, K::CountMismatch { declared: 4, found: 3 });
-bad!(count_too_low, "count_too_low.dump", 12, K::CountMismatch { declared: 2, found: 3 });
-bad!(missing_coordinates, "missing_coordinates.dump", 9, K::MissingColumn { .. });
-bad!(missing_radius, "missing_radius.dump", 9, K::MissingColumn { .. });
+bad!(
+    count_too_high,
+    "count_too_high.dump",
+    13,
+    K::CountMismatch {
+        declared: 4,
+        found: 3
+    }
+);
+bad!(
+    count_too_low,
+    "count_too_low.dump",
+    12,
+    K::CountMismatch {
+        declared: 2,
+        found: 3
+    }
+);
+bad!(
+    missing_coordinates,
+    "missing_coordinates.dump",
+    9,
+    K::MissingColumn { .. }
+);
+bad!(
+    missing_radius,
+    "missing_radius.dump",
+    9,
+    K::MissingColumn { .. }
+);
 bad!(not_a_number, "not_a_number.dump", 11, K::NotANumber { .. });
 bad!(nan_value, "nan_value.dump", 11, K::NonFinite { .. });
-bad!(infinite_value, "infinite_value.dump", 12, K::NonFinite { .. });
+bad!(
+    infinite_value,
+    "infinite_value.dump",
+    12,
+    K::NonFinite { .. }
+);
 bad!(huge_value, "huge_value.dump", 11, K::NonFinite { .. });
-bad!(duplicate_id, "duplicate_id.dump", 12, K::DuplicateId { id: 1, first_line: 10 });
-bad!(zero_radius, "zero_radius.dump", 11, K::NonPositiveRadius { id: 2, .. });
-bad!(negative_radius, "negative_radius.dump", 12, K::NonPositiveRadius { id: 3, .. });
-bad!(negative_diameter, "negative_diameter.dump", 11, K::NonPositiveRadius { id: 2, .. });
-bad!(outside_fixed_box, "outside_fixed_box.dump", 11, K::OutsideBox { id: 2, axis: 'z', .. });
-bad!(unknown_box_format, "unknown_box_format.dump", 5, K::UnknownBoxFormat { .. });
-bad!(bad_boundary_flag, "bad_boundary_flag.dump", 5, K::UnknownBoxFormat { .. });
-bad!(box_line_wrong_count, "box_line_wrong_count.dump", 7, K::UnknownBoxFormat { .. });
-bad!(inverted_box, "inverted_box.dump", 8, K::DegenerateBox { .. });
-bad!(column_count, "column_count.dump", 11, K::ColumnCount { expected: 6, found: 5 });
-bad!(negative_count, "negative_count.dump", 4, K::OutOfRange { .. });
-bad!(fractional_id, "fractional_id.dump", 11, K::OutOfRange { .. });
+bad!(
+    duplicate_id,
+    "duplicate_id.dump",
+    12,
+    K::DuplicateId {
+        id: 1,
+        first_line: 10
+    }
+);
+bad!(
+    zero_radius,
+    "zero_radius.dump",
+    11,
+    K::NonPositiveRadius { id: 2, .. }
+);
+bad!(
+    negative_radius,
+    "negative_radius.dump",
+    12,
+    K::NonPositiveRadius { id: 3, .. }
+);
+bad!(
+    negative_diameter,
+    "negative_diameter.dump",
+    11,
+    K::NonPositiveRadius { id: 2, .. }
+);
+bad!(
+    outside_fixed_box,
+    "outside_fixed_box.dump",
+    11,
+    K::OutsideBox {
+        id: 2,
+        axis: 'z',
+        ..
+    }
+);
+bad!(
+    unknown_box_format,
+    "unknown_box_format.dump",
+    5,
+    K::UnknownBoxFormat { .. }
+);
+bad!(
+    bad_boundary_flag,
+    "bad_boundary_flag.dump",
+    5,
+    K::UnknownBoxFormat { .. }
+);
+bad!(
+    box_line_wrong_count,
+    "box_line_wrong_count.dump",
+    7,
+    K::UnknownBoxFormat { .. }
+);
+bad!(
+    inverted_box,
+    "inverted_box.dump",
+    8,
+    K::DegenerateBox { .. }
+);
+bad!(
+    column_count,
+    "column_count.dump",
+    11,
+    K::ColumnCount {
+        expected: 6,
+        found: 5
+    }
+);
+bad!(
+    negative_count,
+    "negative_count.dump",
+    4,
+    K::OutOfRange { .. }
+);
+bad!(
+    fractional_id,
+    "fractional_id.dump",
+    11,
+    K::OutOfRange { .. }
+);
 bad!(no_timestep, "no_timestep.dump", 7, K::UnexpectedItem { .. });
 bad!(bad_timestep, "bad_timestep.dump", 2, K::NotANumber { .. });
-bad!(unknown_item, "unknown_item.dump", 3, K::UnexpectedItem { .. });
-bad!(atoms_before_box, "atoms_before_box.dump", 5, K::UnexpectedItem { .. });
+bad!(
+    unknown_item,
+    "unknown_item.dump",
+    3,
+    K::UnexpectedItem { .. }
+);
+bad!(
+    atoms_before_box,
+    "atoms_before_box.dump",
+    5,
+    K::UnexpectedItem { .. }
+);
 bad!(stray_text, "stray_text.dump", 1, K::UnexpectedItem { .. });
-bad!(mixed_frames, "mixed_frames.dump", 13, K::UnexpectedItem { .. });
+bad!(
+    mixed_frames,
+    "mixed_frames.dump",
+    13,
+    K::UnexpectedItem { .. }
+);
 bad!(binary_garbage, "binary_garbage.dump", 1, K::NotText);
-bad!(corrupt_gzip, "corrupt.dump.gz", 1, K::Other(_) | K::NotText | K::Truncated { .. });
-bad!(empty_file, "empty.dump", 0, K::NoSuchFrame { available: 0, .. });
+bad!(
+    corrupt_gzip,
+    "corrupt.dump.gz",
+    1,
+    K::Other(_) | K::NotText | K::Truncated { .. }
+);
+bad!(
+    empty_file,
+    "empty.dump",
+    0,
+    K::NoSuchFrame { available: 0, .. }
+);
 
 #[test]
 fn frame_index_beyond_the_end() {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/odd_inputs/crlf.dump");
     let e = read_packing(&p, FrameSelection::Index(3), &ReadOptions::default()).unwrap_err();
-    assert!(matches!(e.parse_kind(), Some(K::NoSuchFrame { available: 1, .. })), "{e}");
+    assert!(
+        matches!(e.parse_kind(), Some(K::NoSuchFrame { available: 1, .. })),
+        "{e}"
+    );
 }
 
 #[test]
@@ -95,21 +243,40 @@ fn contact_dump_naming_unknown_ids() {
     let c = read_contacts(&p, None, &LocalLayout::Auto).unwrap();
     assert_eq!(c.len(), 2);
     let e = c.indices(&packing, &p).unwrap_err();
-    assert!(matches!(e.parse_kind(), Some(K::UnknownId { id: 7 })), "{e}");
+    assert!(
+        matches!(e.parse_kind(), Some(K::UnknownId { id: 7 })),
+        "{e}"
+    );
     assert_eq!(e.line(), Some(11));
 }
 
 #[test]
 fn particle_dump_read_as_contacts_and_back() {
     let e = read_contacts(&path("missing_radius.dump"), None, &LocalLayout::Auto).unwrap_err();
-    assert!(matches!(e.parse_kind(), Some(K::UnexpectedItem { .. })), "{e}");
-    let e = read_packing(&path("unknown_contact_id.local"), FrameSelection::First, &ReadOptions::default()).unwrap_err();
-    assert!(matches!(e.parse_kind(), Some(K::UnexpectedItem { .. })), "{e}");
+    assert!(
+        matches!(e.parse_kind(), Some(K::UnexpectedItem { .. })),
+        "{e}"
+    );
+    let e = read_packing(
+        &path("unknown_contact_id.local"),
+        FrameSelection::First,
+        &ReadOptions::default(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(e.parse_kind(), Some(K::UnexpectedItem { .. })),
+        "{e}"
+    );
 }
 
 #[test]
 fn missing_file_is_an_io_error_naming_it() {
-    let e = read_packing(&path("no_such_file.dump"), FrameSelection::First, &ReadOptions::default()).unwrap_err();
+    let e = read_packing(
+        &path("no_such_file.dump"),
+        FrameSelection::First,
+        &ReadOptions::default(),
+    )
+    .unwrap_err();
     assert!(matches!(e, granmod::Error::Io { .. }));
     assert!(e.to_string().contains("no_such_file.dump"));
 }
@@ -119,5 +286,8 @@ fn truncated_gzip() {
     // Where the stream breaks depends on the decoder's buffering; the kind must be Truncated.
     let e = first_error("truncated.dump.gz");
     assert!(matches!(e.parse_kind(), Some(K::Truncated { .. })), "{e}");
-    assert!(e.to_string().contains("compressed stream ends early"), "{e}");
+    assert!(
+        e.to_string().contains("compressed stream ends early"),
+        "{e}"
+    );
 }

@@ -37,7 +37,17 @@ fn brute_force(p: &Packing, tol: f64, m: i32) -> BTreeSet<Key> {
                             continue;
                         }
                         let s = p.cell.image_shift(im);
-                        let d: Vec<f64> = (0..3).map(|k| w[b][k] + if p.dim() == Dim::Two && k == 2 { 0.0 } else { s[k] } - w[a][k]).collect();
+                        let d: Vec<f64> = (0..3)
+                            .map(|k| {
+                                w[b][k]
+                                    + if p.dim() == Dim::Two && k == 2 {
+                                        0.0
+                                    } else {
+                                        s[k]
+                                    }
+                                    - w[a][k]
+                            })
+                            .collect();
                         let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
                         if len <= p.radii[a] + p.radii[b] + tol && len > 0.0 {
                             out.insert((a, b, im));
@@ -62,41 +72,51 @@ fn arb_packing() -> impl Strategy<Value = (Packing, f64)> {
         0u64..u64::MAX,
         0.0f64..0.2,
     )
-        .prop_map(|(n, two_d, triclinic, size, tilt, periodic, ratio, seed, tol)| {
-            let dim = if two_d { Dim::Two } else { Dim::Three };
-            let l = [size, size * 1.3, size * 0.8];
-            let t = if triclinic { tilt } else { [0.0; 3] };
-            let edges = [[l[0], 0.0, 0.0], [t[0] * l[0], l[1], 0.0], [t[1] * l[0], t[2] * l[1], l[2]]];
-            let cell = Cell::triclinic([-1.0, 0.5, 2.0], edges, periodic, dim);
-            // A small deterministic generator so that shrinking keeps the seed.
-            let mut s = seed | 1;
-            let mut next = move || {
-                s ^= s << 13;
-                s ^= s >> 7;
-                s ^= s << 17;
-                (s >> 11) as f64 / (1u64 << 53) as f64
-            };
-            let g = CellGeometry::new(&cell).unwrap();
-            let mut pos = Vec::new();
-            let mut rad = Vec::new();
-            for _ in 0..n {
-                let f = [next(), next(), if two_d { 0.0 } else { next() }];
-                let mut x = g.to_cartesian(f);
-                if two_d {
-                    x[2] = 0.0;
-                }
-                // Some positions outside the primary cell along periodic axes.
-                for k in 0..3 {
-                    if periodic[k] && next() < 0.2 {
-                        let sh = cell.image_shift([(k == 0) as i32 * 2, (k == 1) as i32 * -1, (k == 2 && !two_d) as i32]);
-                        x = [x[0] + sh[0], x[1] + sh[1], x[2] + sh[2]];
+        .prop_map(
+            |(n, two_d, triclinic, size, tilt, periodic, ratio, seed, tol)| {
+                let dim = if two_d { Dim::Two } else { Dim::Three };
+                let l = [size, size * 1.3, size * 0.8];
+                let t = if triclinic { tilt } else { [0.0; 3] };
+                let edges = [
+                    [l[0], 0.0, 0.0],
+                    [t[0] * l[0], l[1], 0.0],
+                    [t[1] * l[0], t[2] * l[1], l[2]],
+                ];
+                let cell = Cell::triclinic([-1.0, 0.5, 2.0], edges, periodic, dim);
+                // A small deterministic generator so that shrinking keeps the seed.
+                let mut s = seed | 1;
+                let mut next = move || {
+                    s ^= s << 13;
+                    s ^= s >> 7;
+                    s ^= s << 17;
+                    (s >> 11) as f64 / (1u64 << 53) as f64
+                };
+                let g = CellGeometry::new(&cell).unwrap();
+                let mut pos = Vec::new();
+                let mut rad = Vec::new();
+                for _ in 0..n {
+                    let f = [next(), next(), if two_d { 0.0 } else { next() }];
+                    let mut x = g.to_cartesian(f);
+                    if two_d {
+                        x[2] = 0.0;
                     }
+                    // Some positions outside the primary cell along periodic axes.
+                    for k in 0..3 {
+                        if periodic[k] && next() < 0.2 {
+                            let sh = cell.image_shift([
+                                (k == 0) as i32 * 2,
+                                -((k == 1) as i32),
+                                (k == 2 && !two_d) as i32,
+                            ]);
+                            x = [x[0] + sh[0], x[1] + sh[1], x[2] + sh[2]];
+                        }
+                    }
+                    pos.push(x);
+                    rad.push(0.3 * (1.0 + (ratio - 1.0) * next().powi(4)) / ratio.sqrt());
                 }
-                pos.push(x);
-                rad.push(0.3 * (1.0 + (ratio - 1.0) * next().powi(4)) / ratio.sqrt());
-            }
-            (Packing::new(cell, pos, rad), tol)
-        })
+                (Packing::new(cell, pos, rad), tol)
+            },
+        )
 }
 
 proptest! {
@@ -139,13 +159,23 @@ fn output_is_independent_of_thread_count() {
     for i in 0..6 {
         for j in 0..6 {
             for k in 0..6 {
-                pos.push([i as f64 + 0.01 * (j as f64), j as f64 + 0.013 * k as f64, k as f64 + 0.007 * i as f64]);
+                pos.push([
+                    i as f64 + 0.01 * (j as f64),
+                    j as f64 + 0.013 * k as f64,
+                    k as f64 + 0.007 * i as f64,
+                ]);
             }
         }
     }
     let p = Packing::new(cell, pos, vec![0.51; 216]);
-    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-    let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let two = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
     let a = one.install(|| detect(&p, &DetectOptions::default()).unwrap());
     let b = two.install(|| detect(&p, &DetectOptions::default()).unwrap());
     assert_eq!(a, b);

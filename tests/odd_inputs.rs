@@ -6,7 +6,9 @@ use granmod::io::{DumpReader, FrameSelection, ReadOptions, read_packing};
 use std::path::PathBuf;
 
 fn path(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/odd_inputs").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/odd_inputs")
+        .join(name)
 }
 
 /// The particles every file in the folder describes, by id: position and radius.
@@ -27,7 +29,10 @@ fn check(name: &str) -> granmod::Packing {
         let i = by_id[&id];
         let w = p.wrapped()[i];
         for k in 0..3 {
-            assert!((w[k] - x[k]).abs() < 1e-12, "{name}: particle {id} at {w:?}, expected {x:?}");
+            assert!(
+                (w[k] - x[k]).abs() < 1e-12,
+                "{name}: particle {id} at {w:?}, expected {x:?}"
+            );
         }
         assert!((p.radii[i] - r).abs() < 1e-12, "{name}: radius of {id}");
     }
@@ -98,7 +103,10 @@ fn unwrapped_coordinates_wrap_into_the_cell() {
 #[test]
 fn concatenated_gzip_members_are_all_read() {
     let r = DumpReader::open(&path("concatenated.dump.gz")).unwrap();
-    let frames: Vec<_> = r.packings(FrameSelection::All, ReadOptions::default()).collect::<Result<_, _>>().unwrap();
+    let frames: Vec<_> = r
+        .packings(FrameSelection::All, ReadOptions::default())
+        .collect::<Result<_, _>>()
+        .unwrap();
     assert_eq!(frames.len(), 2);
     assert_eq!(frames[1].1.timestep, 6);
     let (_, last) = DumpReader::open(&path("concatenated.dump.gz"))

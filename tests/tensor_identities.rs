@@ -11,18 +11,31 @@ use granmod::packing::Packing;
 use granmod::tensor::Isotropic;
 
 fn rel(a: f64, b: f64) -> f64 {
-    if a == b { 0.0 } else { (a - b).abs() / a.abs().max(b.abs()) }
+    if a == b {
+        0.0
+    } else {
+        (a - b).abs() / a.abs().max(b.abs())
+    }
 }
 
 fn assert_moduli(got: Isotropic, want: Isotropic, tol: f64, what: &str) {
     // ν is a ratio that can be zero (Ks = Kn): compare it absolutely.
-    assert!((got.poisson - want.poisson).abs() < tol, "{what}: nu = {}, closed form {}", got.poisson, want.poisson);
+    assert!(
+        (got.poisson - want.poisson).abs() < tol,
+        "{what}: nu = {}, closed form {}",
+        got.poisson,
+        want.poisson
+    );
     for (g, w, name) in [
         (got.bulk, want.bulk, "B"),
         (got.shear, want.shear, "G"),
         (got.youngs, want.youngs, "E"),
     ] {
-        assert!(rel(g, w) < tol, "{what}: {name} = {g:e}, closed form {w:e}, rel {:e}", rel(g, w));
+        assert!(
+            rel(g, w) < tol,
+            "{what}: {name} = {g:e}, closed form {w:e}, rel {:e}",
+            rel(g, w)
+        );
     }
 }
 
@@ -38,7 +51,9 @@ fn icosahedron() -> Vec<[f64; 3]> {
         }
     }
     let n = (1.0 + p * p).sqrt();
-    v.into_iter().map(|x| [x[0] / n, x[1] / n, x[2] / n]).collect()
+    v.into_iter()
+        .map(|x| [x[0] / n, x[1] / n, x[2] / n])
+        .collect()
 }
 
 fn hexagon() -> Vec<[f64; 3]> {
@@ -92,11 +107,21 @@ fn check_closed_forms(dim: Dim, normals: &[[f64; 3]]) {
             r,
         };
         let v = voigt(&net);
-        assert_moduli(v.moduli, closed_form::voigt(dim, x), 1e-12, &format!("Voigt {dim:?} ks/kn={ratio}"));
+        assert_moduli(
+            v.moduli,
+            closed_form::voigt(dim, x),
+            1e-12,
+            &format!("Voigt {dim:?} ks/kn={ratio}"),
+        );
         assert!(v.anisotropy < 1e-12, "Voigt anisotropy {}", v.anisotropy);
         let f = fabric::global(&net).unwrap();
         let b = best_fit(&net, &f);
-        assert_moduli(b.moduli, closed_form::best_fit(dim, x), 1e-12, &format!("best fit {dim:?} ks/kn={ratio}"));
+        assert_moduli(
+            b.moduli,
+            closed_form::best_fit(dim, x),
+            1e-12,
+            &format!("best fit {dim:?} ks/kn={ratio}"),
+        );
     }
 }
 
@@ -117,12 +142,21 @@ fn crystal(dim: Dim, cells: usize) -> Packing {
     let cell = match dim {
         Dim::Three => {
             let a = 2.0 * r * 2f64.sqrt();
-            let basis = [[0.0, 0.0, 0.0], [0.5, 0.5, 0.0], [0.5, 0.0, 0.5], [0.0, 0.5, 0.5]];
+            let basis = [
+                [0.0, 0.0, 0.0],
+                [0.5, 0.5, 0.0],
+                [0.5, 0.0, 0.5],
+                [0.0, 0.5, 0.5],
+            ];
             for i in 0..cells {
                 for j in 0..cells {
                     for k in 0..cells {
                         for b in basis {
-                            pos.push([(i as f64 + b[0]) * a, (j as f64 + b[1]) * a, (k as f64 + b[2]) * a]);
+                            pos.push([
+                                (i as f64 + b[0]) * a,
+                                (j as f64 + b[1]) * a,
+                                (k as f64 + b[2]) * a,
+                            ]);
                         }
                     }
                 }
@@ -138,14 +172,25 @@ fn crystal(dim: Dim, cells: usize) -> Packing {
                     pos.push([(i as f64 + 0.5 * (j % 2) as f64) * a, j as f64 * h, 0.0]);
                 }
             }
-            Cell::orthogonal([0.0, 0.0, -0.5], [2.0 * cells as f64 * a, 2.0 * cells as f64 * h, 0.5], [true; 3], dim)
+            Cell::orthogonal(
+                [0.0, 0.0, -0.5],
+                [2.0 * cells as f64 * a, 2.0 * cells as f64 * h, 0.5],
+                [true; 3],
+                dim,
+            )
         }
     };
     let n = pos.len();
     Packing::new(cell, pos, vec![r; n])
 }
 
-fn network_of<'a>(p: &Packing, c: &'a [Contact], kn: &'a [f64], ks: &'a [f64], lv: &'a [f64]) -> Network<'a> {
+fn network_of<'a>(
+    p: &Packing,
+    c: &'a [Contact],
+    kn: &'a [f64],
+    ks: &'a [f64],
+    lv: &'a [f64],
+) -> Network<'a> {
     Network {
         dim: p.dim(),
         volume: p.cell.volume(),
@@ -170,7 +215,10 @@ fn piecewise_equals_best_fit_when_local_fabrics_are_equal() {
         let ks = vec![3e4; c.len()];
         let net = network_of(&p, &c.list, &kn, &ks, &vol.local);
         let bf = best_fit(&net, &fabric::global(&net).unwrap());
-        for form in [piecewise::PiecewiseForm::Paper, piecewise::PiecewiseForm::EnergyConsistent] {
+        for form in [
+            piecewise::PiecewiseForm::Paper,
+            piecewise::PiecewiseForm::EnergyConsistent,
+        ] {
             let local = fabric::local(&net, Default::default());
             let pw = piecewise::piecewise(&net, &local, form);
             let d = (&pw.raw.m - &bf.raw.m).norm_l2() / bf.raw.m.norm_l2();
@@ -186,13 +234,23 @@ fn piecewise_equals_best_fit_when_local_fabrics_are_equal() {
                 ks: 3e4,
                 r: 0.5,
             };
-            assert_moduli(bf.moduli, closed_form::best_fit(dim, x), 1e-12, "triangular lattice");
+            assert_moduli(
+                bf.moduli,
+                closed_form::best_fit(dim, x),
+                1e-12,
+                "triangular lattice",
+            );
         }
     }
 }
 
 /// A random periodic packing with contacts from a tolerance (no engine needed).
-fn random_packing(seed: u64, n: usize, dim: Dim, tol: f64) -> (Packing, granmod::contact::Contacts) {
+fn random_packing(
+    seed: u64,
+    n: usize,
+    dim: Dim,
+    tol: f64,
+) -> (Packing, granmod::contact::Contacts) {
     let mut s = seed | 1;
     let mut next = move || {
         s ^= s << 13;
@@ -201,8 +259,21 @@ fn random_packing(seed: u64, n: usize, dim: Dim, tol: f64) -> (Packing, granmod:
         (s >> 11) as f64 / (1u64 << 53) as f64
     };
     let l = 6.0;
-    let cell = Cell::orthogonal([0.0, 0.0, if dim == Dim::Two { -0.5 } else { 0.0 }], [l, l, if dim == Dim::Two { 0.5 } else { l }], [true; 3], dim);
-    let pos: Vec<[f64; 3]> = (0..n).map(|_| [l * next(), l * next(), if dim == Dim::Two { 0.0 } else { l * next() }]).collect();
+    let cell = Cell::orthogonal(
+        [0.0, 0.0, if dim == Dim::Two { -0.5 } else { 0.0 }],
+        [l, l, if dim == Dim::Two { 0.5 } else { l }],
+        [true; 3],
+        dim,
+    );
+    let pos: Vec<[f64; 3]> = (0..n)
+        .map(|_| {
+            [
+                l * next(),
+                l * next(),
+                if dim == Dim::Two { 0.0 } else { l * next() },
+            ]
+        })
+        .collect();
     let rad: Vec<f64> = (0..n).map(|_| 0.4 + 0.3 * next()).collect();
     let p = Packing::new(cell, pos, rad);
     let c = detect(&p, &DetectOptions { tolerance: tol }).unwrap();
@@ -231,7 +302,10 @@ fn volume_average_of_local_fabrics_is_the_fabric() {
         let scale = f.f[0][0].abs();
         for i in 0..3 {
             for j in 0..3 {
-                assert!((avg[i][j] - f.f[i][j]).abs() < 1e-12 * scale, "{dim:?} F[{i}][{j}]");
+                assert!(
+                    (avg[i][j] - f.f[i][j]).abs() < 1e-12 * scale,
+                    "{dim:?} F[{i}][{j}]"
+                );
             }
         }
     }
@@ -257,20 +331,41 @@ fn average_strain_of_an_affine_field_is_that_strain() {
         let local = fabric::local(&net, fabric::LocalPolicy::Exclude);
         // Eqn 21 is exact only when every particle's own fit is exact: all regular.
         let got_local = kinematics::average_strain_piecewise(&net, &local, &delta);
-        let all_regular = local.counts.singular + local.counts.ill_conditioned + local.counts.no_contacts == 0;
-        assert!(all_regular, "{dim:?}: the test packing must have only regular local fabrics: {:?}", local.counts);
+        let all_regular =
+            local.counts.singular + local.counts.ill_conditioned + local.counts.no_contacts == 0;
+        assert!(
+            all_regular,
+            "{dim:?}: the test packing must have only regular local fabrics: {:?}",
+            local.counts
+        );
         for i in 0..d {
             for j in 0..d {
-                assert!((got[i][j] - eps[i][j]).abs() < 1e-15, "eqn 9 {dim:?} [{i}][{j}]: {} vs {}", got[i][j], eps[i][j]);
-                assert!((got_local[i][j] - eps[i][j]).abs() < 1e-14, "eqn 21 {dim:?}");
+                assert!(
+                    (got[i][j] - eps[i][j]).abs() < 1e-15,
+                    "eqn 9 {dim:?} [{i}][{j}]: {} vs {}",
+                    got[i][j],
+                    eps[i][j]
+                );
+                assert!(
+                    (got_local[i][j] - eps[i][j]).abs() < 1e-14,
+                    "eqn 21 {dim:?}"
+                );
             }
         }
         // Mean-field forces for a stress do the work of the stress (eqn 3 with eqn 9): for any
         // strain, (1/V) Σ f·Δ = σ:ε.
         let sigma = [[2.0, 0.3, 0.1], [0.3, -1.0, 0.2], [0.1, 0.2, 0.5]];
         let forces = kinematics::mean_field_forces(&net, &f.a, &sigma);
-        let work: f64 = forces.iter().zip(&delta).map(|(f, dl)| f[0] * dl[0] + f[1] * dl[1] + f[2] * dl[2]).sum::<f64>() / vol.total;
-        let se: f64 = (0..d).flat_map(|i| (0..d).map(move |j| (i, j))).map(|(i, j)| sigma[i][j] * eps[i][j]).sum();
+        let work: f64 = forces
+            .iter()
+            .zip(&delta)
+            .map(|(f, dl)| f[0] * dl[0] + f[1] * dl[1] + f[2] * dl[2])
+            .sum::<f64>()
+            / vol.total;
+        let se: f64 = (0..d)
+            .flat_map(|i| (0..d).map(move |j| (i, j)))
+            .map(|(i, j)| sigma[i][j] * eps[i][j])
+            .sum();
         assert!(rel(work, se) < 1e-12, "{dim:?}: work {work} vs σ:ε {se}");
     }
 }
@@ -293,6 +388,11 @@ fn voigt_bulk_and_shear_identities_hold_on_any_packing() {
             ks: ksu,
             r: r2.sqrt(),
         };
-        assert_moduli(v.moduli, closed_form::voigt(dim, x), 1e-12, &format!("{dim:?} random packing"));
+        assert_moduli(
+            v.moduli,
+            closed_form::voigt(dim, x),
+            1e-12,
+            &format!("{dim:?} random packing"),
+        );
     }
 }

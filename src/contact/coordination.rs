@@ -90,7 +90,11 @@ impl Coordination {
         Coordination {
             zero_contacts: histogram.first().copied().unwrap_or(0),
             rattlers: n - kept,
-            mean: if n > 0 { 2.0 * contacts.len() as f64 / n as f64 } else { 0.0 },
+            mean: if n > 0 {
+                2.0 * contacts.len() as f64 / n as f64
+            } else {
+                0.0
+            },
             mean_without_rattlers: if kept > 0 {
                 2.0 * contacts_without_rattlers as f64 / kept as f64
             } else {

@@ -129,11 +129,16 @@ fn image_range(geom: &CellGeometry, widths: [f64; 3], halo: f64) -> [i32; 3] {
 pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
     let tol = opts.tolerance;
     if !(tol.is_finite()) {
-        return Err(Error::Invalid(format!("contact tolerance {tol} is not finite")));
+        return Err(Error::Invalid(format!(
+            "contact tolerance {tol} is not finite"
+        )));
     }
     let n = packing.len();
     if n >= u32::MAX as usize {
-        return Err(Error::Invalid(format!("{n} particles: at most {} are supported", u32::MAX - 1)));
+        return Err(Error::Invalid(format!(
+            "{n} particles: at most {} are supported",
+            u32::MAX - 1
+        )));
     }
     let cell = &packing.cell;
     let geom = CellGeometry::new(cell).ok_or_else(|| Error::Invalid("degenerate cell".into()))?;
@@ -178,13 +183,18 @@ pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
                             let im = [ix, iy, iz];
                             let keep = (0..3).all(|k| {
                                 let s = frac[i][k] + f64::from(im[k]);
-                                im[k] == 0 || (s >= -halo / widths[k] && s <= 1.0 + halo / widths[k])
+                                im[k] == 0
+                                    || (s >= -halo / widths[k] && s <= 1.0 + halo / widths[k])
                             });
                             if !keep {
                                 continue;
                             }
                             let d = shift(im);
-                            pts.push([wrapped[i][0] + d[0], wrapped[i][1] + d[1], wrapped[i][2] + d[2]]);
+                            pts.push([
+                                wrapped[i][0] + d[0],
+                                wrapped[i][1] + d[1],
+                                wrapped[i][2] + d[2],
+                            ]);
                             sites.push(Site {
                                 particle: i as u32,
                                 image: im,
@@ -197,7 +207,10 @@ pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
             ClassTree { tree, sites, r_max }
         })
         .collect();
-    if trees.iter().any(|t| t.tree.is_none() && !t.sites.is_empty()) {
+    if trees
+        .iter()
+        .any(|t| t.tree.is_none() && !t.sites.is_empty())
+    {
         return Err(Error::Invalid("the kd-tree could not be built".into()));
     }
     let class_of: Vec<usize> = {
@@ -211,7 +224,8 @@ pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
     };
 
     // Search from every particle into its own class and every smaller one.
-    let found: Vec<(Vec<Contact>, Vec<(usize, usize)>)> = (0..n)
+    type Found = (Vec<Contact>, Vec<(usize, usize)>);
+    let found: Vec<Found> = (0..n)
         .into_par_iter()
         .map(|i| {
             let mut out = Vec::new();
@@ -223,20 +237,26 @@ pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
                 if q < 0.0 {
                     continue;
                 }
-                let hits = tree.query(&xi).within::<SquaredEuclidean<f64>>(q * q).unsorted().execute();
+                let hits = tree
+                    .query(&xi)
+                    .within::<SquaredEuclidean<f64>>(q * q)
+                    .unsorted()
+                    .execute();
                 for h in hits {
                     let site = t.sites[h.item as usize];
                     let j = site.particle as usize;
                     let own_class = k == class_of[i];
                     // Each pair once: within a class keep i < j (or a positive self-image);
                     // across classes the search runs from the larger class only.
-                    if own_class {
-                        if j < i || (j == i && site.image <= [0, 0, 0]) {
-                            continue;
-                        }
+                    if own_class && (j < i || (j == i && site.image <= [0, 0, 0])) {
+                        continue;
                     }
                     let d = shift(site.image);
-                    let xj = [wrapped[j][0] + d[0], wrapped[j][1] + d[1], wrapped[j][2] + d[2]];
+                    let xj = [
+                        wrapped[j][0] + d[0],
+                        wrapped[j][1] + d[1],
+                        wrapped[j][2] + d[2],
+                    ];
                     let mut l = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
                     let len = norm(l);
                     let reach = radii[i] + radii[j];
@@ -288,7 +308,8 @@ pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
 /// vectors by minimum image. Pairs whose minimum image is ambiguous (a cell thinner than two
 /// contact distances) get the image nearest in distance.
 pub fn from_list(packing: &Packing, pairs: &[(usize, usize)]) -> Result<Contacts> {
-    let geom = CellGeometry::new(&packing.cell).ok_or_else(|| Error::Invalid("degenerate cell".into()))?;
+    let geom =
+        CellGeometry::new(&packing.cell).ok_or_else(|| Error::Invalid("degenerate cell".into()))?;
     let wrapped = packing.wrapped();
     let mut list = Vec::with_capacity(pairs.len());
     let mut coincident = Vec::new();
@@ -299,7 +320,10 @@ pub fn from_list(packing: &Packing, pairs: &[(usize, usize)]) -> Result<Contacts
     for &(p, q) in pairs {
         let (a, b) = if p <= q { (p, q) } else { (q, p) };
         if a >= packing.len() || b >= packing.len() {
-            return Err(Error::Invalid(format!("contact ({a}, {b}) names a particle beyond {}", packing.len())));
+            return Err(Error::Invalid(format!(
+                "contact ({a}, {b}) names a particle beyond {}",
+                packing.len()
+            )));
         }
         let mut d = [0.0; 3];
         for k in 0..3 {
@@ -311,7 +335,11 @@ pub fn from_list(packing: &Packing, pairs: &[(usize, usize)]) -> Result<Contacts
         let l = geom.minimum_image(d);
         // The image that was applied, recovered in fractional units.
         let s = h_inv * nalgebra::Vector3::from([l[0] - d[0], l[1] - d[1], l[2] - d[2]]);
-        let image = [s[0].round() as i32, s[1].round() as i32, s[2].round() as i32];
+        let image = [
+            s[0].round() as i32,
+            s[1].round() as i32,
+            s[2].round() as i32,
+        ];
         let len = norm(l);
         if len == 0.0 {
             coincident.push((a, b));
@@ -326,7 +354,7 @@ pub fn from_list(packing: &Packing, pairs: &[(usize, usize)]) -> Result<Contacts
             image,
         });
     }
-    list.sort_by(|x, y| (x.a, x.b, x.image).cmp(&(y.a, y.b, y.image)));
+    list.sort_by_key(|x| (x.a, x.b, x.image));
     Ok(Contacts {
         n_particles: packing.len(),
         dim: packing.dim(),

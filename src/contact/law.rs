@@ -83,7 +83,8 @@ impl Stiffness {
     /// Whether every contact has the same `kn` and the same `ks`.
     pub fn uniform(&self) -> Option<(f64, f64)> {
         let (kn0, ks0) = (*self.kn.first()?, *self.ks.first()?);
-        (self.kn.iter().all(|k| *k == kn0) && self.ks.iter().all(|k| *k == ks0)).then_some((kn0, ks0))
+        (self.kn.iter().all(|k| *k == kn0) && self.ks.iter().all(|k| *k == ks0))
+            .then_some((kn0, ks0))
     }
 }
 
@@ -91,7 +92,11 @@ fn check(name: &str, v: f64, allow_zero: bool) -> Result<()> {
     if !v.is_finite() || v < 0.0 || (!allow_zero && v == 0.0) {
         return Err(Error::Invalid(format!(
             "{name} = {v}: expected a finite {} number",
-            if allow_zero { "non-negative" } else { "positive" }
+            if allow_zero {
+                "non-negative"
+            } else {
+                "positive"
+            }
         )));
     }
     Ok(())
@@ -114,7 +119,9 @@ impl ContactLaw {
             }
             ContactLaw::HertzMindlin { materials } => {
                 if materials.is_empty() {
-                    return Err(Error::Invalid("Hertz-Mindlin needs at least one material".into()));
+                    return Err(Error::Invalid(
+                        "Hertz-Mindlin needs at least one material".into(),
+                    ));
                 }
                 for m in materials {
                     check("Young's modulus", m.youngs_modulus, false)?;

@@ -56,7 +56,9 @@ where
     let d = dim.n();
     let dd = d * d;
     let m = sym_dim(dim);
-    let chunks: Vec<(Mat<f64>, Mat<f64>, Mat<f64>, usize)> = (0..n_items.div_ceil(CHUNK))
+    // Per chunk: raw, symmetric, infinite parts and the count of infinite items.
+    type Partial = (Mat<f64>, Mat<f64>, Mat<f64>, usize);
+    let chunks: Vec<Partial> = (0..n_items.div_ceil(CHUNK))
         .into_par_iter()
         .map(|c| {
             let mut buf = Vec::with_capacity(CHUNK * 3);
@@ -106,11 +108,25 @@ where
             let mut sym = Mat::<f64>::zeros(m, m);
             let mut inf = Mat::<f64>::zeros(m, m);
             if nf > 0 {
-                faer::linalg::matmul::matmul(&mut raw, Accum::Replace, &left, &right, 1.0, Par::Seq);
+                faer::linalg::matmul::matmul(
+                    &mut raw,
+                    Accum::Replace,
+                    &left,
+                    &right,
+                    1.0,
+                    Par::Seq,
+                );
                 faer::linalg::matmul::matmul(&mut sym, Accum::Replace, &sl, &sr, 1.0, Par::Seq);
             }
             if ni > 0 {
-                faer::linalg::matmul::matmul(&mut inf, Accum::Replace, &il, il.transpose(), 1.0, Par::Seq);
+                faer::linalg::matmul::matmul(
+                    &mut inf,
+                    Accum::Replace,
+                    &il,
+                    il.transpose(),
+                    1.0,
+                    Par::Seq,
+                );
             }
             (raw, sym, inf, n_inf)
         })

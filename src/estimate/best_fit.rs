@@ -9,7 +9,13 @@ use super::{Estimate, Network, tangents};
 
 /// Push the flexibility terms of one contact seen through the fabric inverse `a`, with weight
 /// factor `share` (1 for a whole contact, 1/2 for one end of it).
-pub(crate) fn flexibility_terms(net: &Network, c: usize, a: &Mat3, share: f64, out: &mut Vec<Term>) {
+pub(crate) fn flexibility_terms(
+    net: &Network,
+    c: usize,
+    a: &Mat3,
+    share: f64,
+    out: &mut Vec<Term>,
+) {
     let k = &net.contacts[c];
     let g = apply(a, k.l);
     // A contact without normal stiffness transmits nothing in the normal direction: infinite
@@ -39,8 +45,12 @@ pub fn best_fit(net: &Network, fabric: &Fabric) -> Estimate {
         sym,
         infinite,
         n_infinite,
-    } = assemble(net.dim, Layout::Flexibility, net.contacts.len(), 1.0 / net.volume, |c, out| {
-        flexibility_terms(net, c, &fabric.a, 1.0, out)
-    });
+    } = assemble(
+        net.dim,
+        Layout::Flexibility,
+        net.contacts.len(),
+        1.0 / net.volume,
+        |c, out| flexibility_terms(net, c, &fabric.a, 1.0, out),
+    );
     Estimate::from_flexibility("best_fit", raw, sym, infinite, n_infinite)
 }

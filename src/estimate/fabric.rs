@@ -179,9 +179,15 @@ pub fn invert(dim: Dim, f: Mat3, policy: LocalPolicy) -> Fabric {
 /// span the space (no best-fit estimate exists then).
 pub fn global(net: &Network) -> Result<Fabric> {
     let l: Vec<[f64; 3]> = net.contacts.iter().map(|c| c.l).collect();
-    let fab = invert(net.dim, outer_sum(net.dim, &l, 1.0 / net.volume), LocalPolicy::PseudoInverse);
+    let fab = invert(
+        net.dim,
+        outer_sum(net.dim, &l, 1.0 / net.volume),
+        LocalPolicy::PseudoInverse,
+    );
     match fab.status {
-        LocalStatus::NoContacts => Err(Error::Invalid("the packing has no contacts: the fabric is zero".into())),
+        LocalStatus::NoContacts => Err(Error::Invalid(
+            "the packing has no contacts: the fabric is zero".into(),
+        )),
         LocalStatus::Singular => Err(Error::Invalid(format!(
             "the contact normals do not span the space (fabric eigenvalues {:?}): the best-fit estimate does not exist",
             &fab.eigenvalues[..net.dim.n()]
@@ -191,7 +197,10 @@ pub fn global(net: &Network) -> Result<Fabric> {
 }
 
 /// For each particle, the indices of its contacts (CSR layout: `offsets[a]..offsets[a+1]`).
-pub fn incidence(n_particles: usize, contacts: &[crate::contact::Contact]) -> (Vec<usize>, Vec<usize>) {
+pub fn incidence(
+    n_particles: usize,
+    contacts: &[crate::contact::Contact],
+) -> (Vec<usize>, Vec<usize>) {
     let mut count = vec![0usize; n_particles + 1];
     for c in contacts {
         count[c.a + 1] += 1;
@@ -217,7 +226,10 @@ pub fn local(net: &Network, policy: LocalPolicy) -> LocalFabrics {
     let fabrics: Vec<Fabric> = (0..net.n_particles)
         .into_par_iter()
         .map(|a| {
-            let l: Vec<[f64; 3]> = idx[offsets[a]..offsets[a + 1]].iter().map(|&k| net.contacts[k].l).collect();
+            let l: Vec<[f64; 3]> = idx[offsets[a]..offsets[a + 1]]
+                .iter()
+                .map(|&k| net.contacts[k].l)
+                .collect();
             let scale = 1.0 / (2.0 * net.local_volume[a]);
             invert(net.dim, outer_sum(net.dim, &l, scale), policy)
         })

@@ -44,11 +44,18 @@ pub fn average_strain_piecewise(net: &Network, local: &LocalFabrics, delta: &[[f
 /// Mean-field contact forces for a stress (eqn 13): `f = σ · A · l`, the force `b` exerts on
 /// `a` in the tension-positive sense.
 pub fn mean_field_forces(net: &Network, a: &Mat3, sigma: &Mat3) -> Vec<[f64; 3]> {
-    net.contacts.iter().map(|c| apply(sigma, apply(a, c.l))).collect()
+    net.contacts
+        .iter()
+        .map(|c| apply(sigma, apply(a, c.l)))
+        .collect()
 }
 
 /// Mean-field contact forces seen from each end's own region (eqn 22): `(σ A^a l, σ A^b l)`.
-pub fn mean_field_forces_local(net: &Network, local: &LocalFabrics, sigma: &Mat3) -> Vec<([f64; 3], [f64; 3])> {
+pub fn mean_field_forces_local(
+    net: &Network,
+    local: &LocalFabrics,
+    sigma: &Mat3,
+) -> Vec<([f64; 3], [f64; 3])> {
     net.contacts
         .iter()
         .map(|c| {

@@ -88,7 +88,13 @@ impl Estimate {
 
     /// An estimate from a flexibility sum, inverted on the symmetric subspace (in the limit
     /// of infinite compliance for the part `infinite`).
-    pub fn from_flexibility(name: &str, raw: Tensor4, sym: SymTensor4, infinite: SymTensor4, n_infinite: usize) -> Estimate {
+    pub fn from_flexibility(
+        name: &str,
+        raw: Tensor4,
+        sym: SymTensor4,
+        infinite: SymTensor4,
+        n_infinite: usize,
+    ) -> Estimate {
         let (stiffness, report) = sym.limit_inverse((n_infinite > 0).then_some(&infinite));
         Estimate {
             name: name.into(),
@@ -128,7 +134,11 @@ pub(crate) fn tangents(dim: Dim, n: [f64; 3]) -> ([f64; 3], Option<[f64; 3]>) {
 }
 
 pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
 }
 
 pub(crate) fn norm(a: [f64; 3]) -> f64 {

@@ -32,37 +32,43 @@ pub fn piecewise(net: &Network, local: &LocalFabrics, form: PiecewiseForm) -> Es
         sym,
         infinite,
         n_infinite,
-    } = assemble(net.dim, Layout::Flexibility, net.contacts.len(), 1.0 / net.volume, |c, out: &mut Vec<Term>| {
-        let k = &net.contacts[c];
-        match form {
-            PiecewiseForm::Paper => {
-                for p in [k.a, k.b] {
-                    if inc[p] {
-                        flexibility_terms(net, c, &fab[p].a, 0.5, out);
+    } = assemble(
+        net.dim,
+        Layout::Flexibility,
+        net.contacts.len(),
+        1.0 / net.volume,
+        |c, out: &mut Vec<Term>| {
+            let k = &net.contacts[c];
+            match form {
+                PiecewiseForm::Paper => {
+                    for p in [k.a, k.b] {
+                        if inc[p] {
+                            flexibility_terms(net, c, &fab[p].a, 0.5, out);
+                        }
                     }
                 }
-            }
-            PiecewiseForm::EnergyConsistent => {
-                let (a, b) = (&fab[k.a].a, &fab[k.b].a);
-                let (ia, ib) = (inc[k.a], inc[k.b]);
-                if !(ia || ib) {
-                    return;
-                }
-                // An excluded end leaves the other end's fabric alone.
-                let mut avg = [[0.0; 3]; 3];
-                for i in 0..3 {
-                    for j in 0..3 {
-                        avg[i][j] = match (ia, ib) {
-                            (true, true) => 0.5 * (a[i][j] + b[i][j]),
-                            (true, false) => a[i][j],
-                            _ => b[i][j],
-                        };
+                PiecewiseForm::EnergyConsistent => {
+                    let (a, b) = (&fab[k.a].a, &fab[k.b].a);
+                    let (ia, ib) = (inc[k.a], inc[k.b]);
+                    if !(ia || ib) {
+                        return;
                     }
+                    // An excluded end leaves the other end's fabric alone.
+                    let mut avg = [[0.0; 3]; 3];
+                    for i in 0..3 {
+                        for j in 0..3 {
+                            avg[i][j] = match (ia, ib) {
+                                (true, true) => 0.5 * (a[i][j] + b[i][j]),
+                                (true, false) => a[i][j],
+                                _ => b[i][j],
+                            };
+                        }
+                    }
+                    flexibility_terms(net, c, &avg, 1.0, out);
                 }
-                flexibility_terms(net, c, &avg, 1.0, out);
             }
-        }
-    });
+        },
+    );
     let name = match form {
         PiecewiseForm::Paper => "piecewise",
         PiecewiseForm::EnergyConsistent => "piecewise_energy",

@@ -7,23 +7,29 @@ use super::{Estimate, Network, tangents};
 
 /// The Voigt estimate.
 pub fn voigt(net: &Network) -> Estimate {
-    let sums = assemble(net.dim, Layout::Stiffness, net.contacts.len(), 1.0 / net.volume, |c, out| {
-        let k = &net.contacts[c];
-        out.push(Term {
-            w: net.kn[c],
-            p: k.l,
-            q: k.n,
-            infinite: false,
-        });
-        let (t1, t2) = tangents(net.dim, k.n);
-        for t in std::iter::once(t1).chain(t2) {
+    let sums = assemble(
+        net.dim,
+        Layout::Stiffness,
+        net.contacts.len(),
+        1.0 / net.volume,
+        |c, out| {
+            let k = &net.contacts[c];
             out.push(Term {
-                w: net.ks[c],
+                w: net.kn[c],
                 p: k.l,
-                q: t,
+                q: k.n,
                 infinite: false,
             });
-        }
-    });
+            let (t1, t2) = tangents(net.dim, k.n);
+            for t in std::iter::once(t1).chain(t2) {
+                out.push(Term {
+                    w: net.ks[c],
+                    p: k.l,
+                    q: t,
+                    infinite: false,
+                });
+            }
+        },
+    );
     Estimate::from_stiffness("voigt", sums.raw, sums.sym)
 }

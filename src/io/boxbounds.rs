@@ -147,7 +147,11 @@ impl BoxBounds {
         b.to_cell(Dim::Three)
             .map_err(|kind| r.error(kind))
             .and_then(|c| {
-                let bad = c.edges.iter().enumerate().any(|(k, e)| e[k] <= 0.0 && !matches!(b.shape, BoxShape::General { .. }));
+                let bad = c
+                    .edges
+                    .iter()
+                    .enumerate()
+                    .any(|(k, e)| e[k] <= 0.0 && !matches!(b.shape, BoxShape::General { .. }));
                 if bad {
                     Err(r.error(ParseErrorKind::DegenerateBox {
                         why: "an edge has zero or negative length (hi <= lo)".into(),
@@ -185,7 +189,11 @@ impl BoxBounds {
                 let (zlo, zhi) = (lo_bound[2], hi_bound[2]);
                 (
                     [xlo, ylo, zlo],
-                    [[xhi - xlo, 0.0, 0.0], [xy, yhi - ylo, 0.0], [xz, yz, zhi - zlo]],
+                    [
+                        [xhi - xlo, 0.0, 0.0],
+                        [xy, yhi - ylo, 0.0],
+                        [xz, yz, zhi - zlo],
+                    ],
                 )
             }
             BoxShape::General { edges, origin } => (*origin, *edges),
@@ -196,7 +204,11 @@ impl BoxBounds {
             boundary: self.boundary,
             dim,
         };
-        let v = Cell { dim: Dim::Three, ..cell.clone() }.volume();
+        let v = Cell {
+            dim: Dim::Three,
+            ..cell.clone()
+        }
+        .volume();
         if !(v > 0.0) || !v.is_finite() {
             return Err(ParseErrorKind::DegenerateBox {
                 why: format!("the cell has volume {v}"),

@@ -38,7 +38,11 @@ impl std::str::FromStr for FrameSelection {
     type Err = Error;
     /// `all`, `first`, `last`, an index (`7`), or `every:K`.
     fn from_str(s: &str) -> Result<FrameSelection> {
-        let bad = || Error::Invalid(format!("frame selection `{s}`: expected all, first, last, an index such as 3, or every:K"));
+        let bad = || {
+            Error::Invalid(format!(
+                "frame selection `{s}`: expected all, first, last, an index such as 3, or every:K"
+            ))
+        };
         Ok(match s {
             "all" => FrameSelection::All,
             "first" => FrameSelection::First,
@@ -223,7 +227,13 @@ pub fn to_packing(raw: &RawFrame, opts: &ReadOptions, file: &Path) -> Result<Pac
             None => i as u64 + 1,
         };
         if let Some(first) = seen.insert(id, line) {
-            return Err(err(line, ParseErrorKind::DuplicateId { id, first_line: first }));
+            return Err(err(
+                line,
+                ParseErrorKind::DuplicateId {
+                    id,
+                    first_line: first,
+                },
+            ));
         }
         ids.push(id);
         let t = match type_col {
@@ -243,7 +253,11 @@ pub fn to_packing(raw: &RawFrame, opts: &ReadOptions, file: &Path) -> Result<Pac
             None => 1,
         };
         types.push(t);
-        let mut x = [raw.at(i, cx), raw.at(i, cy), cz.map_or(0.0, |c| raw.at(i, c))];
+        let mut x = [
+            raw.at(i, cx),
+            raw.at(i, cy),
+            cz.map_or(0.0, |c| raw.at(i, c)),
+        ];
         if scaled {
             x = geom.to_cartesian(x);
         }
@@ -271,14 +285,18 @@ pub fn to_packing(raw: &RawFrame, opts: &ReadOptions, file: &Path) -> Result<Pac
             None => opts.default_radius.unwrap_or(1.0),
         };
         if !(r > 0.0) {
-            return Err(err(line, ParseErrorKind::NonPositiveRadius { id, radius: r }));
+            return Err(err(
+                line,
+                ParseErrorKind::NonPositiveRadius { id, radius: r },
+            ));
         }
         radii.push(r);
         if let (Some(cols), Some(out)) = (img, images.as_mut()) {
             let mut im = [0i32; 3];
             for (k, c) in cols.iter().enumerate() {
                 if let Some(c) = c {
-                    im[k] = integer(raw.at(i, *c), ["ix", "iy", "iz"][k], line, i32::MAX as f64)? as i32;
+                    im[k] = integer(raw.at(i, *c), ["ix", "iy", "iz"][k], line, i32::MAX as f64)?
+                        as i32;
                 }
             }
             out.push(im);
@@ -429,7 +447,10 @@ impl Iterator for Packings {
     type Item = Result<(usize, Packing)>;
     fn next(&mut self) -> Option<Self::Item> {
         let sel = self.sel;
-        if matches!(sel, FrameSelection::Last | FrameSelection::First | FrameSelection::Index(_)) {
+        if matches!(
+            sel,
+            FrameSelection::Last | FrameSelection::First | FrameSelection::Index(_)
+        ) {
             // A single frame: hand over to read_one, which keeps only what it needs.
             return self.reader.take().map(|r| r.read_one(sel, &self.opts));
         }
@@ -438,7 +459,9 @@ impl Iterator for Packings {
             let index = reader.index;
             if sel.wants(index) {
                 break match reader.next_raw() {
-                    Ok(Some(raw)) => Some(to_packing(&raw, &self.opts, reader.path()).map(|p| (index, p))),
+                    Ok(Some(raw)) => {
+                        Some(to_packing(&raw, &self.opts, reader.path()).map(|p| (index, p)))
+                    }
                     Ok(None) => None,
                     Err(e) => Some(Err(e)),
                 };

@@ -100,7 +100,10 @@ pub(crate) fn shorten(s: &str) -> String {
 /// `after_data` says whether the previous call ended a data block, so that a stray data line
 /// is reported as surplus data rather than as an unknown item. Returns `None` at a clean end
 /// of file.
-pub fn read_header(r: &mut LineReader, previous_count: Option<usize>) -> Result<Option<FrameHeader>> {
+pub fn read_header(
+    r: &mut LineReader,
+    previous_count: Option<usize>,
+) -> Result<Option<FrameHeader>> {
     let mut timestep = None;
     let mut time = None;
     let mut units = None;
@@ -139,7 +142,11 @@ pub fn read_header(r: &mut LineReader, previous_count: Option<usize>) -> Result<
         let at = r.line_number();
         if item == "UNITS" {
             let l = r.next_line()?;
-            let l = l.ok_or_else(|| r.error(ParseErrorKind::Truncated { expected: "the units".into() }))?;
+            let l = l.ok_or_else(|| {
+                r.error(ParseErrorKind::Truncated {
+                    expected: "the units".into(),
+                })
+            })?;
             units = Some(l.trim().to_string());
         } else if item == "TIME" {
             let l = r.next_line()?;
@@ -178,7 +185,10 @@ pub fn read_header(r: &mut LineReader, previous_count: Option<usize>) -> Result<
             count = Some((section, n as usize));
         } else if let Some(rest) = item.strip_prefix("BOX BOUNDS") {
             bounds = Some(BoxBounds::read(r, rest.trim())?);
-        } else if let Some(rest) = item.strip_prefix("ATOMS").or_else(|| item.strip_prefix("ENTRIES")) {
+        } else if let Some(rest) = item
+            .strip_prefix("ATOMS")
+            .or_else(|| item.strip_prefix("ENTRIES"))
+        {
             let section = if item.starts_with("ATOMS") {
                 Section::Atoms
             } else {
@@ -274,7 +284,7 @@ pub fn parse_block(r: &LineReader, header: &FrameHeader, block: &[u8]) -> Result
         chunks.push(&block[start..end]);
         start = end;
     }
-    let parsed: Vec<std::result::Result<(Vec<f64>, usize), (usize, ParseErrorKind)>> = chunks
+    let parsed: Vec<ChunkResult> = chunks
         .par_iter()
         .map(|c| parse_chunk(c, &header.columns))
         .collect();
@@ -292,7 +302,11 @@ pub fn parse_block(r: &LineReader, header: &FrameHeader, block: &[u8]) -> Result
     Ok(data)
 }
 
-fn parse_chunk(chunk: &[u8], columns: &[String]) -> std::result::Result<(Vec<f64>, usize), (usize, ParseErrorKind)> {
+/// A parsed chunk: its values and line count, or the line (within the chunk) and kind of its
+/// first error.
+type ChunkResult = std::result::Result<(Vec<f64>, usize), (usize, ParseErrorKind)>;
+
+fn parse_chunk(chunk: &[u8], columns: &[String]) -> ChunkResult {
     let ncol = columns.len();
     let mut out = Vec::with_capacity(chunk.len() / 8);
     // Every line of a block ends in `\n` (see `LineReader::read_block`).
@@ -301,7 +315,10 @@ fn parse_chunk(chunk: &[u8], columns: &[String]) -> std::result::Result<(Vec<f64
     for (k, line) in body.split(|b| *b == b'\n').enumerate() {
         nlines = k + 1;
         let mut n = 0;
-        for tok in line.split(|b| b.is_ascii_whitespace()).filter(|t| !t.is_empty()) {
+        for tok in line
+            .split(|b| b.is_ascii_whitespace())
+            .filter(|t| !t.is_empty())
+        {
             if n >= ncol {
                 n += 1;
                 continue;
@@ -316,20 +333,35 @@ fn parse_chunk(chunk: &[u8], columns: &[String]) -> std::result::Result<(Vec<f64
                 )
             })?;
             if !v.is_finite() {
-                return Err((k, ParseErrorKind::NonFinite { column: columns[n].clone() }));
+                return Err((
+                    k,
+                    ParseErrorKind::NonFinite {
+                        column: columns[n].clone(),
+                    },
+                ));
             }
             out.push(v);
             n += 1;
         }
         if n != ncol {
-            return Err((k, ParseErrorKind::ColumnCount { expected: ncol, found: n }));
+            return Err((
+                k,
+                ParseErrorKind::ColumnCount {
+                    expected: ncol,
+                    found: n,
+                },
+            ));
         }
     }
     Ok((out, nlines))
 }
 
 /// Read and parse the next whole frame, or `None` at the end of the file.
-pub fn read_frame(r: &mut LineReader, previous_count: Option<usize>, block: &mut Vec<u8>) -> Result<Option<RawFrame>> {
+pub fn read_frame(
+    r: &mut LineReader,
+    previous_count: Option<usize>,
+    block: &mut Vec<u8>,
+) -> Result<Option<RawFrame>> {
     let Some(header) = read_header(r, previous_count)? else {
         return Ok(None);
     };

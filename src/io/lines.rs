@@ -74,7 +74,9 @@ impl LineReader {
     }
 
     fn io_error(&self, e: std::io::Error) -> Error {
-        if e.kind() == std::io::ErrorKind::UnexpectedEof || e.kind() == std::io::ErrorKind::InvalidInput {
+        if e.kind() == std::io::ErrorKind::UnexpectedEof
+            || e.kind() == std::io::ErrorKind::InvalidInput
+        {
             // flate2 reports a gzip stream cut short as UnexpectedEof.
             self.error_at(
                 self.line + 1,
@@ -83,7 +85,10 @@ impl LineReader {
                 },
             )
         } else if e.kind() == std::io::ErrorKind::InvalidData {
-            self.error_at(self.line + 1, ParseErrorKind::Other(format!("corrupt compressed data: {e}")))
+            self.error_at(
+                self.line + 1,
+                ParseErrorKind::Other(format!("corrupt compressed data: {e}")),
+            )
         } else {
             Error::Io {
                 file: self.path.clone(),
@@ -104,7 +109,8 @@ impl LineReader {
             return Ok(None);
         }
         self.line += 1;
-        let text = std::str::from_utf8(&self.buf).map_err(|_| self.error(ParseErrorKind::NotText))?;
+        let text =
+            std::str::from_utf8(&self.buf).map_err(|_| self.error(ParseErrorKind::NotText))?;
         if text.contains('\0') {
             return Err(self.error(ParseErrorKind::NotText));
         }
@@ -140,7 +146,10 @@ impl LineReader {
 }
 
 fn trim_ascii_start(s: &[u8]) -> &[u8] {
-    let k = s.iter().position(|b| !b.is_ascii_whitespace()).unwrap_or(s.len());
+    let k = s
+        .iter()
+        .position(|b| !b.is_ascii_whitespace())
+        .unwrap_or(s.len());
     &s[k..]
 }
 

@@ -87,10 +87,12 @@ impl LocalLayout {
             LocalLayout::Spec(spec) => {
                 let mut roles = Vec::new();
                 for part in spec.split(',').map(str::trim).filter(|p| !p.is_empty()) {
-                    let bad = || ParseErrorKind::Other(format!(
-                        "contact column spec `{part}`: expected role=column with role one of id1, id2, dist, overlap, fx, fy, fz and column a 1-based number or a name of the ENTRIES line ({})",
-                        columns.join(" ")
-                    ));
+                    let bad = || {
+                        ParseErrorKind::Other(format!(
+                            "contact column spec `{part}`: expected role=column with role one of id1, id2, dist, overlap, fx, fy, fz and column a 1-based number or a name of the ENTRIES line ({})",
+                            columns.join(" ")
+                        ))
+                    };
                     let (role, c) = part.split_once('=').ok_or_else(bad)?;
                     let role = LocalRole::from_name(role.trim()).ok_or_else(bad)?;
                     let c = c.trim();
@@ -183,7 +185,11 @@ fn to_contacts(raw: &RawFrame, layout: &LocalLayout, file: &Path) -> Result<Cont
         pairs.push((a as u64, b as u64));
     }
     let take = |role| map.get(role).map(|c| raw.column_values(c));
-    let force = match (map.get(LocalRole::Fx), map.get(LocalRole::Fy), map.get(LocalRole::Fz)) {
+    let force = match (
+        map.get(LocalRole::Fx),
+        map.get(LocalRole::Fy),
+        map.get(LocalRole::Fz),
+    ) {
         (Some(x), Some(y), z) => Some(
             (0..h.count)
                 .map(|i| [raw.at(i, x), raw.at(i, y), z.map_or(0.0, |z| raw.at(i, z))])
@@ -211,7 +217,11 @@ fn to_contacts(raw: &RawFrame, layout: &LocalLayout, file: &Path) -> Result<Cont
 }
 
 /// Read frame `index` (0-based; `None` for the last) of a contact dump.
-pub fn read_contacts(path: &Path, index: Option<usize>, layout: &LocalLayout) -> Result<ContactList> {
+pub fn read_contacts(
+    path: &Path,
+    index: Option<usize>,
+    layout: &LocalLayout,
+) -> Result<ContactList> {
     let mut lines = LineReader::open(path)?;
     let mut block = Vec::new();
     let mut prev = None;

@@ -57,7 +57,10 @@ pub fn create(path: &Path) -> Result<Output> {
 }
 
 /// Write a file with `body`, naming the file in any error.
-pub fn write_file(path: &Path, body: impl FnOnce(&mut Output) -> std::io::Result<()>) -> Result<()> {
+pub fn write_file(
+    path: &Path,
+    body: impl FnOnce(&mut Output) -> std::io::Result<()>,
+) -> Result<()> {
     let mut out = create(path)?;
     body(&mut out).map_err(io_err(path))?;
     out.finish().map_err(io_err(path))
@@ -91,12 +94,21 @@ fn write_box(w: &mut dyn Write, p: &Packing) -> std::io::Result<()> {
         let xlb = xlo + 0f64.min(xy).min(xz).min(xy + xz);
         let xhb = xhi + 0f64.max(xy).max(xz).max(xy + xz);
         writeln!(w, "{xlb:?} {xhb:?} {xy:?}")?;
-        writeln!(w, "{:?} {:?} {xz:?}", ylo + 0f64.min(yz), yhi + 0f64.max(yz))?;
+        writeln!(
+            w,
+            "{:?} {:?} {xz:?}",
+            ylo + 0f64.min(yz),
+            yhi + 0f64.max(yz)
+        )?;
         writeln!(w, "{zlo:?} {zhi:?} {yz:?}")?;
     } else {
         writeln!(w, "ITEM: BOX BOUNDS abc origin {}", flags(p))?;
         for k in 0..3 {
-            writeln!(w, "{:?} {:?} {:?} {:?}", e[k][0], e[k][1], e[k][2], c.origin[k])?;
+            writeln!(
+                w,
+                "{:?} {:?} {:?} {:?}",
+                e[k][0], e[k][1], e[k][2], c.origin[k]
+            )?;
         }
     }
     Ok(())
@@ -105,7 +117,12 @@ fn write_box(w: &mut dyn Write, p: &Packing) -> std::io::Result<()> {
 /// Write a packing as one `dump custom` frame: `id type x y z radius`, then image flags where
 /// known, then every field, then `extra` columns (name, one value per particle).
 pub fn write_dump(w: &mut dyn Write, p: &Packing, extra: &[(&str, &[f64])]) -> std::io::Result<()> {
-    writeln!(w, "ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n{}", p.timestep, p.len())?;
+    writeln!(
+        w,
+        "ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n{}",
+        p.timestep,
+        p.len()
+    )?;
     write_box(w, p)?;
     write!(w, "ITEM: ATOMS id type x y z radius")?;
     if p.images.is_some() {
@@ -123,7 +140,11 @@ pub fn write_dump(w: &mut dyn Write, p: &Packing, extra: &[(&str, &[f64])]) -> s
         use std::fmt::Write as _;
         line.clear();
         let x = p.positions[i];
-        let _ = write!(line, "{} {} {:?} {:?} {:?} {:?}", p.ids[i], p.types[i], x[0], x[1], x[2], p.radii[i]);
+        let _ = write!(
+            line,
+            "{} {} {:?} {:?} {:?} {:?}",
+            p.ids[i], p.types[i], x[0], x[1], x[2], p.radii[i]
+        );
         if let Some(im) = &p.images {
             let _ = write!(line, " {} {} {}", im[i][0], im[i][1], im[i][2]);
         }
@@ -177,7 +198,12 @@ pub fn write_contacts_csv(w: &mut dyn Write, p: &Packing, c: &Contacts) -> std::
 /// Write contacts as a LAMMPS `dump local` frame whose columns are named, so that
 /// `granmod` reads it back without a column map.
 pub fn write_contacts_local(w: &mut dyn Write, p: &Packing, c: &Contacts) -> std::io::Result<()> {
-    writeln!(w, "ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ENTRIES\n{}", p.timestep, c.len())?;
+    writeln!(
+        w,
+        "ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ENTRIES\n{}",
+        p.timestep,
+        c.len()
+    )?;
     write_box(w, p)?;
     writeln!(w, "ITEM: ENTRIES {COLUMNS}")?;
     for k in &c.list {

@@ -44,7 +44,13 @@ pub struct ContactSummary {
 
 impl ContactSummary {
     /// Summarise.
-    pub fn new(source: &str, p: &Packing, c: &Contacts, z: &Coordination, v: &Volumes) -> ContactSummary {
+    pub fn new(
+        source: &str,
+        p: &Packing,
+        c: &Contacts,
+        z: &Coordination,
+        v: &Volumes,
+    ) -> ContactSummary {
         let overlaps: Vec<f64> = c.list.iter().map(|k| k.overlap).collect();
         let overlap = Stats::of(&overlaps);
         ContactSummary {
@@ -71,10 +77,18 @@ impl fmt::Display for ContactSummary {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(f, "contacts        {} ({})", self.contacts, self.source)?;
         if self.self_image_contacts > 0 {
-            writeln!(f, "  with own image {} (the cell is thinner than a contact distance)", self.self_image_contacts)?;
+            writeln!(
+                f,
+                "  with own image {} (the cell is thinner than a contact distance)",
+                self.self_image_contacts
+            )?;
         }
         if self.coincident_pairs > 0 {
-            writeln!(f, "  left out      {} pairs with coincident centres (no normal)", self.coincident_pairs)?;
+            writeln!(
+                f,
+                "  left out      {} pairs with coincident centres (no normal)",
+                self.coincident_pairs
+            )?;
         }
         let o = &self.overlap;
         writeln!(
@@ -82,7 +96,11 @@ impl fmt::Display for ContactSummary {
             "overlap         mean {:.4e} ({:.3e} of a mean diameter), min {:.4e}, max {:.4e}",
             o.mean, self.relative_mean_overlap, o.min, o.max
         )?;
-        writeln!(f, "coordination    z = {:.4} (all {} particles)", self.mean_coordination, self.particles)?;
+        writeln!(
+            f,
+            "coordination    z = {:.4} (all {} particles)",
+            self.mean_coordination, self.particles
+        )?;
         let RattlerCriterion::Iterative(k) = self.rattler_criterion;
         writeln!(
             f,
@@ -95,6 +113,10 @@ impl fmt::Display for ContactSummary {
                 writeln!(f, "  {k:>3}: {n}")?;
             }
         }
-        writeln!(f, "void ratio      e = {:.6} (V = {:.6e})", self.void_ratio, self.volume)
+        writeln!(
+            f,
+            "void ratio      e = {:.6} (V = {:.6e})",
+            self.void_ratio, self.volume
+        )
     }
 }

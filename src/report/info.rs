@@ -45,7 +45,12 @@ pub struct PackingInfo {
 
 impl PackingInfo {
     /// Summarise `p`.
-    pub fn new(file: &str, frame: usize, frames_in_file: Option<usize>, p: &Packing) -> PackingInfo {
+    pub fn new(
+        file: &str,
+        frame: usize,
+        frames_in_file: Option<usize>,
+        p: &Packing,
+    ) -> PackingInfo {
         let boundary = p
             .cell
             .boundary
@@ -78,22 +83,42 @@ impl fmt::Display for PackingInfo {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(f, "file        {}", self.file)?;
         match self.frames_in_file {
-            Some(n) => writeln!(f, "frame       {} of {} (timestep {})", self.frame, n, self.timestep)?,
+            Some(n) => writeln!(
+                f,
+                "frame       {} of {} (timestep {})",
+                self.frame, n, self.timestep
+            )?,
             None => writeln!(f, "frame       {} (timestep {})", self.frame, self.timestep)?,
         }
-        let what = if self.dimension == 2 { "disks" } else { "spheres" };
-        writeln!(f, "particles   {} {what} ({}D)", self.particles, self.dimension)?;
+        let what = if self.dimension == 2 {
+            "disks"
+        } else {
+            "spheres"
+        };
+        writeln!(
+            f,
+            "particles   {} {what} ({}D)",
+            self.particles, self.dimension
+        )?;
         writeln!(
             f,
             "cell        {}, boundary {}",
-            if self.triclinic { "triclinic" } else { "orthogonal" },
+            if self.triclinic {
+                "triclinic"
+            } else {
+                "orthogonal"
+            },
             self.boundary
         )?;
         writeln!(f, "  origin    {}", fmt3(self.origin))?;
         for (name, e) in ["a", "b", "c"].iter().zip(self.edges) {
             writeln!(f, "  {name}         {}", fmt3(e))?;
         }
-        let vol = if self.dimension == 2 { "area" } else { "volume" };
+        let vol = if self.dimension == 2 {
+            "area"
+        } else {
+            "volume"
+        };
         writeln!(f, "  {vol:<9} {:.10e}", self.volume)?;
         let r = &self.radius;
         writeln!(
@@ -103,11 +128,23 @@ impl fmt::Display for PackingInfo {
         )?;
         if self.radius_by_type.len() > 1 {
             for (t, s) in &self.radius_by_type {
-                writeln!(f, "  type {t:<4}  n {:<8} mean radius {:.6e}  (min {:.6e}, max {:.6e})", s.n, s.mean, s.min, s.max)?;
+                writeln!(
+                    f,
+                    "  type {t:<4}  n {:<8} mean radius {:.6e}  (min {:.6e}, max {:.6e})",
+                    s.n, s.mean, s.min, s.max
+                )?;
             }
         }
-        let frac = if Dim::Two.n() == self.dimension { "area fraction" } else { "volume fraction" };
-        writeln!(f, "{frac:<15} {:.6}  (overlaps not subtracted)", self.volume_fraction)?;
+        let frac = if Dim::Two.n() == self.dimension {
+            "area fraction"
+        } else {
+            "volume fraction"
+        };
+        writeln!(
+            f,
+            "{frac:<15} {:.6}  (overlaps not subtracted)",
+            self.volume_fraction
+        )?;
         writeln!(f, "void ratio      {:.6}", self.void_ratio)?;
         if !self.extra_columns.is_empty() {
             writeln!(f, "other columns   {}", self.extra_columns.join(" "))?;

@@ -1,0 +1,342 @@
+//! One analysis of one frame, from a packing and its contacts to every estimate the user asked
+//! for, with the closed forms beside them and a record of what each numerically delicate step
+//! did. This is the library's main entry point; the CLI and scenes only configure it.
+
+use crate::closed_form::{self, ClosedFormInput};
+use crate::contact::{ContactLaw, Contacts, Coordination, RattlerCriterion, Stiffness};
+use crate::error::{Error, Result};
+use crate::estimate::fabric::{self, Fabric, LocalCounts, LocalPolicy};
+use crate::estimate::piecewise::{PiecewiseForm, piecewise};
+use crate::estimate::{Estimate, Network, best_fit::best_fit, voigt::voigt};
+use crate::packing::{Packing, Stats};
+use crate::tensor::Isotropic;
+use crate::volume::{VolumeMethod, Volumes, volumes};
+use serde::Serialize;
+use std::time::Instant;
+
+/// Which estimates to compute.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct EstimateSet {
+    /// Eqn 26.
+    pub voigt: bool,
+    /// Eqn 30.
+    pub best_fit: bool,
+    /// Eqn 32 (paper form).
+    pub piecewise: bool,
+    /// The energy-consistent piece-wise variant.
+    pub piecewise_energy: bool,
+}
+
+impl Default for EstimateSet {
+    fn default() -> Self {
+        EstimateSet {
+            voigt: true,
+            best_fit: true,
+            piecewise: true,
+            piecewise_energy: false,
+        }
+    }
+}
+
+impl std::str::FromStr for EstimateSet {
+    type Err = Error;
+    /// A comma-separated list of `voigt`, `best-fit`, `piecewise`, `piecewise-energy`.
+    fn from_str(s: &str) -> Result<EstimateSet> {
+        let mut e = EstimateSet {
+            voigt: false,
+            best_fit: false,
+            piecewise: false,
+            piecewise_energy: false,
+        };
+        for w in s.split(',').map(str::trim).filter(|w| !w.is_empty()) {
+            match w.replace('_', "-").as_str() {
+                "voigt" => e.voigt = true,
+                "best-fit" | "bestfit" => e.best_fit = true,
+                "piecewise" | "piece-wise" => e.piecewise = true,
+                "piecewise-energy" => e.piecewise_energy = true,
+                other => {
+                    return Err(Error::Invalid(format!(
+                        "unknown estimate `{other}`: expected voigt, best-fit, piecewise, piecewise-energy"
+                    )));
+                }
+            }
+        }
+        Ok(e)
+    }
+}
+
+/// Everything an analysis needs besides the data.
+#[derive(Debug, Clone)]
+pub struct AnalysisOptions {
+    /// The contact law.
+    pub law: ContactLaw,
+    /// The estimates.
+    pub estimates: EstimateSet,
+    /// What to do with singular local fabrics.
+    pub local_policy: LocalPolicy,
+    /// How `V` is measured.
+    pub volume: VolumeMethod,
+}
+
+/// The closed forms next to one estimate.
+#[derive(Debug, Clone, Serialize)]
+pub struct ClosedFormComparison {
+    /// Which closed form: `voigt` (eqns 42/43) or `best_fit` (eqns 44/45).
+    pub form: String,
+    /// With `r` the mean radius.
+    pub nominal_radius: Isotropic,
+    /// With `r` the mean of `|l|/2`.
+    pub mean_half_branch: Isotropic,
+    /// With `r² = mean(|l|²/4)`: for Voigt with uniform stiffness this is an identity.
+    pub rms_half_branch: Isotropic,
+    /// `(computed - closed form) / closed form` for `E`, against the rms form.
+    pub deviation_youngs: f64,
+    /// The same for `ν` (absolute difference, `ν` may be zero).
+    pub deviation_poisson: f64,
+    /// The same for `B`.
+    pub deviation_bulk: f64,
+}
+
+/// The radii the closed forms can use.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Radii {
+    /// Mean particle radius.
+    pub nominal: f64,
+    /// Mean `|l|/2` over contacts.
+    pub mean_half_branch: f64,
+    /// `sqrt(mean(|l|²/4))`.
+    pub rms_half_branch: f64,
+}
+
+/// The result of [`analyze`].
+#[derive(Debug, Clone)]
+pub struct Analysis {
+    /// Particles.
+    pub particles: usize,
+    /// 2 or 3.
+    pub dimension: usize,
+    /// The contacts.
+    pub contacts: usize,
+    /// Coordination and rattlers.
+    pub coordination: Coordination,
+    /// Volumes.
+    pub volumes: Volumes,
+    /// Per-contact stiffness statistics.
+    pub kn: Stats,
+    /// Per-contact stiffness statistics.
+    pub ks: Stats,
+    /// Contacts with zero stiffness.
+    pub zero_stiffness: usize,
+    /// The global fabric.
+    pub fabric: Option<Fabric>,
+    /// The local fabric classes (when the piece-wise estimate ran).
+    pub local: Option<LocalCounts>,
+    /// The policy for local fabrics.
+    pub local_policy: LocalPolicy,
+    /// The estimates.
+    pub estimates: Vec<Estimate>,
+    /// Closed forms by estimate name.
+    pub closed_forms: Vec<(String, ClosedFormComparison)>,
+    /// Radii used by the closed forms.
+    pub radii: Radii,
+    /// Whether `kn`, `ks` are the same for every contact (the closed forms assume so; with a
+    /// non-uniform law they are evaluated at the mean stiffnesses).
+    pub uniform_stiffness: bool,
+    /// Wall time of each stage, seconds.
+    pub timings: Vec<(String, f64)>,
+    /// Sentences about what was done to keep the numbers finite.
+    pub notes: Vec<String>,
+}
+
+/// Run the estimates on a packing and its contacts.
+pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -> Result<Analysis> {
+    let mut timings = Vec::new();
+    let mut notes = Vec::new();
+    let mut t = Instant::now();
+    let mut lap = |name: &str, timings: &mut Vec<(String, f64)>| {
+        timings.push((name.to_string(), t.elapsed().as_secs_f64()));
+        t = Instant::now();
+    };
+    let vols = volumes(packing, opts.volume)?;
+    lap("volumes", &mut timings);
+    let Stiffness {
+        kn,
+        ks,
+        zero_stiffness,
+    } = opts.law.stiffness(packing, contacts)?;
+    lap("stiffness", &mut timings);
+    let coordination = Coordination::new(contacts, RattlerCriterion::default_for(packing.dim()));
+    let net = Network {
+        dim: packing.dim(),
+        volume: vols.total,
+        n_particles: packing.len(),
+        contacts: &contacts.list,
+        kn: &kn,
+        ks: &ks,
+        local_volume: &vols.local,
+    };
+    let mut estimates = Vec::new();
+    if opts.estimates.voigt {
+        estimates.push(voigt(&net));
+        lap("voigt", &mut timings);
+    }
+    let needs_fabric = opts.estimates.best_fit;
+    let fabric = if needs_fabric || !contacts.is_empty() {
+        match fabric::global(&net) {
+            Ok(f) => Some(f),
+            Err(e) if needs_fabric => {
+                notes.push(format!("best fit skipped: {e}"));
+                None
+            }
+            Err(_) => None,
+        }
+    } else {
+        None
+    };
+    if let (true, Some(f)) = (opts.estimates.best_fit, &fabric) {
+        if f.condition > 1e8 {
+            notes.push(format!(
+                "the global fabric is ill-conditioned (condition number {:.3e})",
+                f.condition
+            ));
+        }
+        estimates.push(best_fit(&net, f));
+        lap("best_fit", &mut timings);
+    }
+    let mut local_counts = None;
+    if opts.estimates.piecewise || opts.estimates.piecewise_energy {
+        let local = fabric::local(&net, opts.local_policy);
+        lap("local_fabrics", &mut timings);
+        let c = local.counts;
+        local_counts = Some(c);
+        if c.singular + c.ill_conditioned > 0 {
+            notes.push(format!(
+                "{} particles have a singular and {} an ill-conditioned local fabric (condition above {:.0e}); policy {:?} applied to them; {} have no contacts and contribute nothing",
+                c.singular,
+                c.ill_conditioned,
+                LocalPolicy::condition_limit(),
+                opts.local_policy,
+                c.no_contacts
+            ));
+        }
+        if opts.estimates.piecewise {
+            estimates.push(piecewise(&net, &local, PiecewiseForm::Paper));
+            lap("piecewise", &mut timings);
+        }
+        if opts.estimates.piecewise_energy {
+            estimates.push(piecewise(&net, &local, PiecewiseForm::EnergyConsistent));
+            lap("piecewise_energy", &mut timings);
+        }
+    }
+    for e in &estimates {
+        if e.infinite_compliance_contacts > 0 {
+            notes.push(format!(
+                "{}: {} contacts have zero stiffness in some direction (infinite compliance); the stiffness is the limit, over the {} directions of finite compliance",
+                e.name,
+                e.infinite_compliance_contacts,
+                e.inversion.map_or(0, |r| net.dim.n() * (net.dim.n() + 1) / 2 - r.infinite)
+            ));
+        }
+        if let Some(r) = e.inversion {
+            if r.dropped > 0 {
+                notes.push(format!(
+                    "{}: {} singular directions dropped in the inversion (pseudo-inverse)",
+                    e.name, r.dropped
+                ));
+            }
+            if r.condition > 1e12 {
+                notes.push(format!(
+                    "{}: the flexibility is ill-conditioned (scaled condition number {:.3e})",
+                    e.name, r.condition
+                ));
+            }
+        }
+    }
+    if zero_stiffness > 0 {
+        notes.push(format!(
+            "{zero_stiffness} contacts have zero normal stiffness (Hertz law at zero overlap)"
+        ));
+    }
+    // Closed forms.
+    let n_c = contacts.len() as f64;
+    let radii = Radii {
+        nominal: packing.radius_stats().mean,
+        mean_half_branch: if n_c > 0.0 {
+            contacts.list.iter().map(|c| c.length() / 2.0).sum::<f64>() / n_c
+        } else {
+            0.0
+        },
+        rms_half_branch: if n_c > 0.0 {
+            (contacts
+                .list
+                .iter()
+                .map(|c| c.length().powi(2) / 4.0)
+                .sum::<f64>()
+                / n_c)
+                .sqrt()
+        } else {
+            0.0
+        },
+    };
+    let kn_stats = Stats::of(&kn);
+    let ks_stats = Stats::of(&ks);
+    let uniform = kn_stats.min == kn_stats.max && ks_stats.min == ks_stats.max;
+    let mut closed_forms = Vec::new();
+    for e in &estimates {
+        let form = if e.name == "voigt" {
+            "voigt"
+        } else {
+            "best_fit"
+        };
+        let eval = |r: f64| {
+            let x = ClosedFormInput {
+                n_contacts: n_c,
+                volume: vols.total,
+                kn: kn_stats.mean,
+                ks: ks_stats.mean,
+                r,
+            };
+            if form == "voigt" {
+                closed_form::voigt(net.dim, x)
+            } else {
+                closed_form::best_fit(net.dim, x)
+            }
+        };
+        let rms = eval(radii.rms_half_branch);
+        let dev = |a: f64, b: f64| if b != 0.0 { (a - b) / b } else { 0.0 };
+        closed_forms.push((
+            e.name.clone(),
+            ClosedFormComparison {
+                form: form.into(),
+                nominal_radius: eval(radii.nominal),
+                mean_half_branch: eval(radii.mean_half_branch),
+                rms_half_branch: rms,
+                deviation_youngs: dev(e.moduli.youngs, rms.youngs),
+                deviation_poisson: e.moduli.poisson - rms.poisson,
+                deviation_bulk: dev(e.moduli.bulk, rms.bulk),
+            },
+        ));
+    }
+    if !uniform {
+        notes.push("the contact stiffness varies between contacts: the closed forms are evaluated at the mean kn and ks".into());
+    }
+    Ok(Analysis {
+        particles: packing.len(),
+        dimension: packing.dim().n(),
+        contacts: contacts.len(),
+        coordination,
+        volumes: vols,
+        kn: kn_stats,
+        ks: ks_stats,
+        zero_stiffness,
+        fabric,
+        local: local_counts,
+        local_policy: opts.local_policy,
+        estimates,
+        closed_forms,
+        radii,
+        uniform_stiffness: uniform,
+        timings,
+        notes,
+    })
+}
