@@ -1,0 +1,157 @@
+//! Invariances of the whole pipeline (detection, volumes, estimates): rotating a packing
+//! rotates every tensor and leaves the isotropic moduli unchanged; translating it or
+//! relabelling its particles changes nothing; tiling a periodic packing changes no modulus;
+//! the thread count changes no bit.
+
+use granmod::analysis::{AnalysisOptions, EstimateSet, analyze};
+use granmod::cell::{Cell, Dim};
+use granmod::contact::law::Tangential;
+use granmod::contact::{ContactLaw, DetectOptions, detect};
+use granmod::packing::Packing;
+use proptest::prelude::*;
+
+fn random_packing(seed: u64, n: usize, dim: Dim) -> Packing {
+    let mut s = seed | 1;
+    let mut next = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    // About one particle per unit volume (area): a dense, overlapping but realistic network.
+    let l = if dim == Dim::Two { (n as f64 / 1.1).sqrt() } else { (n as f64 / 1.1).cbrt() };
+    let (zlo, zhi) = if dim == Dim::Two { (-0.5, 0.5) } else { (0.0, l) };
+    let cell = Cell::orthogonal([0.0, 0.0, zlo], [l, l * 1.1, zhi], [true; 3], dim);
+    let pos = (0..n)
+        .map(|_| [l * next(), 1.1 * l * next(), if dim == Dim::Two { 0.0 } else { l * next() }])
+        .collect();
+    let rad = (0..n).map(|_| 0.45 + 0.25 * next()).collect();
+    Packing::new(cell, pos, rad)
+}
+
+fn options() -> AnalysisOptions {
+    AnalysisOptions {
+        law: ContactLaw::Linear {
+            kn: 1e5,
+            ks: Tangential::Ratio(0.37),
+        },
+        estimates: EstimateSet {
+            voigt: true,
+            best_fit: true,
+            piecewise: true,
+            piecewise_energy: true,
+        },
+        local_policy: Default::default(),
+        volume: Default::default(),
+    }
+}
+
+fn run(p: &Packing) -> granmod::analysis::Analysis {
+    let c = detect(p, &DetectOptions { tolerance: 0.2 }).unwrap();
+    analyze(p, &c, &options()).unwrap()
+}
+
+fn rotation(dim: Dim, a: f64, b: f64, c: f64) -> [[f64; 3]; 3] {
+    let rz = [[a.cos(), -a.sin(), 0.0], [a.sin(), a.cos(), 0.0], [0.0, 0.0, 1.0]];
+    if dim == Dim::Two {
+        return rz;
+    }
+    let ry = [[b.cos(), 0.0, b.sin()], [0.0, 1.0, 0.0], [-b.sin(), 0.0, b.cos()]];
+    let rx = [[1.0, 0.0, 0.0], [0.0, c.cos(), -c.sin()], [0.0, c.sin(), c.cos()]];
+    let mul = |p: [[f64; 3]; 3], q: [[f64; 3]; 3]| {
+        let mut r = [[0.0; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                for k in 0..3 {
+                    r[i][j] += p[i][k] * q[k][j];
+                }
+            }
+        }
+        r
+    };
+    mul(rz, mul(ry, rx))
+}
+
+fn apply(r: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
+    [0, 1, 2].map(|i| r[i][0] * v[0] + r[i][1] * v[1] + r[i][2] * v[2])
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / a.abs().max(b.abs()).max(1e-300)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(12))]
+    #[test]
+    fn rotating_a_packing_rotates_the_tensors(seed in 1u64..1000, two_d in prop::bool::ANY, a in 0.0f64..6.3, b in 0.0f64..3.1, c in 0.0f64..6.3) {
+        let dim = if two_d { Dim::Two } else { Dim::Three };
+        let p = random_packing(seed, if two_d { 100 } else { 200 }, dim);
+        let r = rotation(dim, a, b, c);
+        let mut q = p.clone();
+        q.positions = p.positions.iter().map(|x| apply(&r, *x)).collect();
+        q.cell.origin = apply(&r, p.cell.origin);
+        q.cell.edges = p.cell.edges.map(|e| apply(&r, e));
+        let (x, y) = (run(&p), run(&q));
+        prop_assert_eq!(x.contacts, y.contacts);
+        for (e, f) in x.estimates.iter().zip(&y.estimates) {
+            let rotated = e.raw.rotated(r);
+            let d = (&rotated.m - &f.raw.m).norm_l2() / e.raw.m.norm_l2();
+            prop_assert!(d < 1e-10, "{}: rotated tensor differs by {:e}", e.name, d);
+            for (u, v) in [(e.moduli.bulk, f.moduli.bulk), (e.moduli.shear, f.moduli.shear), (e.moduli.youngs, f.moduli.youngs)] {
+                prop_assert!(rel(u, v) < 1e-10, "{}: modulus {} vs {}", e.name, u, v);
+            }
+            prop_assert!((e.moduli.poisson - f.moduli.poisson).abs() < 1e-10);
+        }
+    }
+}
+
+#[test]
+fn translation_and_relabelling_change_nothing() {
+    for dim in [Dim::Three, Dim::Two] {
+        let p = random_packing(5, 120, dim);
+        let base = run(&p);
+        let mut t = p.clone();
+        for x in t.positions.iter_mut() {
+            x[0] += 1234.5;
+            x[1] -= 77.25;
+        }
+        let mut perm = p.clone();
+        let order: Vec<usize> = (0..p.len()).rev().collect();
+        perm.positions = order.iter().map(|&i| p.positions[i]).collect();
+        perm.radii = order.iter().map(|&i| p.radii[i]).collect();
+        perm.ids = order.iter().map(|&i| p.ids[i]).collect();
+        for other in [run(&t), run(&perm)] {
+            assert_eq!(other.contacts, base.contacts);
+            for (e, f) in base.estimates.iter().zip(&other.estimates) {
+                let d = (&e.raw.m - &f.raw.m).norm_l2() / e.raw.m.norm_l2();
+                assert!(d < 1e-10, "{dim:?} {}: {d:e}", e.name);
+            }
+        }
+    }
+}
+
+#[test]
+fn tiling_changes_no_modulus() {
+    for dim in [Dim::Three, Dim::Two] {
+        let p = random_packing(9, 100, dim);
+        let big = granmod::tile::tile(&p, if dim == Dim::Two { [3, 2, 1] } else { [2, 2, 2] }).unwrap();
+        let (x, y) = (run(&p), run(&big));
+        assert_eq!(y.contacts, x.contacts * big.len() / p.len());
+        for (e, f) in x.estimates.iter().zip(&y.estimates) {
+            let d = (&e.raw.m - &f.raw.m).norm_l2() / e.raw.m.norm_l2();
+            assert!(d < 1e-12, "{dim:?} {}: tiling changed the tensor by {d:e}", e.name);
+        }
+    }
+}
+
+#[test]
+fn thread_count_changes_no_bit() {
+    let p = random_packing(21, 3000, Dim::Three);
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    let (x, y) = (one.install(|| run(&p)), two.install(|| run(&p)));
+    for (e, f) in x.estimates.iter().zip(&y.estimates) {
+        assert_eq!(e.raw.components(), f.raw.components(), "{}", e.name);
+        assert_eq!(e.moduli, f.moduli, "{}", e.name);
+    }
+}
