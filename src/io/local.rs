@@ -54,7 +54,7 @@ pub struct LocalMap {
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub enum LocalLayout {
     /// Columns named `id1`, `id2`, ... (as granmod writes them), else ids in the first two
-    /// columns and nothing else interpreted.
+    /// columns other than `index` and nothing else interpreted.
     #[default]
     Auto,
     /// A spec such as `id1=1,id2=2,dist=3,fx=4,fy=5,fz=6` (1-based column numbers or column
@@ -75,12 +75,14 @@ impl LocalLayout {
                     }
                 }
                 if !roles.iter().any(|(r, _)| *r == LocalRole::Id1) {
-                    if columns.len() < 2 {
+                    // The first two columns other than `dump local`'s own `index`.
+                    let ids: Vec<usize> = (0..columns.len()).filter(|&k| columns[k] != "index").take(2).collect();
+                    if ids.len() < 2 {
                         return Err(ParseErrorKind::MissingColumn {
                             needed: "two id columns in a contact dump".into(),
                         });
                     }
-                    roles = vec![(LocalRole::Id1, 0), (LocalRole::Id2, 1)];
+                    roles = vec![(LocalRole::Id1, ids[0]), (LocalRole::Id2, ids[1])];
                 }
                 Ok(LocalMap { roles })
             }
