@@ -76,6 +76,8 @@ pub struct AnalysisOptions {
     pub local_policy: LocalPolicy,
     /// How `V` is measured.
     pub volume: VolumeMethod,
+    /// Leave out the contacts of rattlers (see [`RattlerCriterion`]) before any estimate.
+    pub remove_rattlers: bool,
 }
 
 /// The closed forms next to one estimate.
@@ -166,11 +168,31 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
     } = opts.law.stiffness(packing, contacts)?;
     lap("stiffness", &mut timings);
     let coordination = Coordination::new(contacts, RattlerCriterion::default_for(packing.dim()));
+    // Without rattlers: keep the contacts (and their stiffnesses) between non-rattlers.
+    let (kept, kn, ks): (Vec<_>, Vec<f64>, Vec<f64>) = if opts.remove_rattlers {
+        let mut kept = Vec::new();
+        let (mut kn2, mut ks2) = (Vec::new(), Vec::new());
+        for (k, c) in contacts.list.iter().enumerate() {
+            if !coordination.rattler[c.a] && !coordination.rattler[c.b] {
+                kept.push(*c);
+                kn2.push(kn[k]);
+                ks2.push(ks[k]);
+            }
+        }
+        notes.push(format!(
+            "{} rattlers and their {} contacts left out of every estimate",
+            coordination.rattlers,
+            contacts.len() - kept.len()
+        ));
+        (kept, kn2, ks2)
+    } else {
+        (contacts.list.clone(), kn, ks)
+    };
     let net = Network {
         dim: packing.dim(),
         volume: vols.total,
         n_particles: packing.len(),
-        contacts: &contacts.list,
+        contacts: &kept,
         kn: &kn,
         ks: &ks,
         local_volume: &vols.local,
@@ -217,6 +239,19 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
                 LocalPolicy::condition_limit(),
                 opts.local_policy,
                 c.no_contacts
+            ));
+        }
+        let worst = local
+            .fabrics
+            .iter()
+            .zip(&local.included)
+            .filter(|(_, inc)| **inc)
+            .map(|(f, _)| f.condition)
+            .fold(1.0, f64::max);
+        if worst > 1e3 {
+            notes.push(format!(
+                "the worst local fabric in the piece-wise estimate has condition number {worst:.3e}: such particles (usually rattlers resting on a few nearly coplanar contacts) dominate the piece-wise flexibility{}",
+                if opts.remove_rattlers { "" } else { "; --remove-rattlers leaves rattlers out" }
             ));
         }
         if opts.estimates.piecewise {
@@ -323,7 +358,7 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
     Ok(Analysis {
         particles: packing.len(),
         dimension: packing.dim().n(),
-        contacts: contacts.len(),
+        contacts: kept.len(),
         coordination,
         volumes: vols,
         kn: kn_stats,

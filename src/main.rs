@@ -228,6 +228,9 @@ enum Command {
         /// Which estimates: voigt,best-fit,piecewise,piecewise-energy.
         #[arg(long, default_value = "voigt,best-fit,piecewise")]
         estimates: String,
+        /// Leave rattlers (and their contacts) out of every estimate.
+        #[arg(long)]
+        remove_rattlers: bool,
         /// Local fabric policy for the piece-wise estimate: pinv, exclude, or regularize:LAMBDA.
         #[arg(long, default_value = "pinv")]
         local_policy: String,
@@ -266,9 +269,9 @@ fn run(cli: Cli) -> Result<(), Error> {
             let frames = (input.frame == "last").then_some(index + 1);
             let info = PackingInfo::new(&input.file.display().to_string(), index, frames, &p);
             if json {
-                println!("{}", to_json(&info)?);
+                emit(&format!("{}\n", to_json(&info)?));
             } else {
-                print!("{info}");
+                emit(&info.to_string());
             }
         }
         Command::Contacts {
@@ -293,9 +296,9 @@ fn run(cli: Cli) -> Result<(), Error> {
                 write::write_file(path, |w| write::write_contacts_local(w, &p, &c))?;
             }
             if json {
-                println!("{}", to_json(&summary)?);
+                emit(&format!("{}\n", to_json(&summary)?));
             } else {
-                print!("{summary}");
+                emit(&summary.to_string());
             }
         }
         Command::Analyze {
@@ -304,6 +307,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             law,
             estimates,
             local_policy,
+            remove_rattlers,
             json,
             quiet,
         } => {
@@ -328,6 +332,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 estimates: estimates.parse()?,
                 local_policy,
                 volume: granmod::volume::VolumeMethod::Cell,
+                remove_rattlers,
             };
             let a = granmod::analysis::analyze(&p, &c, &opts)?;
             if json {
@@ -343,7 +348,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                     to_json(&granmod::report::analysis::to_json(&a, input, law))?
                 );
             } else if quiet {
-                print!("{}", granmod::report::analysis::quiet(&a));
+                emit(&granmod::report::analysis::quiet(&a));
             } else {
                 let header = format!(
                     "granmod analyze {} (frame {index}, timestep {}; contacts: {source})",
@@ -377,6 +382,19 @@ fn run(cli: Cli) -> Result<(), Error> {
         }
     }
     Ok(())
+}
+
+/// Print to standard output; a closed pipe (`granmod ... | head`) ends the program quietly.
+fn emit(s: &str) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_all(s.as_bytes()).and_then(|_| out.flush()) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("granmod: error: writing to standard output: {e}");
+        std::process::exit(1);
+    }
 }
 
 fn to_json<T: serde::Serialize>(v: &T) -> Result<String, Error> {

@@ -43,6 +43,7 @@ fn options() -> AnalysisOptions {
         },
         local_policy: Default::default(),
         volume: Default::default(),
+        remove_rattlers: false,
     }
 }
 
