@@ -245,12 +245,12 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
             .fabrics
             .iter()
             .zip(&local.included)
-            .filter(|(_, inc)| **inc)
+            .filter(|(f, inc)| **inc && f.status == fabric::LocalStatus::Regular)
             .map(|(f, _)| f.condition)
             .fold(1.0, f64::max);
         if worst > 1e3 {
             notes.push(format!(
-                "the worst local fabric in the piece-wise estimate has condition number {worst:.3e}: such particles (usually rattlers resting on a few nearly coplanar contacts) dominate the piece-wise flexibility{}",
+                "the worst invertible local fabric in the piece-wise estimate has condition number {worst:.3e}: such particles (usually rattlers resting on a few nearly coplanar contacts) dominate the piece-wise flexibility{}",
                 if opts.remove_rattlers { "" } else { "; --remove-rattlers leaves rattlers out" }
             ));
         }
