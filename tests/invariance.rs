@@ -19,11 +19,25 @@ fn random_packing(seed: u64, n: usize, dim: Dim) -> Packing {
         (s >> 11) as f64 / (1u64 << 53) as f64
     };
     // About one particle per unit volume (area): a dense, overlapping but realistic network.
-    let l = if dim == Dim::Two { (n as f64 / 1.1).sqrt() } else { (n as f64 / 1.1).cbrt() };
-    let (zlo, zhi) = if dim == Dim::Two { (-0.5, 0.5) } else { (0.0, l) };
+    let l = if dim == Dim::Two {
+        (n as f64 / 1.1).sqrt()
+    } else {
+        (n as f64 / 1.1).cbrt()
+    };
+    let (zlo, zhi) = if dim == Dim::Two {
+        (-0.5, 0.5)
+    } else {
+        (0.0, l)
+    };
     let cell = Cell::orthogonal([0.0, 0.0, zlo], [l, l * 1.1, zhi], [true; 3], dim);
     let pos = (0..n)
-        .map(|_| [l * next(), 1.1 * l * next(), if dim == Dim::Two { 0.0 } else { l * next() }])
+        .map(|_| {
+            [
+                l * next(),
+                1.1 * l * next(),
+                if dim == Dim::Two { 0.0 } else { l * next() },
+            ]
+        })
         .collect();
     let rad = (0..n).map(|_| 0.45 + 0.25 * next()).collect();
     Packing::new(cell, pos, rad)
@@ -53,12 +67,24 @@ fn run(p: &Packing) -> granmod::analysis::Analysis {
 }
 
 fn rotation(dim: Dim, a: f64, b: f64, c: f64) -> [[f64; 3]; 3] {
-    let rz = [[a.cos(), -a.sin(), 0.0], [a.sin(), a.cos(), 0.0], [0.0, 0.0, 1.0]];
+    let rz = [
+        [a.cos(), -a.sin(), 0.0],
+        [a.sin(), a.cos(), 0.0],
+        [0.0, 0.0, 1.0],
+    ];
     if dim == Dim::Two {
         return rz;
     }
-    let ry = [[b.cos(), 0.0, b.sin()], [0.0, 1.0, 0.0], [-b.sin(), 0.0, b.cos()]];
-    let rx = [[1.0, 0.0, 0.0], [0.0, c.cos(), -c.sin()], [0.0, c.sin(), c.cos()]];
+    let ry = [
+        [b.cos(), 0.0, b.sin()],
+        [0.0, 1.0, 0.0],
+        [-b.sin(), 0.0, b.cos()],
+    ];
+    let rx = [
+        [1.0, 0.0, 0.0],
+        [0.0, c.cos(), -c.sin()],
+        [0.0, c.sin(), c.cos()],
+    ];
     let mul = |p: [[f64; 3]; 3], q: [[f64; 3]; 3]| {
         let mut r = [[0.0; 3]; 3];
         for i in 0..3 {
@@ -135,12 +161,24 @@ fn translation_and_relabelling_change_nothing() {
 fn tiling_changes_no_modulus() {
     for dim in [Dim::Three, Dim::Two] {
         let p = random_packing(9, 100, dim);
-        let big = granmod::tile::tile(&p, if dim == Dim::Two { [3, 2, 1] } else { [2, 2, 2] }).unwrap();
+        let big = granmod::tile::tile(
+            &p,
+            if dim == Dim::Two {
+                [3, 2, 1]
+            } else {
+                [2, 2, 2]
+            },
+        )
+        .unwrap();
         let (x, y) = (run(&p), run(&big));
         assert_eq!(y.contacts, x.contacts * big.len() / p.len());
         for (e, f) in x.estimates.iter().zip(&y.estimates) {
             let d = (&e.raw.m - &f.raw.m).norm_l2() / e.raw.m.norm_l2();
-            assert!(d < 1e-12, "{dim:?} {}: tiling changed the tensor by {d:e}", e.name);
+            assert!(
+                d < 1e-12,
+                "{dim:?} {}: tiling changed the tensor by {d:e}",
+                e.name
+            );
         }
     }
 }
@@ -148,8 +186,14 @@ fn tiling_changes_no_modulus() {
 #[test]
 fn thread_count_changes_no_bit() {
     let p = random_packing(21, 3000, Dim::Three);
-    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-    let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let two = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
     let (x, y) = (one.install(|| run(&p)), two.install(|| run(&p)));
     for (e, f) in x.estimates.iter().zip(&y.estimates) {
         assert_eq!(e.raw.components(), f.raw.components(), "{}", e.name);

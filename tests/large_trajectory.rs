@@ -31,7 +31,9 @@ fn hundred_megabyte_trajectory_streams_in_bounded_memory() {
         s ^= s << 17;
         (s >> 11) as f64 / (1u64 << 53) as f64
     };
-    let pos: Vec<[f64; 3]> = (0..n).map(|_| [l * next(), l * next(), l * next()]).collect();
+    let pos: Vec<[f64; 3]> = (0..n)
+        .map(|_| [l * next(), l * next(), l * next()])
+        .collect();
     let mut p = Packing::new(cell, pos, vec![0.5; n]);
     p.fields.push(Field {
         name: "vx".into(),
@@ -52,7 +54,10 @@ fn hundred_megabyte_trajectory_streams_in_bounded_memory() {
     let t = std::time::Instant::now();
     let mut count = 0;
     let mut checksum = 0.0;
-    for r in DumpReader::open(&path).unwrap().packings(FrameSelection::All, ReadOptions::default()) {
+    for r in DumpReader::open(&path)
+        .unwrap()
+        .packings(FrameSelection::All, ReadOptions::default())
+    {
         let (i, q) = r.unwrap();
         assert_eq!(q.timestep, i as u64 * 1000);
         assert_eq!(q.len(), n);

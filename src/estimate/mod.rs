@@ -7,6 +7,7 @@ pub mod assemble;
 pub mod best_fit;
 pub mod fabric;
 pub mod kinematics;
+pub mod network;
 pub mod piecewise;
 pub mod voigt;
 

@@ -76,7 +76,10 @@ impl LocalLayout {
                 }
                 if !roles.iter().any(|(r, _)| *r == LocalRole::Id1) {
                     // The first two columns other than `dump local`'s own `index`.
-                    let ids: Vec<usize> = (0..columns.len()).filter(|&k| columns[k] != "index").take(2).collect();
+                    let ids: Vec<usize> = (0..columns.len())
+                        .filter(|&k| columns[k] != "index")
+                        .take(2)
+                        .collect();
                     if ids.len() < 2 {
                         return Err(ParseErrorKind::MissingColumn {
                             needed: "two id columns in a contact dump".into(),
