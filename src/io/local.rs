@@ -182,7 +182,9 @@ fn to_contacts(raw: &RawFrame, layout: &LocalLayout, file: &Path) -> Result<Cont
                     h.data_line + i,
                     ParseErrorKind::OutOfRange {
                         column: "particle id".into(),
-                        why: format!("{v} is not a valid id"),
+                        why: format!(
+                            "{v} is not a valid id (say which columns hold the ids with --contact-columns id1=N,id2=M; LIGGGHTS `pair/gran/local pos id ...` puts them in columns 7 and 8)"
+                        ),
                     },
                 ));
             }
