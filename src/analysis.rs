@@ -6,6 +6,7 @@ use crate::closed_form::{self, ClosedFormInput};
 use crate::contact::{ContactLaw, Contacts, Coordination, RattlerCriterion, Stiffness};
 use crate::error::{Error, Result};
 use crate::estimate::fabric::{self, Fabric, LocalCounts, LocalPolicy};
+use crate::estimate::network::{NetworkOptions, NetworkReport, network};
 use crate::estimate::piecewise::{PiecewiseForm, piecewise};
 use crate::estimate::{Estimate, Network, best_fit::best_fit, voigt::voigt};
 use crate::packing::{Packing, Stats};
@@ -25,7 +26,15 @@ pub struct EstimateSet {
     pub piecewise: bool,
     /// The energy-consistent piece-wise variant.
     pub piecewise_energy: bool,
+    /// The exact network response: `Some(true)` always, `Some(false)` never, `None` only for
+    /// packings of at most [`NETWORK_AUTO_LIMIT`] particles.
+    pub network: Option<bool>,
 }
+
+/// Without an explicit request, the network row runs only up to this many particles: above
+/// it the sparse factorization takes minutes, and a user analysing 10^7 spheres must not wait
+/// for it unasked.
+pub const NETWORK_AUTO_LIMIT: usize = 50_000;
 
 impl Default for EstimateSet {
     fn default() -> Self {
@@ -34,6 +43,7 @@ impl Default for EstimateSet {
             best_fit: true,
             piecewise: true,
             piecewise_energy: false,
+            network: None,
         }
     }
 }
@@ -47,6 +57,7 @@ impl std::str::FromStr for EstimateSet {
             best_fit: false,
             piecewise: false,
             piecewise_energy: false,
+            network: Some(false),
         };
         for w in s.split(',').map(str::trim).filter(|w| !w.is_empty()) {
             match w.replace('_', "-").as_str() {
@@ -54,9 +65,10 @@ impl std::str::FromStr for EstimateSet {
                 "best-fit" | "bestfit" => e.best_fit = true,
                 "piecewise" | "piece-wise" => e.piecewise = true,
                 "piecewise-energy" => e.piecewise_energy = true,
+                "network" | "exact" => e.network = Some(true),
                 other => {
                     return Err(Error::Invalid(format!(
-                        "unknown estimate `{other}`: expected voigt, best-fit, piecewise, piecewise-energy"
+                        "unknown estimate `{other}`: expected voigt, best-fit, piecewise, piecewise-energy, network"
                     )));
                 }
             }
@@ -78,6 +90,8 @@ pub struct AnalysisOptions {
     pub volume: VolumeMethod,
     /// Leave out the contacts of rattlers (see [`RattlerCriterion`]) before any estimate.
     pub remove_rattlers: bool,
+    /// How the network response is computed.
+    pub network: NetworkOptions,
 }
 
 /// The closed forms next to one estimate.
@@ -137,6 +151,8 @@ pub struct Analysis {
     pub local_policy: LocalPolicy,
     /// The estimates.
     pub estimates: Vec<Estimate>,
+    /// What the network solve did, when it ran.
+    pub network: Option<NetworkReport>,
     /// Closed forms by estimate name.
     pub closed_forms: Vec<(String, ClosedFormComparison)>,
     /// Radii used by the closed forms.
@@ -263,6 +279,37 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
             lap("piecewise_energy", &mut timings);
         }
     }
+    let run_network = match opts.estimates.network {
+        Some(b) => b,
+        None => {
+            let run = packing.len() <= NETWORK_AUTO_LIMIT;
+            if !run {
+                notes.push(format!(
+                    "the network row was skipped: {} particles is above the automatic limit of {NETWORK_AUTO_LIMIT}; ask for it with --estimates ...,network",
+                    packing.len()
+                ));
+            }
+            run
+        }
+    };
+    let mut network_report = None;
+    if run_network {
+        let boundary = boundary_particles(packing);
+        let r = network(&net, &packing.radii, &boundary, &opts.network)?;
+        let raw = r.stiffness.to_tensor4();
+        estimates.push(Estimate::from_stiffness("network", raw, r.stiffness));
+        if r.report.shift > 0.0 {
+            notes.push(format!("network: {}", r.report.solver));
+        }
+        let worst = r.report.residuals.iter().copied().fold(0.0, f64::max);
+        if worst > 1e-6 {
+            notes.push(format!(
+                "network: the largest true relative residual is {worst:.3e}"
+            ));
+        }
+        network_report = Some(r.report);
+        lap("network", &mut timings);
+    }
     for e in &estimates {
         if e.infinite_compliance_contacts > 0 {
             notes.push(format!(
@@ -317,7 +364,8 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
     let ks_stats = Stats::of(&ks);
     let uniform = kn_stats.min == kn_stats.max && ks_stats.min == ks_stats.max;
     let mut closed_forms = Vec::new();
-    for e in &estimates {
+    // The paper's closed forms exist for its own estimates; the network row has none.
+    for e in estimates.iter().filter(|e| e.name != "network") {
         let form = if e.name == "voigt" {
             "voigt"
         } else {
@@ -368,10 +416,31 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
         local: local_counts,
         local_policy: opts.local_policy,
         estimates,
+        network: network_report,
         closed_forms,
         radii,
         uniform_stiffness: uniform,
         timings,
         notes,
     })
+}
+
+/// Particles touching a face of the box along a non-periodic in-plane axis: in the network
+/// response they move with the mean strain (an affine boundary).
+pub fn boundary_particles(p: &Packing) -> Vec<bool> {
+    let periodic = p.cell.periodic();
+    let d = p.dim().n();
+    let Some(g) = crate::cell::CellGeometry::new(&p.cell) else {
+        return vec![false; p.len()];
+    };
+    let widths = p.cell.widths();
+    p.positions
+        .iter()
+        .zip(&p.radii)
+        .map(|(x, r)| {
+            let s = g.to_fractional(*x);
+            (0..d)
+                .any(|k| !periodic[k] && (s[k] * widths[k] <= *r || (1.0 - s[k]) * widths[k] <= *r))
+        })
+        .collect()
 }

@@ -65,7 +65,7 @@ struct Network {
     contact_columns: Option<String>,
     /// Pairs with |l| <= r_a + r_b + TOL are contacts (length units).
     #[arg(long, default_value_t = 0.0)]
-    tol: f64,
+    contact_tol: f64,
 }
 
 impl Network {
@@ -79,7 +79,7 @@ impl Network {
                 granmod::contact::detect(
                     p,
                     &granmod::contact::DetectOptions {
-                        tolerance: self.tol,
+                        tolerance: self.contact_tol,
                     },
                 )?,
             )),
@@ -225,9 +225,19 @@ enum Command {
         network: Network,
         #[command(flatten)]
         law: Law,
-        /// Which estimates: voigt,best-fit,piecewise,piecewise-energy.
-        #[arg(long, default_value = "voigt,best-fit,piecewise")]
-        estimates: String,
+        /// Which estimates: voigt,best-fit,piecewise,piecewise-energy,network (default: the
+        /// first three, and network for packings of at most 50 000 particles).
+        #[arg(long)]
+        estimates: Option<String>,
+        /// Linear solver of the network row: direct or cg.
+        #[arg(long, default_value = "direct")]
+        solver: String,
+        /// Relative residual of the CG solver.
+        #[arg(long, default_value_t = 1e-10)]
+        tol: f64,
+        /// Leave out particle rotations in the network row (they enter only when ks > 0).
+        #[arg(long)]
+        no_rotations: bool,
         /// Leave rattlers (and their contacts) out of every estimate.
         #[arg(long)]
         remove_rattlers: bool,
@@ -308,9 +318,26 @@ fn run(cli: Cli) -> Result<(), Error> {
             estimates,
             local_policy,
             remove_rattlers,
+            solver,
+            tol,
+            no_rotations,
             json,
             quiet,
         } => {
+            use granmod::estimate::network::{NetworkOptions, Solver};
+            let solver = match solver.as_str() {
+                "direct" => Solver::Direct,
+                "cg" if tol > 0.0 && tol < 1.0 => Solver::Cg {
+                    tol,
+                    max_iter: 100_000,
+                },
+                "cg" => return Err(Error::Invalid(format!("--tol {tol}: expected 0 < tol < 1"))),
+                s => {
+                    return Err(Error::Invalid(format!(
+                        "--solver {s}: expected direct or cg"
+                    )));
+                }
+            };
             use granmod::estimate::fabric::LocalPolicy;
             let law = law.law()?;
             let local_policy = match local_policy.as_str() {
@@ -329,10 +356,17 @@ fn run(cli: Cli) -> Result<(), Error> {
             let (source, c) = network.contacts(&p)?;
             let opts = granmod::analysis::AnalysisOptions {
                 law: law.clone(),
-                estimates: estimates.parse()?,
+                estimates: match &estimates {
+                    Some(s) => s.parse()?,
+                    None => Default::default(),
+                },
                 local_policy,
                 volume: granmod::volume::VolumeMethod::Cell,
                 remove_rattlers,
+                network: NetworkOptions {
+                    rotations: !no_rotations,
+                    solver,
+                },
             };
             let a = granmod::analysis::analyze(&p, &c, &opts)?;
             if json {

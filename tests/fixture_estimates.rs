@@ -37,17 +37,25 @@ fn options(ratio: f64) -> AnalysisOptions {
             best_fit: true,
             piecewise: true,
             piecewise_energy: true,
+            network: Some(false),
         },
         local_policy: Default::default(),
         volume: Default::default(),
         remove_rattlers: false,
+        network: Default::default(),
     }
 }
 
 #[test]
 fn estimates_on_every_fixture() {
     for path in fixtures() {
-        let name = path.parent().unwrap().file_name().unwrap().to_string_lossy().to_string();
+        let name = path
+            .parent()
+            .unwrap()
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .to_string();
         let p = read_packing(&path, FrameSelection::Last, &ReadOptions::default()).unwrap();
         let c = detect(&p, &DetectOptions::default()).unwrap();
         let a = analyze(&p, &c, &options(0.4)).unwrap();
@@ -55,7 +63,10 @@ fn estimates_on_every_fixture() {
         let cf = |n: &str| &a.closed_forms.iter().find(|(k, _)| k == n).unwrap().1;
         // The Voigt identity.
         let v = cf("voigt");
-        assert!(v.deviation_youngs.abs() < 1e-12 && v.deviation_bulk.abs() < 1e-12, "{name}: {v:?}");
+        assert!(
+            v.deviation_youngs.abs() < 1e-12 && v.deviation_bulk.abs() < 1e-12,
+            "{name}: {v:?}"
+        );
         assert!(v.deviation_poisson.abs() < 1e-12, "{name}");
         // Best fit against eqn 44/45: the deviation is second order in the fabric's anisotropy
         // `a` (largest relative deviation of an eigenvalue of F from their mean) plus the
@@ -63,16 +74,31 @@ fn estimates_on_every_fixture() {
         let f = a.fabric.unwrap();
         let d = p.dim().n();
         let mean = f.eigenvalues[..d].iter().sum::<f64>() / d as f64;
-        let aniso = f.eigenvalues[..d].iter().map(|x| (x - mean).abs()).fold(0.0, f64::max) / mean;
+        let aniso = f.eigenvalues[..d]
+            .iter()
+            .map(|x| (x - mean).abs())
+            .fold(0.0, f64::max)
+            / mean;
         let tol = 2.0 * aniso * aniso + 1.0 / c.len() as f64;
         let b = cf("best_fit");
-        assert!(b.deviation_youngs.abs() < tol, "{name}: best fit E deviates by {:e}, tolerance {tol:e}", b.deviation_youngs);
-        assert!(b.deviation_bulk.abs() < 1e-12, "{name}: B of best fit equals B of Voigt (eqns 42, 44)");
+        assert!(
+            b.deviation_youngs.abs() < tol,
+            "{name}: best fit E deviates by {:e}, tolerance {tol:e}",
+            b.deviation_youngs
+        );
+        assert!(
+            b.deviation_bulk.abs() < 1e-12,
+            "{name}: B of best fit equals B of Voigt (eqns 42, 44)"
+        );
         // Voigt above best fit in the energy sense: C_V - H⁻¹ is positive semi-definite.
         let (cv, cb) = (&get("voigt").stiffness, &get("best_fit").stiffness);
         let ev = cv.minus(cb).eigenvalues();
         let top = cv.eigenvalues().last().copied().unwrap();
-        assert!(ev[0] > -1e-12 * top, "{name}: C_voigt - C_best_fit has eigenvalue {:e}", ev[0]);
+        assert!(
+            ev[0] > -1e-12 * top,
+            "{name}: C_voigt - C_best_fit has eigenvalue {:e}",
+            ev[0]
+        );
         // The ordering of Voigt and piece-wise, reported.
         let pw = get("piecewise");
         let evp = cv.minus(&pw.stiffness).eigenvalues();
@@ -89,7 +115,10 @@ fn estimates_on_every_fixture() {
 
 #[test]
 fn finite_results_from_tiny_to_huge_stiffness_ratios() {
-    let path = fixtures().into_iter().find(|p| p.to_string_lossy().contains("lmp_hooke_history")).unwrap();
+    let path = fixtures()
+        .into_iter()
+        .find(|p| p.to_string_lossy().contains("lmp_hooke_history"))
+        .unwrap();
     let p = read_packing(&path, FrameSelection::Last, &ReadOptions::default()).unwrap();
     let c = detect(&p, &DetectOptions::default()).unwrap();
     let mut last_e = f64::INFINITY;
@@ -98,16 +127,36 @@ fn finite_results_from_tiny_to_huge_stiffness_ratios() {
         for e in &a.estimates {
             let m = e.moduli;
             for v in [m.bulk, m.shear, m.youngs, m.poisson, e.anisotropy] {
-                assert!(v.is_finite(), "ks/kn = {ratio}: {} has a non-finite modulus: {m:?}", e.name);
+                assert!(
+                    v.is_finite(),
+                    "ks/kn = {ratio}: {} has a non-finite modulus: {m:?}",
+                    e.name
+                );
             }
-            assert!(e.raw.components().iter().all(|x| x.is_finite()), "ks/kn = {ratio}: {}", e.name);
+            assert!(
+                e.raw.components().iter().all(|x| x.is_finite()),
+                "ks/kn = {ratio}: {}",
+                e.name
+            );
         }
-        let bf = a.estimates.iter().find(|e| e.name == "best_fit").unwrap().moduli;
+        let bf = a
+            .estimates
+            .iter()
+            .find(|e| e.name == "best_fit")
+            .unwrap()
+            .moduli;
         // Best fit: E falls with Ks and tends to 0, ν tends to 1/2.
-        assert!(bf.youngs <= last_e * (1.0 + 1e-12), "ks/kn = {ratio}: E rose");
+        assert!(
+            bf.youngs <= last_e * (1.0 + 1e-12),
+            "ks/kn = {ratio}: E rose"
+        );
         last_e = bf.youngs;
         if ratio <= 1e-8 {
-            assert!((bf.poisson - 0.5).abs() < 1e-4, "ks/kn = {ratio}: nu = {}", bf.poisson);
+            assert!(
+                (bf.poisson - 0.5).abs() < 1e-4,
+                "ks/kn = {ratio}: nu = {}",
+                bf.poisson
+            );
             assert!(bf.youngs < 1e-4 * 1e5, "ks/kn = {ratio}: E = {}", bf.youngs);
         }
         if ratio > 1.0 {

@@ -5,13 +5,17 @@
 
 use granmod::Dim;
 use granmod::contact::{DetectOptions, detect};
-use granmod::io::{DumpReader, FrameSelection, LocalLayout, ReadOptions, read_contacts, read_packing};
+use granmod::io::{
+    DumpReader, FrameSelection, LocalLayout, ReadOptions, read_contacts, read_packing,
+};
 use std::collections::{BTreeMap, HashMap};
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
 fn dir(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures")
+        .join(name)
 }
 
 fn find(d: &Path, stem: &str) -> PathBuf {
@@ -26,7 +30,11 @@ fn find(d: &Path, stem: &str) -> PathBuf {
 
 /// The plain numeric `variable NAME equal NUMBER` settings of a deck.
 fn deck(d: &Path) -> HashMap<String, f64> {
-    let path = ["in.lmp", "in.liggghts"].iter().map(|f| d.join(f)).find(|p| p.exists()).unwrap();
+    let path = ["in.lmp", "in.liggghts"]
+        .iter()
+        .map(|f| d.join(f))
+        .find(|p| p.exists())
+        .unwrap();
     let mut v = HashMap::new();
     for line in std::fs::read_to_string(path).unwrap().lines() {
         let w: Vec<&str> = line.split_whitespace().collect();
@@ -53,11 +61,17 @@ fn key(r: f64) -> u64 {
 
 fn expected(name: &str) -> Expected {
     let v = deck(&dir(name));
-    let g = |k: &str| *v.get(k).unwrap_or_else(|| panic!("{name}: the deck sets no `{k}`"));
+    let g = |k: &str| {
+        *v.get(k)
+            .unwrap_or_else(|| panic!("{name}: the deck sets no `{k}`"))
+    };
     let mut radii = BTreeMap::new();
     let (l, dim) = if name == "lmp_2d_disks" {
         radii.insert(key(g("dia") / 2.0), g("natoms") as usize);
-        ((g("natoms") * PI / 4.0 * g("dia").powi(2) / g("phi")).sqrt(), Dim::Two)
+        (
+            (g("natoms") * PI / 4.0 * g("dia").powi(2) / g("phi")).sqrt(),
+            Dim::Two,
+        )
     } else if name == "lmp_bidisperse" {
         radii.insert(key(g("dia1") / 2.0), g("n1") as usize);
         radii.insert(key(g("dia2") / 2.0), g("n2") as usize);
@@ -65,14 +79,22 @@ fn expected(name: &str) -> Expected {
         ((vpart / g("phi")).cbrt(), Dim::Three)
     } else {
         radii.insert(key(g("dia") / 2.0), g("natoms") as usize);
-        ((g("natoms") * PI / 6.0 * g("dia").powi(3) / g("phi")).cbrt(), Dim::Three)
+        (
+            (g("natoms") * PI / 6.0 * g("dia").powi(3) / g("phi")).cbrt(),
+            Dim::Three,
+        )
     };
     let tilt = if name == "lmp_triclinic" {
         [g("txy") * l, g("txz") * l, g("tyz") * l]
     } else {
         [0.0; 3]
     };
-    Expected { radii, l, tilt, dim }
+    Expected {
+        radii,
+        l,
+        tilt,
+        dim,
+    }
 }
 
 const FIXTURES: [&str; 6] = [
@@ -99,9 +121,18 @@ fn layout(name: &str) -> LocalLayout {
 fn every_fixture_reads_as_its_deck_sets_it() {
     for name in FIXTURES {
         let want = expected(name);
-        let p = read_packing(&find(&dir(name), "packing"), FrameSelection::Last, &ReadOptions::default()).unwrap();
+        let p = read_packing(
+            &find(&dir(name), "packing"),
+            FrameSelection::Last,
+            &ReadOptions::default(),
+        )
+        .unwrap();
         assert_eq!(p.dim(), want.dim, "{name}");
-        assert_eq!(p.len(), want.radii.values().sum::<usize>(), "{name}: particle count");
+        assert_eq!(
+            p.len(),
+            want.radii.values().sum::<usize>(),
+            "{name}: particle count"
+        );
         let mut got = BTreeMap::new();
         for r in &p.radii {
             *got.entry(key(*r)).or_insert(0) += 1;
@@ -109,23 +140,46 @@ fn every_fixture_reads_as_its_deck_sets_it() {
         assert_eq!(got, want.radii, "{name}: radii");
         assert!(p.cell.fully_periodic(), "{name}");
         // LIGGGHTS writes box bounds with fewer digits than LAMMPS.
-        let tol = if name.starts_with("liggghts") { 1e-5 } else { 1e-9 } * want.l;
+        let tol = if name.starts_with("liggghts") {
+            1e-5
+        } else {
+            1e-9
+        } * want.l;
         for k in 0..want.dim.n() {
-            assert!((p.cell.edges[k][k] - want.l).abs() < tol, "{name}: edge {k} is {} not {}", p.cell.edges[k][k], want.l);
+            assert!(
+                (p.cell.edges[k][k] - want.l).abs() < tol,
+                "{name}: edge {k} is {} not {}",
+                p.cell.edges[k][k],
+                want.l
+            );
             assert!(p.cell.origin[k].abs() < tol, "{name}: origin");
         }
         let t = p.cell.tilt();
         for k in 0..3 {
-            assert!((t[k] - want.tilt[k]).abs() < tol, "{name}: tilt {t:?}, deck {:?}", want.tilt);
+            assert!(
+                (t[k] - want.tilt[k]).abs() < tol,
+                "{name}: tilt {t:?}, deck {:?}",
+                want.tilt
+            );
         }
         // Every particle inside the cell it was wrapped into, and the volume fraction the deck aimed at.
         let phi = p.volume_fraction();
         let deck_phi = deck(&dir(name))["phi"];
-        assert!((phi - deck_phi).abs() < 1e-6, "{name}: volume fraction {phi} vs the deck's {deck_phi}");
+        assert!(
+            (phi - deck_phi).abs() < 1e-6,
+            "{name}: volume fraction {phi} vs the deck's {deck_phi}"
+        );
         let vol = granmod::volume::volumes(&p, Default::default()).unwrap();
-        assert!(((1.0 + vol.void_ratio) * deck_phi - 1.0).abs() < 1e-6, "{name}: e = {}", vol.void_ratio);
+        assert!(
+            ((1.0 + vol.void_ratio) * deck_phi - 1.0).abs() < 1e-6,
+            "{name}: e = {}",
+            vol.void_ratio
+        );
         let sum: f64 = vol.local.iter().sum();
-        assert!((sum - vol.total).abs() < 1e-12 * vol.total, "{name}: sum of V^a");
+        assert!(
+            (sum - vol.total).abs() < 1e-12 * vol.total,
+            "{name}: sum of V^a"
+        );
     }
 }
 
@@ -133,10 +187,18 @@ fn every_fixture_reads_as_its_deck_sets_it() {
 fn engine_contact_lists_equal_the_kd_tree_pair_for_pair() {
     for name in FIXTURES {
         let d = dir(name);
-        let p = read_packing(&find(&d, "packing"), FrameSelection::Last, &ReadOptions::default()).unwrap();
+        let p = read_packing(
+            &find(&d, "packing"),
+            FrameSelection::Last,
+            &ReadOptions::default(),
+        )
+        .unwrap();
         let cpath = find(&d, "contacts");
         let list = read_contacts(&cpath, None, &layout(name)).unwrap();
-        assert_eq!(list.timestep, p.timestep, "{name}: the contact dump is of the same frame");
+        assert_eq!(
+            list.timestep, p.timestep,
+            "{name}: the contact dump is of the same frame"
+        );
         let idx = list.indices(&p, &cpath).unwrap();
         let engine: BTreeMap<(u64, u64), f64> = list
             .pairs
@@ -168,17 +230,30 @@ fn engine_contact_lists_equal_the_kd_tree_pair_for_pair() {
             match mine.get(k) {
                 Some(m) => {
                     // Both from %.16g positions: equal to ~1e-15 relative of the distance.
-                    assert!((m - ov).abs() < 1e-12, "{name}: pair {k:?} overlap {m:e} vs engine {ov:e}");
+                    assert!(
+                        (m - ov).abs() < 1e-12,
+                        "{name}: pair {k:?} overlap {m:e} vs engine {ov:e}"
+                    );
                 }
-                None => assert!(at_threshold(*ov), "{name}: engine pair {k:?} (overlap {ov:e}) not found"),
+                None => assert!(
+                    at_threshold(*ov),
+                    "{name}: engine pair {k:?} (overlap {ov:e}) not found"
+                ),
             }
         }
         for (k, ov) in &mine {
             if !engine.contains_key(k) {
-                assert!(at_threshold(*ov), "{name}: pair {k:?} (overlap {ov:e}) not in the engine's list");
+                assert!(
+                    at_threshold(*ov),
+                    "{name}: pair {k:?} (overlap {ov:e}) not in the engine's list"
+                );
             }
         }
-        println!("{name}: engine {} contacts, kd-tree {}", engine.len(), mine.len());
+        println!(
+            "{name}: engine {} contacts, kd-tree {}",
+            engine.len(),
+            mine.len()
+        );
     }
 }
 
@@ -190,10 +265,16 @@ fn the_trajectory_streams_frame_by_frame() {
     let mut last = None;
     let mut frames = 0;
     let mut steps = Vec::new();
-    for r in DumpReader::open(&path).unwrap().packings(FrameSelection::All, ReadOptions::default()) {
+    for r in DumpReader::open(&path)
+        .unwrap()
+        .packings(FrameSelection::All, ReadOptions::default())
+    {
         let (_, p) = r.unwrap();
         assert_eq!(p.len(), v["natoms"] as usize);
-        assert!(p.field("c_cz").is_some(), "the per-atom compute column is kept");
+        assert!(
+            p.field("c_cz").is_some(),
+            "the per-atom compute column is kept"
+        );
         if let Some(t) = last {
             assert!(p.timestep > t);
         }
@@ -201,7 +282,11 @@ fn the_trajectory_streams_frame_by_frame() {
         steps.push(p.timestep);
         frames += 1;
     }
-    assert!(frames >= v["nframes"] as usize, "{frames} frames, the deck asks for {}", v["nframes"]);
+    assert!(
+        frames >= v["nframes"] as usize,
+        "{frames} frames, the deck asks for {}",
+        v["nframes"]
+    );
     // Every k-th and an index select the same frames as the full pass.
     let every: Vec<u64> = DumpReader::open(&path)
         .unwrap()
@@ -210,9 +295,18 @@ fn the_trajectory_streams_frame_by_frame() {
         .collect();
     let want: Vec<u64> = steps.iter().step_by(5).copied().collect();
     assert_eq!(every, want);
-    let (i, third) = DumpReader::open(&path).unwrap().read_one(FrameSelection::Index(3), &ReadOptions::default()).unwrap();
+    let (i, third) = DumpReader::open(&path)
+        .unwrap()
+        .read_one(FrameSelection::Index(3), &ReadOptions::default())
+        .unwrap();
     assert_eq!(i, 3);
     assert_eq!(third.timestep, steps[3]);
-    let (i, last_frame) = DumpReader::open(&path).unwrap().read_one(FrameSelection::Last, &ReadOptions::default()).unwrap();
-    assert_eq!((i, last_frame.timestep), (frames - 1, *steps.last().unwrap()));
+    let (i, last_frame) = DumpReader::open(&path)
+        .unwrap()
+        .read_one(FrameSelection::Last, &ReadOptions::default())
+        .unwrap();
+    assert_eq!(
+        (i, last_frame.timestep),
+        (frames - 1, *steps.last().unwrap())
+    );
 }

@@ -54,10 +54,12 @@ fn options() -> AnalysisOptions {
             best_fit: true,
             piecewise: true,
             piecewise_energy: true,
+            network: Some(false),
         },
         local_policy: Default::default(),
         volume: Default::default(),
         remove_rattlers: false,
+        network: Default::default(),
     }
 }
 

@@ -79,6 +79,7 @@ pub fn to_json(a: &Analysis, input: Value, law: Value) -> Value {
         "radii": a.radii,
         "fabric": a.fabric,
         "local_fabrics": { "policy": a.local_policy, "counts": a.local },
+        "network": a.network,
         "estimates": Value::Object(estimates),
         "notes": a.notes,
         "timings_seconds": a.timings.iter().map(|(k, v)| (k.clone(), json!(v))).collect::<serde_json::Map<_, _>>(),
@@ -177,6 +178,32 @@ pub fn table(a: &Analysis, header: &str, law: &str) -> String {
             s,
             "  with the mean radius instead: E = {:.5e}; with mean |l|/2: E = {:.5e} ({} form)",
             c.nominal_radius.youngs, c.mean_half_branch.youngs, c.form
+        );
+    }
+    if let Some(r) = &a.network {
+        let worst = r.residuals.iter().copied().fold(0.0, f64::max);
+        let _ = writeln!(
+            s,
+            "network: {} DOFs ({} per particle: translations{}{}), {} empty rows removed, {} fixed, {} solved, {} nonzeros; {}; residual {:.2e}{}",
+            r.dof_total,
+            r.dof_per_particle,
+            if r.rotations { " + rotations" } else { "" },
+            if r.tangential {
+                ", tangential springs"
+            } else {
+                ", normal springs only"
+            },
+            r.dof_empty,
+            r.dof_fixed,
+            r.dof_solved,
+            r.nonzeros,
+            r.solver,
+            worst,
+            if r.iterations.is_empty() {
+                String::new()
+            } else {
+                format!(", iterations {:?}", r.iterations)
+            }
         );
     }
     for n in &a.notes {
