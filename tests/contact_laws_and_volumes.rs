@@ -10,7 +10,11 @@ use granmod::volume::{VolumeMethod, volumes};
 
 fn pair(ra: f64, rb: f64, overlap: f64, types: [u32; 2]) -> (Packing, granmod::contact::Contacts) {
     let cell = Cell::orthogonal([0.0; 3], [100.0; 3], [false; 3], Dim::Three);
-    let mut p = Packing::new(cell, vec![[10.0, 10.0, 10.0], [10.0 + ra + rb - overlap, 10.0, 10.0]], vec![ra, rb]);
+    let mut p = Packing::new(
+        cell,
+        vec![[10.0, 10.0, 10.0], [10.0 + ra + rb - overlap, 10.0, 10.0]],
+        vec![ra, rb],
+    );
     p.types = types.to_vec();
     let c = detect(&p, &DetectOptions::default()).unwrap();
     (p, c)
@@ -25,8 +29,14 @@ fn hertz_mindlin_tangent_stiffness_by_hand() {
     assert_eq!(c.len(), 1);
     let law = ContactLaw::HertzMindlin {
         materials: vec![
-            Material { youngs_modulus: e1, poisson_ratio: n1 },
-            Material { youngs_modulus: e2, poisson_ratio: n2 },
+            Material {
+                youngs_modulus: e1,
+                poisson_ratio: n1,
+            },
+            Material {
+                youngs_modulus: e2,
+                poisson_ratio: n2,
+            },
         ],
     };
     let k = law.stiffness(&p, &c).unwrap();
@@ -52,14 +62,35 @@ fn hertz_mindlin_tangent_stiffness_by_hand() {
 #[test]
 fn lammps_hertz_and_linear_laws() {
     let (p, c) = pair(0.5, 0.5, 1e-3, [1, 1]);
-    let k = ContactLaw::HertzLammps { kn: 2e5, kt: 1e5 }.stiffness(&p, &c).unwrap();
+    let k = ContactLaw::HertzLammps { kn: 2e5, kt: 1e5 }
+        .stiffness(&p, &c)
+        .unwrap();
     let a = (0.25f64 * 1e-3).sqrt();
     assert!((k.kn[0] - 1.5 * 2e5 * a).abs() < 1e-9 * k.kn[0]);
     assert!((k.ks[0] - 1e5 * a).abs() < 1e-9 * k.ks[0]);
-    let lin = ContactLaw::Linear { kn: 1e5, ks: Tangential::Ratio(0.4) }.stiffness(&p, &c).unwrap();
+    let lin = ContactLaw::Linear {
+        kn: 1e5,
+        ks: Tangential::Ratio(0.4),
+    }
+    .stiffness(&p, &c)
+    .unwrap();
     assert_eq!((lin.kn[0], lin.ks[0]), (1e5, 4e4));
-    assert!(ContactLaw::Linear { kn: -1.0, ks: Tangential::Value(1.0) }.validate().is_err());
-    assert!(ContactLaw::Linear { kn: f64::NAN, ks: Tangential::Value(1.0) }.validate().is_err());
+    assert!(
+        ContactLaw::Linear {
+            kn: -1.0,
+            ks: Tangential::Value(1.0)
+        }
+        .validate()
+        .is_err()
+    );
+    assert!(
+        ContactLaw::Linear {
+            kn: f64::NAN,
+            ks: Tangential::Value(1.0)
+        }
+        .validate()
+        .is_err()
+    );
 }
 
 #[test]
@@ -79,9 +110,16 @@ fn convex_hull_volume_of_a_block_of_spheres() {
     let p = Packing::new(cell, pos, vec![r; 64]);
     let v = volumes(&p, VolumeMethod::ConvexHull).unwrap();
     let a = 3.0 * s; // the centres' box edge
-    let exact = a * a * a + 6.0 * a * a * r + 3.0 * std::f64::consts::PI * a * r * r + 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+    let exact = a * a * a
+        + 6.0 * a * a * r
+        + 3.0 * std::f64::consts::PI * a * r * r
+        + 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
     // The sampled hull lies inside the true one, by at most r(1 - cos 35.3°) along the edges.
-    assert!(v.total < exact && v.total > 0.97 * exact, "hull {} vs {exact}", v.total);
+    assert!(
+        v.total < exact && v.total > 0.97 * exact,
+        "hull {} vs {exact}",
+        v.total
+    );
     let box_v = volumes(&p, VolumeMethod::Cell).unwrap().total;
     assert_eq!(box_v, 8000.0);
     assert!((v.local.iter().sum::<f64>() - v.total).abs() < 1e-12 * v.total);
@@ -93,8 +131,14 @@ fn convex_hull_volume_of_a_block_of_spheres() {
 
 #[test]
 fn written_contact_lists_read_back() {
-    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/lmp_hooke_history/packing.dump.gz");
-    let p = granmod::io::read_packing(&path, granmod::io::FrameSelection::Last, &Default::default()).unwrap();
+    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures/lmp_hooke_history/packing.dump.gz");
+    let p = granmod::io::read_packing(
+        &path,
+        granmod::io::FrameSelection::Last,
+        &Default::default(),
+    )
+    .unwrap();
     let c = detect(&p, &DetectOptions::default()).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let local = dir.path().join("c.local.gz");
@@ -122,7 +166,12 @@ fn written_contact_lists_read_back() {
     let t = granmod::tile::tile(&p, [2, 1, 1]).unwrap();
     let dump = dir.path().join("t.dump");
     write::write_file(&dump, |w| write::write_dump(w, &t, &[])).unwrap();
-    let r = granmod::io::read_packing(&dump, granmod::io::FrameSelection::First, &Default::default()).unwrap();
+    let r = granmod::io::read_packing(
+        &dump,
+        granmod::io::FrameSelection::First,
+        &Default::default(),
+    )
+    .unwrap();
     assert_eq!(r.positions, t.positions);
     assert_eq!(r.radii, t.radii);
     assert_eq!(r.cell.edges, t.cell.edges);

@@ -359,11 +359,20 @@ pub fn network(
                     // Floppy modes: factor K + μ D and refine against K itself. The right-hand
                     // side is consistent (it lies in the range of K), so refinement converges
                     // to a solution of K x = b; floppy components stay where they started.
-                    let mu = 1e-10;
-                    let llt = factor(mu)?;
+                    // A shift too small for the rounding of a badly conditioned matrix still
+                    // meets a negative pivot: grow it until the factorization succeeds (the
+                    // refinement below removes its effect on the solution).
+                    let mut mu = 1e-10;
+                    let llt = loop {
+                        match factor(mu) {
+                            Ok(l) => break l,
+                            Err(e) if mu >= 1e-2 => return Err(e),
+                            Err(_) => mu *= 100.0,
+                        }
+                    };
                     let mut x = llt.solve(&rhs);
                     let mut steps = 0;
-                    for _ in 0..30 {
+                    for _ in 0..200 {
                         let mut res = rhs.clone();
                         faer::sparse::linalg::matmul::sparse_dense_matmul(
                             res.as_mut(),

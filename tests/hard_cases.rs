@@ -1,0 +1,255 @@
+//! Hard cases, one named test each, each asserting the behaviour it expects: singular and
+//! ill-conditioned local fabrics under each policy, `Ks = 0` and `Ks > Kn`, no contacts, a single
+//! particle, coincident centres, a cell thinner than two diameters, huge coordinates.
+
+use granmod::analysis::{AnalysisOptions, EstimateSet, analyze};
+use granmod::cell::{Cell, Dim};
+use granmod::contact::law::Tangential;
+use granmod::contact::{ContactLaw, DetectOptions, detect};
+use granmod::estimate::fabric::{LocalPolicy, LocalStatus, invert};
+use granmod::packing::Packing;
+
+fn opts(ratio: f64, policy: LocalPolicy) -> AnalysisOptions {
+    AnalysisOptions {
+        law: ContactLaw::Linear {
+            kn: 1e5,
+            ks: Tangential::Ratio(ratio),
+        },
+        estimates: EstimateSet {
+            voigt: true,
+            best_fit: true,
+            piecewise: true,
+            piecewise_energy: true,
+            network: Some(true),
+        },
+        local_policy: policy,
+        volume: Default::default(),
+        remove_rattlers: false,
+        network: Default::default(),
+    }
+}
+
+fn all_finite(a: &granmod::analysis::Analysis) {
+    for e in &a.estimates {
+        let m = e.moduli;
+        for v in [m.bulk, m.shear, m.youngs, m.poisson, e.anisotropy] {
+            assert!(v.is_finite(), "{}: {m:?}", e.name);
+        }
+        assert!(
+            e.raw.components().iter().all(|x| x.is_finite()),
+            "{}",
+            e.name
+        );
+    }
+}
+
+/// A simple cubic lattice (6 contacts each) with one extra particle touching 1 or 2 others.
+fn lattice_with_loose_particle(extra_contacts: usize) -> Packing {
+    let n = 4;
+    let mut pos = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            for k in 0..n {
+                pos.push([i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5]);
+            }
+        }
+    }
+    let cell = Cell::orthogonal([0.0; 3], [n as f64; 3], [true; 3], Dim::Three);
+    let mut rad = vec![0.5005; pos.len()];
+    // Shrink one lattice particle's neighbours' reach: replace particle 0 by a small one in a
+    // corner of its site, touching `extra_contacts` neighbours only.
+    rad[0] = 0.3;
+    pos[0] = match extra_contacts {
+        // 0.799 from the neighbour at x = 1.5 (reach 0.8005), 1.2 from the one at x = -0.5.
+        1 => [0.5 + 0.201, 0.5, 0.5],
+        // 0.738 from the neighbours at (1.5, 0.5) and (0.5, 1.5), 0.919 from (1.5, 1.5).
+        _ => [0.5 + 0.35, 0.5 + 0.35, 0.5],
+    };
+    Packing::new(cell, pos, rad)
+}
+
+#[test]
+fn particles_with_one_and_two_contacts() {
+    for k in [1usize, 2] {
+        let p = lattice_with_loose_particle(k);
+        let c = detect(&p, &DetectOptions::default()).unwrap();
+        let z0 = c.list.iter().filter(|x| x.a == 0 || x.b == 0).count();
+        assert_eq!(z0, k, "the loose particle has {k} contacts");
+        for policy in [
+            LocalPolicy::PseudoInverse,
+            LocalPolicy::Exclude,
+            LocalPolicy::Regularize(0.1),
+        ] {
+            let a = analyze(&p, &c, &opts(0.4, policy)).unwrap();
+            all_finite(&a);
+            let counts = a.local.unwrap();
+            assert_eq!(
+                counts.singular, 1,
+                "{k} contacts: one singular local fabric"
+            );
+            assert!(
+                a.notes.iter().any(|n| n.contains("singular")),
+                "the report says what was done"
+            );
+        }
+    }
+}
+
+#[test]
+fn coplanar_contacts_in_3d_and_collinear_in_2d_are_singular() {
+    let f3 = {
+        // Four branch vectors in the xy plane.
+        let l = [
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [-1.0, 0.0, 0.0],
+            [0.7, -0.7, 0.0],
+        ];
+        let mut f = [[0.0; 3]; 3];
+        for v in l {
+            for i in 0..3 {
+                for j in 0..3 {
+                    f[i][j] += v[i] * v[j];
+                }
+            }
+        }
+        f
+    };
+    let r = invert(Dim::Three, f3, LocalPolicy::PseudoInverse);
+    assert_eq!(r.status, LocalStatus::Singular);
+    assert!(r.a.iter().flatten().all(|x| x.is_finite()));
+    assert_eq!(
+        r.a[2][2], 0.0,
+        "the pseudo-inverse drops the missing direction"
+    );
+    // Collinear in 2D: branch vectors along one line.
+    let f2 = [[2.0, 2.0, 0.0], [2.0, 2.0, 0.0], [0.0, 0.0, 0.0]];
+    let r = invert(Dim::Two, f2, LocalPolicy::PseudoInverse);
+    assert_eq!(r.status, LocalStatus::Singular);
+    assert!(r.a.iter().flatten().all(|x| x.is_finite()));
+    // Nearly coplanar: full rank but beyond the condition limit.
+    let mut g = f3;
+    g[2][2] = 1e-10;
+    assert_eq!(
+        invert(Dim::Three, g, LocalPolicy::PseudoInverse).status,
+        LocalStatus::IllConditioned
+    );
+    // Regularization restores a finite, full-rank inverse.
+    let reg = invert(Dim::Three, f3, LocalPolicy::Regularize(0.1));
+    assert!(reg.a[2][2] > 0.0 && reg.a[2][2].is_finite());
+}
+
+#[test]
+fn ks_zero_exactly_and_ks_above_kn() {
+    let p = lattice_with_loose_particle(2);
+    let c = detect(&p, &DetectOptions::default()).unwrap();
+    let a = analyze(&p, &c, &opts(0.0, LocalPolicy::default())).unwrap();
+    all_finite(&a);
+    let bf = a.estimates.iter().find(|e| e.name == "best_fit").unwrap();
+    assert!(bf.infinite_compliance_contacts == c.len());
+    // Ks = 0 is the limit Ks -> 0: the same stiffness as at Ks/Kn = 1e-10, to about that ratio.
+    // (On this simple cubic lattice the contacts lie along the axes, so normal springs alone
+    // resist all three axial strains: the limit keeps E > 0, unlike isotropic packings where
+    // only the fabric direction survives and E -> 0, ν -> 1/2; see fixture_estimates.rs.)
+    let small = analyze(&p, &c, &opts(1e-10, LocalPolicy::default())).unwrap();
+    for name in ["best_fit", "piecewise", "network", "voigt"] {
+        let x = a.estimates.iter().find(|e| e.name == name).unwrap();
+        let y = small.estimates.iter().find(|e| e.name == name).unwrap();
+        let d =
+            (&x.stiffness.vd - &y.stiffness.vd).norm_l2() / y.stiffness.vd.norm_l2().max(1e-300);
+        assert!(
+            d < 1e-6,
+            "{name}: Ks = 0 differs from Ks = 1e-10 Kn by {d:e}"
+        );
+    }
+    let net = a.estimates.iter().find(|e| e.name == "network").unwrap();
+    assert!(net.moduli.bulk > 0.0);
+    let b = analyze(&p, &c, &opts(10.0, LocalPolicy::default())).unwrap();
+    all_finite(&b);
+}
+
+#[test]
+fn a_packing_without_contacts() {
+    let cell = Cell::orthogonal([0.0; 3], [10.0; 3], [true; 3], Dim::Three);
+    let p = Packing::new(cell, vec![[1.0, 1.0, 1.0], [5.0, 5.0, 5.0]], vec![0.5, 0.5]);
+    let c = detect(&p, &DetectOptions::default()).unwrap();
+    assert!(c.is_empty());
+    let a = analyze(&p, &c, &opts(0.4, LocalPolicy::default())).unwrap();
+    all_finite(&a);
+    assert!(
+        a.notes.iter().any(|n| n.contains("no contacts")),
+        "{:?}",
+        a.notes
+    );
+    let v = a.estimates.iter().find(|e| e.name == "voigt").unwrap();
+    assert_eq!(v.moduli.bulk, 0.0);
+}
+
+#[test]
+fn a_single_particle() {
+    let cell = Cell::orthogonal([0.0; 3], [10.0; 3], [true; 3], Dim::Three);
+    let p = Packing::new(cell, vec![[1.0, 1.0, 1.0]], vec![0.5]);
+    let c = detect(&p, &DetectOptions::default()).unwrap();
+    let a = analyze(&p, &c, &opts(0.4, LocalPolicy::default())).unwrap();
+    all_finite(&a);
+    assert_eq!(a.particles, 1);
+}
+
+#[test]
+fn coincident_centres_are_left_out_and_reported() {
+    let cell = Cell::orthogonal([0.0; 3], [10.0; 3], [true; 3], Dim::Three);
+    let p = Packing::new(
+        cell,
+        vec![[1.0, 1.0, 1.0], [1.0, 1.0, 1.0], [1.9, 1.0, 1.0]],
+        vec![0.5; 3],
+    );
+    let c = detect(&p, &DetectOptions::default()).unwrap();
+    assert_eq!(c.coincident, vec![(0, 1)]);
+    assert_eq!(c.len(), 2);
+    assert!(c.list.iter().all(|k| k.n.iter().all(|x| x.is_finite())));
+}
+
+#[test]
+fn a_periodic_cell_thinner_than_two_diameters() {
+    // A cell 1.5 diameters thick in z: particle 0 touches particle 1 directly
+    // (|l| = sqrt(0.25 + 0.49) = 0.860) and through the lower z face (|l| = sqrt(0.25 + 0.64)
+    // = 0.943): two distinct contacts between the same pair.
+    let cell = Cell::orthogonal([0.0; 3], [6.0, 6.0, 1.5], [true; 3], Dim::Three);
+    let p = Packing::new(cell, vec![[1.0, 1.0, 0.2], [1.5, 1.0, 0.9]], vec![0.5, 0.5]);
+    let c = detect(&p, &DetectOptions::default()).unwrap();
+    let keys: Vec<_> = c.list.iter().map(|k| (k.a, k.b, k.image)).collect();
+    assert_eq!(keys, vec![(0, 1, [0, 0, -1]), (0, 1, [0, 0, 0])]);
+    assert!((c.list[0].length() - 0.89f64.sqrt()).abs() < 1e-12);
+    // Thinner still: 0.9 diameters, each particle touches its own image.
+    let cell = Cell::orthogonal([0.0; 3], [6.0, 6.0, 0.9], [true; 3], Dim::Three);
+    let p = Packing::new(cell, vec![[1.0, 1.0, 0.2]], vec![0.5]);
+    let c = detect(&p, &DetectOptions::default()).unwrap();
+    assert_eq!(c.len(), 1);
+    assert_eq!(
+        (c.list[0].a, c.list[0].b, c.list[0].image),
+        (0, 0, [0, 0, 1])
+    );
+    assert!((c.list[0].overlap - 0.1).abs() < 1e-12);
+}
+
+#[test]
+fn coordinates_offset_by_a_million_with_millimetre_radii() {
+    let r = 1e-3;
+    let off = 1e6;
+    let cell = Cell::orthogonal([off; 3], [off + 1.0; 3], [true; 3], Dim::Three);
+    let gap = 2.0 * r * (1.0 - 1e-4);
+    let p = Packing::new(
+        cell,
+        vec![
+            [off + 0.5, off + 0.5, off + 0.5],
+            [off + 0.5 + gap, off + 0.5, off + 0.5],
+        ],
+        vec![r; 2],
+    );
+    let c = detect(&p, &DetectOptions::default()).unwrap();
+    assert_eq!(c.len(), 1);
+    // |l| = 2e-3 from coordinates of 1e6: the positions carry 1e6 * 2^-52 ≈ 2.2e-10 absolute
+    // rounding, i.e. about 1e-7 of |l|; the branch vector is right to that.
+    let l = c.list[0].l[0];
+    assert!(((l - gap) / gap).abs() < 2e-7, "branch vector {l} vs {gap}");
+}
