@@ -59,6 +59,9 @@ pub struct Contacts {
     pub coincident: Vec<(usize, usize)>,
     /// The tolerance used.
     pub tolerance: f64,
+    /// Candidate pairs the search examined (tree hits, before the exact distance test): the
+    /// work done, which stays a small multiple of the contacts for any size ratio.
+    pub candidates: usize,
 }
 
 impl Contacts {
@@ -224,12 +227,13 @@ pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
     };
 
     // Search from every particle into its own class and every smaller one.
-    type Found = (Vec<Contact>, Vec<(usize, usize)>);
+    type Found = (Vec<Contact>, Vec<(usize, usize)>, usize);
     let found: Vec<Found> = (0..n)
         .into_par_iter()
         .map(|i| {
             let mut out = Vec::new();
             let mut same = Vec::new();
+            let mut examined = 0;
             let xi = wrapped[i];
             for (k, t) in trees.iter().enumerate().take(class_of[i] + 1) {
                 let Some(tree) = &t.tree else { continue };
@@ -242,6 +246,7 @@ pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
                     .within::<SquaredEuclidean<f64>>(q * q)
                     .unsorted()
                     .execute();
+                examined += hits.len();
                 for h in hits {
                     let site = t.sites[h.item as usize];
                     let j = site.particle as usize;
@@ -284,14 +289,16 @@ pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
                     });
                 }
             }
-            (out, same)
+            (out, same, examined)
         })
         .collect();
     let mut list: Vec<Contact> = Vec::with_capacity(found.iter().map(|f| f.0.len()).sum());
     let mut coincident = Vec::new();
-    for (c, s) in found {
+    let mut candidates = 0;
+    for (c, s, e) in found {
         list.extend(c);
         coincident.extend(s);
+        candidates += e;
     }
     list.par_sort_unstable_by(|x, y| (x.a, x.b, x.image).cmp(&(y.a, y.b, y.image)));
     coincident.sort_unstable();
@@ -301,6 +308,7 @@ pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
         list,
         coincident,
         tolerance: tol,
+        candidates,
     })
 }
 
@@ -361,5 +369,6 @@ pub fn from_list(packing: &Packing, pairs: &[(usize, usize)]) -> Result<Contacts
         list,
         coincident,
         tolerance: 0.0,
+        candidates: pairs.len(),
     })
 }
