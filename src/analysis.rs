@@ -169,7 +169,7 @@ pub struct Analysis {
 /// Run the estimates on a packing and its contacts.
 pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -> Result<Analysis> {
     let mut timings = Vec::new();
-    let mut notes = Vec::new();
+    let mut notes = packing.warnings.clone();
     let mut t = Instant::now();
     let mut lap = |name: &str, timings: &mut Vec<(String, f64)>| {
         timings.push((name.to_string(), t.elapsed().as_secs_f64()));

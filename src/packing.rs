@@ -38,6 +38,8 @@ pub struct Packing {
     pub images: Option<Vec<[i32; 3]>>,
     /// Every other column, by name, in header order.
     pub fields: Vec<Field>,
+    /// What the reader noticed that a user should know (low printed precision, ...).
+    pub warnings: Vec<String>,
 }
 
 /// Summary statistics of a list of numbers.
@@ -93,6 +95,7 @@ impl Packing {
             radii,
             images: None,
             fields: Vec::new(),
+            warnings: Vec::new(),
         }
     }
 

@@ -38,6 +38,7 @@ pub fn tile(p: &Packing, reps: [usize; 3]) -> Result<Packing> {
         positions: Vec::with_capacity(total),
         radii: Vec::with_capacity(total),
         images: None,
+        warnings: p.warnings.clone(),
         fields: p
             .fields
             .iter()

@@ -312,7 +312,17 @@ pub fn to_packing(raw: &RawFrame, opts: &ReadOptions, file: &Path) -> Result<Pac
             values: raw.column_values(k),
         })
         .collect();
+    let mut warnings = Vec::new();
+    if let Some(d) = h.row_digits {
+        if d <= 8 {
+            warnings.push(format!(
+                "{}: the numbers carry at most {d} significant digits (a `%g` dump?): overlaps below about 1e-{d} of a coordinate are lost to rounding; write full precision with `dump_modify ID format float %.16g`, or give a contact tolerance",
+                file.display()
+            ));
+        }
+    }
     Ok(Packing {
+        warnings,
         timestep: h.timestep,
         cell,
         ids,
@@ -407,6 +417,8 @@ impl DumpReader {
                     },
                 ));
             };
+            let mut h = h;
+            h.row_digits = frame::first_row_digits(&block);
             let data = frame::parse_block(&self.lines, &h, &block)?;
             let raw = RawFrame { header: h, data };
             return Ok((self.index - 1, to_packing(&raw, opts, self.lines.path())?));

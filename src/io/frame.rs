@@ -39,6 +39,18 @@ pub struct FrameHeader {
     pub first_line: usize,
     /// Line number of the first data row.
     pub data_line: usize,
+    /// The most significant digits of any number on the first data row (a dump written with
+    /// the default `%g` has at most 6), where the frame has rows.
+    pub row_digits: Option<usize>,
+}
+
+/// Significant digits of a number as written (`1.25e-3` has 3; `0.000120` has 3).
+pub fn significant_digits(tok: &str) -> usize {
+    let mantissa = tok.split(['e', 'E']).next().unwrap_or("");
+    let digits: String = mantissa.chars().filter(|c| c.is_ascii_digit()).collect();
+    let trimmed = digits.trim_start_matches('0');
+    // Trailing zeros after a decimal point are significant; of an integer they are ambiguous.
+    if trimmed.is_empty() { 1 } else { trimmed.len() }
 }
 
 /// A parsed frame: its header and its numbers, row-major (`count × columns`).
@@ -234,6 +246,7 @@ pub fn read_header(
                 columns,
                 first_line,
                 data_line: r.line_number() + 1,
+                row_digits: None,
             }));
         } else {
             return Err(r.error(ParseErrorKind::UnexpectedItem {
@@ -366,6 +379,8 @@ pub fn read_frame(
         return Ok(None);
     };
     read_block(r, &header, block)?;
+    let mut header = header;
+    header.row_digits = first_row_digits(block);
     let data = parse_block(r, &header, block)?;
     Ok(Some(RawFrame { header, data }))
 }
@@ -374,4 +389,15 @@ impl From<(std::path::PathBuf, usize, ParseErrorKind)> for Error {
     fn from((file, line, kind): (std::path::PathBuf, usize, ParseErrorKind)) -> Error {
         Error::Parse { file, line, kind }
     }
+}
+
+/// The most significant digits among the non-integer numbers of the first row of a block: the
+/// precision the dump was written with (short values such as a radius of 0.5 say nothing).
+pub fn first_row_digits(block: &[u8]) -> Option<usize> {
+    let end = block.iter().position(|b| *b == b'\n').unwrap_or(block.len());
+    let line = std::str::from_utf8(&block[..end]).ok()?;
+    line.split_whitespace()
+        .filter(|t| t.contains(['.', 'e', 'E']))
+        .map(significant_digits)
+        .max()
 }

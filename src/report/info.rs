@@ -41,6 +41,8 @@ pub struct PackingInfo {
     pub void_ratio: f64,
     /// The names of the other per-particle columns.
     pub extra_columns: Vec<String>,
+    /// What the reader noticed.
+    pub warnings: Vec<String>,
 }
 
 impl PackingInfo {
@@ -75,6 +77,7 @@ impl PackingInfo {
             volume_fraction: p.volume_fraction(),
             void_ratio: p.void_ratio(),
             extra_columns: p.fields.iter().map(|f| f.name.clone()).collect(),
+            warnings: p.warnings.clone(),
         }
     }
 }
@@ -148,6 +151,9 @@ impl fmt::Display for PackingInfo {
         writeln!(f, "void ratio      {:.6}", self.void_ratio)?;
         if !self.extra_columns.is_empty() {
             writeln!(f, "other columns   {}", self.extra_columns.join(" "))?;
+        }
+        for w in &self.warnings {
+            writeln!(f, "warning: {w}")?;
         }
         Ok(())
     }
