@@ -192,10 +192,15 @@ fn polydisperse(n: usize, seed: u64) -> Packing {
         (s >> 11) as f64 / (1u64 << 53) as f64
     };
     let rad: Vec<f64> = (0..n).map(|_| 0.05 * 20f64.powf(next().powi(3))).collect();
-    let solid: f64 = rad.iter().map(|r| 4.0 / 3.0 * std::f64::consts::PI * r * r * r).sum();
+    let solid: f64 = rad
+        .iter()
+        .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r * r * r)
+        .sum();
     let l = (solid / 0.5).cbrt();
     let cell = Cell::orthogonal([0.0; 3], [l; 3], [true; 3], Dim::Three);
-    let pos = (0..n).map(|_| [l * next(), l * next(), l * next()]).collect();
+    let pos = (0..n)
+        .map(|_| [l * next(), l * next(), l * next()])
+        .collect();
     Packing::new(cell, pos, rad)
 }
 
@@ -212,7 +217,13 @@ fn size_ratio_one_to_twenty_keeps_the_search_linear() {
     let per_contact = a.candidates as f64 / a.len() as f64;
     let per_particle_small = a.candidates as f64 / small.len() as f64;
     let per_particle_big = b.candidates as f64 / big.len() as f64;
-    println!("1:20 polydisperse: {} contacts, {per_contact:.2} candidates per contact, {per_particle_small:.2} -> {per_particle_big:.2} per particle", a.len());
+    println!(
+        "1:20 polydisperse: {} contacts, {per_contact:.2} candidates per contact, {per_particle_small:.2} -> {per_particle_big:.2} per particle",
+        a.len()
+    );
     assert!(per_contact < 40.0, "{per_contact} candidates per contact");
-    assert!(per_particle_big < 1.05 * per_particle_small, "{per_particle_small} -> {per_particle_big}");
+    assert!(
+        per_particle_big < 1.05 * per_particle_small,
+        "{per_particle_small} -> {per_particle_big}"
+    );
 }

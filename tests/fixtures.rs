@@ -139,7 +139,11 @@ fn every_fixture_reads_as_its_deck_sets_it() {
         }
         assert_eq!(got, want.radii, "{name}: radii");
         assert!(p.cell.fully_periodic(), "{name}");
-        assert!(p.warnings.is_empty(), "{name}: full-precision dumps raise no warning: {:?}", p.warnings);
+        assert!(
+            p.warnings.is_empty(),
+            "{name}: full-precision dumps raise no warning: {:?}",
+            p.warnings
+        );
         // LIGGGHTS writes box bounds with fewer digits than LAMMPS.
         let tol = if name.starts_with("liggghts") {
             1e-5

@@ -394,7 +394,10 @@ impl From<(std::path::PathBuf, usize, ParseErrorKind)> for Error {
 /// The most significant digits among the non-integer numbers of the first row of a block: the
 /// precision the dump was written with (short values such as a radius of 0.5 say nothing).
 pub fn first_row_digits(block: &[u8]) -> Option<usize> {
-    let end = block.iter().position(|b| *b == b'\n').unwrap_or(block.len());
+    let end = block
+        .iter()
+        .position(|b| *b == b'\n')
+        .unwrap_or(block.len());
     let line = std::str::from_utf8(&block[..end]).ok()?;
     line.split_whitespace()
         .filter(|t| t.contains(['.', 'e', 'E']))
