@@ -92,6 +92,9 @@ pub struct AnalysisOptions {
     pub remove_rattlers: bool,
     /// How the network response is computed.
     pub network: NetworkOptions,
+    /// Add the geometric stiffness of the contact forces (from the overlaps and the law) to
+    /// the network response.
+    pub prestress: bool,
 }
 
 /// The closed forms next to one estimate.
@@ -295,8 +298,33 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
     let mut network_report = None;
     if run_network {
         let boundary = boundary_particles(packing);
-        let r = network(&net, &packing.radii, &boundary, &opts.network)?;
+        let forces: Option<Vec<f64>> = opts.prestress.then(|| {
+            kept.iter()
+                .zip(&kn)
+                .map(|(c, k)| opts.law.normal_force(*k, c.overlap))
+                .collect()
+        });
+        let r = network(
+            &net,
+            &packing.radii,
+            &boundary,
+            &opts.network,
+            forces.as_deref(),
+        )?;
         let raw = r.stiffness.to_tensor4();
+        let top = r.voigt.eigenvalues().last().copied().unwrap_or(0.0);
+        let floppy = r
+            .stiffness
+            .eigenvalues()
+            .iter()
+            .filter(|e| e.abs() < 1e-9 * top)
+            .count();
+        if floppy > 0 {
+            notes.push(format!(
+                "network: {floppy} of the {} strain directions meet no stiffness (below 1e-9 of Voigt): the contact network is floppy against them, and the moduli that depend on them are zero to rounding",
+                crate::tensor::sym_dim(net.dim)
+            ));
+        }
         estimates.push(Estimate::from_stiffness("network", raw, r.stiffness));
         if r.report.shift > 0.0 {
             notes.push(format!("network: {}", r.report.solver));

@@ -238,6 +238,9 @@ enum Command {
         /// Leave out particle rotations in the network row (they enter only when ks > 0).
         #[arg(long)]
         no_rotations: bool,
+        /// Add the geometric stiffness of the contact forces (from the overlaps) to the network row.
+        #[arg(long)]
+        prestress: bool,
         /// Leave rattlers (and their contacts) out of every estimate.
         #[arg(long)]
         remove_rattlers: bool,
@@ -321,6 +324,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             solver,
             tol,
             no_rotations,
+            prestress,
             json,
             quiet,
         } => {
@@ -367,6 +371,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                     rotations: !no_rotations,
                     solver,
                 },
+                prestress,
             };
             let a = granmod::analysis::analyze(&p, &c, &opts)?;
             if json {

@@ -43,6 +43,7 @@ fn options(ratio: f64) -> AnalysisOptions {
         volume: Default::default(),
         remove_rattlers: false,
         network: Default::default(),
+        prestress: false,
     }
 }
 
@@ -111,6 +112,152 @@ fn estimates_on_every_fixture() {
             b.deviation_youngs
         );
     }
+}
+
+#[test]
+fn the_exact_network_response_lies_below_voigt_on_every_fixture() {
+    for path in fixtures() {
+        let name = path
+            .parent()
+            .unwrap()
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .to_string();
+        let p = read_packing(&path, FrameSelection::Last, &ReadOptions::default()).unwrap();
+        let c = detect(&p, &DetectOptions::default()).unwrap();
+        let mut o = options(0.2857142857142857);
+        o.estimates = EstimateSet {
+            voigt: true,
+            best_fit: false,
+            piecewise: false,
+            piecewise_energy: false,
+            network: Some(true),
+        };
+        let a = analyze(&p, &c, &o).unwrap();
+        let (v, n) = (&a.estimates[0].stiffness, &a.estimates[1].stiffness);
+        let ev = v.minus(n).eigenvalues();
+        let top = v.eigenvalues().last().copied().unwrap();
+        assert!(
+            ev[0] > -1e-10 * top,
+            "{name}: C_voigt - C_exact has eigenvalue {:e}",
+            ev[0]
+        );
+        let r = a.network.as_ref().unwrap();
+        assert!(
+            r.residuals.iter().all(|x| *x < 1e-10),
+            "{name}: residuals {:?}",
+            r.residuals
+        );
+        println!(
+            "{name}: network E {:.5e} G {:.5e} (Voigt G {:.5e}); {} DOFs solved; {}",
+            a.estimates[1].moduli.youngs,
+            a.estimates[1].moduli.shear,
+            a.estimates[0].moduli.shear,
+            r.dof_solved,
+            r.solver
+        );
+    }
+}
+
+#[test]
+fn direct_and_cg_agree_on_a_fixture_with_rattlers_and_with_ks_zero() {
+    use granmod::estimate::network::{NetworkOptions, Solver};
+    let path = fixtures()
+        .into_iter()
+        .find(|p| p.to_string_lossy().contains("lmp_hooke_history"))
+        .unwrap();
+    let p = read_packing(&path, FrameSelection::Last, &ReadOptions::default()).unwrap();
+    let c = detect(&p, &DetectOptions::default()).unwrap();
+    for ratio in [0.2857142857142857, 0.0] {
+        let mut moduli = Vec::new();
+        let tol = 1e-9;
+        for solver in [
+            Solver::Direct,
+            Solver::Cg {
+                tol,
+                max_iter: 200_000,
+            },
+        ] {
+            let mut o = options(ratio);
+            o.estimates = EstimateSet {
+                voigt: false,
+                best_fit: false,
+                piecewise: false,
+                piecewise_energy: false,
+                network: Some(true),
+            };
+            o.network = NetworkOptions {
+                rotations: true,
+                solver,
+            };
+            let a = analyze(&p, &c, &o).unwrap();
+            assert!(a.coordination.rattlers > 0, "the fixture has rattlers");
+            moduli.push((a.estimates[0].stiffness.clone(), a.network.clone().unwrap()));
+        }
+        // Errors are judged against the Voigt stiffness (FIELD-NOTES): with ks = 0 this
+        // hypostatic network (z ≈ 4.3 < 6) is floppy and its own moduli are zero to rounding.
+        let kn = vec![1e5; c.len()];
+        let ks = vec![1e5 * ratio; c.len()];
+        let lv = granmod::volume::volumes(&p, Default::default())
+            .unwrap()
+            .local;
+        let net = granmod::estimate::Network {
+            dim: p.dim(),
+            volume: p.cell.volume(),
+            n_particles: p.len(),
+            contacts: &c.list,
+            kn: &kn,
+            ks: &ks,
+            local_volume: &lv,
+        };
+        let scale = granmod::estimate::voigt::voigt(&net).stiffness.vd.norm_l2();
+        let d = (&moduli[0].0.vd - &moduli[1].0.vd).norm_l2() / scale;
+        // The energy error of CG is quadratic in its residual; 1e3·tol is a loose bound.
+        assert!(
+            d < 1e3 * tol,
+            "ks/kn = {ratio}: direct and CG differ by {d:e} ({:?})",
+            moduli[1].1.iterations
+        );
+    }
+}
+
+#[test]
+fn prestress_brings_the_frictionless_shear_modulus_to_the_near_jamming_law() {
+    // Frictionless packings near jamming: G ≈ G_Voigt (1 - 6/z) (Zaccone & Scossa-Romano 2011,
+    // FIELD-NOTES.md), with z over the particles that carry load. The geometric stiffness of
+    // the contact forces is what makes the network meet it; the law is approximate, hence 15%.
+    let path = fixtures()
+        .into_iter()
+        .find(|p| p.to_string_lossy().contains("frictionless"))
+        .unwrap();
+    let p = read_packing(&path, FrameSelection::Last, &ReadOptions::default()).unwrap();
+    let c = detect(&p, &DetectOptions::default()).unwrap();
+    let mut o = options(0.0);
+    o.estimates = EstimateSet {
+        voigt: true,
+        best_fit: false,
+        piecewise: false,
+        piecewise_energy: false,
+        network: Some(true),
+    };
+    let plain = analyze(&p, &c, &o).unwrap();
+    o.prestress = true;
+    let pre = analyze(&p, &c, &o).unwrap();
+    let z = pre.coordination.mean_without_rattlers;
+    let g_law = pre.estimates[0].moduli.shear * (1.0 - 6.0 / z);
+    let (g0, g1) = (
+        plain.estimates[1].moduli.shear,
+        pre.estimates[1].moduli.shear,
+    );
+    println!(
+        "frictionless: G network {g0:.4e} without prestress, {g1:.4e} with; G_V (1 - 6/z) = {g_law:.4e} (z = {z:.4})"
+    );
+    assert!(
+        ((g1 - g_law) / g_law).abs() < 0.15,
+        "with prestress G = {g1:e}, law {g_law:e}"
+    );
+    assert!(g0 > 1.5 * g1, "prestress matters here: {g0:e} vs {g1:e}");
 }
 
 #[test]

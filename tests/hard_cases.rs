@@ -26,6 +26,7 @@ fn opts(ratio: f64, policy: LocalPolicy) -> AnalysisOptions {
         volume: Default::default(),
         remove_rattlers: false,
         network: Default::default(),
+        prestress: false,
     }
 }
 

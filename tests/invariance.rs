@@ -60,6 +60,7 @@ fn options() -> AnalysisOptions {
         volume: Default::default(),
         remove_rattlers: false,
         network: Default::default(),
+        prestress: false,
     }
 }
 

@@ -193,6 +193,19 @@ impl ContactLaw {
     }
 }
 
+impl ContactLaw {
+    /// The compressive normal force of a contact with tangent stiffness `kn` at `overlap`:
+    /// `kn δ` for the linear law, `(2/3) kn δ` for the Hertz laws (`F ∝ δ^{3/2}`); zero for
+    /// contacts that do not overlap.
+    pub fn normal_force(&self, kn: f64, overlap: f64) -> f64 {
+        let d = overlap.max(0.0);
+        match self {
+            ContactLaw::Linear { .. } => kn * d,
+            ContactLaw::HertzLammps { .. } | ContactLaw::HertzMindlin { .. } => 2.0 / 3.0 * kn * d,
+        }
+    }
+}
+
 /// The effective moduli `E*` and `G*` of a Hertz-Mindlin contact between two materials.
 pub fn hertz_moduli(a: Material, b: Material) -> (f64, f64) {
     let inv_e = (1.0 - a.poisson_ratio * a.poisson_ratio) / a.youngs_modulus

@@ -86,6 +86,8 @@ pub struct NetworkReport {
     pub residuals: Vec<f64>,
     /// Particles held affine at non-periodic boundaries.
     pub boundary_particles: usize,
+    /// Whether the geometric stiffness of the contact forces was assembled.
+    pub prestress: bool,
 }
 
 /// The result of the network solve.
@@ -130,11 +132,16 @@ fn cross_matrix(n: [f64; 3]) -> [[f64; 3]; 3] {
 }
 
 /// The exact response of the network.
+///
+/// `prestress`, when given, holds the compressive normal force of each contact (`≥ 0`); it
+/// adds the geometric stiffness `-(f/|l|)(I - n⊗n)` on the relative displacement of the
+/// centres, which matters where shear stiffness is small (frictionless packings).
 pub fn network(
     net: &Network,
     radii: &[f64],
     boundary: &[bool],
     opts: &NetworkOptions,
+    prestress: Option<&[f64]>,
 ) -> Result<NetworkResponse> {
     let d = net.dim.n();
     let m = sym_dim(net.dim);
@@ -222,6 +229,43 @@ pub fn network(
                     kee[a * m + b] = (0..d)
                         .map(|i| el[a][i] * (0..d).map(|j| kmat[i][j] * el[b][j]).sum::<f64>())
                         .sum();
+                }
+            }
+            if let Some(f) = prestress {
+                // Geometric stiffness on Δ_c = u_b - u_a + ε l (no rotation terms).
+                let kg = -f[c].max(0.0) / len;
+                if kg != 0.0 {
+                    let mut pm = [[0.0; 3]; 3];
+                    for i in 0..d {
+                        for j in 0..d {
+                            pm[i][j] = kg * (f64::from(u8::from(i == j)) - nn[i] * nn[j]);
+                        }
+                    }
+                    // Translation blocks: ±pm between (a, a), (a, b), (b, a), (b, b).
+                    for (sa, oa) in [(-1.0, 0), (1.0, per)] {
+                        for (sb, ob) in [(-1.0, 0), (1.0, per)] {
+                            for i in 0..d {
+                                for j in 0..d {
+                                    ke[(oa + i) * nloc + ob + j] += sa * sb * pm[i][j];
+                                }
+                            }
+                        }
+                        for b in 0..m {
+                            for i in 0..d {
+                                kfe[(oa + i) * m + b] +=
+                                    sa * (0..d).map(|j| pm[i][j] * el[b][j]).sum::<f64>();
+                            }
+                        }
+                    }
+                    for a in 0..m {
+                        for b in 0..m {
+                            kee[a * m + b] += (0..d)
+                                .map(|i| {
+                                    el[a][i] * (0..d).map(|j| pm[i][j] * el[b][j]).sum::<f64>()
+                                })
+                                .sum::<f64>();
+                        }
+                    }
                 }
             }
             (ke, kfe, kee)
@@ -473,6 +517,7 @@ pub fn network(
             iterations,
             residuals,
             boundary_particles,
+            prestress: prestress.is_some(),
         },
     })
 }

@@ -184,7 +184,7 @@ pub fn table(a: &Analysis, header: &str, law: &str) -> String {
         let worst = r.residuals.iter().copied().fold(0.0, f64::max);
         let _ = writeln!(
             s,
-            "network: {} DOFs ({} per particle: translations{}{}), {} empty rows removed, {} fixed, {} solved, {} nonzeros; {}; residual {:.2e}{}",
+            "network: {} DOFs ({} per particle: translations{}{}{}), {} empty rows removed, {} fixed, {} solved, {} nonzeros; {}; residual {:.2e}{}",
             r.dof_total,
             r.dof_per_particle,
             if r.rotations { " + rotations" } else { "" },
@@ -193,6 +193,7 @@ pub fn table(a: &Analysis, header: &str, law: &str) -> String {
             } else {
                 ", normal springs only"
             },
+            if r.prestress { ", prestress" } else { "" },
             r.dof_empty,
             r.dof_fixed,
             r.dof_solved,
