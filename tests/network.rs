@@ -85,6 +85,7 @@ impl Case {
             &self.p.radii,
             &boundary,
             &NetworkOptions { rotations, solver },
+            None,
         )
         .unwrap()
     }
