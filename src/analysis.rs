@@ -90,6 +90,9 @@ pub struct AnalysisOptions {
     pub volume: VolumeMethod,
     /// Leave out the contacts of rattlers (see [`RattlerCriterion`]) before any estimate.
     pub remove_rattlers: bool,
+    /// The rattler criterion's minimum contact count; `None` follows the law (`d + 1` without
+    /// friction, 2 with it).
+    pub rattler_min: Option<usize>,
     /// How the network response is computed.
     pub network: NetworkOptions,
     /// Add the geometric stiffness of the contact forces (from the overlaps and the law) to
@@ -186,7 +189,12 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
         zero_stiffness,
     } = opts.law.stiffness(packing, contacts)?;
     lap("stiffness", &mut timings);
-    let coordination = Coordination::new(contacts, RattlerCriterion::default_for(packing.dim()));
+    let frictional = ks.iter().any(|k| *k > 0.0);
+    let criterion = match opts.rattler_min {
+        Some(k) => RattlerCriterion::Iterative(k),
+        None => RattlerCriterion::default_for(packing.dim(), frictional),
+    };
+    let coordination = Coordination::new(contacts, criterion);
     // Without rattlers: keep the contacts (and their stiffnesses) between non-rattlers.
     let (kept, kn, ks): (Vec<_>, Vec<f64>, Vec<f64>) = if opts.remove_rattlers {
         let mut kept = Vec::new();
@@ -270,7 +278,7 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
         if worst > 1e3 {
             notes.push(format!(
                 "the worst invertible local fabric in the piece-wise estimate has condition number {worst:.3e}: such particles (usually rattlers resting on a few nearly coplanar contacts) dominate the piece-wise flexibility{}",
-                if opts.remove_rattlers { "" } else { "; --remove-rattlers leaves rattlers out" }
+                if opts.remove_rattlers { "" } else { "; --remove-rattlers (with a stricter --rattler-min) leaves such particles out" }
             ));
         }
         if opts.estimates.piecewise {

@@ -207,6 +207,10 @@ enum Command {
         input: Input,
         #[command(flatten)]
         network: Network,
+        /// Rattlers: particles left with fewer than K contacts after removing rattlers
+        /// repeatedly (default d + 1, for frictionless packings; 2 suits frictional ones).
+        #[arg(long, value_name = "K")]
+        rattler_min: Option<usize>,
         /// Write the contacts as CSV.
         #[arg(long, value_name = "FILE")]
         csv: Option<PathBuf>,
@@ -244,6 +248,10 @@ enum Command {
         /// Leave rattlers (and their contacts) out of every estimate.
         #[arg(long)]
         remove_rattlers: bool,
+        /// Rattlers: fewer than K contacts after repeated removal (default: d + 1 without
+        /// friction, 2 with tangential stiffness).
+        #[arg(long, value_name = "K")]
+        rattler_min: Option<usize>,
         /// Local fabric policy for the piece-wise estimate: pinv, exclude, or regularize:LAMBDA.
         #[arg(long, default_value = "pinv")]
         local_policy: String,
@@ -290,6 +298,7 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Contacts {
             input,
             network,
+            rattler_min,
             csv,
             local,
             json,
@@ -298,7 +307,9 @@ fn run(cli: Cli) -> Result<(), Error> {
             let (source, c) = network.contacts(&p)?;
             let z = granmod::contact::Coordination::new(
                 &c,
-                granmod::contact::RattlerCriterion::default_for(p.dim()),
+                granmod::contact::RattlerCriterion::Iterative(
+                    rattler_min.unwrap_or(p.dim().n() + 1),
+                ),
             );
             let v = granmod::volume::volumes(&p, granmod::volume::VolumeMethod::Cell)?;
             let summary = granmod::report::contacts::ContactSummary::new(&source, &p, &c, &z, &v);
@@ -321,6 +332,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             estimates,
             local_policy,
             remove_rattlers,
+            rattler_min,
             solver,
             tol,
             no_rotations,
@@ -367,6 +379,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 local_policy,
                 volume: granmod::volume::VolumeMethod::Cell,
                 remove_rattlers,
+                rattler_min,
                 network: NetworkOptions {
                     rotations: !no_rotations,
                     solver,

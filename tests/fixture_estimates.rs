@@ -42,6 +42,7 @@ fn options(ratio: f64) -> AnalysisOptions {
         local_policy: Default::default(),
         volume: Default::default(),
         remove_rattlers: false,
+        rattler_min: None,
         network: Default::default(),
         prestress: false,
     }

@@ -25,6 +25,7 @@ fn opts(ratio: f64, policy: LocalPolicy) -> AnalysisOptions {
         local_policy: policy,
         volume: Default::default(),
         remove_rattlers: false,
+        rattler_min: None,
         network: Default::default(),
         prestress: false,
     }

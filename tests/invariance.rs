@@ -59,6 +59,7 @@ fn options() -> AnalysisOptions {
         local_policy: Default::default(),
         volume: Default::default(),
         remove_rattlers: false,
+        rattler_min: None,
         network: Default::default(),
         prestress: false,
     }

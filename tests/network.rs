@@ -139,7 +139,7 @@ fn direct_and_cg_agree_to_the_cg_tolerance() {
         // The packing has rattlers (particles with no contact): their rows are removed.
         let z = granmod::contact::Coordination::new(
             &case.c,
-            granmod::contact::RattlerCriterion::default_for(dim),
+            granmod::contact::RattlerCriterion::default_for(dim, false),
         );
         assert!(
             z.zero_contacts > 0 || z.rattlers > 0,

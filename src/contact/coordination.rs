@@ -7,16 +7,22 @@ use serde::Serialize;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub enum RattlerCriterion {
     /// Remove, repeatedly, every particle with fewer than `k` contacts with the particles that
-    /// remain, until none is left to remove. `k = d + 1` (4 in 3D, 3 in 2D) is the default: a
-    /// particle held by fewer contacts cannot be in stable mechanical equilibrium under
-    /// compressive normal forces alone.
+    /// remain, until none is left to remove. Without friction `k = d + 1` (4 in 3D, 3 in 2D):
+    /// a particle held by fewer contacts cannot be in stable equilibrium under compressive
+    /// normal forces alone. With friction (tangential springs) `k = 2`: two contacts can hold a
+    /// particle, one cannot. (The frictionless criterion applied to a frictional packing at
+    /// z ≈ 4.3 removes every particle in cascade, which is why the criterion follows the law.)
     Iterative(usize),
 }
 
 impl RattlerCriterion {
-    /// The default for a dimension: iterative removal below `d + 1` contacts.
-    pub fn default_for(dim: crate::Dim) -> RattlerCriterion {
-        RattlerCriterion::Iterative(dim.n() + 1)
+    /// The default: iterative removal below `d + 1` contacts without friction, below 2 with it.
+    pub fn default_for(dim: crate::Dim, frictional: bool) -> RattlerCriterion {
+        if frictional {
+            RattlerCriterion::Iterative(2)
+        } else {
+            RattlerCriterion::Iterative(dim.n() + 1)
+        }
     }
 }
 
