@@ -2,6 +2,8 @@
 //! random inputs: orthogonal and triclinic cells, cells thinner than a particle, mixed periodic
 //! and fixed axes, unequal radii, 2D and 3D.
 
+mod common;
+
 use granmod::cell::{Cell, CellGeometry, Dim};
 use granmod::contact::{DetectOptions, detect};
 use granmod::packing::Packing;
@@ -83,14 +85,8 @@ fn arb_packing() -> impl Strategy<Value = (Packing, f64)> {
                     [t[1] * l[0], t[2] * l[1], l[2]],
                 ];
                 let cell = Cell::triclinic([-1.0, 0.5, 2.0], edges, periodic, dim);
-                // A small deterministic generator so that shrinking keeps the seed.
-                let mut s = seed | 1;
-                let mut next = move || {
-                    s ^= s << 13;
-                    s ^= s >> 7;
-                    s ^= s << 17;
-                    (s >> 11) as f64 / (1u64 << 53) as f64
-                };
+                // A deterministic generator so that shrinking keeps the seed.
+                let mut next = common::uniform(seed);
                 let g = CellGeometry::new(&cell).unwrap();
                 let mut pos = Vec::new();
                 let mut rad = Vec::new();
@@ -184,13 +180,7 @@ fn output_is_independent_of_thread_count() {
 
 /// A polydisperse packing with radii spread over 1:20 (number-weighted towards small ones).
 fn polydisperse(n: usize, seed: u64) -> Packing {
-    let mut s = seed | 1;
-    let mut next = move || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut next = common::uniform(seed);
     let rad: Vec<f64> = (0..n).map(|_| 0.05 * 20f64.powf(next().powi(3))).collect();
     let solid: f64 = rad
         .iter()

@@ -3,9 +3,10 @@
 //! the fixture's own fabric anisotropy, Voigt above best fit in the energy sense, the ordering
 //! of Voigt and piece-wise reported, and finite results for `Ks/Kn` from 1e-12 to 1e3.
 
+mod common;
+
 use granmod::analysis::{AnalysisOptions, EstimateSet, analyze};
-use granmod::contact::law::Tangential;
-use granmod::contact::{ContactLaw, DetectOptions, detect};
+use granmod::contact::{DetectOptions, detect};
 use granmod::io::{FrameSelection, ReadOptions, read_packing};
 use std::path::PathBuf;
 
@@ -26,26 +27,18 @@ pub fn fixtures() -> Vec<PathBuf> {
     out
 }
 
-fn options(ratio: f64) -> AnalysisOptions {
-    AnalysisOptions {
-        law: ContactLaw::Linear {
-            kn: 1e5,
-            ks: Tangential::Ratio(ratio),
-        },
-        estimates: EstimateSet {
-            voigt: true,
-            best_fit: true,
-            piecewise: true,
-            piecewise_energy: true,
-            network: Some(false),
-        },
-        local_policy: Default::default(),
-        volume: Default::default(),
-        remove_rattlers: false,
-        rattler_min: None,
-        network: Default::default(),
-        prestress: false,
+fn voigt_and_network() -> EstimateSet {
+    EstimateSet {
+        voigt: true,
+        best_fit: false,
+        piecewise: false,
+        piecewise_energy: false,
+        network: Some(true),
     }
+}
+
+fn options(ratio: f64) -> AnalysisOptions {
+    common::linear_options(ratio, common::paper_estimates(false))
 }
 
 #[test]
@@ -128,13 +121,7 @@ fn the_exact_network_response_lies_below_voigt_on_every_fixture() {
         let p = read_packing(&path, FrameSelection::Last, &ReadOptions::default()).unwrap();
         let c = detect(&p, &DetectOptions::default()).unwrap();
         let mut o = options(0.2857142857142857);
-        o.estimates = EstimateSet {
-            voigt: true,
-            best_fit: false,
-            piecewise: false,
-            piecewise_energy: false,
-            network: Some(true),
-        };
+        o.estimates = voigt_and_network();
         let a = analyze(&p, &c, &o).unwrap();
         let (v, n) = (&a.estimates[0].stiffness, &a.estimates[1].stiffness);
         let ev = v.minus(n).eigenvalues();
@@ -183,10 +170,7 @@ fn direct_and_cg_agree_on_a_fixture_with_rattlers_and_with_ks_zero() {
             let mut o = options(ratio);
             o.estimates = EstimateSet {
                 voigt: false,
-                best_fit: false,
-                piecewise: false,
-                piecewise_energy: false,
-                network: Some(true),
+                ..voigt_and_network()
             };
             o.network = NetworkOptions {
                 rotations: true,
@@ -235,13 +219,7 @@ fn prestress_brings_the_frictionless_shear_modulus_to_the_near_jamming_law() {
     let p = read_packing(&path, FrameSelection::Last, &ReadOptions::default()).unwrap();
     let c = detect(&p, &DetectOptions::default()).unwrap();
     let mut o = options(0.0);
-    o.estimates = EstimateSet {
-        voigt: true,
-        best_fit: false,
-        piecewise: false,
-        piecewise_energy: false,
-        network: Some(true),
-    };
+    o.estimates = voigt_and_network();
     let plain = analyze(&p, &c, &o).unwrap();
     o.prestress = true;
     let pre = analyze(&p, &c, &o).unwrap();

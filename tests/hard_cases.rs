@@ -2,33 +2,18 @@
 //! ill-conditioned local fabrics under each policy, `Ks = 0` and `Ks > Kn`, no contacts, a single
 //! particle, coincident centres, a cell thinner than two diameters, huge coordinates.
 
-use granmod::analysis::{AnalysisOptions, EstimateSet, analyze};
+mod common;
+
+use granmod::analysis::{AnalysisOptions, analyze};
 use granmod::cell::{Cell, Dim};
-use granmod::contact::law::Tangential;
-use granmod::contact::{ContactLaw, DetectOptions, detect};
+use granmod::contact::{DetectOptions, detect};
 use granmod::estimate::fabric::{LocalPolicy, LocalStatus, invert};
 use granmod::packing::Packing;
 
 fn opts(ratio: f64, policy: LocalPolicy) -> AnalysisOptions {
-    AnalysisOptions {
-        law: ContactLaw::Linear {
-            kn: 1e5,
-            ks: Tangential::Ratio(ratio),
-        },
-        estimates: EstimateSet {
-            voigt: true,
-            best_fit: true,
-            piecewise: true,
-            piecewise_energy: true,
-            network: Some(true),
-        },
-        local_policy: policy,
-        volume: Default::default(),
-        remove_rattlers: false,
-        rattler_min: None,
-        network: Default::default(),
-        prestress: false,
-    }
+    let mut o = common::linear_options(ratio, common::paper_estimates(true));
+    o.local_policy = policy;
+    o
 }
 
 fn all_finite(a: &granmod::analysis::Analysis) {

@@ -3,66 +3,22 @@
 //! relabelling its particles changes nothing; tiling a periodic packing changes no modulus;
 //! the thread count changes no bit.
 
-use granmod::analysis::{AnalysisOptions, EstimateSet, analyze};
-use granmod::cell::{Cell, Dim};
-use granmod::contact::law::Tangential;
-use granmod::contact::{ContactLaw, DetectOptions, detect};
+mod common;
+
+use granmod::analysis::{AnalysisOptions, analyze};
+use granmod::cell::Dim;
+use granmod::contact::{DetectOptions, detect};
 use granmod::packing::Packing;
 use proptest::prelude::*;
 
 fn random_packing(seed: u64, n: usize, dim: Dim) -> Packing {
-    let mut s = seed | 1;
-    let mut next = move || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
     // About one particle per unit volume (area): a dense, overlapping but realistic network.
-    let l = if dim == Dim::Two {
-        (n as f64 / 1.1).sqrt()
-    } else {
-        (n as f64 / 1.1).cbrt()
-    };
-    let (zlo, zhi) = if dim == Dim::Two {
-        (-0.5, 0.5)
-    } else {
-        (0.0, l)
-    };
-    let cell = Cell::orthogonal([0.0, 0.0, zlo], [l, l * 1.1, zhi], [true; 3], dim);
-    let pos = (0..n)
-        .map(|_| {
-            [
-                l * next(),
-                1.1 * l * next(),
-                if dim == Dim::Two { 0.0 } else { l * next() },
-            ]
-        })
-        .collect();
-    let rad = (0..n).map(|_| 0.45 + 0.25 * next()).collect();
-    Packing::new(cell, pos, rad)
+    let l = common::edge_for(n, dim, 1.1);
+    common::random_packing(seed, n, dim, [l, 1.1 * l, l], (0.45, 0.70))
 }
 
 fn options() -> AnalysisOptions {
-    AnalysisOptions {
-        law: ContactLaw::Linear {
-            kn: 1e5,
-            ks: Tangential::Ratio(0.37),
-        },
-        estimates: EstimateSet {
-            voigt: true,
-            best_fit: true,
-            piecewise: true,
-            piecewise_energy: true,
-            network: Some(false),
-        },
-        local_policy: Default::default(),
-        volume: Default::default(),
-        remove_rattlers: false,
-        rattler_min: None,
-        network: Default::default(),
-        prestress: false,
-    }
+    common::linear_options(0.37, common::paper_estimates(false))
 }
 
 fn run(p: &Packing) -> granmod::analysis::Analysis {

@@ -2,6 +2,8 @@
 //! bounded memory. Long: run with `cargo test --release --test large_trajectory -- --ignored
 //! --nocapture`; it prints the file size, the time and the peak memory.
 
+mod common;
+
 use granmod::cell::{Cell, Dim};
 use granmod::io::write::write_file;
 use granmod::io::{DumpReader, FrameSelection, ReadOptions, write};
@@ -24,13 +26,7 @@ fn hundred_megabyte_trajectory_streams_in_bounded_memory() {
     let frames = 12;
     let l = (n as f64).cbrt();
     let cell = Cell::orthogonal([0.0; 3], [l; 3], [true; 3], Dim::Three);
-    let mut s = 12345u64;
-    let mut next = move || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut next = common::uniform(12345);
     let pos: Vec<[f64; 3]> = (0..n)
         .map(|_| [l * next(), l * next(), l * next()])
         .collect();

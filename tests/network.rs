@@ -2,6 +2,8 @@
 //! semi-definite), the direct and CG solvers agree to the CG tolerance (also with rattlers and
 //! with `ks = 0`), and a perfect crystal with one particle per periodic cell moves affinely.
 
+mod common;
+
 use granmod::cell::{Cell, Dim};
 use granmod::contact::{DetectOptions, detect};
 use granmod::estimate::network::{NetworkOptions, Solver, network};
@@ -10,35 +12,8 @@ use granmod::packing::Packing;
 use granmod::tensor::SymTensor4;
 
 fn random_packing(seed: u64, n: usize, dim: Dim) -> Packing {
-    let mut s = seed | 1;
-    let mut next = move || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let l = if dim == Dim::Two {
-        (n as f64 / 1.0).sqrt()
-    } else {
-        (n as f64 / 1.0).cbrt()
-    };
-    let (zlo, zhi) = if dim == Dim::Two {
-        (-0.5, 0.5)
-    } else {
-        (0.0, l)
-    };
-    let cell = Cell::orthogonal([0.0, 0.0, zlo], [l, l, zhi], [true; 3], dim);
-    let pos = (0..n)
-        .map(|_| {
-            [
-                l * next(),
-                l * next(),
-                if dim == Dim::Two { 0.0 } else { l * next() },
-            ]
-        })
-        .collect();
-    let rad = (0..n).map(|_| 0.45 + 0.2 * next()).collect();
-    Packing::new(cell, pos, rad)
+    let l = common::edge_for(n, dim, 1.0);
+    common::random_packing(seed, n, dim, [l; 3], (0.45, 0.65))
 }
 
 struct Case {

@@ -3,6 +3,8 @@
 //! fabrics (perfect crystals), the fabric average (eqn 17), the average strain of an affine
 //! field (eqns 9, 21), and the Voigt bulk and shear identities.
 
+mod common;
+
 use granmod::cell::{Cell, Dim};
 use granmod::closed_form::{self, ClosedFormInput};
 use granmod::contact::{Contact, DetectOptions, detect};
@@ -251,31 +253,7 @@ fn random_packing(
     dim: Dim,
     tol: f64,
 ) -> (Packing, granmod::contact::Contacts) {
-    let mut s = seed | 1;
-    let mut next = move || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let l = 6.0;
-    let cell = Cell::orthogonal(
-        [0.0, 0.0, if dim == Dim::Two { -0.5 } else { 0.0 }],
-        [l, l, if dim == Dim::Two { 0.5 } else { l }],
-        [true; 3],
-        dim,
-    );
-    let pos: Vec<[f64; 3]> = (0..n)
-        .map(|_| {
-            [
-                l * next(),
-                l * next(),
-                if dim == Dim::Two { 0.0 } else { l * next() },
-            ]
-        })
-        .collect();
-    let rad: Vec<f64> = (0..n).map(|_| 0.4 + 0.3 * next()).collect();
-    let p = Packing::new(cell, pos, rad);
+    let p = common::random_packing(seed, n, dim, [6.0; 3], (0.4, 0.7));
     let c = detect(&p, &DetectOptions { tolerance: tol }).unwrap();
     (p, c)
 }

@@ -1,0 +1,93 @@
+//! Helpers shared by the integration tests: a small deterministic random generator, random
+//! periodic packings, and analysis options for a linear contact law.
+
+#![allow(dead_code)]
+
+use granmod::analysis::{AnalysisOptions, EstimateSet};
+use granmod::cell::{Cell, Dim};
+use granmod::contact::ContactLaw;
+use granmod::contact::law::Tangential;
+use granmod::packing::Packing;
+
+/// Uniform numbers in [0, 1) from a xorshift generator: deterministic, so that a failing case
+/// (and proptest's shrinking) keeps its packing.
+pub fn uniform(seed: u64) -> impl FnMut() -> f64 {
+    let mut s = seed | 1;
+    move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// `n` particles at uniform random positions in the periodic box `[0, edge]` (in 2D the
+/// plane `z = 0`, in a box from -0.5 to 0.5 in z), radii uniform in `[r_lo, r_hi)`.
+pub fn random_packing(
+    seed: u64,
+    n: usize,
+    dim: Dim,
+    edge: [f64; 3],
+    radius: (f64, f64),
+) -> Packing {
+    let mut next = uniform(seed);
+    let (zlo, zhi) = if dim == Dim::Two {
+        (-0.5, 0.5)
+    } else {
+        (0.0, edge[2])
+    };
+    let cell = Cell::orthogonal([0.0, 0.0, zlo], [edge[0], edge[1], zhi], [true; 3], dim);
+    let pos = (0..n)
+        .map(|_| {
+            [
+                edge[0] * next(),
+                edge[1] * next(),
+                if dim == Dim::Two {
+                    0.0
+                } else {
+                    edge[2] * next()
+                },
+            ]
+        })
+        .collect();
+    let rad = (0..n)
+        .map(|_| radius.0 + (radius.1 - radius.0) * next())
+        .collect();
+    Packing::new(cell, pos, rad)
+}
+
+/// The edge of a cubic (square) box holding `n` particles at `density` per unit volume (area).
+pub fn edge_for(n: usize, dim: Dim, density: f64) -> f64 {
+    match dim {
+        Dim::Two => (n as f64 / density).sqrt(),
+        Dim::Three => (n as f64 / density).cbrt(),
+    }
+}
+
+/// Analysis options for the linear law `kn = 1e5`, `ks = ratio · kn`, with these estimates.
+pub fn linear_options(ratio: f64, estimates: EstimateSet) -> AnalysisOptions {
+    AnalysisOptions {
+        law: ContactLaw::Linear {
+            kn: 1e5,
+            ks: Tangential::Ratio(ratio),
+        },
+        estimates,
+        local_policy: Default::default(),
+        volume: Default::default(),
+        remove_rattlers: false,
+        rattler_min: None,
+        network: Default::default(),
+        prestress: false,
+    }
+}
+
+/// Every estimate of the paper, with or without the network row.
+pub fn paper_estimates(network: bool) -> EstimateSet {
+    EstimateSet {
+        voigt: true,
+        best_fit: true,
+        piecewise: true,
+        piecewise_energy: true,
+        network: Some(network),
+    }
+}
