@@ -170,6 +170,10 @@ pub struct Analysis {
     pub timings: Vec<(String, f64)>,
     /// Sentences about what was done to keep the numbers finite.
     pub notes: Vec<String>,
+    /// For each estimate other than Voigt: the smallest eigenvalue of `C_voigt - C_estimate`
+    /// over the largest of `C_voigt`. Non-negative (to rounding) means the estimate lies below
+    /// Voigt in the energy sense for every strain.
+    pub below_voigt: Vec<(String, f64)>,
 }
 
 /// Run the estimates on a packing and its contacts.
@@ -439,7 +443,22 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
     if !uniform {
         notes.push("the contact stiffness varies between contacts: the closed forms are evaluated at the mean kn and ks".into());
     }
+    let mut below_voigt = Vec::new();
+    if let Some(v) = estimates.iter().find(|e| e.name == "voigt") {
+        let top = v.stiffness.eigenvalues().last().copied().unwrap_or(0.0);
+        for e in estimates.iter().filter(|e| e.name != "voigt") {
+            let low = v
+                .stiffness
+                .minus(&e.stiffness)
+                .eigenvalues()
+                .first()
+                .copied()
+                .unwrap_or(0.0);
+            below_voigt.push((e.name.clone(), if top > 0.0 { low / top } else { 0.0 }));
+        }
+    }
     Ok(Analysis {
+        below_voigt,
         particles: packing.len(),
         dimension: packing.dim().n(),
         contacts: kept.len(),

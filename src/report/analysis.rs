@@ -82,6 +82,7 @@ pub fn to_json(a: &Analysis, input: Value, law: Value) -> Value {
         "network": a.network,
         "estimates": Value::Object(estimates),
         "notes": a.notes,
+        "below_voigt_min_eigenvalue": a.below_voigt.iter().map(|(k, v)| (k.clone(), json!(v))).collect::<serde_json::Map<_, _>>(),
         "timings_seconds": a.timings.iter().map(|(k, v)| (k.clone(), json!(v))).collect::<serde_json::Map<_, _>>(),
     })
 }
@@ -178,6 +179,24 @@ pub fn table(a: &Analysis, header: &str, law: &str) -> String {
             s,
             "  with the mean radius instead: E = {:.5e}; with mean |l|/2: E = {:.5e} ({} form)",
             c.nominal_radius.youngs, c.mean_half_branch.youngs, c.form
+        );
+    }
+    if !a.below_voigt.is_empty() {
+        let parts: Vec<String> = a
+            .below_voigt
+            .iter()
+            .map(|(n, v)| {
+                format!(
+                    "{n} {} ({:+.2e})",
+                    if *v >= -1e-10 { "below" } else { "NOT below" },
+                    v
+                )
+            })
+            .collect();
+        let _ = writeln!(
+            s,
+            "energy ordering against Voigt (min eigenvalue of C_V - C over max of C_V): {}",
+            parts.join(", ")
         );
     }
     if let Some(r) = &a.network {
