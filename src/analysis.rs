@@ -31,10 +31,11 @@ pub struct EstimateSet {
     pub network: Option<bool>,
 }
 
-/// Without an explicit request, the network row runs only up to this many particles: above
-/// it the sparse factorization takes minutes, and a user analysing 10^7 spheres must not wait
-/// for it unasked.
-pub const NETWORK_AUTO_LIMIT: usize = 50_000;
+/// Without an explicit request, the network row runs only up to this many particles: the
+/// sparse factorization took 0.9 s and 180 MB for 2000 spheres but 75 s and 3.4 GB for 16 000
+/// (`examples/network_scaling.rs`), and a user analysing 10^7 spheres must not wait for it
+/// unasked.
+pub const NETWORK_AUTO_LIMIT: usize = 20_000;
 
 impl Default for EstimateSet {
     fn default() -> Self {

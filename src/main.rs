@@ -230,7 +230,7 @@ enum Command {
         #[command(flatten)]
         law: Law,
         /// Which estimates: voigt,best-fit,piecewise,piecewise-energy,network (default: the
-        /// first three, and network for packings of at most 50 000 particles).
+        /// first three, and network for packings of at most 20 000 particles).
         #[arg(long)]
         estimates: Option<String>,
         /// Linear solver of the network row: direct or cg.

@@ -1,0 +1,73 @@
+//! Time and peak memory of the network solve against packing size, one size and solver per
+//! process (so that the peak resident memory belongs to that run alone):
+//!
+//! ```sh
+//! cargo run --release --example network_scaling -- K direct|cg [TOL]
+//! ```
+//!
+//! tiles the frictionless fixture K×K×K times (2000·K³ spheres) and prints one line.
+
+use granmod::contact::law::Tangential;
+use granmod::contact::{ContactLaw, DetectOptions, detect};
+use granmod::estimate::Network;
+use granmod::estimate::network::{NetworkOptions, Solver, network};
+use granmod::io::{FrameSelection, ReadOptions, read_packing};
+use std::time::Instant;
+
+fn peak_rss_mb() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok()))
+        .map_or(f64::NAN, |kb| kb / 1024.0)
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().collect();
+    let k: usize = args.get(1).map_or(Ok(1), |s| s.parse())?;
+    let solver = match args.get(2).map(String::as_str) {
+        Some("cg") => Solver::Cg {
+            tol: args.get(3).map_or(Ok(1e-8), |s| s.parse())?,
+            max_iter: 1_000_000,
+        },
+        _ => Solver::Direct,
+    };
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/lmp_hooke_frictionless/packing.dump.gz");
+    let base = read_packing(&path, FrameSelection::Last, &ReadOptions::default())?;
+    let p = granmod::tile::tile(&base, [k, k, k])?;
+    let c = detect(&p, &DetectOptions::default())?;
+    let law = ContactLaw::Linear {
+        kn: 1e5,
+        ks: Tangential::Ratio(0.2857142857142857),
+    };
+    let s = law.stiffness(&p, &c)?;
+    let v = granmod::volume::volumes(&p, Default::default())?;
+    let net = Network {
+        dim: p.dim(),
+        volume: v.total,
+        n_particles: p.len(),
+        contacts: &c.list,
+        kn: &s.kn,
+        ks: &s.ks,
+        local_volume: &v.local,
+    };
+    let before = peak_rss_mb();
+    let t = Instant::now();
+    let r = network(&net, &p.radii, &vec![false; p.len()], &NetworkOptions { rotations: true, solver }, None)?;
+    let secs = t.elapsed().as_secs_f64();
+    let iso = r.stiffness.isotropic();
+    println!(
+        "particles {} dofs {} nnz {} solver {:?} time_s {:.3} peak_rss_mb {:.0} (before solve {:.0}) B {:.6e} G {:.6e} max_residual {:.1e} iterations {:?}",
+        p.len(),
+        r.report.dof_solved,
+        r.report.nonzeros,
+        solver,
+        secs,
+        peak_rss_mb(),
+        before,
+        iso.bulk,
+        iso.shear,
+        r.report.residuals.iter().copied().fold(0.0, f64::max),
+        r.report.iterations
+    );
+    Ok(())
+}
