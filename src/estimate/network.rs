@@ -416,6 +416,7 @@ pub fn network(
                     };
                     let mut x = llt.solve(&rhs);
                     let mut steps = 0;
+                    let mut previous = f64::INFINITY;
                     for _ in 0..200 {
                         let mut res = rhs.clone();
                         faer::sparse::linalg::matmul::sparse_dense_matmul(
@@ -439,6 +440,19 @@ pub fn network(
                         if worst < 1e-13 {
                             break;
                         }
+                        if !worst.is_finite() || worst > 1e3 * previous.min(1.0) {
+                            // Refinement diverges only if K is not positive semi-definite:
+                            // an unstable equilibrium, not a numerical accident.
+                            return Err(Error::Invalid(format!(
+                                "the network stiffness is not positive semi-definite: some mechanism of the network has negative stiffness (the refinement of the solve diverged at relative residual {worst:.2e}){}",
+                                if prestress.is_some() {
+                                    "; with the geometric stiffness of the prestress, rolling or hinge mechanisms that friction alone holds become unstable under compression: run without --prestress"
+                                } else {
+                                    ""
+                                }
+                            )));
+                        }
+                        previous = previous.min(worst);
                         x += llt.solve(&res);
                         steps += 1;
                     }
