@@ -481,8 +481,9 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
     })
 }
 
-/// Particles touching a face of the box along a non-periodic in-plane axis: in the network
-/// response they move with the mean strain (an affine boundary).
+/// Particles touching a face of the box along a non-periodic in-plane axis (centre within its
+/// radius of the face): in the network response they move with the mean strain (an affine
+/// wall).
 pub fn boundary_particles(p: &Packing) -> Vec<bool> {
     let periodic = p.cell.periodic();
     let d = p.dim().n();
@@ -495,8 +496,11 @@ pub fn boundary_particles(p: &Packing) -> Vec<bool> {
         .zip(&p.radii)
         .map(|(x, r)| {
             let s = g.to_fractional(*x);
-            (0..d)
-                .any(|k| !periodic[k] && (s[k] * widths[k] <= *r || (1.0 - s[k]) * widths[k] <= *r))
+            // A particle resting on a face touches it to rounding: allow 1e-9 of its radius.
+            let reach = r * (1.0 + 1e-9);
+            (0..d).any(|k| {
+                !periodic[k] && (s[k] * widths[k] <= reach || (1.0 - s[k]) * widths[k] <= reach)
+            })
         })
         .collect()
 }

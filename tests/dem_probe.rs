@@ -21,8 +21,10 @@ mod common;
 #[test]
 fn network_matches_the_lammps_strain_probe() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures");
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(root.join("lmp_strain_probe/moduli.json")).unwrap()).unwrap();
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root.join("lmp_strain_probe/moduli.json")).unwrap(),
+    )
+    .unwrap();
     // The stiffness as the change of the contact sum (1/V0) Σ f⊗l, rotation removed: what an
     // elastic network stiffness is, without the σ0-terms of the changing box.
     let probe = &json["variants"]["virial_over_V0"];
@@ -30,7 +32,12 @@ fn network_matches_the_lammps_strain_probe() {
     let (b_dem, g_dem) = (probe["B"].as_f64().unwrap(), probe["G"].as_f64().unwrap());
     assert_eq!(json["strain_amplitude"].as_f64(), Some(1e-5));
 
-    let p = read_packing(&root.join("lmp_hooke_history/packing.dump.gz"), FrameSelection::Last, &ReadOptions::default()).unwrap();
+    let p = read_packing(
+        &root.join("lmp_hooke_history/packing.dump.gz"),
+        FrameSelection::Last,
+        &ReadOptions::default(),
+    )
+    .unwrap();
     let c = detect(&p, &DetectOptions::default()).unwrap();
     // The probe deck's springs: kn = 1e5, kt = 28571.428571428572.
     let o = common::linear_options(
@@ -51,7 +58,10 @@ fn network_matches_the_lammps_strain_probe() {
     let w = [1.0, 1.0, 1.0, 2f64.sqrt(), 2f64.sqrt(), 2f64.sqrt()];
     let m = net.stiffness.mandel();
     let mv = v.stiffness.mandel();
-    let vmax = (0..6).flat_map(|i| (0..6).map(move |j| (i, j))).map(|(i, j)| (mv[(i, j)] * w[j] / w[i]).abs()).fold(0.0, f64::max);
+    let vmax = (0..6)
+        .flat_map(|i| (0..6).map(move |j| (i, j)))
+        .map(|(i, j)| (mv[(i, j)] * w[j] / w[i]).abs())
+        .fold(0.0, f64::max);
     let mut worst: f64 = 0.0;
     for i in 0..6 {
         for j in 0..6 {
@@ -66,15 +76,33 @@ fn network_matches_the_lammps_strain_probe() {
         "network B {:.5e} G {:.5e}; DEM B {b_dem:.5e} G {g_dem:.5e}; Voigt B {bv:.5e} G {gv:.5e}; differences {db:+.2e} {dg:+.2e} of Voigt; worst entry {worst:.2e} of the largest Voigt entry",
         net.moduli.bulk, net.moduli.shear
     );
-    assert!(db.abs() < 0.015, "B: network {} vs DEM {b_dem}", net.moduli.bulk);
-    assert!(dg.abs() < 0.015, "G: network {} vs DEM {g_dem}", net.moduli.shear);
-    assert!(worst < 0.02, "an entry of C differs by {worst:e} of the largest Voigt entry");
+    assert!(
+        db.abs() < 0.015,
+        "B: network {} vs DEM {b_dem}",
+        net.moduli.bulk
+    );
+    assert!(
+        dg.abs() < 0.015,
+        "G: network {} vs DEM {g_dem}",
+        net.moduli.shear
+    );
+    assert!(
+        worst < 0.02,
+        "an entry of C differs by {worst:e} of the largest Voigt entry"
+    );
     // The bounds of the paper against the engine: Voigt above, piece-wise below.
     assert!(bv > b_dem && gv > g_dem, "Voigt lies above the DEM moduli");
     let pw = get("piecewise").moduli;
-    assert!(pw.bulk < b_dem && pw.shear < g_dem, "the piece-wise estimate lies below the DEM moduli");
+    assert!(
+        pw.bulk < b_dem && pw.shear < g_dem,
+        "the piece-wise estimate lies below the DEM moduli"
+    );
     // Best fit is not a lower bound on this packing (its G is twice the engine's): at z = 4.3
     // the frictional network is far from affine, and the paper's claim does not hold here.
     let bf = get("best_fit").moduli;
-    assert!(bf.shear > 1.5 * g_dem, "best fit G {} vs DEM {g_dem}", bf.shear);
+    assert!(
+        bf.shear > 1.5 * g_dem,
+        "best fit G {} vs DEM {g_dem}",
+        bf.shear
+    );
 }

@@ -184,3 +184,54 @@ fn one_particle_per_cell_crystals_move_affinely() {
         }
     }
 }
+
+#[test]
+fn affine_walls_hold_a_non_periodic_crystal_affinely() {
+    // An FCC block in a fixed (non-periodic) box: the particles touching the box faces move
+    // with the mean strain, and by the lattice's symmetry every interior particle then moves
+    // affinely too, so the network response equals Voigt.
+    let r = 0.5;
+    let a = 2.0 * 2f64.sqrt() * r;
+    let n = 4;
+    let basis = [
+        [0.0, 0.0, 0.0],
+        [0.5, 0.5, 0.0],
+        [0.5, 0.0, 0.5],
+        [0.0, 0.5, 0.5],
+    ];
+    let mut pos = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            for k in 0..n {
+                for b in basis {
+                    pos.push([
+                        (i as f64 + b[0]) * a + r,
+                        (j as f64 + b[1]) * a + r,
+                        (k as f64 + b[2]) * a + r,
+                    ]);
+                }
+            }
+        }
+    }
+    let l = (n as f64 - 0.5) * a + 2.0 * r;
+    let cell = Cell::orthogonal([0.0; 3], [l; 3], [false; 3], Dim::Three);
+    let p = Packing::new(cell, pos, vec![r; 4 * n * n * n]);
+    let boundary = granmod::analysis::boundary_particles(&p);
+    let fixed = boundary.iter().filter(|b| **b).count();
+    assert!(fixed > 0 && fixed < p.len(), "{fixed} boundary particles");
+    let case = Case::new(p, 1e-9, 0.37);
+    let res = network(
+        &case.net(),
+        &case.p.radii,
+        &boundary,
+        &NetworkOptions::default(),
+        None,
+    )
+    .unwrap();
+    assert_eq!(res.report.boundary_particles, fixed);
+    let d = (&res.voigt.vd - &res.stiffness.vd).norm_l2() / res.voigt.vd.norm_l2();
+    assert!(
+        d < 1e-10,
+        "the walled crystal does not move affinely: {d:e}"
+    );
+}
