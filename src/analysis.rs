@@ -96,9 +96,12 @@ pub struct AnalysisOptions {
     pub rattler_min: Option<usize>,
     /// How the network response is computed.
     pub network: NetworkOptions,
-    /// Add the geometric stiffness of the contact forces (from the overlaps and the law) to
-    /// the network response.
+    /// Add the geometric stiffness of the contact forces to the network response: from
+    /// `contact_forces` when given, else from the overlaps and the law.
     pub prestress: bool,
+    /// The engine's force on each contact (aligned with the contact list), e.g. from a
+    /// `dump local`: its normal part is the prestress.
+    pub contact_forces: Option<Vec<[f64; 3]>>,
 }
 
 /// The closed forms next to one estimate.
@@ -311,12 +314,34 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
     let mut network_report = None;
     if run_network {
         let boundary = boundary_particles(packing);
-        let forces: Option<Vec<f64>> = opts.prestress.then(|| {
-            kept.iter()
-                .zip(&kn)
-                .map(|(c, k)| opts.law.normal_force(*k, c.overlap))
-                .collect()
-        });
+        let forces: Option<Vec<f64>> = if !opts.prestress {
+            None
+        } else if let (Some(f), false) = (&opts.contact_forces, opts.remove_rattlers) {
+            if f.len() != contacts.len() {
+                return Err(Error::Invalid(format!(
+                    "{} contact forces for {} contacts: the force list must align with the contacts",
+                    f.len(),
+                    contacts.len()
+                )));
+            }
+            notes.push(
+                "network: prestress from the engine's contact forces (their normal part)".into(),
+            );
+            Some(
+                kept.iter()
+                    .zip(f)
+                    .map(|(c, f)| (f[0] * c.n[0] + f[1] * c.n[1] + f[2] * c.n[2]).abs())
+                    .collect(),
+            )
+        } else {
+            notes.push("network: prestress from the overlaps and the contact law".into());
+            Some(
+                kept.iter()
+                    .zip(&kn)
+                    .map(|(c, k)| opts.law.normal_force(*k, c.overlap))
+                    .collect(),
+            )
+        };
         let r = network(
             &net,
             &packing.radii,

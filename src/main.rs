@@ -68,11 +68,12 @@ struct Network {
     contact_tol: f64,
 }
 
+/// Contacts, where they came from, and the engine's forces aligned with them (when the
+/// contact dump has force columns).
+type ContactsWithForces = (String, granmod::contact::Contacts, Option<Vec<[f64; 3]>>);
+
 impl Network {
-    fn contacts(
-        &self,
-        p: &granmod::Packing,
-    ) -> Result<(String, granmod::contact::Contacts), Error> {
+    fn contacts(&self, p: &granmod::Packing) -> Result<ContactsWithForces, Error> {
         match &self.contacts_from {
             None => Ok((
                 "kd-tree".into(),
@@ -82,6 +83,7 @@ impl Network {
                         tolerance: self.contact_tol,
                     },
                 )?,
+                None,
             )),
             Some(path) => {
                 let layout = match &self.contact_columns {
@@ -90,10 +92,12 @@ impl Network {
                 };
                 let list = granmod::io::read_contacts(path, None, &layout)?;
                 let pairs = list.indices(p, path)?;
-                Ok((
-                    path.display().to_string(),
-                    granmod::contact::from_list(p, &pairs)?,
-                ))
+                let c = granmod::contact::from_list(p, &pairs)?;
+                let forces = match (&list.force, &c.source) {
+                    (Some(f), Some(src)) => Some(src.iter().map(|&k| f[k]).collect()),
+                    _ => None,
+                };
+                Ok((path.display().to_string(), c, forces))
             }
         }
     }
@@ -304,7 +308,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             json,
         } => {
             let (_, p) = input.read()?;
-            let (source, c) = network.contacts(&p)?;
+            let (source, c, _) = network.contacts(&p)?;
             let z = granmod::contact::Coordination::new(
                 &c,
                 granmod::contact::RattlerCriterion::Iterative(
@@ -369,8 +373,9 @@ fn run(cli: Cli) -> Result<(), Error> {
                 },
             };
             let (index, p) = input.read()?;
-            let (source, c) = network.contacts(&p)?;
+            let (source, c, forces) = network.contacts(&p)?;
             let opts = granmod::analysis::AnalysisOptions {
+                contact_forces: forces,
                 law: law.clone(),
                 estimates: match &estimates {
                     Some(s) => s.parse()?,

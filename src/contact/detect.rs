@@ -52,7 +52,8 @@ pub struct Contacts {
     pub n_particles: usize,
     /// 2D or 3D.
     pub dim: Dim,
-    /// Contacts sorted by `(a, b, image)`.
+    /// Contacts sorted by `(a, b, image)` (from a search), or in the order of the list they
+    /// were built from ([`from_list`]).
     pub list: Vec<Contact>,
     /// Pairs whose centres coincide (`|l| = 0`): no normal exists, so they are left out of
     /// `list` and reported here.
@@ -62,6 +63,8 @@ pub struct Contacts {
     /// Candidate pairs the search examined (tree hits, before the exact distance test): the
     /// work done, which stays a small multiple of the contacts for any size ratio.
     pub candidates: usize,
+    /// For contacts built from a list ([`from_list`]): the list entry each contact came from.
+    pub source: Option<Vec<usize>>,
 }
 
 impl Contacts {
@@ -309,23 +312,27 @@ pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
         coincident,
         tolerance: tol,
         candidates,
+        source: None,
     })
 }
 
 /// Build contacts from a given list of index pairs (an engine's `dump local`), with branch
 /// vectors by minimum image. Pairs whose minimum image is ambiguous (a cell thinner than two
-/// contact distances) get the image nearest in distance.
+/// contact distances) get the image nearest in distance. The contacts keep the list's order
+/// (less coincident pairs); `source` says which entry each came from, so that per-entry data
+/// such as the engine's forces stay aligned.
 pub fn from_list(packing: &Packing, pairs: &[(usize, usize)]) -> Result<Contacts> {
     let geom =
         CellGeometry::new(&packing.cell).ok_or_else(|| Error::Invalid("degenerate cell".into()))?;
     let wrapped = packing.wrapped();
     let mut list = Vec::with_capacity(pairs.len());
+    let mut source = Vec::with_capacity(pairs.len());
     let mut coincident = Vec::new();
     let h_inv = packing
         .cell
         .h_inv()
         .ok_or_else(|| Error::Invalid("degenerate cell".into()))?;
-    for &(p, q) in pairs {
+    for (entry, &(p, q)) in pairs.iter().enumerate() {
         let (a, b) = if p <= q { (p, q) } else { (q, p) };
         if a >= packing.len() || b >= packing.len() {
             return Err(Error::Invalid(format!(
@@ -361,8 +368,8 @@ pub fn from_list(packing: &Packing, pairs: &[(usize, usize)]) -> Result<Contacts
             overlap: packing.radii[a] + packing.radii[b] - len,
             image,
         });
+        source.push(entry);
     }
-    list.sort_by_key(|x| (x.a, x.b, x.image));
     Ok(Contacts {
         n_particles: packing.len(),
         dim: packing.dim(),
@@ -370,5 +377,6 @@ pub fn from_list(packing: &Packing, pairs: &[(usize, usize)]) -> Result<Contacts
         coincident,
         tolerance: 0.0,
         candidates: pairs.len(),
+        source: Some(source),
     })
 }

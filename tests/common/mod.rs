@@ -78,6 +78,7 @@ pub fn linear_options(ratio: f64, estimates: EstimateSet) -> AnalysisOptions {
         rattler_min: None,
         network: Default::default(),
         prestress: false,
+        contact_forces: None,
     }
 }
 
