@@ -11,7 +11,8 @@ use granmod::io::{FrameSelection, ReadOptions, read_packing};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/lmp_hooke_frictionless/packing.dump.gz");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures/lmp_hooke_frictionless/packing.dump.gz");
     let base = read_packing(&path, FrameSelection::Last, &ReadOptions::default()).expect("fixture");
     let mut g = c.benchmark_group("network");
     g.sample_size(10);
@@ -34,9 +35,32 @@ fn bench(c: &mut Criterion) {
             local_volume: &v.local,
         };
         let boundary = vec![false; p.len()];
-        for (name, solver) in [("direct", Solver::Direct), ("cg_1e-8", Solver::Cg { tol: 1e-8, max_iter: 1_000_000 })] {
+        for (name, solver) in [
+            ("direct", Solver::Direct),
+            (
+                "cg_1e-8",
+                Solver::Cg {
+                    tol: 1e-8,
+                    max_iter: 1_000_000,
+                },
+            ),
+        ] {
             g.bench_with_input(BenchmarkId::new(name, p.len()), &net, |b, net| {
-                b.iter(|| black_box(network(net, &p.radii, &boundary, &NetworkOptions { rotations: true, solver }, None).expect("solve")))
+                b.iter(|| {
+                    black_box(
+                        network(
+                            net,
+                            &p.radii,
+                            &boundary,
+                            &NetworkOptions {
+                                rotations: true,
+                                solver,
+                            },
+                            None,
+                        )
+                        .expect("solve"),
+                    )
+                })
             });
         }
     }

@@ -17,7 +17,11 @@ use std::time::Instant;
 fn peak_rss_mb() -> f64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()
-        .and_then(|s| s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok()))
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
+        })
         .map_or(f64::NAN, |kb| kb / 1024.0)
 }
 
@@ -31,7 +35,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         },
         _ => Solver::Direct,
     };
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/lmp_hooke_frictionless/packing.dump.gz");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures/lmp_hooke_frictionless/packing.dump.gz");
     let base = read_packing(&path, FrameSelection::Last, &ReadOptions::default())?;
     let p = granmod::tile::tile(&base, [k, k, k])?;
     let c = detect(&p, &DetectOptions::default())?;
@@ -52,7 +57,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let before = peak_rss_mb();
     let t = Instant::now();
-    let r = network(&net, &p.radii, &vec![false; p.len()], &NetworkOptions { rotations: true, solver }, None)?;
+    let r = network(
+        &net,
+        &p.radii,
+        &vec![false; p.len()],
+        &NetworkOptions {
+            rotations: true,
+            solver,
+        },
+        None,
+    )?;
     let secs = t.elapsed().as_secs_f64();
     let iso = r.stiffness.isotropic();
     println!(
