@@ -309,14 +309,22 @@ fn run(cli: Cli) -> Result<(), Error> {
         } => {
             let (_, p) = input.read()?;
             let (source, c, _) = network.contacts(&p)?;
-            let z = granmod::contact::Coordination::new(
+            use granmod::contact::{Coordination, RattlerCriterion};
+            // Without a law the friction is unknown: show the frictionless criterion (d + 1)
+            // and the frictional one (2) unless the user chose.
+            let frictionless = RattlerCriterion::Iterative(p.dim().n() + 1);
+            let z = Coordination::new(
                 &c,
-                granmod::contact::RattlerCriterion::Iterative(
-                    rattler_min.unwrap_or(p.dim().n() + 1),
-                ),
+                rattler_min.map_or(frictionless, RattlerCriterion::Iterative),
             );
             let v = granmod::volume::volumes(&p, granmod::volume::VolumeMethod::Cell)?;
-            let summary = granmod::report::contacts::ContactSummary::new(&source, &p, &c, &z, &v);
+            let mut summary =
+                granmod::report::contacts::ContactSummary::new(&source, &p, &c, &z, &v);
+            if rattler_min.is_none() {
+                let alt = Coordination::new(&c, RattlerCriterion::Iterative(2));
+                summary.alternative =
+                    Some((alt.criterion, alt.rattlers, alt.mean_without_rattlers));
+            }
             if let Some(path) = &csv {
                 write::write_file(path, |w| write::write_contacts_csv(w, &p, &c))?;
             }

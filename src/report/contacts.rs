@@ -36,6 +36,8 @@ pub struct ContactSummary {
     pub mean_coordination_without_rattlers: f64,
     /// Particles per contact count.
     pub histogram: Vec<usize>,
+    /// The other common criterion, for comparison: `(criterion, rattlers, z without them)`.
+    pub alternative: Option<(RattlerCriterion, usize, f64)>,
     /// Assembly volume.
     pub volume: f64,
     /// Void ratio.
@@ -67,6 +69,7 @@ impl ContactSummary {
             mean_coordination: z.mean,
             mean_coordination_without_rattlers: z.mean_without_rattlers,
             histogram: z.histogram.clone(),
+            alternative: None,
             volume: v.total,
             void_ratio: v.void_ratio,
         }
@@ -107,6 +110,12 @@ impl fmt::Display for ContactSummary {
             "                z = {:.4} without {} rattlers (iteratively removed below {k} contacts; {} have none)",
             self.mean_coordination_without_rattlers, self.rattlers, self.zero_contacts
         )?;
+        if let Some((RattlerCriterion::Iterative(k), n, zz)) = self.alternative {
+            writeln!(
+                f,
+                "                z = {zz:.4} without {n} rattlers by the criterion below {k} contacts"
+            )?;
+        }
         writeln!(f, "histogram       contacts: particles")?;
         for (k, n) in self.histogram.iter().enumerate() {
             if *n > 0 {
