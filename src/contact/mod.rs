@@ -1,4 +1,4 @@
-//! The contact network: which particles touch ([`detect`]), how stiff each contact is
+//! The contact network: which particles touch ([`detect()`]), how stiff each contact is
 //! ([`law`]), and what the network looks like as a graph ([`coordination`]: coordination
 //! numbers and rattlers).
 
