@@ -8,14 +8,38 @@
 //! Data flows one way:
 //!
 //! ```text
-//! dump file ─► io ─► Packing { cell, ids, positions, radii, types, fields }
+//! dump file ─► io ─► Packing ─► contact::detect ─► Contacts ─► contact::law ─► kn, ks
+//!                      └──────► volume (V, e, V^a) ──┐
+//!                                                    ▼
+//!   estimate::{voigt, best_fit, piecewise, network} ─► Tensor4 / SymTensor4 ─► moduli, report
 //! ```
 //!
-//! ```no_run
+//! The whole pipeline on a shipped fixture:
+//!
+//! ```
+//! use granmod::analysis::{analyze, AnalysisOptions};
+//! use granmod::contact::{detect, ContactLaw, DetectOptions, law::Tangential};
 //! use granmod::io::{read_packing, FrameSelection, ReadOptions};
+//!
 //! let p = read_packing("fixtures/lmp_hooke_history/packing.dump.gz".as_ref(),
 //!                      FrameSelection::Last, &ReadOptions::default())?;
-//! println!("{} particles, void ratio {:.4}", p.len(), p.void_ratio());
+//! let contacts = detect(&p, &DetectOptions::default())?;
+//! let opts = AnalysisOptions {
+//!     law: ContactLaw::Linear { kn: 1e5, ks: Tangential::Ratio(2.0 / 7.0) },
+//!     estimates: "voigt,best-fit,network".parse()?,
+//!     local_policy: Default::default(),
+//!     volume: Default::default(),
+//!     remove_rattlers: false,
+//!     rattler_min: None,
+//!     network: Default::default(),
+//!     prestress: false,
+//!     contact_forces: None,
+//! };
+//! let a = analyze(&p, &contacts, &opts)?;
+//! for e in &a.estimates {
+//!     println!("{:10} E = {:.4e}  nu = {:.4}", e.name, e.moduli.youngs, e.moduli.poisson);
+//! }
+//! assert!(a.estimates[0].moduli.bulk > a.estimates[2].moduli.bulk); // Voigt above the network
 //! # Ok::<(), granmod::Error>(())
 //! ```
 
