@@ -357,12 +357,8 @@ pub fn network(
     }
     let kff = SparseColMat::<usize, f64>::try_new_from_triplets(nfree, nfree, &trip)
         .map_err(|e| Error::Invalid(format!("network stiffness assembly failed: {e:?}")))?;
-    let rhs = Mat::from_fn(nfree, m, |i, b| {
-        // Map back: rhs row i is global DOF with map == i.
-        let _ = (i, b);
-        0.0
-    });
-    let mut rhs = rhs;
+    // The right-hand sides: the rows of K_fe of the unknowns.
+    let mut rhs = Mat::<f64>::zeros(nfree, m);
     for g in 0..ndof {
         if map[g] != usize::MAX {
             for b in 0..m {
@@ -468,7 +464,7 @@ pub fn network(
             }
         }
         Solver::Cg { tol, max_iter } => {
-            let (x, it) = cg(&kff, &rhs, &map, &diag, per, tol, max_iter);
+            let (x, it) = cg(&kff, &rhs, &map, per, tol, max_iter);
             (x, it, 0.0, format!("cg (block Jacobi, tol {tol:e})"))
         }
     };
@@ -541,7 +537,6 @@ fn cg(
     k: &SparseColMat<usize, f64>,
     b: &Mat<f64>,
     map: &[usize],
-    diag: &[f64],
     per: usize,
     tol: f64,
     max_iter: usize,
@@ -582,7 +577,6 @@ fn cg(
         };
         blocks.push((idx, inv));
     }
-    let _ = diag;
     let precond = |r: &[f64]| -> Vec<f64> {
         let mut z = vec![0.0; n];
         for (idx, inv) in &blocks {
