@@ -27,6 +27,12 @@ pub fn tile(p: &Packing, reps: [usize; 3]) -> Result<Packing> {
         .ok_or_else(|| Error::Invalid("tiled packing too large".into()))?;
     let wrapped = p.wrapped();
     let max_id = p.ids.iter().copied().max().unwrap_or(0);
+    // Copy c gets ids + c·max_id: they must stay within what a dump can hold exactly.
+    if max_id.checked_mul(copies as u64).is_none_or(|m| m > 1 << 53) {
+        return Err(Error::Invalid(format!(
+            "tiling {copies} copies of ids up to {max_id} would exceed 2^53: renumber the particles first"
+        )));
+    }
     let mut out = Packing {
         timestep: p.timestep,
         cell: Cell {
@@ -54,7 +60,7 @@ pub fn tile(p: &Packing, reps: [usize; 3]) -> Result<Packing> {
             for iz in 0..reps[2] {
                 let s = p.cell.image_shift([ix as i32, iy as i32, iz as i32]);
                 for i in 0..n {
-                    out.ids.push(p.ids[i] + copy * max_id);
+                    out.ids.push(p.ids[i] + copy * max_id); // bounded above
                     out.types.push(p.types[i]);
                     let x = wrapped[i];
                     let z = if p.dim() == Dim::Two {
