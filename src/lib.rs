@@ -47,6 +47,7 @@ pub mod analysis;
 pub mod cell;
 pub mod closed_form;
 pub mod contact;
+pub mod cost;
 pub mod error;
 pub mod estimate;
 pub mod io;

@@ -266,6 +266,21 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// What accuracy costs in time: every estimate and CG tolerance against the exact response.
+    Cost {
+        #[command(flatten)]
+        input: Input,
+        #[command(flatten)]
+        network: Network,
+        #[command(flatten)]
+        law: Law,
+        /// Write the table as CSV.
+        #[arg(long, value_name = "FILE")]
+        csv: Option<PathBuf>,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
     /// Tile a periodic packing NX x NY x NZ times and write it as a dump (for large tests).
     Tile {
         #[command(flatten)]
@@ -424,6 +439,31 @@ fn run(cli: Cli) -> Result<(), Error> {
                     "{}",
                     granmod::report::analysis::table(&a, &header, &describe_law(&law))
                 );
+            }
+        }
+        Command::Cost {
+            input,
+            network,
+            law,
+            csv,
+            json,
+        } => {
+            let (_, p) = input.read()?;
+            let (_, c, _) = network.contacts(&p)?;
+            let opts = granmod::cost::CostOptions {
+                law: law.law()?,
+                ..Default::default()
+            };
+            let rows = granmod::cost::cost(&p, &c, &opts)?;
+            if let Some(path) = &csv {
+                write::write_file(path, |w| {
+                    std::io::Write::write_all(w, granmod::cost::csv(&rows).as_bytes())
+                })?;
+            }
+            if json {
+                emit(&format!("{}\n", to_json(&rows)?));
+            } else {
+                emit(&granmod::cost::table(&rows));
             }
         }
         Command::Tile { input, reps, out } => {

@@ -28,7 +28,10 @@ pub fn tile(p: &Packing, reps: [usize; 3]) -> Result<Packing> {
     let wrapped = p.wrapped();
     let max_id = p.ids.iter().copied().max().unwrap_or(0);
     // Copy c gets ids + c·max_id: they must stay within what a dump can hold exactly.
-    if max_id.checked_mul(copies as u64).is_none_or(|m| m > 1 << 53) {
+    if max_id
+        .checked_mul(copies as u64)
+        .is_none_or(|m| m > 1 << 53)
+    {
         return Err(Error::Invalid(format!(
             "tiling {copies} copies of ids up to {max_id} would exceed 2^53: renumber the particles first"
         )));

@@ -1,0 +1,230 @@
+//! What accuracy costs in time: for one packing, every estimate and every network-solver
+//! setting with its wall time and its error in `B` and `G` against the exact response (the
+//! direct solve), and the piece-wise estimate from random subsets of particle groups (the
+//! paper's Sec. 5.4 represents a packing by its particle groups) against the full one.
+
+use crate::contact::{ContactLaw, Contacts, Coordination, RattlerCriterion};
+use crate::error::Result;
+use crate::estimate::fabric::{self, LocalPolicy};
+use crate::estimate::network::{NetworkOptions, Solver, network};
+use crate::estimate::piecewise::{PiecewiseForm, piecewise};
+use crate::estimate::{Network, best_fit::best_fit, voigt::voigt};
+use crate::packing::Packing;
+use crate::tensor::Isotropic;
+use crate::volume::{VolumeMethod, volumes};
+use serde::Serialize;
+use std::time::Instant;
+
+/// One line of the cost table.
+#[derive(Debug, Clone, Serialize)]
+pub struct CostRow {
+    /// What was computed.
+    pub method: String,
+    /// Wall time, seconds (the estimate alone: contacts, stiffness and volumes are shared).
+    pub seconds: f64,
+    /// Its moduli.
+    pub moduli: Isotropic,
+    /// `(B - B_ref) / B_ref`.
+    pub error_bulk: f64,
+    /// `(G - G_ref) / G_ref`.
+    pub error_shear: f64,
+    /// What the reference is: `exact` (the direct network solve) or `piecewise` (all groups).
+    pub reference: String,
+}
+
+/// The options of a cost run.
+#[derive(Debug, Clone)]
+pub struct CostOptions {
+    /// The contact law.
+    pub law: ContactLaw,
+    /// CG tolerances to try.
+    pub tolerances: Vec<f64>,
+    /// Subset sizes for the piece-wise estimate from particle groups.
+    pub group_counts: Vec<usize>,
+    /// Seed of the random subsets.
+    pub seed: u64,
+}
+
+impl Default for CostOptions {
+    fn default() -> Self {
+        CostOptions {
+            law: ContactLaw::Linear {
+                kn: 1.0,
+                ks: crate::contact::law::Tangential::Ratio(0.4),
+            },
+            tolerances: (2..=10).map(|k| 10f64.powi(-k)).collect(),
+            group_counts: vec![10, 30, 100, 300, 1000],
+            seed: 1,
+        }
+    }
+}
+
+fn rel(x: f64, r: f64) -> f64 {
+    if r != 0.0 { (x - r) / r } else { x - r }
+}
+
+/// Time every estimate and solver setting on one packing.
+pub fn cost(p: &Packing, contacts: &Contacts, opts: &CostOptions) -> Result<Vec<CostRow>> {
+    let vols = volumes(p, VolumeMethod::Cell)?;
+    let k = opts.law.stiffness(p, contacts)?;
+    let net = Network {
+        dim: p.dim(),
+        volume: vols.total,
+        n_particles: p.len(),
+        contacts: &contacts.list,
+        kn: &k.kn,
+        ks: &k.ks,
+        local_volume: &vols.local,
+    };
+    let boundary = crate::analysis::boundary_particles(p);
+    let timed = |f: &mut dyn FnMut() -> Result<Isotropic>| -> Result<(f64, Isotropic)> {
+        let t = Instant::now();
+        let m = f()?;
+        Ok((t.elapsed().as_secs_f64(), m))
+    };
+    let solve = |solver: Solver| -> Result<Isotropic> {
+        let o = NetworkOptions {
+            rotations: true,
+            solver,
+        };
+        Ok(network(&net, &p.radii, &boundary, &o, None)?
+            .stiffness
+            .isotropic())
+    };
+    let (t_exact, exact) = timed(&mut || solve(Solver::Direct))?;
+    let mut rows = Vec::new();
+    let mut push =
+        |method: String, (seconds, m): (f64, Isotropic), reference: Isotropic, name: &str| {
+            rows.push(CostRow {
+                method,
+                seconds,
+                moduli: m,
+                error_bulk: rel(m.bulk, reference.bulk),
+                error_shear: rel(m.shear, reference.shear),
+                reference: name.into(),
+            });
+        };
+    push(
+        "voigt".into(),
+        timed(&mut || Ok(voigt(&net).moduli))?,
+        exact,
+        "exact",
+    );
+    push(
+        "best_fit".into(),
+        timed(&mut || Ok(best_fit(&net, &fabric::global(&net)?).moduli))?,
+        exact,
+        "exact",
+    );
+    let mut local = None;
+    let pw = timed(&mut || {
+        let l = fabric::local(&net, LocalPolicy::default());
+        let m = piecewise(&net, &l, PiecewiseForm::Paper).moduli;
+        local = Some(l);
+        Ok(m)
+    })?;
+    let full_pw = pw.1;
+    push("piecewise".into(), pw, exact, "exact");
+    push(
+        "piecewise_energy".into(),
+        timed(&mut || {
+            Ok(piecewise(
+                &net,
+                &fabric::local(&net, LocalPolicy::default()),
+                PiecewiseForm::EnergyConsistent,
+            )
+            .moduli)
+        })?,
+        exact,
+        "exact",
+    );
+    for &tol in &opts.tolerances {
+        let r = timed(&mut || {
+            solve(Solver::Cg {
+                tol,
+                max_iter: 1_000_000,
+            })
+        })?;
+        push(format!("network cg tol {tol:.0e}"), r, exact, "exact");
+    }
+    push("network direct".into(), (t_exact, exact), exact, "exact");
+    // Piece-wise from m random particle groups: the groups of a random subset S stand for the
+    // packing, with V_S = Σ_{a∈S} V^a.
+    if let Some(l) = local {
+        let z = Coordination::new(contacts, RattlerCriterion::Iterative(1));
+        let candidates: Vec<usize> = (0..p.len())
+            .filter(|&a| l.included[a] && z.per_particle[a] > 0)
+            .collect();
+        let mut state = opts.seed | 1;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for &m in opts.group_counts.iter().filter(|&&m| m < candidates.len()) {
+            let t = Instant::now();
+            // A random subset of m groups (partial Fisher-Yates).
+            let mut pool = candidates.clone();
+            for i in 0..m {
+                let j = i + (next() as usize) % (pool.len() - i);
+                pool.swap(i, j);
+            }
+            let mut sub = l.clone();
+            sub.included = vec![false; p.len()];
+            let mut v_s = 0.0;
+            for &a in &pool[..m] {
+                sub.included[a] = true;
+                v_s += vols.local[a];
+            }
+            let sub_net = Network { volume: v_s, ..net };
+            let moduli = piecewise(&sub_net, &sub, PiecewiseForm::Paper).moduli;
+            push(
+                format!("piecewise {m} groups"),
+                (t.elapsed().as_secs_f64(), moduli),
+                full_pw,
+                "piecewise",
+            );
+        }
+    }
+    Ok(rows)
+}
+
+/// The cost table as text.
+pub fn table(rows: &[CostRow]) -> String {
+    let mut s = format!(
+        "{:<26} {:>10} {:>12} {:>12} {:>11} {:>11}  {}\n",
+        "method", "seconds", "B", "G", "error B", "error G", "against"
+    );
+    for r in rows {
+        s.push_str(&format!(
+            "{:<26} {:>10.4} {:>12.5e} {:>12.5e} {:>+11.3e} {:>+11.3e}  {}\n",
+            r.method,
+            r.seconds,
+            r.moduli.bulk,
+            r.moduli.shear,
+            r.error_bulk,
+            r.error_shear,
+            r.reference
+        ));
+    }
+    s
+}
+
+/// The cost table as CSV.
+pub fn csv(rows: &[CostRow]) -> String {
+    let mut s = String::from("method,seconds,bulk,shear,error_bulk,error_shear,reference\n");
+    for r in rows {
+        s.push_str(&format!(
+            "{},{:?},{:?},{:?},{:?},{:?},{}\n",
+            r.method,
+            r.seconds,
+            r.moduli.bulk,
+            r.moduli.shear,
+            r.error_bulk,
+            r.error_shear,
+            r.reference
+        ));
+    }
+    s
+}

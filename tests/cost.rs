@@ -1,0 +1,60 @@
+//! `granmod cost` on the small 2D fixture: every estimate and CG tolerance gets a time and an
+//! error against the exact response; the errors behave as they must.
+
+use granmod::contact::law::Tangential;
+use granmod::contact::{ContactLaw, DetectOptions, detect};
+use granmod::cost::{CostOptions, cost};
+use granmod::io::{FrameSelection, ReadOptions, read_packing};
+
+#[test]
+fn cost_table_on_the_disk_fixture() {
+    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures/lmp_2d_disks/packing.dump");
+    let p = read_packing(&path, FrameSelection::Last, &ReadOptions::default()).unwrap();
+    let c = detect(&p, &DetectOptions::default()).unwrap();
+    let opts = CostOptions {
+        law: ContactLaw::Linear {
+            kn: 1e5,
+            ks: Tangential::Ratio(0.2857142857142857),
+        },
+        tolerances: vec![1e-2, 1e-4, 1e-6, 1e-8, 1e-10],
+        group_counts: vec![10, 100, 700],
+        seed: 3,
+    };
+    let rows = cost(&p, &c, &opts).unwrap();
+    let row = |m: &str| {
+        rows.iter()
+            .find(|r| r.method == m)
+            .unwrap_or_else(|| panic!("no row {m}"))
+    };
+    assert!(
+        rows.iter()
+            .all(|r| r.seconds >= 0.0 && r.seconds.is_finite())
+    );
+    // The reference itself has no error; Voigt is an upper bound.
+    assert_eq!(
+        (
+            row("network direct").error_bulk,
+            row("network direct").error_shear
+        ),
+        (0.0, 0.0)
+    );
+    assert!(row("voigt").error_bulk > 0.0 && row("voigt").error_shear > 0.0);
+    // CG's modulus error is quadratic in its residual (energy norm): tight tolerances are
+    // exact to rounding, loose ones are not, and the error does not grow as the tolerance shrinks.
+    let err = |t: &str| {
+        let r = row(&format!("network cg tol {t}"));
+        r.error_bulk.abs().max(r.error_shear.abs())
+    };
+    assert!(err("1e-10") < 1e-10, "{}", err("1e-10"));
+    assert!(err("1e-8") < 1e-8);
+    assert!(err("1e-2") > err("1e-6"));
+    assert!(err("1e-6") >= err("1e-10") * 0.99 || err("1e-6") < 1e-12);
+    // Subsets of particle groups are measured against the full piece-wise estimate.
+    for m in [10, 100, 700] {
+        assert_eq!(row(&format!("piecewise {m} groups")).reference, "piecewise");
+    }
+    let text = granmod::cost::table(&rows);
+    assert_eq!(text.lines().count(), rows.len() + 1);
+    assert_eq!(granmod::cost::csv(&rows).lines().count(), rows.len() + 1);
+}
