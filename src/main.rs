@@ -308,11 +308,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             let (index, p) = input.read()?;
             let frames = (input.frame == "last").then_some(index + 1);
             let info = PackingInfo::new(&input.file.display().to_string(), index, frames, &p);
-            if json {
-                emit(&format!("{}\n", to_json(&info)?));
-            } else {
-                emit(&info.to_string());
-            }
+            emit_result(json, &info)?;
         }
         Command::Contacts {
             input,
@@ -346,11 +342,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             if let Some(path) = &local {
                 write::write_file(path, |w| write::write_contacts_local(w, &p, &c))?;
             }
-            if json {
-                emit(&format!("{}\n", to_json(&summary)?));
-            } else {
-                emit(&summary.to_string());
-            }
+            emit_result(json, &summary)?;
         }
         Command::Analyze {
             input,
@@ -500,6 +492,16 @@ fn emit(s: &str) {
         eprintln!("granmod: error: writing to standard output: {e}");
         std::process::exit(1);
     }
+}
+
+/// Print a result as JSON or as its table.
+fn emit_result<T: serde::Serialize + std::fmt::Display>(json: bool, v: &T) -> Result<(), Error> {
+    if json {
+        emit(&format!("{}\n", to_json(v)?));
+    } else {
+        emit(&v.to_string());
+    }
+    Ok(())
 }
 
 fn to_json<T: serde::Serialize>(v: &T) -> Result<String, Error> {

@@ -37,6 +37,20 @@ fn voigt_and_network() -> EstimateSet {
     }
 }
 
+/// A fixture's name, its last frame and its contacts.
+fn load(path: &std::path::Path) -> (String, granmod::Packing, granmod::contact::Contacts) {
+    let name = path
+        .parent()
+        .unwrap()
+        .file_name()
+        .unwrap()
+        .to_string_lossy()
+        .to_string();
+    let p = read_packing(path, FrameSelection::Last, &ReadOptions::default()).unwrap();
+    let c = detect(&p, &DetectOptions::default()).unwrap();
+    (name, p, c)
+}
+
 fn options(ratio: f64) -> AnalysisOptions {
     common::linear_options(ratio, common::paper_estimates(false))
 }
@@ -44,15 +58,7 @@ fn options(ratio: f64) -> AnalysisOptions {
 #[test]
 fn estimates_on_every_fixture() {
     for path in fixtures() {
-        let name = path
-            .parent()
-            .unwrap()
-            .file_name()
-            .unwrap()
-            .to_string_lossy()
-            .to_string();
-        let p = read_packing(&path, FrameSelection::Last, &ReadOptions::default()).unwrap();
-        let c = detect(&p, &DetectOptions::default()).unwrap();
+        let (name, p, c) = load(&path);
         let a = analyze(&p, &c, &options(0.4)).unwrap();
         let get = |n: &str| a.estimates.iter().find(|e| e.name == n).unwrap();
         let cf = |n: &str| &a.closed_forms.iter().find(|(k, _)| k == n).unwrap().1;
@@ -111,15 +117,7 @@ fn estimates_on_every_fixture() {
 #[test]
 fn the_exact_network_response_lies_below_voigt_on_every_fixture() {
     for path in fixtures() {
-        let name = path
-            .parent()
-            .unwrap()
-            .file_name()
-            .unwrap()
-            .to_string_lossy()
-            .to_string();
-        let p = read_packing(&path, FrameSelection::Last, &ReadOptions::default()).unwrap();
-        let c = detect(&p, &DetectOptions::default()).unwrap();
+        let (name, p, c) = load(&path);
         let mut o = options(0.2857142857142857);
         o.estimates = voigt_and_network();
         let a = analyze(&p, &c, &o).unwrap();
