@@ -240,3 +240,128 @@ fn coordinates_offset_by_a_million_with_millimetre_radii() {
     let l = c.list[0].l[0];
     assert!(((l - gap) / gap).abs() < 2e-7, "branch vector {l} vs {gap}");
 }
+
+/// Scale every length of a packing by `s`.
+fn scaled(p: &Packing, s: f64) -> Packing {
+    let mut q = p.clone();
+    q.cell.origin = p.cell.origin.map(|x| x * s);
+    q.cell.edges = p.cell.edges.map(|e| e.map(|x| x * s));
+    q.positions = p.positions.iter().map(|x| x.map(|v| v * s)).collect();
+    q.radii = p.radii.iter().map(|r| r * s).collect();
+    q
+}
+
+#[test]
+fn length_scales_of_1e_minus_9_and_1e3_scale_as_dimensional_analysis_says() {
+    // With stiffnesses in force per length, C = (1/V) Σ l K l scales as s² / s^d: as 1/s in
+    // 3D and not at all in 2D. Every estimate, the network row included, must follow exactly.
+    for dim in [Dim::Three, Dim::Two] {
+        let l = common::edge_for(300, dim, 1.0);
+        let p = common::random_packing(41, 300, dim, [l; 3], (0.45, 0.65));
+        let run = |q: &Packing, tol: f64| {
+            let c = detect(q, &DetectOptions { tolerance: tol }).unwrap();
+            analyze(q, &c, &opts(0.4, LocalPolicy::default())).unwrap()
+        };
+        let base = run(&p, 0.0);
+        for s in [1e-9, 1e3] {
+            let a = run(&scaled(&p, s), 0.0);
+            assert_eq!(
+                a.contacts, base.contacts,
+                "{dim:?} s = {s}: the contacts are scale-free"
+            );
+            let expect = if dim == Dim::Three { 1.0 / s } else { 1.0 };
+            // Judged against the Voigt moduli: a floppy network's own moduli are rounding noise.
+            let v = base.estimates[0].moduli;
+            for (e, f) in base.estimates.iter().zip(&a.estimates) {
+                for (x, y, scale) in [
+                    (e.moduli.bulk, f.moduli.bulk, v.bulk),
+                    (e.moduli.shear, f.moduli.shear, v.shear),
+                ] {
+                    let d = (y - x * expect).abs() / (scale * expect);
+                    assert!(
+                        d < 1e-9,
+                        "{dim:?} {} at s = {s}: off by {d:e} of Voigt",
+                        e.name
+                    );
+                }
+                if e.moduli.shear > 1e-6 * v.shear {
+                    assert!(
+                        (e.moduli.poisson - f.moduli.poisson).abs() < 1e-9,
+                        "{dim:?} {}",
+                        e.name
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn hertz_stiffness_spread_over_six_decades() {
+    // Hertz kn ∝ sqrt(overlap): overlaps from 1e-14 to 1e-2 of a radius spread kn over six
+    // decades. Nothing may become non-finite, and Voigt stays above the exact response.
+    let cell = Cell::orthogonal([0.0; 3], [4.0; 3], [true; 3], Dim::Three);
+    let base = common::random_packing(7, 60, Dim::Three, [4.0; 3], (0.7, 0.9));
+    let c = detect(&base, &DetectOptions::default()).unwrap();
+    assert!(c.len() > 50);
+    // The law reads each contact's overlap: give them a log-uniform spread from 1e-14 to 1e-2.
+    let mut contacts = c.clone();
+    for (k, x) in contacts.list.iter_mut().enumerate() {
+        x.overlap = 10f64.powf(-14.0 + 12.0 * (k as f64 / (c.len() - 1) as f64));
+    }
+    let mut o = opts(0.4, LocalPolicy::default());
+    o.law = granmod::contact::ContactLaw::HertzLammps { kn: 1e6, kt: 4e5 };
+    let a = analyze(
+        &Packing {
+            cell,
+            ..base.clone()
+        },
+        &contacts,
+        &o,
+    )
+    .unwrap();
+    all_finite(&a);
+    assert!(
+        a.kn.max / a.kn.min > 0.99e6,
+        "kn spans {:e}",
+        a.kn.max / a.kn.min
+    );
+    let low = a
+        .below_voigt
+        .iter()
+        .map(|(_, v)| *v)
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        low > -1e-9,
+        "an estimate lies above Voigt: {:?}",
+        a.below_voigt
+    );
+}
+
+#[test]
+fn polydispersity_one_to_twenty() {
+    let mut next = common::uniform(17);
+    let n = 1500;
+    let rad: Vec<f64> = (0..n).map(|_| 0.05 * 20f64.powf(next().powi(3))).collect();
+    let solid: f64 = rad
+        .iter()
+        .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r * r * r)
+        .sum();
+    let l = (solid / 0.6).cbrt();
+    let cell = Cell::orthogonal([0.0; 3], [l; 3], [true; 3], Dim::Three);
+    let pos = (0..n)
+        .map(|_| [l * next(), l * next(), l * next()])
+        .collect();
+    let p = Packing::new(cell, pos, rad);
+    let c = detect(&p, &DetectOptions::default()).unwrap();
+    let a = analyze(&p, &c, &opts(0.4, LocalPolicy::default())).unwrap();
+    all_finite(&a);
+    let low = a
+        .below_voigt
+        .iter()
+        .map(|(_, v)| *v)
+        .fold(f64::INFINITY, f64::min);
+    assert!(low > -1e-9, "{:?}", a.below_voigt);
+    // The volumes add up whatever the sizes.
+    assert!((a.volumes.local.iter().sum::<f64>() / a.volumes.total - 1.0).abs() < 1e-12);
+}

@@ -174,7 +174,10 @@ pub fn network(
             let (ra, rb) = (radii[k.a], radii[k.b]);
             let rho_a = len * ra / (ra + rb);
             let rho_b = len * rb / (ra + rb);
-            // G: d × nloc.
+            // G: d × nloc. The rotational unknowns are arc lengths φ = r θ, not angles, so that
+            // every unknown is a length: the matrix is then free of the length scale (an angle
+            // unknown makes rotational rows s² smaller than translational ones at scale s, and
+            // at s = 1e-9 they fell below the empty-row threshold).
             let mut g = vec![0.0; d * nloc];
             for i in 0..d {
                 g[i * nloc + i] = -1.0;
@@ -184,15 +187,15 @@ pub fn network(
                 let cx = cross_matrix(nn);
                 for i in 0..3 {
                     for j in 0..3 {
-                        g[i * nloc + d + j] = rho_a * cx[i][j];
-                        g[i * nloc + per + d + j] = rho_b * cx[i][j];
+                        g[i * nloc + d + j] = rho_a / ra * cx[i][j];
+                        g[i * nloc + per + d + j] = rho_b / rb * cx[i][j];
                     }
                 }
             } else if r == 1 {
                 let t = [-nn[1], nn[0]];
                 for i in 0..2 {
-                    g[i * nloc + d] = -rho_a * t[i];
-                    g[i * nloc + per + d] = -rho_b * t[i];
+                    g[i * nloc + d] = -rho_a / ra * t[i];
+                    g[i * nloc + per + d] = -rho_b / rb * t[i];
                 }
             }
             // KG: d × nloc.
