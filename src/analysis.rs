@@ -32,7 +32,7 @@ pub struct EstimateSet {
 }
 
 /// Without an explicit request, the network row runs only up to this many particles: the
-/// sparse factorization took 0.7 s and 180 MB for 2000 spheres but 48 s and 3.4 GB for 16 000
+/// sparse factorization took 0.5 s and 180 MB for 2000 spheres but 34 s and 3.4 GB for 16 000
 /// (`examples/network_scaling.rs`), and a user analysing 10^7 spheres must not wait for it
 /// unasked.
 pub const NETWORK_AUTO_LIMIT: usize = 20_000;
