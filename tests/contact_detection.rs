@@ -164,16 +164,8 @@ fn output_is_independent_of_thread_count() {
         }
     }
     let p = Packing::new(cell, pos, vec![0.51; 216]);
-    let one = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .unwrap();
-    let two = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .unwrap();
-    let a = one.install(|| detect(&p, &DetectOptions::default()).unwrap());
-    let b = two.install(|| detect(&p, &DetectOptions::default()).unwrap());
+    let a = common::on_threads(1, || detect(&p, &DetectOptions::default()).unwrap());
+    let b = common::on_threads(2, || detect(&p, &DetectOptions::default()).unwrap());
     assert_eq!(a, b);
     assert!(a.len() > 216 * 2);
 }

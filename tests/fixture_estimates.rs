@@ -37,6 +37,14 @@ fn voigt_and_network() -> EstimateSet {
     }
 }
 
+/// The particle dump of the fixture whose folder name contains `part`.
+fn fixture(part: &str) -> std::path::PathBuf {
+    fixtures()
+        .into_iter()
+        .find(|p| p.to_string_lossy().contains(part))
+        .unwrap()
+}
+
 /// A fixture's name, its last frame and its contacts.
 fn load(path: &std::path::Path) -> (String, granmod::Packing, granmod::contact::Contacts) {
     let name = path
@@ -149,12 +157,8 @@ fn the_exact_network_response_lies_below_voigt_on_every_fixture() {
 #[test]
 fn direct_and_cg_agree_on_a_fixture_with_rattlers_and_with_ks_zero() {
     use granmod::estimate::network::{NetworkOptions, Solver};
-    let path = fixtures()
-        .into_iter()
-        .find(|p| p.to_string_lossy().contains("lmp_hooke_history"))
-        .unwrap();
-    let p = read_packing(&path, FrameSelection::Last, &ReadOptions::default()).unwrap();
-    let c = detect(&p, &DetectOptions::default()).unwrap();
+    let path = fixture("lmp_hooke_history");
+    let (_, p, c) = load(&path);
     for ratio in [0.2857142857142857, 0.0] {
         let mut moduli = Vec::new();
         let tol = 1e-9;
@@ -210,12 +214,8 @@ fn prestress_brings_the_frictionless_shear_modulus_to_the_near_jamming_law() {
     // Frictionless packings near jamming: G ≈ G_Voigt (1 - 6/z) (Zaccone & Scossa-Romano 2011,
     // FIELD-NOTES.md), with z over the particles that carry load. The geometric stiffness of
     // the contact forces is what makes the network meet it; the law is approximate, hence 15%.
-    let path = fixtures()
-        .into_iter()
-        .find(|p| p.to_string_lossy().contains("frictionless"))
-        .unwrap();
-    let p = read_packing(&path, FrameSelection::Last, &ReadOptions::default()).unwrap();
-    let c = detect(&p, &DetectOptions::default()).unwrap();
+    let path = fixture("frictionless");
+    let (_, p, c) = load(&path);
     let mut o = options(0.0);
     o.estimates = voigt_and_network();
     let plain = analyze(&p, &c, &o).unwrap();
@@ -239,12 +239,8 @@ fn prestress_brings_the_frictionless_shear_modulus_to_the_near_jamming_law() {
 
 #[test]
 fn finite_results_from_tiny_to_huge_stiffness_ratios() {
-    let path = fixtures()
-        .into_iter()
-        .find(|p| p.to_string_lossy().contains("lmp_hooke_history"))
-        .unwrap();
-    let p = read_packing(&path, FrameSelection::Last, &ReadOptions::default()).unwrap();
-    let c = detect(&p, &DetectOptions::default()).unwrap();
+    let path = fixture("lmp_hooke_history");
+    let (_, p, c) = load(&path);
     let mut last_e = f64::INFINITY;
     for ratio in [1e3, 10.0, 1.0, 1e-2, 1e-4, 1e-6, 1e-8, 1e-10, 1e-12, 0.0] {
         let a = analyze(&p, &c, &options(ratio)).unwrap();

@@ -146,15 +146,10 @@ fn tiling_changes_no_modulus() {
 #[test]
 fn thread_count_changes_no_bit() {
     let p = random_packing(21, 3000, Dim::Three);
-    let one = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .unwrap();
-    let two = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .unwrap();
-    let (x, y) = (one.install(|| run(&p)), two.install(|| run(&p)));
+    let (x, y) = (
+        common::on_threads(1, || run(&p)),
+        common::on_threads(2, || run(&p)),
+    );
     for (e, f) in x.estimates.iter().zip(&y.estimates) {
         assert_eq!(e.raw.components(), f.raw.components(), "{}", e.name);
         assert_eq!(e.moduli, f.moduli, "{}", e.name);

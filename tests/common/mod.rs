@@ -92,3 +92,12 @@ pub fn paper_estimates(network: bool) -> EstimateSet {
         network: Some(network),
     }
 }
+
+/// Run `f` on a rayon pool of `threads` threads.
+pub fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}
