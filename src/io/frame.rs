@@ -6,7 +6,7 @@
 
 use super::boxbounds::BoxBounds;
 use super::lines::LineReader;
-use crate::error::{Error, ParseErrorKind, Result};
+use crate::error::{ParseErrorKind, Result};
 use rayon::prelude::*;
 
 /// Which kind of table a frame holds.
@@ -383,12 +383,6 @@ pub fn read_frame(
     header.row_digits = first_row_digits(block);
     let data = parse_block(r, &header, block)?;
     Ok(Some(RawFrame { header, data }))
-}
-
-impl From<(std::path::PathBuf, usize, ParseErrorKind)> for Error {
-    fn from((file, line, kind): (std::path::PathBuf, usize, ParseErrorKind)) -> Error {
-        Error::Parse { file, line, kind }
-    }
 }
 
 /// The most significant digits among the non-integer numbers of the first row of a block: the

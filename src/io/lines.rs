@@ -4,7 +4,7 @@
 use crate::error::{Error, ParseErrorKind, Result};
 use flate2::read::MultiGzDecoder;
 use std::fs::File;
-use std::io::{BufRead, BufReader, Read};
+use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 
 /// Open a file for reading, decompressing it transparently if it is gzip.
@@ -151,15 +151,4 @@ fn trim_ascii_start(s: &[u8]) -> &[u8] {
         .position(|b| !b.is_ascii_whitespace())
         .unwrap_or(s.len());
     &s[k..]
-}
-
-/// Reads bytes whole into memory for `read_to_end`-style callers that need the raw text.
-pub fn read_all(path: &Path) -> Result<String> {
-    let mut r = open_maybe_gz(path)?;
-    let mut s = String::new();
-    r.read_to_string(&mut s).map_err(|e| Error::Io {
-        file: path.to_path_buf(),
-        source: e,
-    })?;
-    Ok(s)
 }
