@@ -170,28 +170,12 @@ fn output_is_independent_of_thread_count() {
     assert!(a.len() > 216 * 2);
 }
 
-/// A polydisperse packing with radii spread over 1:20 (number-weighted towards small ones).
-fn polydisperse(n: usize, seed: u64) -> Packing {
-    let mut next = common::uniform(seed);
-    let rad: Vec<f64> = (0..n).map(|_| 0.05 * 20f64.powf(next().powi(3))).collect();
-    let solid: f64 = rad
-        .iter()
-        .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r * r * r)
-        .sum();
-    let l = (solid / 0.5).cbrt();
-    let cell = Cell::orthogonal([0.0; 3], [l; 3], [true; 3], Dim::Three);
-    let pos = (0..n)
-        .map(|_| [l * next(), l * next(), l * next()])
-        .collect();
-    Packing::new(cell, pos, rad)
-}
-
 #[test]
 fn size_ratio_one_to_twenty_keeps_the_search_linear() {
     // Work done is counted, not timed: candidate pairs per contact stay bounded, and per
     // particle they do not grow with the packing (a search with one radius for all would
     // examine about (2 r_max / r_min)^3 / 8 = 1000 times more pairs around each small sphere).
-    let small = polydisperse(4000, 5);
+    let small = common::polydisperse(4000, 5, 0.5);
     let big = granmod::tile::tile(&small, [2, 2, 2]).unwrap();
     let a = detect(&small, &DetectOptions::default()).unwrap();
     let b = detect(&big, &DetectOptions::default()).unwrap();

@@ -340,19 +340,7 @@ fn hertz_stiffness_spread_over_six_decades() {
 
 #[test]
 fn polydispersity_one_to_twenty() {
-    let mut next = common::uniform(17);
-    let n = 1500;
-    let rad: Vec<f64> = (0..n).map(|_| 0.05 * 20f64.powf(next().powi(3))).collect();
-    let solid: f64 = rad
-        .iter()
-        .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r * r * r)
-        .sum();
-    let l = (solid / 0.6).cbrt();
-    let cell = Cell::orthogonal([0.0; 3], [l; 3], [true; 3], Dim::Three);
-    let pos = (0..n)
-        .map(|_| [l * next(), l * next(), l * next()])
-        .collect();
-    let p = Packing::new(cell, pos, rad);
+    let p = common::polydisperse(1500, 17, 0.6);
     let c = detect(&p, &DetectOptions::default()).unwrap();
     let a = analyze(&p, &c, &opts(0.4, LocalPolicy::default())).unwrap();
     all_finite(&a);

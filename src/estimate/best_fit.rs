@@ -3,7 +3,7 @@
 //! displacement field is the least-squares fit of the particle displacements, which gives a
 //! lower bound in the paper's sense.
 
-use super::assemble::{Layout, Sums, Term, assemble};
+use super::assemble::{Layout, Term, assemble};
 use super::fabric::{Fabric, Mat3, apply};
 use super::{Estimate, Network, tangents};
 
@@ -40,17 +40,12 @@ pub(crate) fn flexibility_terms(
 
 /// The best-fit estimate from the global fabric.
 pub fn best_fit(net: &Network, fabric: &Fabric) -> Estimate {
-    let Sums {
-        raw,
-        sym,
-        infinite,
-        n_infinite,
-    } = assemble(
+    let sums = assemble(
         net.dim,
         Layout::Flexibility,
         net.contacts.len(),
         1.0 / net.volume,
         |c, out| flexibility_terms(net, c, &fabric.a, 1.0, out),
     );
-    Estimate::from_flexibility("best_fit", raw, sym, infinite, n_infinite)
+    Estimate::from_flexibility("best_fit", sums)
 }

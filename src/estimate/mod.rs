@@ -89,13 +89,13 @@ impl Estimate {
 
     /// An estimate from a flexibility sum, inverted on the symmetric subspace (in the limit
     /// of infinite compliance for the part `infinite`).
-    pub fn from_flexibility(
-        name: &str,
-        raw: Tensor4,
-        sym: SymTensor4,
-        infinite: SymTensor4,
-        n_infinite: usize,
-    ) -> Estimate {
+    pub fn from_flexibility(name: &str, sums: assemble::Sums) -> Estimate {
+        let assemble::Sums {
+            raw,
+            sym,
+            infinite,
+            n_infinite,
+        } = sums;
         let (stiffness, report) = sym.limit_inverse((n_infinite > 0).then_some(&infinite));
         Estimate {
             name: name.into(),

@@ -7,7 +7,7 @@
 //! The energy-consistent variant uses one fabric per contact, `Ā = (A^a + A^b)/2`:
 //! `H = (1/V) Σ_c S_ik (Ā l)_j (Ā l)_l`. With equal local fabrics both equal eqn 30.
 
-use super::assemble::{Layout, Sums, Term, assemble};
+use super::assemble::{Layout, Term, assemble};
 use super::best_fit::flexibility_terms;
 use super::fabric::LocalFabrics;
 use super::{Estimate, Network};
@@ -27,12 +27,7 @@ pub enum PiecewiseForm {
 pub fn piecewise(net: &Network, local: &LocalFabrics, form: PiecewiseForm) -> Estimate {
     let fab = &local.fabrics;
     let inc = &local.included;
-    let Sums {
-        raw,
-        sym,
-        infinite,
-        n_infinite,
-    } = assemble(
+    let sums = assemble(
         net.dim,
         Layout::Flexibility,
         net.contacts.len(),
@@ -73,5 +68,5 @@ pub fn piecewise(net: &Network, local: &LocalFabrics, form: PiecewiseForm) -> Es
         PiecewiseForm::Paper => "piecewise",
         PiecewiseForm::EnergyConsistent => "piecewise_energy",
     };
-    Estimate::from_flexibility(name, raw, sym, infinite, n_infinite)
+    Estimate::from_flexibility(name, sums)
 }

@@ -101,3 +101,20 @@ pub fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
         .unwrap()
         .install(f)
 }
+
+/// `n` spheres with radii spread over 1:20 (number-weighted towards small ones, `r = 0.05 ·
+/// 20^(u³)`) at random positions in a periodic cube sized for the volume fraction `phi`.
+pub fn polydisperse(n: usize, seed: u64, phi: f64) -> Packing {
+    let mut next = uniform(seed);
+    let rad: Vec<f64> = (0..n).map(|_| 0.05 * 20f64.powf(next().powi(3))).collect();
+    let solid: f64 = rad
+        .iter()
+        .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r * r * r)
+        .sum();
+    let l = (solid / phi).cbrt();
+    let cell = Cell::orthogonal([0.0; 3], [l; 3], [true; 3], Dim::Three);
+    let pos = (0..n)
+        .map(|_| [l * next(), l * next(), l * next()])
+        .collect();
+    Packing::new(cell, pos, rad)
+}
