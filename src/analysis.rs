@@ -102,6 +102,63 @@ pub struct AnalysisOptions {
     /// The engine's force on each contact (aligned with the contact list), e.g. from a
     /// `dump local`: its normal part is the prestress.
     pub contact_forces: Option<Vec<[f64; 3]>>,
+    /// Tangential springs; `false` sets every `ks` to zero (a frictionless analysis).
+    pub tangential: bool,
+    /// Along non-periodic axes, particles touching the box faces move with the mean strain in
+    /// the network response (affine walls); `false` leaves the faces free.
+    pub walls: bool,
+    /// Keep the local fabrics and the network's fluctuations for per-particle output.
+    pub keep_particle_data: bool,
+}
+
+impl AnalysisOptions {
+    /// The default options for a law: Voigt, best fit, piece-wise (and the network up to
+    /// [`NETWORK_AUTO_LIMIT`] particles), no prestress, rattlers kept, affine walls.
+    pub fn new(law: ContactLaw) -> AnalysisOptions {
+        AnalysisOptions {
+            law,
+            estimates: EstimateSet::default(),
+            local_policy: LocalPolicy::default(),
+            volume: VolumeMethod::default(),
+            remove_rattlers: false,
+            rattler_min: None,
+            network: NetworkOptions::default(),
+            prestress: false,
+            contact_forces: None,
+            tangential: true,
+            walls: true,
+            keep_particle_data: false,
+        }
+    }
+}
+
+/// The work an analysis did, counted (not timed): which stages ran and how large they were.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct Work {
+    /// Local fabrics built (one per particle when the piece-wise estimate or per-particle
+    /// fabric output asked for them, else zero).
+    pub local_fabrics: usize,
+    /// Whether the global fabric was built.
+    pub global_fabric: bool,
+    /// Unknowns of the network system (zero when it did not run).
+    pub network_dofs: usize,
+    /// Unknowns per particle in the network system (`d` without rotations).
+    pub network_dof_per_particle: usize,
+    /// Contacts whose geometric (prestress) stiffness was assembled.
+    pub prestress_terms: usize,
+    /// Particles held on an affine wall in the network response.
+    pub wall_particles: usize,
+}
+
+/// Per-particle data kept for output when [`AnalysisOptions::keep_particle_data`] is set.
+#[derive(Debug, Clone)]
+pub struct ParticleData {
+    /// The contacts the estimates used (rattlers' removed when asked).
+    pub contacts: Vec<crate::contact::Contact>,
+    /// Local fabrics (always built for per-particle output).
+    pub local: fabric::LocalFabrics,
+    /// The network's fluctuating translations per basis strain, when it ran.
+    pub fluctuations: Option<Vec<Vec<[f64; 3]>>>,
 }
 
 /// The closed forms next to one estimate.
@@ -178,6 +235,10 @@ pub struct Analysis {
     /// over the largest of `C_voigt`. Non-negative (to rounding) means the estimate lies below
     /// Voigt in the energy sense for every strain.
     pub below_voigt: Vec<(String, f64)>,
+    /// What was computed, counted.
+    pub work: Work,
+    /// Per-particle data, when asked for.
+    pub particle_data: Option<ParticleData>,
 }
 
 /// Run the estimates on a packing and its contacts.
@@ -196,7 +257,13 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
         ks,
         zero_stiffness,
     } = opts.law.stiffness(packing, contacts)?;
+    let mut ks = ks;
+    if !opts.tangential {
+        ks.iter_mut().for_each(|k| *k = 0.0);
+        notes.push("tangential springs left out (ks = 0 on every contact)".into());
+    }
     lap("stiffness", &mut timings);
+    let mut work = Work::default();
     let frictional = ks.iter().any(|k| *k > 0.0);
     let criterion = match opts.rattler_min {
         Some(k) => RattlerCriterion::Iterative(k),
@@ -250,6 +317,7 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
     } else {
         None
     };
+    work.global_fabric = fabric.is_some();
     if let (true, Some(f)) = (opts.estimates.best_fit, &fabric) {
         if f.condition > 1e8 {
             notes.push(format!(
@@ -261,8 +329,11 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
         lap("best_fit", &mut timings);
     }
     let mut local_counts = None;
-    if opts.estimates.piecewise || opts.estimates.piecewise_energy {
+    let mut kept_local = None;
+    let wants_piecewise = opts.estimates.piecewise || opts.estimates.piecewise_energy;
+    if wants_piecewise || opts.keep_particle_data {
         let local = fabric::local(&net, opts.local_policy);
+        work.local_fabrics = local.fabrics.len();
         lap("local_fabrics", &mut timings);
         let c = local.counts;
         local_counts = Some(c);
@@ -283,7 +354,7 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
             .filter(|(f, inc)| **inc && f.status == fabric::LocalStatus::Regular)
             .map(|(f, _)| f.condition)
             .fold(1.0, f64::max);
-        if worst > 1e3 {
+        if worst > 1e3 && wants_piecewise {
             notes.push(format!(
                 "the worst invertible local fabric in the piece-wise estimate has condition number {worst:.3e}: such particles (usually rattlers resting on a few nearly coplanar contacts) dominate the piece-wise flexibility{}",
                 if opts.remove_rattlers { "" } else { "; --remove-rattlers (with a stricter --rattler-min) leaves such particles out" }
@@ -296,6 +367,9 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
         if opts.estimates.piecewise_energy {
             estimates.push(piecewise(&net, &local, PiecewiseForm::EnergyConsistent));
             lap("piecewise_energy", &mut timings);
+        }
+        if opts.keep_particle_data {
+            kept_local = Some(local);
         }
     }
     let run_network = match opts.estimates.network {
@@ -312,8 +386,14 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
         }
     };
     let mut network_report = None;
+    let mut fluctuations = None;
     if run_network {
-        let boundary = boundary_particles(packing);
+        let boundary = if opts.walls {
+            boundary_particles(packing)
+        } else {
+            vec![false; packing.len()]
+        };
+        work.wall_particles = boundary.iter().filter(|b| **b).count();
         let forces: Option<Vec<f64>> = if !opts.prestress {
             None
         } else if let (Some(f), false) = (&opts.contact_forces, opts.remove_rattlers) {
@@ -342,6 +422,7 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
                     .collect(),
             )
         };
+        work.prestress_terms = forces.as_ref().map_or(0, Vec::len);
         let r = network(
             &net,
             &packing.radii,
@@ -349,6 +430,8 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
             &opts.network,
             forces.as_deref(),
         )?;
+        work.network_dofs = r.report.dof_total;
+        work.network_dof_per_particle = r.report.dof_per_particle;
         let raw = r.stiffness.to_tensor4();
         let top = r.voigt.eigenvalues().last().copied().unwrap_or(0.0);
         let floppy = r
@@ -374,6 +457,9 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
             ));
         }
         network_report = Some(r.report);
+        if opts.keep_particle_data {
+            fluctuations = Some(r.fluctuations);
+        }
         lap("network", &mut timings);
     }
     for e in &estimates {
@@ -483,7 +569,14 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
             below_voigt.push((e.name.clone(), if top > 0.0 { low / top } else { 0.0 }));
         }
     }
+    let particle_data = kept_local.map(|local| ParticleData {
+        contacts: kept.clone(),
+        local,
+        fluctuations,
+    });
     Ok(Analysis {
+        work,
+        particle_data,
         below_voigt,
         particles: packing.len(),
         dimension: packing.dim().n(),

@@ -114,6 +114,11 @@ pub enum ParseErrorKind {
         /// The id.
         id: u64,
     },
+    /// A scene file that is not valid TOML, has an unknown key, or a value of the wrong type.
+    Scene {
+        /// What the TOML reader said.
+        message: String,
+    },
     /// Anything else, with a sentence saying what.
     Other(String),
 }
@@ -177,6 +182,7 @@ impl fmt::Display for ParseErrorKind {
                 "no frame {requested}: the file holds {available} frame(s)"
             ),
             UnknownId { id } => write!(f, "particle id {id} is not in the packing"),
+            Scene { message } => write!(f, "scene: {message}"),
             Other(s) => f.write_str(s),
         }
     }

@@ -25,15 +25,8 @@
 //!                      FrameSelection::Last, &ReadOptions::default())?;
 //! let contacts = detect(&p, &DetectOptions::default())?;
 //! let opts = AnalysisOptions {
-//!     law: ContactLaw::Linear { kn: 1e5, ks: Tangential::Ratio(2.0 / 7.0) },
 //!     estimates: "voigt,best-fit,network".parse()?,
-//!     local_policy: Default::default(),
-//!     volume: Default::default(),
-//!     remove_rattlers: false,
-//!     rattler_min: None,
-//!     network: Default::default(),
-//!     prestress: false,
-//!     contact_forces: None,
+//!     ..AnalysisOptions::new(ContactLaw::Linear { kn: 1e5, ks: Tangential::Ratio(2.0 / 7.0) })
 //! };
 //! let a = analyze(&p, &contacts, &opts)?;
 //! for e in &a.estimates {
@@ -50,9 +43,12 @@ pub mod contact;
 pub mod cost;
 pub mod error;
 pub mod estimate;
+pub mod fields;
 pub mod io;
 pub mod packing;
+pub mod progress;
 pub mod report;
+pub mod scene;
 pub mod tensor;
 pub mod tile;
 pub mod volume;

@@ -3,6 +3,10 @@
 use clap::{Parser, Subcommand};
 use granmod::io::{DumpReader, FrameSelection, ReadOptions, write};
 use granmod::report::info::PackingInfo;
+use granmod::scene::{
+    Effects, Estimates, Format, InputSpec, LawSpec, Loading, NetworkSpec, Outputs, Policies, Scene,
+    SolverKind, Switch, VolumeSpec, Walls,
+};
 use granmod::{Dim, Error};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -103,6 +107,242 @@ impl Network {
     }
 }
 
+/// The analysis flags of `analyze`: each sets one key of the scene it stands for.
+#[derive(clap::Args)]
+struct AnalyzeFlags {
+    /// Which estimates: voigt,best-fit,piecewise,piecewise-energy,network (default: the
+    /// first three, and network for packings of at most 20 000 particles).
+    #[arg(long)]
+    estimates: Option<String>,
+    /// Linear solver of the network row: direct or cg.
+    #[arg(long, default_value = "direct")]
+    solver: String,
+    /// Relative residual of the CG solver.
+    #[arg(long, default_value_t = 1e-10)]
+    tol: f64,
+    /// Leave out particle rotations in the network row (they enter only when ks > 0).
+    #[arg(long)]
+    no_rotations: bool,
+    /// Leave out the tangential springs (ks = 0 on every contact).
+    #[arg(long)]
+    no_tangential: bool,
+    /// Add the geometric stiffness of the contact forces (from the overlaps) to the network row.
+    #[arg(long)]
+    prestress: bool,
+    /// Periodic axes, overriding the box: one letter per axis, p (periodic) or f, e.g. ppf.
+    #[arg(long, value_name = "FLAGS")]
+    periodic: Option<String>,
+    /// Boundary of non-periodic axes in the network row: affine (rigid walls) or free.
+    #[arg(long, default_value = "affine")]
+    walls: String,
+    /// Leave rattlers (and their contacts) out of every estimate.
+    #[arg(long)]
+    remove_rattlers: bool,
+    /// Rattlers: fewer than K contacts after repeated removal (default: d + 1 without
+    /// friction, 2 with tangential stiffness).
+    #[arg(long, value_name = "K")]
+    rattler_min: Option<usize>,
+    /// Local fabric policy for the piece-wise estimate: pinv, exclude, or regularize:LAMBDA.
+    #[arg(long, default_value = "pinv")]
+    local_policy: String,
+    /// V from the cell or from the convex hull of the particles: cell or convex-hull.
+    #[arg(long, default_value = "cell")]
+    volume: String,
+    /// Print the full record as JSON.
+    #[arg(long)]
+    json: bool,
+    /// Print only the result (one line per estimate; a CSV row per frame for a series).
+    #[arg(long, short)]
+    quiet: bool,
+    /// Write the full record (every frame) as JSON to FILE.
+    #[arg(long, value_name = "FILE")]
+    json_out: Option<PathBuf>,
+    /// Write the moduli of every frame and estimate as CSV.
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+    /// Write the time series (one row per frame; .json for JSON, else CSV).
+    #[arg(long, value_name = "FILE")]
+    series: Option<PathBuf>,
+    /// Write SVG plots into DIR.
+    #[arg(long, value_name = "DIR")]
+    plots: Option<PathBuf>,
+    /// Write per-particle fields of the last frame as VTU (ParaView).
+    #[arg(long, value_name = "FILE")]
+    vtu: Option<PathBuf>,
+    /// Write per-particle fields of the last frame as a LAMMPS dump with extra columns (OVITO).
+    #[arg(long, value_name = "FILE")]
+    particles: Option<PathBuf>,
+    /// Loading for the per-particle local strain: isotropic, uniaxial or shear-xy.
+    #[arg(long)]
+    loading: Option<String>,
+}
+
+/// How a run shows itself besides its results.
+#[derive(clap::Args)]
+struct Show {
+    /// Print the plan (which stages run, and why) before running.
+    #[arg(long)]
+    explain: bool,
+    /// Print the scene that runs, as TOML, before running.
+    #[arg(long)]
+    print_scene: bool,
+    /// Print the plan and/or the scene only; do not run.
+    #[arg(long)]
+    dry_run: bool,
+    /// No progress bars.
+    #[arg(long)]
+    no_progress: bool,
+}
+
+fn choice<T: Copy>(flag: &str, value: &str, options: &[(&str, T)]) -> Result<T, Error> {
+    options
+        .iter()
+        .find(|(name, _)| *name == value)
+        .map(|(_, v)| *v)
+        .ok_or_else(|| {
+            let names: Vec<&str> = options.iter().map(|(n, _)| *n).collect();
+            Error::Invalid(format!("--{flag} {value}: expected {}", names.join(", ")))
+        })
+}
+
+fn periodic_flags(f: &str) -> Result<[bool; 3], Error> {
+    let bad = || {
+        Error::Invalid(format!(
+            "--periodic {f}: expected one letter p or f per axis, e.g. ppf"
+        ))
+    };
+    let chars: Vec<char> = f.chars().collect();
+    if !(2..=3).contains(&chars.len()) {
+        return Err(bad());
+    }
+    let mut p = [false; 3];
+    for (k, c) in chars.iter().enumerate() {
+        p[k] = match c {
+            'p' => true,
+            'f' => false,
+            _ => return Err(bad()),
+        };
+    }
+    Ok(p)
+}
+
+impl AnalyzeFlags {
+    /// The scene these flags (with the input, contact and law flags) stand for.
+    fn scene(&self, input: &Input, network: &Network, law: &Law) -> Result<Scene, Error> {
+        let estimates = match &self.estimates {
+            Some(s) => Estimates::from_set(s.parse()?),
+            None => Estimates::default(),
+        };
+        let loading = match self.loading.as_deref() {
+            None => None,
+            Some(s) => Some(choice(
+                "loading",
+                s,
+                &[
+                    ("isotropic", Loading::Isotropic),
+                    ("uniaxial", Loading::Uniaxial),
+                    ("shear-xy", Loading::ShearXy),
+                ],
+            )?),
+        };
+        let scene = Scene {
+            input: InputSpec {
+                dump: input.file.clone(),
+                frames: input.frame.parse()?,
+                dim: input.dim,
+                radius: input.radius,
+                contacts: network.contacts_from.clone(),
+                contact_columns: network.contact_columns.clone(),
+                contact_tol: network.contact_tol,
+            },
+            law: law.spec()?,
+            effects: Effects {
+                rotations: if self.no_rotations {
+                    Switch::Off
+                } else {
+                    Switch::Auto
+                },
+                tangential: !self.no_tangential,
+                prestress: self.prestress,
+                periodic: self.periodic.as_deref().map(periodic_flags).transpose()?,
+                walls: choice(
+                    "walls",
+                    &self.walls,
+                    &[("affine", Walls::Affine), ("free", Walls::Free)],
+                )?,
+            },
+            estimates,
+            network: NetworkSpec {
+                solver: choice(
+                    "solver",
+                    &self.solver,
+                    &[("direct", SolverKind::Direct), ("cg", SolverKind::Cg)],
+                )?,
+                tol: self.tol,
+                ..NetworkSpec::default()
+            },
+            policies: Policies {
+                local_fabric: self
+                    .local_policy
+                    .parse()
+                    .map_err(|e| Error::Invalid(format!("--local-policy: {e}")))?,
+                remove_rattlers: self.remove_rattlers,
+                rattler_min: self.rattler_min,
+                volume: choice(
+                    "volume",
+                    &self.volume,
+                    &[
+                        ("cell", VolumeSpec::Cell),
+                        ("convex-hull", VolumeSpec::ConvexHull),
+                    ],
+                )?,
+            },
+            output: Outputs {
+                format: if self.json {
+                    Format::Json
+                } else if self.quiet {
+                    Format::Quiet
+                } else {
+                    Format::Table
+                },
+                json: self.json_out.clone(),
+                csv: self.csv.clone(),
+                series: self.series.clone(),
+                plots: self.plots.clone(),
+                vtu: self.vtu.clone(),
+                particles: self.particles.clone(),
+                loading,
+                progress: true,
+            },
+        };
+        // What can be checked without the data (the law, the solver settings) is checked now.
+        scene.analysis_options()?;
+        Ok(scene)
+    }
+}
+
+/// Run a scene: print what `show` asks for, then the results.
+fn run_scene(scene: &Scene, show: &Show) -> Result<(), Error> {
+    if show.print_scene {
+        emit(&scene.to_toml()?);
+    }
+    if show.explain {
+        emit(&scene.plan()?.to_string());
+    }
+    if show.dry_run {
+        return Ok(());
+    }
+    let opts = granmod::scene::run::RunOptions {
+        progress: !show.no_progress,
+    };
+    let r = granmod::scene::run::run(scene, opts)?;
+    for path in granmod::scene::outputs::write_files(scene, &r)? {
+        eprintln!("wrote {path}");
+    }
+    emit(&granmod::scene::outputs::stdout_text(scene, &r)?);
+    Ok(())
+}
+
 /// The contact law, from flags.
 #[derive(clap::Args, Clone)]
 struct Law {
@@ -124,82 +364,53 @@ struct Law {
 }
 
 impl Law {
-    fn law(&self) -> Result<granmod::contact::ContactLaw, Error> {
-        use granmod::contact::ContactLaw;
-        use granmod::contact::law::{Material, Tangential};
+    /// The scene's law for these flags.
+    fn spec(&self) -> Result<LawSpec, Error> {
         let num = |s: &str, what: &str| -> Result<f64, Error> {
             s.trim()
                 .parse::<f64>()
                 .map_err(|_| Error::Invalid(format!("{what}: `{s}` is not a number")))
         };
-        let law = if let Some(spec) = &self.hertz {
+        let spec = if let Some(spec) = &self.hertz {
             let mut materials = Vec::new();
             for part in spec.split(',') {
                 let (e, nu) = part
                     .split_once(':')
                     .ok_or_else(|| Error::Invalid(format!("--hertz `{part}`: expected E:nu")))?;
-                materials.push(Material {
+                materials.push(granmod::contact::law::Material {
                     youngs_modulus: num(e, "--hertz E")?,
                     poisson_ratio: num(nu, "--hertz nu")?,
                 });
             }
-            ContactLaw::HertzMindlin { materials }
+            LawSpec::HertzMindlin { materials }
         } else if let Some(spec) = &self.hertz_lammps {
             let (kn, kt) = spec.split_once(',').ok_or_else(|| {
                 Error::Invalid(format!("--hertz-lammps `{spec}`: expected Kn,Kt"))
             })?;
-            ContactLaw::HertzLammps {
+            LawSpec::HertzLammps {
                 kn: num(kn, "--hertz-lammps Kn")?,
                 kt: num(kt, "--hertz-lammps Kt")?,
             }
         } else if let Some(kn) = self.kn {
-            let ks = match (self.ks, self.ks_ratio) {
-                (Some(v), _) => Tangential::Value(v),
-                (None, Some(r)) => Tangential::Ratio(r),
-                (None, None) => {
-                    return Err(Error::Invalid("--kn needs --ks or --ks-ratio".into()));
-                }
-            };
-            ContactLaw::Linear { kn, ks }
+            if self.ks.is_none() && self.ks_ratio.is_none() {
+                return Err(Error::Invalid("--kn needs --ks or --ks-ratio".into()));
+            }
+            LawSpec::Linear {
+                kn,
+                ks: self.ks,
+                ks_ratio: self.ks_ratio,
+            }
         } else {
             return Err(Error::Invalid(
                 "give a contact law: --kn K --ks K (or --ks-ratio R), --hertz E:nu, or --hertz-lammps Kn,Kt".into(),
             ));
         };
-        law.validate()?;
-        Ok(law)
+        spec.law()?;
+        Ok(spec)
     }
-}
 
-fn describe_law(law: &granmod::contact::ContactLaw) -> String {
-    use granmod::contact::ContactLaw;
-    use granmod::contact::law::Tangential;
-    match law {
-        ContactLaw::Linear {
-            kn,
-            ks: Tangential::Value(ks),
-        } => format!("linear, kn = {kn:e}, ks = {ks:e} (ks/kn = {:.4})", ks / kn),
-        ContactLaw::Linear {
-            kn,
-            ks: Tangential::Ratio(r),
-        } => format!("linear, kn = {kn:e}, ks = {r} kn"),
-        ContactLaw::HertzLammps { kn, kt } => format!(
-            "Hertz (LAMMPS gran/hertz/history Kn = {kn:e}, Kt = {kt:e}), tangent stiffness at the current overlap"
-        ),
-        ContactLaw::HertzMindlin { materials } => format!(
-            "Hertz-Mindlin tangent stiffness, {}",
-            materials
-                .iter()
-                .enumerate()
-                .map(|(k, m)| format!(
-                    "type {}: E = {:e}, nu = {}",
-                    k + 1,
-                    m.youngs_modulus,
-                    m.poisson_ratio
-                ))
-                .collect::<Vec<_>>()
-                .join("; ")
-        ),
+    fn law(&self) -> Result<granmod::contact::ContactLaw, Error> {
+        self.spec()?.law()
     }
 }
 
@@ -225,7 +436,8 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// The elastic estimates of Liao et al. (1997): Voigt, best fit, piece-wise; closed forms.
+    /// The elastic estimates of Liao et al. (1997): Voigt, best fit, piece-wise, the exact
+    /// network response; closed forms. The flags stand for a scene (`--print-scene`).
     Analyze {
         #[command(flatten)]
         input: Input,
@@ -233,38 +445,17 @@ enum Command {
         network: Network,
         #[command(flatten)]
         law: Law,
-        /// Which estimates: voigt,best-fit,piecewise,piecewise-energy,network (default: the
-        /// first three, and network for packings of at most 20 000 particles).
-        #[arg(long)]
-        estimates: Option<String>,
-        /// Linear solver of the network row: direct or cg.
-        #[arg(long, default_value = "direct")]
-        solver: String,
-        /// Relative residual of the CG solver.
-        #[arg(long, default_value_t = 1e-10)]
-        tol: f64,
-        /// Leave out particle rotations in the network row (they enter only when ks > 0).
-        #[arg(long)]
-        no_rotations: bool,
-        /// Add the geometric stiffness of the contact forces (from the overlaps) to the network row.
-        #[arg(long)]
-        prestress: bool,
-        /// Leave rattlers (and their contacts) out of every estimate.
-        #[arg(long)]
-        remove_rattlers: bool,
-        /// Rattlers: fewer than K contacts after repeated removal (default: d + 1 without
-        /// friction, 2 with tangential stiffness).
-        #[arg(long, value_name = "K")]
-        rattler_min: Option<usize>,
-        /// Local fabric policy for the piece-wise estimate: pinv, exclude, or regularize:LAMBDA.
-        #[arg(long, default_value = "pinv")]
-        local_policy: String,
-        /// Print the full record as JSON.
-        #[arg(long)]
-        json: bool,
-        /// Print only the result (one line per estimate, or the JSON).
-        #[arg(long, short)]
-        quiet: bool,
+        #[command(flatten)]
+        flags: AnalyzeFlags,
+        #[command(flatten)]
+        show: Show,
+    },
+    /// Run a scene file (TOML): input, law, effects, estimates, policies, outputs.
+    Run {
+        /// The scene.
+        scene: PathBuf,
+        #[command(flatten)]
+        show: Show,
     },
     /// What accuracy costs in time: every estimate and CG tolerance against the exact response.
     Cost {
@@ -348,91 +539,10 @@ fn run(cli: Cli) -> Result<(), Error> {
             input,
             network,
             law,
-            estimates,
-            local_policy,
-            remove_rattlers,
-            rattler_min,
-            solver,
-            tol,
-            no_rotations,
-            prestress,
-            json,
-            quiet,
-        } => {
-            use granmod::estimate::network::{NetworkOptions, Solver};
-            let solver = match solver.as_str() {
-                "direct" => Solver::Direct,
-                "cg" if tol > 0.0 && tol < 1.0 => Solver::Cg {
-                    tol,
-                    max_iter: 100_000,
-                },
-                "cg" => return Err(Error::Invalid(format!("--tol {tol}: expected 0 < tol < 1"))),
-                s => {
-                    return Err(Error::Invalid(format!(
-                        "--solver {s}: expected direct or cg"
-                    )));
-                }
-            };
-            use granmod::estimate::fabric::LocalPolicy;
-            let law = law.law()?;
-            let local_policy = match local_policy.as_str() {
-                "pinv" | "pseudo-inverse" => LocalPolicy::PseudoInverse,
-                "exclude" => LocalPolicy::Exclude,
-                s => match s.strip_prefix("regularize:").map(str::parse::<f64>) {
-                    Some(Ok(l)) if l > 0.0 && l.is_finite() => LocalPolicy::Regularize(l),
-                    _ => {
-                        return Err(Error::Invalid(format!(
-                            "--local-policy {s}: expected pinv, exclude or regularize:LAMBDA with LAMBDA > 0"
-                        )));
-                    }
-                },
-            };
-            let (index, p) = input.read()?;
-            let (source, c, forces) = network.contacts(&p)?;
-            let opts = granmod::analysis::AnalysisOptions {
-                contact_forces: forces,
-                law: law.clone(),
-                estimates: match &estimates {
-                    Some(s) => s.parse()?,
-                    None => Default::default(),
-                },
-                local_policy,
-                volume: granmod::volume::VolumeMethod::Cell,
-                remove_rattlers,
-                rattler_min,
-                network: NetworkOptions {
-                    rotations: !no_rotations,
-                    solver,
-                },
-                prestress,
-            };
-            let a = granmod::analysis::analyze(&p, &c, &opts)?;
-            if json {
-                let input = serde_json::json!({
-                    "file": input.file.display().to_string(),
-                    "frame": index,
-                    "timestep": p.timestep,
-                    "contacts_from": source,
-                });
-                let law = serde_json::to_value(&law).map_err(|e| Error::Invalid(e.to_string()))?;
-                println!(
-                    "{}",
-                    to_json(&granmod::report::analysis::to_json(&a, input, law))?
-                );
-            } else if quiet {
-                emit(&granmod::report::analysis::quiet(&a));
-            } else {
-                let header = format!(
-                    "granmod analyze {} (frame {index}, timestep {}; contacts: {source})",
-                    input.file.display(),
-                    p.timestep
-                );
-                print!(
-                    "{}",
-                    granmod::report::analysis::table(&a, &header, &describe_law(&law))
-                );
-            }
-        }
+            flags,
+            show,
+        } => run_scene(&flags.scene(&input, &network, &law)?, &show)?,
+        Command::Run { scene, show } => run_scene(&Scene::read(&scene)?, &show)?,
         Command::Cost {
             input,
             network,

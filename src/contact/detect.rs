@@ -65,6 +65,11 @@ pub struct Contacts {
     pub candidates: usize,
     /// For contacts built from a list ([`from_list`]): the list entry each contact came from.
     pub source: Option<Vec<usize>>,
+    /// Periodic images (ghost points) the search put into its trees: zero for a packing
+    /// without periodic axes, and for contacts from a list.
+    pub ghosts: usize,
+    /// kd-trees built (one per radius class; zero for contacts from a list).
+    pub trees: usize,
 }
 
 impl Contacts {
@@ -313,6 +318,8 @@ pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
         tolerance: tol,
         candidates,
         source: None,
+        ghosts: trees.iter().map(|t| t.sites.len()).sum::<usize>() - n,
+        trees: trees.iter().filter(|t| t.tree.is_some()).count(),
     })
 }
 
@@ -378,5 +385,7 @@ pub fn from_list(packing: &Packing, pairs: &[(usize, usize)]) -> Result<Contacts
         tolerance: 0.0,
         candidates: pairs.len(),
         source: Some(source),
+        ghosts: 0,
+        trees: 0,
     })
 }

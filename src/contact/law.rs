@@ -27,6 +27,7 @@ use serde::{Deserialize, Serialize};
 
 /// Young's modulus and Poisson ratio of one particle type.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Material {
     /// Young's modulus `E`.
     pub youngs_modulus: f64,
@@ -103,6 +104,37 @@ fn check(name: &str, v: f64, allow_zero: bool) -> Result<()> {
 }
 
 impl ContactLaw {
+    /// A sentence for reports: the law and its parameters.
+    pub fn describe(&self) -> String {
+        match self {
+            ContactLaw::Linear {
+                kn,
+                ks: Tangential::Value(ks),
+            } => format!("linear, kn = {kn:e}, ks = {ks:e} (ks/kn = {:.4})", ks / kn),
+            ContactLaw::Linear {
+                kn,
+                ks: Tangential::Ratio(r),
+            } => format!("linear, kn = {kn:e}, ks = {r} kn"),
+            ContactLaw::HertzLammps { kn, kt } => format!(
+                "Hertz (LAMMPS gran/hertz/history Kn = {kn:e}, Kt = {kt:e}), tangent stiffness at the current overlap"
+            ),
+            ContactLaw::HertzMindlin { materials } => format!(
+                "Hertz-Mindlin tangent stiffness, {}",
+                materials
+                    .iter()
+                    .enumerate()
+                    .map(|(k, m)| format!(
+                        "type {}: E = {:e}, nu = {}",
+                        k + 1,
+                        m.youngs_modulus,
+                        m.poisson_ratio
+                    ))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            ),
+        }
+    }
+
     /// Check the parameters.
     pub fn validate(&self) -> Result<()> {
         match self {

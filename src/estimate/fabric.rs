@@ -28,6 +28,34 @@ pub enum LocalPolicy {
     Regularize(f64),
 }
 
+impl std::str::FromStr for LocalPolicy {
+    type Err = Error;
+    /// `pinv`, `exclude` or `regularize:LAMBDA` with `LAMBDA > 0`.
+    fn from_str(s: &str) -> Result<LocalPolicy> {
+        match s {
+            "pinv" | "pseudo-inverse" => Ok(LocalPolicy::PseudoInverse),
+            "exclude" => Ok(LocalPolicy::Exclude),
+            _ => match s.strip_prefix("regularize:").map(str::parse::<f64>) {
+                Some(Ok(l)) if l > 0.0 && l.is_finite() => Ok(LocalPolicy::Regularize(l)),
+                _ => Err(Error::Invalid(format!(
+                    "local fabric policy `{s}`: expected pinv, exclude or regularize:LAMBDA with LAMBDA > 0"
+                ))),
+            },
+        }
+    }
+}
+
+impl std::fmt::Display for LocalPolicy {
+    /// The form [`FromStr`](std::str::FromStr) reads.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            LocalPolicy::PseudoInverse => f.write_str("pinv"),
+            LocalPolicy::Exclude => f.write_str("exclude"),
+            LocalPolicy::Regularize(l) => write!(f, "regularize:{l:e}"),
+        }
+    }
+}
+
 impl LocalPolicy {
     /// Fabrics with a condition number (largest over smallest eigenvalue) above this count as
     /// singular.

@@ -62,7 +62,25 @@ impl std::str::FromStr for FrameSelection {
     }
 }
 
+impl std::fmt::Display for FrameSelection {
+    /// The form [`FromStr`](std::str::FromStr) reads.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            FrameSelection::All => f.write_str("all"),
+            FrameSelection::First => f.write_str("first"),
+            FrameSelection::Last => f.write_str("last"),
+            FrameSelection::Index(k) => write!(f, "{k}"),
+            FrameSelection::Every(k) => write!(f, "every:{k}"),
+        }
+    }
+}
+
 impl FrameSelection {
+    /// Whether the selection can name more than one frame.
+    pub fn is_series(self) -> bool {
+        matches!(self, FrameSelection::All | FrameSelection::Every(_))
+    }
+
     fn wants(self, index: usize) -> bool {
         match self {
             FrameSelection::All => true,

@@ -67,18 +67,11 @@ pub fn edge_for(n: usize, dim: Dim, density: f64) -> f64 {
 /// Analysis options for the linear law `kn = 1e5`, `ks = ratio · kn`, with these estimates.
 pub fn linear_options(ratio: f64, estimates: EstimateSet) -> AnalysisOptions {
     AnalysisOptions {
-        law: ContactLaw::Linear {
+        estimates,
+        ..AnalysisOptions::new(ContactLaw::Linear {
             kn: 1e5,
             ks: Tangential::Ratio(ratio),
-        },
-        estimates,
-        local_policy: Default::default(),
-        volume: Default::default(),
-        remove_rattlers: false,
-        rattler_min: None,
-        network: Default::default(),
-        prestress: false,
-        contact_forces: None,
+        })
     }
 }
 

@@ -1,0 +1,122 @@
+//! What a finished run writes: the files its scene names and the text for standard output.
+
+use super::run::{RunResult, record};
+use super::{Format, Scene};
+use crate::error::{Error, Result};
+use crate::report::{particles, series};
+use std::path::Path;
+
+fn write_text(path: &Path, text: &str) -> Result<()> {
+    crate::io::write::write_file(path, |w| std::io::Write::write_all(w, text.as_bytes()))
+}
+
+fn pretty(v: &serde_json::Value) -> Result<String> {
+    serde_json::to_string_pretty(v)
+        .map(|s| s + "\n")
+        .map_err(|e| Error::Invalid(format!("JSON: {e}")))
+}
+
+/// The full record of a run: for one frame, that frame's analysis record (schema
+/// `granmod.analysis/1`); for a series, `granmod.run/1` with every frame's record. Both carry
+/// the scene and the plan.
+pub fn full_record(scene: &Scene, r: &RunResult) -> Result<serde_json::Value> {
+    let scene_v = serde_json::to_value(scene).map_err(|e| Error::Invalid(e.to_string()))?;
+    let plan_v = serde_json::to_value(&r.plan).map_err(|e| Error::Invalid(e.to_string()))?;
+    let mut v = if scene.input.frames.is_series() {
+        let frames = if r.records.is_empty() {
+            vec![record(scene, &r.last)?]
+        } else {
+            r.records.clone()
+        };
+        serde_json::json!({
+            "schema": "granmod.run/1",
+            "series": series::json(&r.series),
+            "frames": frames,
+        })
+    } else {
+        record(scene, &r.last)?
+    };
+    v["scene"] = scene_v;
+    v["plan"] = plan_v;
+    Ok(v)
+}
+
+/// Write the files the scene names (JSON, CSV, time series, per-particle fields).
+pub fn write_files(scene: &Scene, r: &RunResult) -> Result<Vec<String>> {
+    let o = &scene.output;
+    let mut wrote = Vec::new();
+    if let Some(path) = &o.json {
+        write_text(path, &pretty(&full_record(scene, r)?)?)?;
+        wrote.push(path.display().to_string());
+    }
+    if let Some(path) = &o.csv {
+        write_text(path, &moduli_csv(r))?;
+        wrote.push(path.display().to_string());
+    }
+    if let Some(path) = &o.series {
+        let json = path.extension().is_some_and(|e| e == "json");
+        let text = if json {
+            pretty(&series::json(&r.series))?
+        } else {
+            series::csv(&r.series)
+        };
+        write_text(path, &text)?;
+        wrote.push(path.display().to_string());
+    }
+    if o.particle_fields() {
+        let eps = o.loading.map(|l| l.strain(r.last_packing.dim().n()));
+        let fields = crate::fields::particle_fields(&r.last.analysis, eps)?;
+        if let Some(path) = &o.vtu {
+            particles::write_vtu(path, &r.last_packing, &fields)?;
+            wrote.push(path.display().to_string());
+        }
+        if let Some(path) = &o.particles {
+            particles::write_dump(path, &r.last_packing, &fields)?;
+            wrote.push(path.display().to_string());
+        }
+    }
+    Ok(wrote)
+}
+
+/// One row per frame and estimate: the moduli and the anisotropy.
+pub fn moduli_csv(r: &RunResult) -> String {
+    let mut s = String::from("frame,timestep,estimate,B,G,E,nu\n");
+    for row in &r.series {
+        for (name, m) in &row.moduli {
+            s.push_str(&format!(
+                "{},{},{name},{:e},{:e},{:e},{:e}\n",
+                row.frame, row.timestep, m.bulk, m.shear, m.youngs, m.poisson
+            ));
+        }
+    }
+    s
+}
+
+/// The text for standard output in the scene's format.
+pub fn stdout_text(scene: &Scene, r: &RunResult) -> Result<String> {
+    let series_run = scene.input.frames.is_series();
+    Ok(match scene.output.format {
+        Format::None => String::new(),
+        Format::Json => pretty(&full_record(scene, r)?)?,
+        Format::Quiet if series_run => series::csv(&r.series),
+        Format::Quiet => crate::report::analysis::quiet(&r.last.analysis),
+        Format::Table if series_run => format!(
+            "granmod: {} frames of {} (selection {})\n{}",
+            r.series.len(),
+            scene.input.dump.display(),
+            scene.input.frames,
+            series::table(&r.series)
+        ),
+        Format::Table => {
+            let header = format!(
+                "granmod analyze {} (frame {}, timestep {}; contacts: {})",
+                scene.input.dump.display(),
+                r.last.index,
+                r.last.timestep,
+                r.last.contacts_source
+            );
+            let law = scene.law.law()?;
+            crate::report::analysis::table(&r.last.analysis, &header, &law.describe())
+        }
+    })
+}

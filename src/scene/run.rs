@@ -1,0 +1,263 @@
+//! The runner: reads the frames a scene selects (streamed; a time series is analysed in
+//! parallel batches of frames), runs the stages of its [`Plan`] on each, and keeps what the
+//! outputs need: one summary row per frame, the full record of each frame when JSON is asked
+//! for, and the last frame in full for the per-particle fields.
+
+use super::Scene;
+use super::plan::{DataShape, Plan};
+use crate::analysis::{Analysis, AnalysisOptions, analyze};
+use crate::cell::{Boundary, Dim};
+use crate::contact::{Contacts, DetectOptions, detect, from_list};
+use crate::error::{Error, Result};
+use crate::io::{DumpReader, LocalLayout, ReadOptions, read_contacts};
+use crate::packing::Packing;
+use crate::report::series::SeriesRow;
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// What the contact stage did, counted.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct ContactWork {
+    /// kd-trees built (zero when the contacts come from a list).
+    pub trees: usize,
+    /// Periodic images put into the trees.
+    pub ghosts: usize,
+    /// Candidate pairs examined.
+    pub candidates: usize,
+}
+
+/// One analysed frame.
+#[derive(Debug)]
+pub struct FrameResult {
+    /// 0-based frame index in the dump.
+    pub index: usize,
+    /// The engine's timestep.
+    pub timestep: u64,
+    /// Where the contacts came from.
+    pub contacts_source: String,
+    /// The contact stage's work.
+    pub contact_work: ContactWork,
+    /// The analysis.
+    pub analysis: Analysis,
+}
+
+/// A finished run.
+#[derive(Debug)]
+pub struct RunResult {
+    /// The plan that ran.
+    pub plan: Plan,
+    /// One row per frame, in frame order.
+    pub series: Vec<SeriesRow>,
+    /// The full record of every frame (only when JSON output is asked for).
+    pub records: Vec<serde_json::Value>,
+    /// The last frame, in full.
+    pub last: FrameResult,
+    /// The last frame's packing (with the scene's periodicity).
+    pub last_packing: Packing,
+}
+
+impl Scene {
+    fn read_options(&self) -> Result<ReadOptions> {
+        let dim = match self.input.dim {
+            None => None,
+            Some(2) => Some(Dim::Two),
+            Some(3) => Some(Dim::Three),
+            Some(d) => {
+                return Err(Error::Invalid(format!("input.dim = {d}: expected 2 or 3")));
+            }
+        };
+        Ok(ReadOptions {
+            dim,
+            default_radius: self.input.radius,
+        })
+    }
+
+    /// The shape of the first selected frame, for planning (reads that one frame).
+    pub fn data_shape(&self) -> Result<DataShape> {
+        let first = match self.input.frames {
+            f if f.is_series() => crate::io::FrameSelection::First,
+            f => f,
+        };
+        let (_, p) = DumpReader::open(&self.input.dump)?.read_one(first, &self.read_options()?)?;
+        Ok(shape_of(&p))
+    }
+
+    /// The plan for this scene on its data.
+    pub fn plan(&self) -> Result<Plan> {
+        Ok(Plan::new(self, &self.data_shape()?))
+    }
+}
+
+fn shape_of(p: &Packing) -> DataShape {
+    DataShape {
+        dim: p.dim(),
+        periodic: p.cell.periodic(),
+        particles: p.len(),
+    }
+}
+
+/// Options of the runner that are not part of the scene (how it reports progress).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RunOptions {
+    /// Show progress bars (they are drawn only on a terminal).
+    pub progress: bool,
+}
+
+/// Run a scene.
+pub fn run(scene: &Scene, ro: RunOptions) -> Result<RunResult> {
+    let read = scene.read_options()?;
+    let opts = scene.analysis_options()?;
+    let reader = DumpReader::open(&scene.input.dump)?;
+    let sel = scene.input.frames;
+    let keep_records = scene.output.json.is_some() || scene.output.format == super::Format::Json;
+    let threads = rayon::current_num_threads().max(1);
+    let bar = crate::progress::frames(ro.progress && scene.output.progress && sel.is_series());
+
+    let mut frames: Box<dyn Iterator<Item = Result<(usize, Packing)>>> = if sel.is_series() {
+        Box::new(reader.packings(sel, read))
+    } else {
+        Box::new(std::iter::once(reader.read_one(sel, &read)))
+    };
+    let mut plan = None;
+    let mut series = Vec::new();
+    let mut records = Vec::new();
+    let mut last: Option<(FrameResult, Packing)> = None;
+    loop {
+        // A batch of frames in memory at a time: each is analysed on its own thread of the
+        // pool (and the stages inside parallelize further), in frame order.
+        let mut batch = Vec::with_capacity(threads);
+        for f in frames.by_ref().take(threads) {
+            let (index, mut p) = f?;
+            let plan = plan.get_or_insert_with(|| Plan::new(scene, &shape_of(&p)));
+            set_periodic(&mut p, plan.periodic);
+            batch.push((index, p));
+        }
+        if batch.is_empty() {
+            break;
+        }
+        let done: Vec<Result<(FrameResult, Packing)>> = batch
+            .into_par_iter()
+            .map(|(index, p)| {
+                let r = analyse_frame(scene, &mut opts.clone(), index, &p)?;
+                Ok((r, p))
+            })
+            .collect();
+        for d in done {
+            let (r, p) = d?;
+            series.push(SeriesRow::new(r.index, r.timestep, &r.analysis));
+            if keep_records {
+                records.push(record(scene, &r)?);
+            }
+            bar.inc(1);
+            last = Some((r, p));
+        }
+    }
+    bar.finish_and_clear();
+    let (Some(plan), Some((last, last_packing))) = (plan, last) else {
+        return Err(Error::Invalid(format!(
+            "{}: the frame selection `{sel}` names no frame",
+            scene.input.dump.display()
+        )));
+    };
+    Ok(RunResult {
+        plan,
+        series,
+        records,
+        last,
+        last_packing,
+    })
+}
+
+/// Apply the scene's periodic axes to a frame.
+fn set_periodic(p: &mut Packing, periodic: [bool; 3]) {
+    for (k, per) in periodic.iter().enumerate() {
+        let was = p.cell.boundary[k][0] == Boundary::Periodic;
+        if *per != was {
+            let b = if *per {
+                Boundary::Periodic
+            } else {
+                Boundary::Fixed
+            };
+            p.cell.boundary[k] = [b, b];
+        }
+    }
+}
+
+fn analyse_frame(
+    scene: &Scene,
+    opts: &mut AnalysisOptions,
+    index: usize,
+    p: &Packing,
+) -> Result<FrameResult> {
+    let (source, contacts, forces) = contacts_of(scene, index, p)?;
+    opts.contact_forces = forces;
+    let analysis = analyze(p, &contacts, opts)?;
+    Ok(FrameResult {
+        index,
+        timestep: p.timestep,
+        contacts_source: source,
+        contact_work: ContactWork {
+            trees: contacts.trees,
+            ghosts: contacts.ghosts,
+            candidates: contacts.candidates,
+        },
+        analysis,
+    })
+}
+
+/// The contacts of a frame: from the scene's contact dump (the same frame index), or searched.
+pub fn contacts_of(
+    scene: &Scene,
+    index: usize,
+    p: &Packing,
+) -> Result<(String, Contacts, Option<Vec<[f64; 3]>>)> {
+    match &scene.input.contacts {
+        None => Ok((
+            "kd-tree".into(),
+            detect(
+                p,
+                &DetectOptions {
+                    tolerance: scene.input.contact_tol,
+                },
+            )?,
+            None,
+        )),
+        Some(path) => {
+            let layout = match &scene.input.contact_columns {
+                Some(s) => LocalLayout::Spec(s.clone()),
+                None => LocalLayout::Auto,
+            };
+            // A single frame may be the last one of the dump: take the contact dump's last
+            // frame too; in a series, frame k of one is frame k of the other.
+            let frame = (scene.input.frames.is_series()
+                || scene.input.frames != crate::io::FrameSelection::Last)
+                .then_some(index);
+            let list = read_contacts(path, frame, &layout)?;
+            let pairs = list.indices(p, path)?;
+            let c = from_list(p, &pairs)?;
+            let forces = match (&list.force, &c.source) {
+                (Some(f), Some(src)) => Some(src.iter().map(|&k| f[k]).collect()),
+                _ => None,
+            };
+            Ok((path.display().to_string(), c, forces))
+        }
+    }
+}
+
+/// The full record of one frame: the analysis record with the scene, the plan's work counts
+/// and the contact stage's.
+pub fn record(scene: &Scene, r: &FrameResult) -> Result<serde_json::Value> {
+    let input = serde_json::json!({
+        "file": scene.input.dump.display().to_string(),
+        "frame": r.index,
+        "timestep": r.timestep,
+        "contacts_from": r.contacts_source,
+    });
+    let law = serde_json::to_value(&scene.law).map_err(|e| Error::Invalid(e.to_string()))?;
+    let mut v = crate::report::analysis::to_json(&r.analysis, input, law);
+    v["work"] = serde_json::json!({
+        "contacts": r.contact_work,
+        "analysis": r.analysis.work,
+    });
+    Ok(v)
+}
