@@ -1,6 +1,7 @@
 //! The `granmod` command line: argument parsing and printing only; the library does the work.
 
 use clap::{Parser, Subcommand};
+use granmod::contact::law::Tangential;
 use granmod::io::{DumpReader, FrameSelection, ReadOptions, write};
 use granmod::report::info::PackingInfo;
 use granmod::scene::{
@@ -382,24 +383,21 @@ impl Law {
                     poisson_ratio: num(nu, "--hertz nu")?,
                 });
             }
-            LawSpec::HertzMindlin { materials }
+            LawSpec::hertz_mindlin(materials)
         } else if let Some(spec) = &self.hertz_lammps {
             let (kn, kt) = spec.split_once(',').ok_or_else(|| {
                 Error::Invalid(format!("--hertz-lammps `{spec}`: expected Kn,Kt"))
             })?;
-            LawSpec::HertzLammps {
-                kn: num(kn, "--hertz-lammps Kn")?,
-                kt: num(kt, "--hertz-lammps Kt")?,
-            }
+            LawSpec::hertz_lammps(num(kn, "--hertz-lammps Kn")?, num(kt, "--hertz-lammps Kt")?)
         } else if let Some(kn) = self.kn {
-            if self.ks.is_none() && self.ks_ratio.is_none() {
-                return Err(Error::Invalid("--kn needs --ks or --ks-ratio".into()));
-            }
-            LawSpec::Linear {
-                kn,
-                ks: self.ks,
-                ks_ratio: self.ks_ratio,
-            }
+            let ks = match (self.ks, self.ks_ratio) {
+                (Some(v), _) => Tangential::Value(v),
+                (None, Some(r)) => Tangential::Ratio(r),
+                (None, None) => {
+                    return Err(Error::Invalid("--kn needs --ks or --ks-ratio".into()));
+                }
+            };
+            LawSpec::linear(kn, ks)
         } else {
             return Err(Error::Invalid(
                 "give a contact law: --kn K --ks K (or --ks-ratio R), --hertz E:nu, or --hertz-lammps Kn,Kt".into(),

@@ -137,55 +137,6 @@ fn hexagon_normals_meet_eqns_43_and_45() {
     check_closed_forms(Dim::Two, &hexagon());
 }
 
-/// A perfect crystal in a periodic cell: FCC (3D) or triangular (2D), touching neighbours.
-fn crystal(dim: Dim, cells: usize) -> Packing {
-    let r = 0.5;
-    let mut pos = Vec::new();
-    let cell = match dim {
-        Dim::Three => {
-            let a = 2.0 * r * 2f64.sqrt();
-            let basis = [
-                [0.0, 0.0, 0.0],
-                [0.5, 0.5, 0.0],
-                [0.5, 0.0, 0.5],
-                [0.0, 0.5, 0.5],
-            ];
-            for i in 0..cells {
-                for j in 0..cells {
-                    for k in 0..cells {
-                        for b in basis {
-                            pos.push([
-                                (i as f64 + b[0]) * a,
-                                (j as f64 + b[1]) * a,
-                                (k as f64 + b[2]) * a,
-                            ]);
-                        }
-                    }
-                }
-            }
-            let l = a * cells as f64;
-            Cell::orthogonal([0.0; 3], [l; 3], [true; 3], dim)
-        }
-        Dim::Two => {
-            let a = 2.0 * r;
-            let h = a * 3f64.sqrt() / 2.0;
-            for j in 0..2 * cells {
-                for i in 0..2 * cells {
-                    pos.push([(i as f64 + 0.5 * (j % 2) as f64) * a, j as f64 * h, 0.0]);
-                }
-            }
-            Cell::orthogonal(
-                [0.0, 0.0, -0.5],
-                [2.0 * cells as f64 * a, 2.0 * cells as f64 * h, 0.5],
-                [true; 3],
-                dim,
-            )
-        }
-    };
-    let n = pos.len();
-    Packing::new(cell, pos, vec![r; n])
-}
-
 fn network_of<'a>(
     p: &Packing,
     c: &'a [Contact],
@@ -207,7 +158,7 @@ fn network_of<'a>(
 #[test]
 fn piecewise_equals_best_fit_when_local_fabrics_are_equal() {
     for dim in [Dim::Three, Dim::Two] {
-        let p = crystal(dim, 3);
+        let p = common::crystal(dim, 3);
         // A tolerance makes the touching (zero-overlap) pairs robust against rounding.
         let c = detect(&p, &DetectOptions { tolerance: 1e-9 }).unwrap();
         let z = 2.0 * c.len() as f64 / p.len() as f64;

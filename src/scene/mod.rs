@@ -100,67 +100,157 @@ fn default_frames() -> FrameSelection {
     FrameSelection::Last
 }
 
-/// The contact law, tagged by `kind`.
+/// The kinds of contact law.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LawKind {
+    /// Constant `kn`, `ks` (LAMMPS `gran/hooke`): give `kn` and `ks` or `ks_ratio`.
+    Linear,
+    /// LAMMPS `gran/hertz/history` constants `kn` (its `Kn`) and `kt` (its `Kt`).
+    HertzLammps,
+    /// Hertz-Mindlin from Young's modulus and Poisson ratio per particle type: `materials`.
+    HertzMindlin,
+}
+
+/// The contact law: its `kind` and the parameters that kind takes. (A flat table rather than
+/// a tagged enum so that an unknown key or a wrong type is reported at its own line.)
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum LawSpec {
-    /// Constant `kn`, `ks` (LAMMPS `gran/hooke`): give `ks` or `ks_ratio`.
-    Linear {
-        /// Normal stiffness.
-        kn: f64,
-        /// Tangential stiffness.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        ks: Option<f64>,
-        /// Tangential stiffness as a fraction of `kn`.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        ks_ratio: Option<f64>,
-    },
-    /// LAMMPS `gran/hertz/history` constants.
-    HertzLammps {
-        /// LAMMPS's `Kn`.
-        kn: f64,
-        /// LAMMPS's `Kt`.
-        kt: f64,
-    },
-    /// Hertz-Mindlin from Young's modulus and Poisson ratio per particle type.
-    HertzMindlin {
-        /// One entry per type (`[[law.materials]]`), or one for all.
-        materials: Vec<Material>,
-    },
+#[serde(deny_unknown_fields)]
+pub struct LawSpec {
+    /// Which law.
+    pub kind: LawKind,
+    /// Normal stiffness (linear) or LAMMPS's `Kn` (hertz-lammps).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kn: Option<f64>,
+    /// Tangential stiffness (linear).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ks: Option<f64>,
+    /// Tangential stiffness as a fraction of `kn` (linear).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ks_ratio: Option<f64>,
+    /// LAMMPS's `Kt` (hertz-lammps).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kt: Option<f64>,
+    /// One material per particle type, or one for all (hertz-mindlin).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub materials: Option<Vec<Material>>,
 }
 
 impl LawSpec {
-    /// The law the library uses, validated.
+    /// A linear law.
+    pub fn linear(kn: f64, ks: Tangential) -> LawSpec {
+        let (ks, ks_ratio) = match ks {
+            Tangential::Value(v) => (Some(v), None),
+            Tangential::Ratio(r) => (None, Some(r)),
+        };
+        LawSpec {
+            kind: LawKind::Linear,
+            kn: Some(kn),
+            ks,
+            ks_ratio,
+            kt: None,
+            materials: None,
+        }
+    }
+
+    /// LAMMPS `gran/hertz/history` constants.
+    pub fn hertz_lammps(kn: f64, kt: f64) -> LawSpec {
+        LawSpec {
+            kind: LawKind::HertzLammps,
+            kn: Some(kn),
+            kt: Some(kt),
+            ..LawSpec::linear(0.0, Tangential::Value(0.0)).cleared()
+        }
+    }
+
+    /// Hertz-Mindlin from materials.
+    pub fn hertz_mindlin(materials: Vec<Material>) -> LawSpec {
+        LawSpec {
+            kind: LawKind::HertzMindlin,
+            materials: Some(materials),
+            ..LawSpec::linear(0.0, Tangential::Value(0.0)).cleared()
+        }
+    }
+
+    fn cleared(self) -> LawSpec {
+        LawSpec {
+            kn: None,
+            ks: None,
+            ks_ratio: None,
+            kt: None,
+            materials: None,
+            ..self
+        }
+    }
+
+    /// The law the library uses, validated: each kind takes exactly its own keys.
     pub fn law(&self) -> Result<ContactLaw> {
-        let law = match self {
-            LawSpec::Linear { kn, ks, ks_ratio } => ContactLaw::Linear {
-                kn: *kn,
-                ks: match (ks, ks_ratio) {
-                    (Some(v), None) => Tangential::Value(*v),
-                    (None, Some(r)) => Tangential::Ratio(*r),
-                    _ => {
-                        return Err(Error::Invalid(
-                            "the linear law needs exactly one of ks and ks_ratio".into(),
-                        ));
+        let bad = |why: &str| {
+            Err(Error::Invalid(format!(
+                "law (kind = {}): {why}",
+                serde_json::to_value(self.kind)
+                    .ok()
+                    .and_then(|v| v.as_str().map(str::to_string))
+                    .unwrap_or_default()
+            )))
+        };
+        let law = match self.kind {
+            LawKind::Linear => {
+                if self.kt.is_some() || self.materials.is_some() {
+                    return bad("takes kn and one of ks, ks_ratio only");
+                }
+                let Some(kn) = self.kn else {
+                    return bad("needs kn");
+                };
+                ContactLaw::Linear {
+                    kn,
+                    ks: match (self.ks, self.ks_ratio) {
+                        (Some(v), None) => Tangential::Value(v),
+                        (None, Some(r)) => Tangential::Ratio(r),
+                        _ => return bad("needs exactly one of ks and ks_ratio"),
+                    },
+                }
+            }
+            LawKind::HertzLammps => {
+                if self.ks.is_some() || self.ks_ratio.is_some() || self.materials.is_some() {
+                    return bad("takes kn and kt only");
+                }
+                match (self.kn, self.kt) {
+                    (Some(kn), Some(kt)) => ContactLaw::HertzLammps { kn, kt },
+                    _ => return bad("needs kn and kt"),
+                }
+            }
+            LawKind::HertzMindlin => {
+                if self.kn.is_some()
+                    || self.ks.is_some()
+                    || self.ks_ratio.is_some()
+                    || self.kt.is_some()
+                {
+                    return bad("takes materials only");
+                }
+                match &self.materials {
+                    Some(m) => ContactLaw::HertzMindlin {
+                        materials: m.clone(),
+                    },
+                    None => {
+                        return bad(
+                            "needs materials = [{ youngs_modulus = E, poisson_ratio = nu }, ...]",
+                        );
                     }
-                },
-            },
-            LawSpec::HertzLammps { kn, kt } => ContactLaw::HertzLammps { kn: *kn, kt: *kt },
-            LawSpec::HertzMindlin { materials } => ContactLaw::HertzMindlin {
-                materials: materials.clone(),
-            },
+                }
+            }
         };
         law.validate()?;
         Ok(law)
     }
 
-    /// Whether the law gives some contact a tangential stiffness (decided before any data is
+    /// Whether the law gives contacts a tangential stiffness (decided before any data is
     /// read: a linear law with `ks = 0` does not).
     pub fn tangential(&self) -> bool {
-        match self {
-            LawSpec::Linear { ks, ks_ratio, .. } => ks.or(*ks_ratio).is_some_and(|v| v > 0.0),
-            LawSpec::HertzLammps { kt, .. } => *kt > 0.0,
-            LawSpec::HertzMindlin { .. } => true,
+        match self.kind {
+            LawKind::Linear => self.ks.or(self.ks_ratio).is_some_and(|v| v > 0.0),
+            LawKind::HertzLammps => self.kt.is_some_and(|v| v > 0.0),
+            LawKind::HertzMindlin => true,
         }
     }
 }

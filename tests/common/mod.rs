@@ -111,3 +111,52 @@ pub fn polydisperse(n: usize, seed: u64, phi: f64) -> Packing {
         .collect();
     Packing::new(cell, pos, rad)
 }
+
+/// A perfect crystal in a periodic cell: FCC (3D) or triangular (2D), touching neighbours.
+pub fn crystal(dim: Dim, cells: usize) -> Packing {
+    let r = 0.5;
+    let mut pos = Vec::new();
+    let cell = match dim {
+        Dim::Three => {
+            let a = 2.0 * r * 2f64.sqrt();
+            let basis = [
+                [0.0, 0.0, 0.0],
+                [0.5, 0.5, 0.0],
+                [0.5, 0.0, 0.5],
+                [0.0, 0.5, 0.5],
+            ];
+            for i in 0..cells {
+                for j in 0..cells {
+                    for k in 0..cells {
+                        for b in basis {
+                            pos.push([
+                                (i as f64 + b[0]) * a,
+                                (j as f64 + b[1]) * a,
+                                (k as f64 + b[2]) * a,
+                            ]);
+                        }
+                    }
+                }
+            }
+            let l = a * cells as f64;
+            Cell::orthogonal([0.0; 3], [l; 3], [true; 3], dim)
+        }
+        Dim::Two => {
+            let a = 2.0 * r;
+            let h = a * 3f64.sqrt() / 2.0;
+            for j in 0..2 * cells {
+                for i in 0..2 * cells {
+                    pos.push([(i as f64 + 0.5 * (j % 2) as f64) * a, j as f64 * h, 0.0]);
+                }
+            }
+            Cell::orthogonal(
+                [0.0, 0.0, -0.5],
+                [2.0 * cells as f64 * a, 2.0 * cells as f64 * h, 0.5],
+                [true; 3],
+                dim,
+            )
+        }
+    };
+    let n = pos.len();
+    Packing::new(cell, pos, vec![r; n])
+}

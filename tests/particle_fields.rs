@@ -1,0 +1,163 @@
+//! Per-particle fields: the local strain of a crystal (whose network response is affine) is
+//! the applied strain at every particle; the VTU and the LAMMPS dump read back with the same
+//! fields and values.
+
+mod common;
+
+use granmod::analysis::{AnalysisOptions, analyze};
+use granmod::cell::Dim;
+use granmod::contact::{DetectOptions, detect};
+use granmod::fields::particle_fields;
+use granmod::io::{FrameSelection, ReadOptions, read_packing};
+use granmod::scene::Loading;
+use vtkio::model::{Attribute, DataSet, IOBuffer};
+
+fn kept(ratio: f64) -> AnalysisOptions {
+    let mut o = common::linear_options(ratio, common::paper_estimates(true));
+    o.keep_particle_data = true;
+    o
+}
+
+/// In a perfect crystal every particle is a centre of symmetry: the network response is
+/// affine (zero fluctuations), so the best fit of each particle's own contacts returns the
+/// applied strain exactly (`F^a A^a = I`).
+#[test]
+fn a_crystal_strains_affinely_particle_by_particle() {
+    for dim in [Dim::Three, Dim::Two] {
+        let p = common::crystal(dim, 2);
+        let c = detect(&p, &DetectOptions { tolerance: 1e-9 }).unwrap();
+        let a = analyze(&p, &c, &kept(0.5)).unwrap();
+        let d = dim.n();
+        for loading in [Loading::Isotropic, Loading::Uniaxial, Loading::ShearXy] {
+            let eps = loading.strain(d);
+            let fields = particle_fields(&a, Some(eps)).unwrap();
+            let axes = ['x', 'y', 'z'];
+            for i in 0..d {
+                for j in i..d {
+                    let name = format!("local_strain_{}{}", axes[i], axes[j]);
+                    let f = fields.iter().find(|f| f.name == name).unwrap();
+                    for v in &f.values {
+                        assert!(
+                            (v - eps[i][j]).abs() < 1e-12,
+                            "{dim:?} {name}: {v} vs {}",
+                            eps[i][j]
+                        );
+                    }
+                }
+            }
+        }
+        let z = fields_named(&a, "coordination");
+        assert!(
+            z.iter().all(|&z| z == if d == 3 { 12.0 } else { 6.0 }),
+            "{z:?}"
+        );
+    }
+}
+
+fn fields_named(a: &granmod::analysis::Analysis, name: &str) -> Vec<f64> {
+    particle_fields(a, None)
+        .unwrap()
+        .into_iter()
+        .find(|f| f.name == name)
+        .unwrap()
+        .values
+}
+
+#[test]
+fn fields_of_a_disordered_packing() {
+    let p = read_packing(
+        "fixtures/lmp_hooke_history/packing.dump.gz".as_ref(),
+        FrameSelection::Last,
+        &ReadOptions::default(),
+    )
+    .unwrap();
+    let c = detect(&p, &DetectOptions::default()).unwrap();
+    let a = analyze(&p, &c, &kept(2.0 / 7.0)).unwrap();
+    let fields = particle_fields(&a, Some(Loading::ShearXy.strain(3))).unwrap();
+    for f in &fields {
+        assert_eq!(f.values.len(), p.len());
+        assert!(f.values.iter().all(|v| v.is_finite()), "{}", f.name);
+    }
+    // Coordination sums to twice the contacts; local volumes sum to V.
+    let z: f64 = fields_named(&a, "coordination").iter().sum();
+    assert_eq!(z, 2.0 * c.len() as f64);
+    let v: f64 = fields_named(&a, "local_volume").iter().sum();
+    assert!((v - a.volumes.total).abs() < 1e-9 * a.volumes.total);
+    // Disorder makes the response non-affine: the local shear strain varies from particle to
+    // particle, around the applied 1/2.
+    let exy = &fields
+        .iter()
+        .find(|f| f.name == "local_strain_xy")
+        .unwrap()
+        .values;
+    let spread = exy.iter().fold(0.0f64, |m, v| m.max((v - 0.5).abs()));
+    assert!(spread > 1e-3, "{spread}");
+    // Rattler flags agree with the coordination report.
+    let r: f64 = fields_named(&a, "rattler").iter().sum();
+    assert_eq!(r as usize, a.coordination.rattlers);
+    // Without the network response there is no strain field, and the error says why.
+    let mut o = kept(2.0 / 7.0);
+    o.estimates.network = Some(false);
+    let a2 = analyze(&p, &c, &o).unwrap();
+    let e = particle_fields(&a2, Some(Loading::ShearXy.strain(3))).unwrap_err();
+    assert!(e.to_string().contains("network"), "{e}");
+}
+
+#[test]
+fn vtu_and_dump_read_back() {
+    let p = read_packing(
+        "fixtures/lmp_2d_disks/packing.dump".as_ref(),
+        FrameSelection::Last,
+        &ReadOptions::default(),
+    )
+    .unwrap();
+    let c = detect(&p, &DetectOptions::default()).unwrap();
+    let a = analyze(&p, &c, &kept(2.0 / 7.0)).unwrap();
+    let fields = particle_fields(&a, Some(Loading::Uniaxial.strain(2))).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+
+    // The dump, read by granmod's own reader: the fields come back as extra columns.
+    let dump = dir.path().join("particles.dump");
+    granmod::report::particles::write_dump(&dump, &p, &fields).unwrap();
+    let q = read_packing(&dump, FrameSelection::Last, &ReadOptions::default()).unwrap();
+    assert_eq!(q.ids, p.ids);
+    assert_eq!(q.positions, p.positions);
+    for f in &fields {
+        let col = q.fields.iter().find(|g| g.name == f.name).unwrap();
+        assert_eq!(col.values, f.values, "{}", f.name);
+    }
+
+    // The VTU, read by vtkio: the points and every field, value for value.
+    let vtu = dir.path().join("particles.vtu");
+    granmod::report::particles::write_vtu(&vtu, &p, &fields).unwrap();
+    let text = std::fs::read(&vtu).unwrap();
+    let back = vtkio::Vtk::parse_xml(std::io::BufReader::new(&text[..])).unwrap();
+    let DataSet::UnstructuredGrid { pieces, .. } = back.data else {
+        panic!("not an unstructured grid")
+    };
+    let piece = match &pieces[0] {
+        vtkio::model::Piece::Inline(p) => p.as_ref().clone(),
+        _ => panic!("piece not inline"),
+    };
+    let pts = match piece.points {
+        IOBuffer::F64(v) => v,
+        other => panic!("points {other:?}"),
+    };
+    let flat: Vec<f64> = p.positions.iter().flat_map(|x| x.iter().copied()).collect();
+    assert_eq!(pts, flat);
+    for f in &fields {
+        let arr = piece
+            .data
+            .point
+            .iter()
+            .find_map(|at| match at {
+                Attribute::DataArray(d) if d.name == f.name => Some(d.data.clone()),
+                _ => None,
+            })
+            .unwrap_or_else(|| panic!("{} missing", f.name));
+        let IOBuffer::F64(v) = arr else {
+            panic!("{} not f64", f.name)
+        };
+        assert_eq!(v, f.values, "{}", f.name);
+    }
+}

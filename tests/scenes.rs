@@ -1,0 +1,366 @@
+//! Scenes and the planner: scenes round-trip, bad scenes give their line, every example scene
+//! runs, and each effect's stage is skipped when the scene does not call for it, shown by
+//! counting the work done (trees, periodic images, local fabrics, unknowns, prestress terms).
+
+mod common;
+
+use granmod::ParseErrorKind;
+use granmod::analysis::analyze;
+use granmod::io::{DumpReader, FrameSelection, ReadOptions};
+use granmod::scene::run::{RunOptions, RunResult, run};
+use granmod::scene::{Scene, Stage};
+use std::path::{Path, PathBuf};
+
+fn scene(text: &str) -> Scene {
+    match Scene::from_toml(text, Path::new("test.toml")) {
+        Ok(s) => s,
+        Err(e) => panic!("{e}"),
+    }
+}
+
+fn run_scene(s: &Scene) -> RunResult {
+    match run(s, RunOptions::default()) {
+        Ok(r) => r,
+        Err(e) => panic!("{e}"),
+    }
+}
+
+const FRICTIONAL: &str = r#"
+[input]
+dump = "fixtures/lmp_hooke_history/packing.dump.gz"
+[law]
+kind = "linear"
+kn = 1e5
+ks = 28571.428571428572
+"#;
+
+fn with(extra: &str) -> Scene {
+    scene(&format!("{FRICTIONAL}\n{extra}"))
+}
+
+fn example_scenes() -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir("examples/scenes")
+        .expect("examples/scenes")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn scenes_round_trip() {
+    // Every example, and one with every key set.
+    let full = r#"
+[input]
+dump = "a.dump"
+frames = "every:3"
+dim = 2
+radius = 0.5
+contacts = "c.dump"
+contact_columns = "id1=2,id2=3"
+contact_tol = 1e-9
+[law]
+kind = "hertz-mindlin"
+materials = [{ youngs_modulus = 1e7, poisson_ratio = 0.3 }, { youngs_modulus = 2e7, poisson_ratio = 0.25 }]
+[effects]
+rotations = false
+tangential = false
+prestress = true
+periodic = [true, false, true]
+walls = "free"
+[estimates]
+voigt = false
+best_fit = true
+piecewise = false
+piecewise_energy = true
+network = "auto"
+[network]
+solver = "cg"
+tol = 1e-7
+max_iter = 500
+[policies]
+local_fabric = "regularize:1e-3"
+remove_rattlers = true
+rattler_min = 3
+volume = "convex-hull"
+[output]
+format = "quiet"
+json = "o.json"
+csv = "o.csv"
+series = "s.json"
+plots = "plots"
+vtu = "p.vtu"
+particles = "p.dump"
+loading = "uniaxial"
+progress = false
+"#;
+    let mut texts = vec![full.to_string()];
+    for p in example_scenes() {
+        texts.push(std::fs::read_to_string(p).unwrap());
+    }
+    assert!(texts.len() >= 5);
+    for t in texts {
+        let a = scene(&t);
+        let printed = a.to_toml().unwrap();
+        let b = scene(&printed);
+        assert_eq!(a, b, "{printed}");
+        assert_eq!(printed, b.to_toml().unwrap());
+    }
+}
+
+#[test]
+fn bad_scenes_name_their_line() {
+    for (text, line, what) in [
+        // Unknown key on line 6.
+        (
+            "[input]\ndump = \"a\"\n[law]\nkind = \"linear\"\nkn = 1.0\nkx = 2.0\n",
+            6,
+            "unknown field `kx`",
+        ),
+        // A string where a number belongs, line 5.
+        (
+            "[input]\ndump = \"a\"\n[law]\nkind = \"linear\"\nkn = \"stiff\"\n",
+            5,
+            "",
+        ),
+        // A wrong frame selection, line 3.
+        (
+            "[input]\ndump = \"a\"\nframes = \"sometimes\"\n[law]\nkind = \"linear\"\nkn = 1.0\nks = 1.0\n",
+            3,
+            "frame selection",
+        ),
+        // Unknown table, line 8.
+        (
+            "[input]\ndump = \"a\"\n[law]\nkind = \"linear\"\nkn = 1.0\nks = 1.0\n\n[physics]\ngravity = 1\n",
+            8,
+            "unknown field `physics`",
+        ),
+        // A switch that is neither a boolean nor "auto", line 8.
+        (
+            "[input]\ndump = \"a\"\n[law]\nkind = \"linear\"\nkn = 1.0\nks = 1.0\n[estimates]\nnetwork = \"maybe\"\n",
+            8,
+            "auto",
+        ),
+        // Not TOML at all, line 2.
+        ("[input]\ndump = = \"a\"\n", 2, ""),
+    ] {
+        let e = Scene::from_toml(text, Path::new("bad.toml")).unwrap_err();
+        assert!(
+            matches!(e.parse_kind(), Some(ParseErrorKind::Scene { .. })),
+            "{e}"
+        );
+        assert_eq!(e.line(), Some(line), "{e}");
+        let msg = e.to_string();
+        assert!(msg.starts_with(&format!("bad.toml:{line}:")), "{msg}");
+        assert!(msg.contains(what), "{msg}");
+    }
+    // Valid TOML but an impossible combination: an error before any data is read.
+    let e = scene("[input]\ndump = \"a\"\n[law]\nkind = \"linear\"\nkn = 1.0\n")
+        .analysis_options()
+        .unwrap_err();
+    assert!(e.to_string().contains("ks"), "{e}");
+}
+
+/// Every example scene runs, with its output files redirected into a temporary directory.
+#[test]
+fn example_scenes_run() {
+    let dir = tempfile::tempdir().unwrap();
+    for path in example_scenes() {
+        let mut s = Scene::read(&path).unwrap();
+        let o = &mut s.output;
+        for p in [
+            &mut o.json,
+            &mut o.csv,
+            &mut o.series,
+            &mut o.plots,
+            &mut o.vtu,
+            &mut o.particles,
+        ]
+        .into_iter()
+        .flatten()
+        {
+            *p = dir.path().join(p.file_name().unwrap());
+        }
+        let r = run_scene(&s);
+        let wrote = granmod::scene::outputs::write_files(&s, &r).unwrap();
+        for w in &wrote {
+            assert!(Path::new(w).exists(), "{}: {w}", path.display());
+        }
+        let text = granmod::scene::outputs::stdout_text(&s, &r).unwrap();
+        assert!(
+            text.is_empty() == (s.output.format == granmod::scene::Format::None),
+            "{}",
+            path.display()
+        );
+        // Finite moduli, non-negative to rounding (early trajectory frames are not yet
+        // jammed: their network moduli are zero to about 1e-14 of Voigt).
+        for row in &r.series {
+            let scale = row.moduli[0].1.bulk.abs().max(1.0);
+            for (name, m) in &row.moduli {
+                assert!(
+                    m.bulk.is_finite() && m.shear.is_finite() && m.bulk >= -1e-12 * scale,
+                    "{}: {name} {m:?}",
+                    path.display()
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn voigt_only_builds_no_local_fabric() {
+    let voigt = run_scene(&with(
+        "[estimates]\nbest_fit = false\npiecewise = false\nnetwork = false\n",
+    ));
+    assert!(!voigt.plan.runs(Stage::LocalFabrics));
+    assert!(!voigt.plan.runs(Stage::Network));
+    assert_eq!(voigt.last.analysis.work.local_fabrics, 0);
+    assert_eq!(voigt.last.analysis.work.network_dofs, 0);
+    assert_eq!(voigt.last.analysis.estimates.len(), 1);
+    let piecewise = run_scene(&with("[estimates]\nnetwork = false\n"));
+    assert!(piecewise.plan.runs(Stage::LocalFabrics));
+    assert_eq!(piecewise.last.analysis.work.local_fabrics, 2000);
+}
+
+#[test]
+fn a_contact_dump_runs_no_search() {
+    let listed = run_scene(&with("[estimates]\nnetwork = false\n"));
+    assert!(listed.last.contact_work.trees > 0);
+    let s = scene(&FRICTIONAL.replace(
+        "[law]",
+        "contacts = \"fixtures/lmp_hooke_history/contacts.dump.gz\"\n[law]",
+    ));
+    let r = run_scene(&s);
+    assert!(!r.plan.runs(Stage::ContactSearch));
+    assert!(r.plan.runs(Stage::ContactList));
+    assert_eq!(r.last.contact_work.trees, 0);
+    assert_eq!(r.last.contact_work.ghosts, 0);
+    // The same contacts either way (fixtures.rs checks them pair by pair).
+    assert_eq!(r.last.analysis.contacts, listed.last.analysis.contacts);
+}
+
+#[test]
+fn a_network_without_rotations_has_d_unknowns_per_particle() {
+    for (extra, per) in [
+        ("", 6),
+        ("[effects]\nrotations = false\n", 3),
+        ("[effects]\ntangential = false\n", 3),
+    ] {
+        let r = run_scene(&with(&format!(
+            "[estimates]\npiecewise = false\nnetwork = true\n{extra}"
+        )));
+        let plan = r.plan.network.unwrap();
+        assert_eq!(plan.dof_per_particle, per, "{extra}");
+        let w = r.last.analysis.work;
+        assert_eq!(w.network_dof_per_particle, per, "{extra}");
+        assert_eq!(w.network_dofs, per * 2000, "{extra}");
+    }
+    // In 2D: 2 translations, plus 1 rotation with friction.
+    for (extra, per) in [("", 3), ("[effects]\nrotations = false\n", 2)] {
+        let s = scene(&format!(
+            "[input]\ndump = \"fixtures/lmp_2d_disks/packing.dump\"\n[law]\nkind = \"linear\"\nkn = 1e5\nks = 28571.428571428572\n[estimates]\npiecewise = false\nnetwork = true\n{extra}"
+        ));
+        let r = run_scene(&s);
+        assert_eq!(r.plan.network.unwrap().dof_per_particle, per);
+        assert_eq!(r.last.analysis.work.network_dof_per_particle, per);
+    }
+}
+
+#[test]
+fn a_non_periodic_scene_makes_no_periodic_images() {
+    let periodic = run_scene(&with("[estimates]\npiecewise = false\nnetwork = false\n"));
+    assert!(periodic.plan.periodic_images);
+    assert!(periodic.last.contact_work.ghosts > 0);
+    let open = run_scene(&with(
+        "[estimates]\npiecewise = false\nnetwork = false\n[effects]\nperiodic = [false, false, false]\n",
+    ));
+    assert!(!open.plan.periodic_images);
+    assert!(open.plan.runs(Stage::Periodicity));
+    assert_eq!(open.last.contact_work.ghosts, 0);
+    // Contacts across the faces are gone: fewer contacts than with the periodic images.
+    assert!(open.last.analysis.contacts < periodic.last.analysis.contacts);
+}
+
+#[test]
+fn prestress_and_walls_enter_only_when_called_for() {
+    let base = "[estimates]\npiecewise = false\nnetwork = true\n";
+    let plain = run_scene(&with(base));
+    assert_eq!(plain.last.analysis.work.prestress_terms, 0);
+    // Periodic box: no walls even though the scene's walls are affine.
+    assert_eq!(plain.last.analysis.work.wall_particles, 0);
+    assert!(!plain.plan.network.unwrap().walls);
+    // Prestress on the frictionless fixture (a frictional packing under its own prestress is
+    // unstable against rolling, which the solver reports as an error).
+    let pre = run_scene(&scene(&format!(
+        "{}{base}[effects]\nprestress = true\n",
+        FRICTIONAL.replace("lmp_hooke_history", "lmp_hooke_frictionless")
+    )));
+    assert_eq!(
+        pre.last.analysis.work.prestress_terms,
+        pre.last.analysis.contacts
+    );
+    // A slab (z not periodic): the particles on the z faces are held on affine walls; with
+    // free walls none are.
+    let slab = run_scene(&with(&format!(
+        "{base}[effects]\nperiodic = [true, true, false]\n"
+    )));
+    assert!(slab.plan.network.unwrap().walls);
+    assert!(slab.last.analysis.work.wall_particles > 0);
+    let free = run_scene(&with(&format!(
+        "{base}[effects]\nperiodic = [true, true, false]\nwalls = \"free\"\n"
+    )));
+    assert_eq!(free.last.analysis.work.wall_particles, 0);
+    // A free slab is softer than a walled one in every direction that involves z.
+    let g = |r: &RunResult| {
+        r.last
+            .analysis
+            .estimates
+            .iter()
+            .find(|e| e.name == "network")
+            .unwrap()
+            .moduli
+            .bulk
+    };
+    assert!(g(&free) < g(&slab), "{} {}", g(&free), g(&slab));
+}
+
+/// The time series equals frame-by-frame single analyses of the same frames, bitwise.
+#[test]
+fn a_time_series_matches_single_frames() {
+    let path = "fixtures/lmp_hooke_history/trajectory.dump.gz";
+    let s = scene(&format!(
+        "[input]\ndump = \"{path}\"\nframes = \"every:3\"\n[law]\nkind = \"linear\"\nkn = 1e5\nks = 28571.428571428572\n[estimates]\nnetwork = false\n"
+    ));
+    let r = run_scene(&s);
+    let frames: Vec<usize> = r.series.iter().map(|row| row.frame).collect();
+    assert_eq!(frames, vec![0, 3, 6, 9]);
+    let opts = s.analysis_options().unwrap();
+    for row in &r.series {
+        let (_, p) = DumpReader::open(Path::new(path))
+            .unwrap()
+            .read_one(FrameSelection::Index(row.frame), &ReadOptions::default())
+            .unwrap();
+        assert_eq!(p.timestep, row.timestep);
+        let c = granmod::contact::detect(&p, &Default::default()).unwrap();
+        let a = analyze(&p, &c, &opts).unwrap();
+        assert_eq!(a.contacts, row.contacts);
+        assert_eq!(a.volumes.void_ratio, row.void_ratio);
+        for (e, (name, m)) in a.estimates.iter().zip(&row.moduli) {
+            assert_eq!(&e.name, name);
+            assert_eq!(e.moduli, *m, "frame {}", row.frame);
+        }
+    }
+    // One and two threads give the same series.
+    let one = common::on_threads(1, || run_scene(&s).series);
+    let two = common::on_threads(2, || run_scene(&s).series);
+    assert_eq!(one, two);
+    // CSV: a header and one line per frame, with the moduli columns of each estimate.
+    let csv = granmod::report::series::csv(&r.series);
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 5);
+    assert!(lines[0].contains("voigt_E") && lines[0].contains("piecewise_nu"));
+    let json = granmod::report::series::json(&r.series);
+    assert_eq!(json["schema"], "granmod.series/1");
+    assert_eq!(json["frames"].as_array().unwrap().len(), 4);
+}
