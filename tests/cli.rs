@@ -170,3 +170,108 @@ fn bad_input_is_an_error_not_a_panic() {
         assert!(err.contains(want), "{args:?}: {err}");
     }
 }
+
+/// `--print-scene` prints the scene the flags stand for; running that scene with `granmod run`
+/// gives the same results as the flags did.
+#[test]
+fn print_scene_runs_the_same() {
+    let flags = [
+        "analyze",
+        FIXTURE,
+        "--kn",
+        "1e5",
+        "--ks",
+        "4e4",
+        "--estimates",
+        "voigt,best-fit,network",
+        "--solver",
+        "cg",
+        "--tol",
+        "1e-9",
+        "--no-rotations",
+        "-q",
+    ];
+    let mut printing = flags.to_vec();
+    printing.extend(["--print-scene", "--dry-run"]);
+    let out = granmod(&printing);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let toml = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        toml.contains("solver = \"cg\"") && toml.contains("rotations = false"),
+        "{toml}"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("scene.toml");
+    std::fs::write(&path, &toml).unwrap();
+    let direct = granmod(&flags);
+    let via_scene = granmod(&["run", path.to_str().unwrap()]);
+    assert!(
+        via_scene.status.success(),
+        "{}",
+        String::from_utf8_lossy(&via_scene.stderr)
+    );
+    assert_eq!(direct.stdout, via_scene.stdout);
+    assert_eq!(String::from_utf8_lossy(&direct.stdout).lines().count(), 3);
+}
+
+/// `--explain` prints the plan: a Voigt-only run with a contact dump skips the search, the
+/// local fabrics and the network.
+#[test]
+fn explain_prints_the_plan() {
+    let out = granmod(&[
+        "analyze",
+        FIXTURE,
+        "--kn",
+        "1e5",
+        "--ks",
+        "4e4",
+        "--estimates",
+        "voigt",
+        "--contacts-from",
+        "fixtures/lmp_hooke_history/contacts.dump.gz",
+        "--explain",
+        "--dry-run",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    for (stage, verb) in [
+        ("contact_search", "skip"),
+        ("contact_list", "run "),
+        ("voigt", "run "),
+        ("local_fabrics", "skip"),
+        ("network", "skip"),
+    ] {
+        let line = text
+            .lines()
+            .find(|l| l.split_whitespace().nth(1) == Some(stage))
+            .unwrap_or_else(|| panic!("{stage} missing: {text}"));
+        assert!(line.trim_start().starts_with(verb.trim()), "{line}");
+    }
+}
+
+/// A scene with a wrong type fails with the scene's file and line.
+#[test]
+fn a_bad_scene_names_its_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bad.toml");
+    std::fs::write(
+        &path,
+        format!(
+            "[input]\ndump = \"{FIXTURE}\"\n[law]\nkind = \"linear\"\nkn = 1e5\nks = \"soft\"\n"
+        ),
+    )
+    .unwrap();
+    let out = granmod(&["run", path.to_str().unwrap()]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad.toml:6:"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
