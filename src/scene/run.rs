@@ -39,6 +39,8 @@ pub struct FrameResult {
     pub contact_work: ContactWork,
     /// The analysis.
     pub analysis: Analysis,
+    /// The contacts (for the plots of the last frame).
+    pub contacts: Contacts,
 }
 
 /// A finished run.
@@ -111,7 +113,16 @@ pub fn run(scene: &Scene, ro: RunOptions) -> Result<RunResult> {
     let sel = scene.input.frames;
     let keep_records = scene.output.json.is_some() || scene.output.format == super::Format::Json;
     let threads = rayon::current_num_threads().max(1);
-    let bar = crate::progress::frames(ro.progress && scene.output.progress && sel.is_series());
+    let show = ro.progress && scene.output.progress;
+    // A frame counter for a series; a spinner for one frame (a large read, a network solve).
+    let bar = if sel.is_series() {
+        crate::progress::frames(show)
+    } else {
+        crate::progress::spinner(
+            show,
+            &format!("reading and analysing {}", scene.input.dump.display()),
+        )
+    };
 
     let mut frames: Box<dyn Iterator<Item = Result<(usize, Packing)>>> = if sel.is_series() {
         Box::new(reader.packings(sel, read))
@@ -202,6 +213,7 @@ fn analyse_frame(
             candidates: contacts.candidates,
         },
         analysis,
+        contacts,
     })
 }
 
