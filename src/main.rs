@@ -73,38 +73,33 @@ struct Network {
     contact_tol: f64,
 }
 
-/// Contacts, where they came from, and the engine's forces aligned with them (when the
-/// contact dump has force columns).
-type ContactsWithForces = (String, granmod::contact::Contacts, Option<Vec<[f64; 3]>>);
-
 impl Network {
-    fn contacts(&self, p: &granmod::Packing) -> Result<ContactsWithForces, Error> {
-        match &self.contacts_from {
-            None => Ok((
-                "kd-tree".into(),
-                granmod::contact::detect(
-                    p,
-                    &granmod::contact::DetectOptions {
-                        tolerance: self.contact_tol,
-                    },
-                )?,
-                None,
-            )),
-            Some(path) => {
-                let layout = match &self.contact_columns {
-                    Some(s) => granmod::io::LocalLayout::Spec(s.clone()),
-                    None => granmod::io::LocalLayout::Auto,
-                };
-                let list = granmod::io::read_contacts(path, None, &layout)?;
-                let pairs = list.indices(p, path)?;
-                let c = granmod::contact::from_list(p, &pairs)?;
-                let forces = match (&list.force, &c.source) {
-                    (Some(f), Some(src)) => Some(src.iter().map(|&k| f[k]).collect()),
-                    _ => None,
-                };
-                Ok((path.display().to_string(), c, forces))
-            }
-        }
+    /// The input part of a scene: the dump, its frames, and where the contacts come from.
+    fn spec(&self, input: &Input) -> Result<InputSpec, Error> {
+        Ok(InputSpec {
+            dump: input.file.clone(),
+            frames: input.frame.parse()?,
+            dim: input.dim,
+            radius: input.radius,
+            contacts: self.contacts_from.clone(),
+            contact_columns: self.contact_columns.clone(),
+            contact_tol: self.contact_tol,
+        })
+    }
+
+    fn contacts(
+        &self,
+        input: &Input,
+        p: &granmod::Packing,
+    ) -> Result<granmod::scene::run::FrameContacts, Error> {
+        let spec = self.spec(input)?;
+        // The contact dump's frame follows --frame: its last frame for `last`.
+        let frame = match spec.frames {
+            granmod::io::FrameSelection::Last => None,
+            granmod::io::FrameSelection::Index(k) => Some(k),
+            _ => Some(0),
+        };
+        granmod::scene::run::contacts_of(&spec, frame, p)
     }
 }
 
@@ -247,15 +242,7 @@ impl AnalyzeFlags {
             )?),
         };
         let scene = Scene {
-            input: InputSpec {
-                dump: input.file.clone(),
-                frames: input.frame.parse()?,
-                dim: input.dim,
-                radius: input.radius,
-                contacts: network.contacts_from.clone(),
-                contact_columns: network.contact_columns.clone(),
-                contact_tol: network.contact_tol,
-            },
+            input: network.spec(input)?,
             law: law.spec()?,
             effects: Effects {
                 rotations: if self.no_rotations {
@@ -444,7 +431,7 @@ enum Command {
         #[command(flatten)]
         law: Law,
         #[command(flatten)]
-        flags: AnalyzeFlags,
+        flags: Box<AnalyzeFlags>,
         #[command(flatten)]
         show: Show,
     },
@@ -508,7 +495,8 @@ fn run(cli: Cli) -> Result<(), Error> {
             json,
         } => {
             let (_, p) = input.read()?;
-            let (source, c, _) = network.contacts(&p)?;
+            let found = network.contacts(&input, &p)?;
+            let (source, c) = (found.source, found.contacts);
             use granmod::contact::{Coordination, RattlerCriterion};
             // Without a law the friction is unknown: show the frictionless criterion (d + 1)
             // and the frictional one (2) unless the user chose.
@@ -549,7 +537,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             json,
         } => {
             let (_, p) = input.read()?;
-            let (_, c, _) = network.contacts(&p)?;
+            let c = network.contacts(&input, &p)?.contacts;
             let opts = granmod::cost::CostOptions {
                 law: law.law()?,
                 ..Default::default()

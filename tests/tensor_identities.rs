@@ -5,7 +5,7 @@
 
 mod common;
 
-use granmod::cell::{Cell, Dim};
+use granmod::cell::Dim;
 use granmod::closed_form::{self, ClosedFormInput};
 use granmod::contact::{Contact, DetectOptions, detect};
 use granmod::estimate::{Network, best_fit::best_fit, fabric, kinematics, piecewise, voigt::voigt};

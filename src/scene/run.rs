@@ -3,8 +3,8 @@
 //! outputs need: one summary row per frame, the full record of each frame when JSON is asked
 //! for, and the last frame in full for the per-particle fields.
 
-use super::Scene;
 use super::plan::{DataShape, Plan};
+use super::{InputSpec, Scene};
 use crate::analysis::{Analysis, AnalysisOptions, analyze};
 use crate::cell::{Boundary, Dim};
 use crate::contact::{Contacts, DetectOptions, detect, from_list};
@@ -200,7 +200,14 @@ fn analyse_frame(
     index: usize,
     p: &Packing,
 ) -> Result<FrameResult> {
-    let (source, contacts, forces) = contacts_of(scene, index, p)?;
+    // A single `last` frame is the last one of the contact dump too; otherwise frame k of
+    // the dump is frame k of the contact dump.
+    let frame = (scene.input.frames != crate::io::FrameSelection::Last).then_some(index);
+    let FrameContacts {
+        source,
+        contacts,
+        forces,
+    } = contacts_of(&scene.input, frame, p)?;
     opts.contact_forces = forces;
     let analysis = analyze(p, &contacts, opts)?;
     Ok(FrameResult {
@@ -217,33 +224,37 @@ fn analyse_frame(
     })
 }
 
-/// The contacts of a frame: from the scene's contact dump (the same frame index), or searched.
-pub fn contacts_of(
-    scene: &Scene,
-    index: usize,
-    p: &Packing,
-) -> Result<(String, Contacts, Option<Vec<[f64; 3]>>)> {
-    match &scene.input.contacts {
-        None => Ok((
-            "kd-tree".into(),
-            detect(
+/// A frame's contacts, where they came from, and the engine's force on each (when the contact
+/// dump has force columns).
+#[derive(Debug)]
+pub struct FrameContacts {
+    /// `kd-tree`, or the contact dump's path.
+    pub source: String,
+    /// The contacts.
+    pub contacts: Contacts,
+    /// Forces aligned with the contacts.
+    pub forces: Option<Vec<[f64; 3]>>,
+}
+
+/// The contacts of a frame: from the input's contact dump (its frame `frame`, or its last
+/// frame for `None`), or searched.
+pub fn contacts_of(input: &InputSpec, frame: Option<usize>, p: &Packing) -> Result<FrameContacts> {
+    match &input.contacts {
+        None => Ok(FrameContacts {
+            source: "kd-tree".into(),
+            contacts: detect(
                 p,
                 &DetectOptions {
-                    tolerance: scene.input.contact_tol,
+                    tolerance: input.contact_tol,
                 },
             )?,
-            None,
-        )),
+            forces: None,
+        }),
         Some(path) => {
-            let layout = match &scene.input.contact_columns {
+            let layout = match &input.contact_columns {
                 Some(s) => LocalLayout::Spec(s.clone()),
                 None => LocalLayout::Auto,
             };
-            // A single frame may be the last one of the dump: take the contact dump's last
-            // frame too; in a series, frame k of one is frame k of the other.
-            let frame = (scene.input.frames.is_series()
-                || scene.input.frames != crate::io::FrameSelection::Last)
-                .then_some(index);
             let list = read_contacts(path, frame, &layout)?;
             let pairs = list.indices(p, path)?;
             let c = from_list(p, &pairs)?;
@@ -251,7 +262,11 @@ pub fn contacts_of(
                 (Some(f), Some(src)) => Some(src.iter().map(|&k| f[k]).collect()),
                 _ => None,
             };
-            Ok((path.display().to_string(), c, forces))
+            Ok(FrameContacts {
+                source: path.display().to_string(),
+                contacts: c,
+                forces,
+            })
         }
     }
 }
