@@ -300,6 +300,24 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Recompute the paper's Figs 1-6 (2D and 3D) as SVG charts and CSV tables in OUT.
+    Paper {
+        /// Output folder (created).
+        #[arg(long, short)]
+        out: PathBuf,
+        /// Random particle groups per set in Fig. 5 (the paper used 800).
+        #[arg(long, default_value_t = 800)]
+        groups: usize,
+        /// Seed of the random groups.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Ks/Kn values per decade in the sweeps from 1e-3 to 1.
+        #[arg(long, default_value_t = 4)]
+        ratios_per_decade: usize,
+        /// The fixtures folder (lmp_2d_disks/, lmp_hooke_history/, lmp_hooke_frictionless/).
+        #[arg(long, default_value = "fixtures")]
+        fixtures: PathBuf,
+    },
 }
 
 fn run(cli: Cli) -> Result<(), Error> {
@@ -476,6 +494,24 @@ fn run(cli: Cli) -> Result<(), Error> {
             let t = granmod::tile::tile(&p, r)?;
             write::write_file(&out, |w| write::write_dump(w, &t, &[]))?;
             eprintln!("wrote {} particles to {}", t.len(), out.display());
+        }
+        Command::Paper {
+            out,
+            groups,
+            seed,
+            ratios_per_decade,
+            fixtures,
+        } => {
+            let opts = granmod::paper::PaperOptions {
+                groups,
+                seed,
+                ratios_per_decade,
+                fixtures,
+                ..Default::default()
+            };
+            for f in granmod::paper::write_all(&out, &opts)? {
+                println!("{}", f.display());
+            }
         }
     }
     Ok(())
