@@ -5,7 +5,7 @@
 //! form (`series,x,y`), so every plotted number can be read back.
 //!
 //! ```
-//! use granmod::plot::{Chart, Series, Style, to_svg};
+//! use granmod::plot::{Chart, Legend, Series, Style, to_svg};
 //! let chart = Chart {
 //!     title: "E against Ks/Kn".into(),
 //!     x_label: "Ks/Kn".into(),
@@ -13,6 +13,7 @@
 //!     x_log: true,
 //!     y_log: false,
 //!     series: vec![Series::new("Voigt", vec![(0.01, 1.0), (1.0, 2.0)], Style::Line)],
+//!     legend: Legend::LowerRight,
 //! };
 //! let svg = to_svg(&chart)?;
 //! assert!(svg.contains("Voigt"));
@@ -67,6 +68,26 @@ impl Series {
     }
 }
 
+/// Where the legend box goes, inside the plotting area.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Legend {
+    /// Top left corner.
+    UpperLeft,
+    /// Top right corner (the default).
+    #[default]
+    UpperRight,
+    /// Middle of the left edge.
+    MiddleLeft,
+    /// Middle of the right edge.
+    MiddleRight,
+    /// Bottom left corner.
+    LowerLeft,
+    /// Bottom right corner.
+    LowerRight,
+    /// No legend.
+    None,
+}
+
 /// A chart: title, axes and series.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Chart {
@@ -82,10 +103,13 @@ pub struct Chart {
     pub y_log: bool,
     /// The series, drawn in this order.
     pub series: Vec<Series>,
+    /// Where the legend goes.
+    pub legend: Legend,
 }
 
-/// Distinct colours, cycled over the series (a colour-blind-safe set).
-const COLOURS: [RGBColor; 8] = [
+/// Distinct colours, cycled over the series (Okabe-Ito's colour-blind-safe eight, then four
+/// darker ones, so that charts of up to 12 series repeat none).
+const COLOURS: [RGBColor; 12] = [
     RGBColor(0, 114, 178),
     RGBColor(213, 94, 0),
     RGBColor(0, 158, 115),
@@ -93,7 +117,11 @@ const COLOURS: [RGBColor; 8] = [
     RGBColor(230, 159, 0),
     RGBColor(86, 180, 233),
     RGBColor(0, 0, 0),
-    RGBColor(240, 228, 66),
+    RGBColor(190, 180, 40),
+    RGBColor(120, 60, 20),
+    RGBColor(110, 110, 110),
+    RGBColor(130, 30, 120),
+    RGBColor(160, 20, 40),
 ];
 
 impl Chart {
@@ -238,7 +266,17 @@ where
             }
         }
     }
+    let position = match chart.legend {
+        Legend::None => return Ok(()),
+        Legend::UpperLeft => SeriesLabelPosition::UpperLeft,
+        Legend::UpperRight => SeriesLabelPosition::UpperRight,
+        Legend::MiddleLeft => SeriesLabelPosition::MiddleLeft,
+        Legend::MiddleRight => SeriesLabelPosition::MiddleRight,
+        Legend::LowerLeft => SeriesLabelPosition::LowerLeft,
+        Legend::LowerRight => SeriesLabelPosition::LowerRight,
+    };
     ctx.configure_series_labels()
+        .position(position)
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .label_font(("sans-serif", 14))

@@ -19,7 +19,7 @@ use granmod::estimate::fabric;
 use granmod::groups::{GroupOptions, GroupSet, random_groups};
 use granmod::packing::Packing;
 use granmod::paper::fixtures::{Fixture, sweep};
-use granmod::plot::{Chart, Series, Style, to_csv, to_svg};
+use granmod::plot::{Chart, Legend, Series, Style, to_csv, to_svg};
 use std::path::Path;
 
 fn set(dim: Dim, n: usize, e: f64, seed: u64, groups: usize) -> GroupSet {
@@ -291,6 +291,7 @@ fn charts_render_and_their_csv_reads_back() {
             Series::new("m", vec![(0.5, 2.0), (2.0, -1.0)], Style::Markers),
             Series::new("bars", vec![(0.3, 3.0)], Style::Bars { width: 0.1 }),
         ],
+        legend: Legend::UpperLeft,
     };
     let svg = to_svg(&chart).unwrap();
     let doc = roxmltree::Document::parse(&svg).unwrap();

@@ -6,7 +6,7 @@
 use super::fixtures::{Fixture, KN, SweepRow};
 use crate::cell::Dim;
 use crate::closed_form::{self, ClosedFormInput};
-use crate::plot::{Chart, Series, Style};
+use crate::plot::{Chart, Legend, Series, Style};
 
 /// Points per closed-form curve.
 const CURVE_POINTS: usize = 61;
@@ -98,6 +98,7 @@ pub fn charts(fx: &Fixture, rows: &[SweepRow], lo: f64, hi: f64) -> [Chart; 2] {
             x_log: true,
             y_log: false,
             series: e_curves,
+            legend: Legend::UpperLeft,
         },
         Chart {
             title: format!("Fig. {}: Poisson's ratio, {what}", figs.1),
@@ -106,6 +107,7 @@ pub fn charts(fx: &Fixture, rows: &[SweepRow], lo: f64, hi: f64) -> [Chart; 2] {
             x_log: true,
             y_log: false,
             series: nu_curves,
+            legend: Legend::UpperRight,
         },
     ]
 }

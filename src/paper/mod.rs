@@ -11,7 +11,7 @@ pub mod random_groups;
 
 use crate::cell::Dim;
 use crate::error::{Error, Result};
-use crate::plot::{Chart, Series, Style, write_csv, write_svg};
+use crate::plot::{Chart, Legend, Series, Style, write_csv, write_svg};
 use fixtures::{Fixture, SweepRow};
 use random_groups::{GroupFigure, GroupRow};
 use std::fmt::Write as _;
@@ -149,6 +149,7 @@ pub fn fig6(fx: &Fixture, rows: &[SweepRow]) -> Chart {
             Series::new("piece-wise", pick(&|r| r.piecewise.youngs), Style::Line),
             Series::new("best fit", pick(&|r| r.best_fit.youngs), Style::Markers),
         ],
+        legend: Legend::LowerRight,
     }
 }
 

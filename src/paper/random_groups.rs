@@ -7,7 +7,7 @@ use crate::cell::Dim;
 use crate::error::Result;
 use crate::estimate::fabric::LocalCounts;
 use crate::groups::{GroupOptions, GroupSet, random_groups};
-use crate::plot::{Chart, Series, Style};
+use crate::plot::{Chart, Legend, Series, Style};
 
 /// One point of Fig. 5.
 #[derive(Debug, Clone)]
@@ -146,6 +146,7 @@ pub fn charts(fig: &GroupFigure, rows: &[GroupRow]) -> [Chart; 2] {
             x_log: true,
             y_log: true,
             series: e,
+            legend: Legend::LowerRight,
         },
         Chart {
             title: format!("Fig. 5b: piece-wise over best-fit E, random groups of {what}"),
@@ -154,6 +155,7 @@ pub fn charts(fig: &GroupFigure, rows: &[GroupRow]) -> [Chart; 2] {
             x_log: true,
             y_log: false,
             series: rel,
+            legend: Legend::MiddleLeft,
         },
     ]
 }
