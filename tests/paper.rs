@@ -263,6 +263,20 @@ fn voigt_above_network_above_piecewise_on_the_fixtures() {
             );
             assert!(r.voigt.youngs > r.network.youngs && r.network.youngs > r.piecewise.youngs);
         }
+        // Figs 1-4 put these points on the closed forms: for Voigt an identity with
+        // r² = mean |l|²/4 (the normalization the figures use).
+        let r = fx.rms_half_branch();
+        for w in &rows {
+            let x = ClosedFormInput {
+                n_contacts: fx.contacts.len() as f64,
+                volume: fx.packing.cell.volume(),
+                kn: granmod::paper::fixtures::KN,
+                ks: w.ratio * granmod::paper::fixtures::KN,
+                r,
+            };
+            let cf = closed_form::voigt(fx.dim(), x);
+            assert!(rel(w.voigt.youngs, cf.youngs) < 1e-12, "{name} {}", w.ratio);
+        }
         // The best fit is no bound: at Ks = Kn it equals Voigt for an isotropic fabric
         // (eqns 42-45 coincide), so it lies above the network there.
         let last = rows.last().unwrap();
@@ -272,6 +286,26 @@ fn voigt_above_network_above_piecewise_on_the_fixtures() {
         );
         assert!(last.best_fit.youngs > 1.5 * last.network.youngs, "{name}");
     }
+}
+
+/// The paper calls the piece-wise estimate a lower bound (Sec. 5.3, conclusion 3). On the
+/// dense frictionless fixture (z = 6.5) it is not one at Ks = Kn: its shear modulus lies above
+/// the exact response, so `C_network - C_piecewise` has a negative eigenvalue. At Ks/Kn = 0.1
+/// the ordering holds.
+#[test]
+fn piecewise_is_not_a_lower_bound_on_the_dense_fixture_at_equal_stiffness() {
+    let fx = fixture("lmp_hooke_frictionless");
+    let rows = sweep(&fx, &[0.1, 1.0]).unwrap();
+    assert!(rows[0].network_minus_piecewise > 1e-2, "{:?}", rows[0]);
+    assert!(rows[1].network_minus_piecewise < -1e-2, "{:?}", rows[1]);
+    assert!(
+        rows[1].piecewise.shear > 1.02 * rows[1].network.shear,
+        "{:?}",
+        rows[1]
+    );
+    // Its Young's modulus alone still lies below: the violation is in shear only.
+    assert!(rows[1].piecewise.youngs < rows[1].network.youngs);
+    assert!(rows[1].voigt_minus_network > 1e-2);
 }
 
 #[test]
