@@ -15,7 +15,8 @@
 //!   on the sphere, a move refused if it brings two neighbours closer than 60°. The chain's
 //!   stationary law is uniform over the allowed configurations and, since the start is
 //!   uniformly rotated, every state is isotropic in law. Random sequential addition would be
-//!   simpler but cannot place more than about 9 neighbours, and its law is not uniform.
+//!   simpler, but near the kissing number it jams before placing all `N^a` neighbours (whole
+//!   groups would have to be redrawn), and its law is not the uniform one.
 //!
 //! Each group has its own ChaCha8 stream (seed, stream = group index): a set is the same
 //! for any thread count, and a larger set extends a smaller one with the same seed.
