@@ -21,7 +21,7 @@
 //! Each group has its own ChaCha8 stream (seed, stream = group index): a set is the same
 //! for any thread count, and a larger set extends a smaller one with the same seed.
 //!
-//! The estimates reuse the packing code: [`GroupSet::network`] lists every group's contacts
+//! The estimates reuse the packing code: [`GroupSet::contacts`] lists every group's contacts
 //! as a [`Network`] (centres and neighbours as particles), and [`GroupSet::estimates`] calls
 //! the Voigt, best-fit and piece-wise assembly on it with only the centres' regions fitted.
 
