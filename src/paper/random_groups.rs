@@ -119,8 +119,8 @@ pub fn charts(fig: &GroupFigure, rows: &[GroupRow]) -> [Chart; 2] {
         ));
     }
     // Voigt for the extreme coordinations only: the lines in between are ordered alike.
-    let mut extremes = vec![ns[0]];
-    if let Some(&last) = ns.last().filter(|&&l| l != ns[0]) {
+    let mut extremes: Vec<usize> = ns.first().copied().into_iter().collect();
+    if let Some(&last) = ns.last().filter(|&&l| Some(l) != ns.first().copied()) {
         extremes.push(last);
     }
     for &n in &extremes {
