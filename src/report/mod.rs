@@ -5,4 +5,5 @@ pub mod analysis;
 pub mod contacts;
 pub mod info;
 pub mod particles;
+pub mod plots;
 pub mod series;

@@ -89,7 +89,9 @@ pub fn moduli_vs_ks(p: &Packing, c: &Contacts, base: &AnalysisOptions) -> Result
                 computed
                     .iter()
                     .filter_map(|(x, est)| {
-                        est.iter().find(|e| e.name == key).map(|e| (*x, pick(&e.moduli)))
+                        est.iter()
+                            .find(|e| e.name == key)
+                            .map(|e| (*x, pick(&e.moduli)))
                     })
                     .collect(),
                 Style::Markers,
@@ -140,7 +142,10 @@ pub fn moduli_series(rows: &[SeriesRow]) -> Chart {
         })
         .collect();
     Chart {
-        title: format!("Young's modulus along the trajectory ({} frames)", rows.len()),
+        title: format!(
+            "Young's modulus along the trajectory ({} frames)",
+            rows.len()
+        ),
         x_label: "timestep".into(),
         y_label: "E".into(),
         x_log: false,
@@ -171,7 +176,10 @@ pub fn contact_normals(c: &Contacts) -> Chart {
                 h.iter()
                     .enumerate()
                     .map(|(b, &m)| {
-                        ((b as f64 + 0.5) / NORMAL_BINS as f64, m as f64 / n * NORMAL_BINS as f64)
+                        (
+                            (b as f64 + 0.5) / NORMAL_BINS as f64,
+                            m as f64 / n * NORMAL_BINS as f64,
+                        )
                     })
                     .collect(),
                 Style::Line,
