@@ -364,3 +364,102 @@ fn a_time_series_matches_single_frames() {
     assert_eq!(json["schema"], "granmod.series/1");
     assert_eq!(json["frames"].as_array().unwrap().len(), 4);
 }
+
+/// The plots are SVG documents holding their series (by legend name), and their CSVs hold the
+/// plotted numbers: the packing's Voigt points lie on eqn 42 (an identity for uniform
+/// stiffness with the rms half branch length), and each normal distribution integrates to 1.
+#[test]
+fn plots_hold_their_series() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene(&format!(
+        "[input]\ndump = \"fixtures/lmp_hooke_history/trajectory.dump.gz\"\nframes = \"every:5\"\n[law]\nkind = \"linear\"\nkn = 1e5\nks = 28571.428571428572\n[estimates]\npiecewise = false\n[output]\nplots = \"{}\"\n",
+        dir.path().display()
+    ));
+    let r = run_scene(&s);
+    let wrote = granmod::scene::outputs::write_files(&s, &r).unwrap();
+    assert_eq!(wrote.len(), 8, "{wrote:?}");
+    let texts = |name: &str| -> Vec<String> {
+        let svg = std::fs::read_to_string(dir.path().join(format!("{name}.svg"))).unwrap();
+        let doc = roxmltree::Document::parse(&svg).unwrap();
+        assert_eq!(doc.root_element().tag_name().name(), "svg");
+        doc.descendants()
+            .filter(|n| n.has_tag_name("text"))
+            .filter_map(|n| n.text().map(|t| t.trim().to_string()))
+            .collect()
+    };
+    for (name, series) in [
+        (
+            "moduli_vs_ks_E",
+            vec![
+                "Voigt, closed form",
+                "best fit, closed form",
+                "Voigt, this packing",
+                "best fit, this packing",
+            ],
+        ),
+        ("moduli_series", vec!["voigt", "best_fit", "network"]),
+        (
+            "contact_normals",
+            vec!["|n_x|", "|n_y|", "|n_z|", "isotropic"],
+        ),
+    ] {
+        let t = texts(name);
+        for s in series {
+            assert!(t.iter().any(|x| x == s), "{name}: {s} not in {t:?}");
+        }
+    }
+    let csv = |name: &str| -> Vec<(String, f64, f64)> {
+        std::fs::read_to_string(dir.path().join(format!("{name}.csv")))
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let f: Vec<&str> = l.rsplitn(3, ',').collect();
+                (
+                    f[2].trim_matches('"').to_string(),
+                    f[1].parse().unwrap(),
+                    f[0].parse().unwrap(),
+                )
+            })
+            .collect()
+    };
+    // Voigt points on eqn 42.
+    let c = &r.last.contacts;
+    let rms =
+        (c.list.iter().map(|k| k.length().powi(2) / 4.0).sum::<f64>() / c.len() as f64).sqrt();
+    let points: Vec<_> = csv("moduli_vs_ks_E")
+        .into_iter()
+        .filter(|(s, _, _)| s == "Voigt, this packing")
+        .collect();
+    assert_eq!(points.len(), granmod::report::plots::SWEEP_RATIOS.len());
+    for (_, x, e) in points {
+        let form = granmod::closed_form::voigt(
+            granmod::Dim::Three,
+            granmod::closed_form::ClosedFormInput {
+                n_contacts: c.len() as f64,
+                volume: r.last.analysis.volumes.total,
+                kn: 1e5,
+                ks: x * 1e5,
+                r: rms,
+            },
+        );
+        assert!(
+            (e - form.youngs).abs() < 1e-10 * form.youngs,
+            "{x}: {e} vs {}",
+            form.youngs
+        );
+    }
+    // Densities of |n_k| on [0, 1] integrate to 1.
+    for axis in ["|n_x|", "|n_y|", "|n_z|"] {
+        let pts: Vec<_> = csv("contact_normals")
+            .into_iter()
+            .filter(|(s, _, _)| s == axis)
+            .collect();
+        let bins = pts.len() as f64;
+        let total: f64 = pts.iter().map(|(_, _, y)| y / bins).sum();
+        assert!((total - 1.0).abs() < 1e-12, "{axis}: {total}");
+    }
+    // The moduli series has one point per frame and estimate.
+    let series = csv("moduli_series");
+    assert_eq!(series.len(), 3 * r.series.len());
+}

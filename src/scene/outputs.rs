@@ -3,7 +3,7 @@
 use super::run::{RunResult, record};
 use super::{Format, Scene};
 use crate::error::{Error, Result};
-use crate::report::{particles, series};
+use crate::report::{particles, plots, series};
 use std::path::Path;
 
 fn write_text(path: &Path, text: &str) -> Result<()> {
@@ -63,6 +63,11 @@ pub fn write_files(scene: &Scene, r: &RunResult) -> Result<Vec<String>> {
         write_text(path, &text)?;
         wrote.push(path.display().to_string());
     }
+    if let Some(dir) = &o.plots {
+        for path in write_plots(dir, scene, r)? {
+            wrote.push(path.display().to_string());
+        }
+    }
     if o.particle_fields() {
         let eps = o.loading.map(|l| l.strain(r.last_packing.dim().n()));
         let fields = crate::fields::particle_fields(&r.last.analysis, eps)?;
@@ -78,7 +83,30 @@ pub fn write_files(scene: &Scene, r: &RunResult) -> Result<Vec<String>> {
     Ok(wrote)
 }
 
-/// One row per frame and estimate: the moduli and the anisotropy.
+/// The plots of a run: `E`, `ν` against `Ks/Kn` with the closed forms and the contact normals
+/// (of the last frame), and the moduli along the trajectory (series runs).
+pub fn write_plots(dir: &Path, scene: &Scene, r: &RunResult) -> Result<Vec<std::path::PathBuf>> {
+    let mut wrote = Vec::new();
+    let opts = scene.analysis_options()?;
+    let [e, nu] = plots::moduli_vs_ks(&r.last_packing, &r.last.contacts, &opts)?;
+    wrote.extend(plots::write(dir, "moduli_vs_ks_E", &e)?);
+    wrote.extend(plots::write(dir, "moduli_vs_ks_nu", &nu)?);
+    wrote.extend(plots::write(
+        dir,
+        "contact_normals",
+        &plots::contact_normals(&r.last.contacts),
+    )?);
+    if scene.input.frames.is_series() {
+        wrote.extend(plots::write(
+            dir,
+            "moduli_series",
+            &plots::moduli_series(&r.series),
+        )?);
+    }
+    Ok(wrote)
+}
+
+/// One row per frame and estimate: the moduli.
 pub fn moduli_csv(r: &RunResult) -> String {
     let mut s = String::from("frame,timestep,estimate,B,G,E,nu\n");
     for row in &r.series {
