@@ -10,6 +10,7 @@ use crate::estimate::network::{NetworkOptions, Solver, network};
 use crate::estimate::piecewise::{PiecewiseForm, piecewise};
 use crate::estimate::{Network, best_fit::best_fit, voigt::voigt};
 use crate::packing::Packing;
+use crate::plot::{Chart, Legend, Series, Style};
 use crate::tensor::Isotropic;
 use crate::volume::{VolumeMethod, volumes};
 use serde::Serialize;
@@ -227,4 +228,79 @@ pub fn csv(rows: &[CostRow]) -> String {
         ));
     }
     s
+}
+
+/// `max(|error B|, |error G|)` of a row, floored at `1e-16` so that the exact reference shows on
+/// a log axis.
+fn shown_error(r: &CostRow) -> f64 {
+    r.error_bulk.abs().max(r.error_shear.abs()).max(1e-16)
+}
+
+/// What accuracy costs in time, as charts: (1) wall time against the error in `B`, `G` of every
+/// estimate and solver setting against the exact response (the direct solve, the reference,
+/// drawn at an error of 1e-16); (2) the error of the piece-wise estimate from `m` random
+/// particle groups against `m`, with its time.
+pub fn charts(rows: &[CostRow]) -> [Chart; 2] {
+    let mut series = Vec::new();
+    let cg: Vec<(f64, f64)> = rows
+        .iter()
+        .filter(|r| r.method.starts_with("network cg"))
+        .map(|r| (r.seconds, shown_error(r)))
+        .collect();
+    series.push(Series::new(
+        "network, CG (tol 1e-2 ... 1e-10)",
+        cg.clone(),
+        Style::Line,
+    ));
+    series.push(Series::new("network, CG points", cg, Style::Markers));
+    for r in rows
+        .iter()
+        .filter(|r| r.reference == "exact" && !r.method.starts_with("network cg"))
+    {
+        series.push(Series::new(
+            &r.method,
+            vec![(r.seconds, shown_error(r))],
+            Style::Markers,
+        ));
+    }
+    let time_error = Chart {
+        title: "What accuracy costs in time (error in B, G against the exact response)".into(),
+        x_label: "wall time (s)".into(),
+        y_label: "max(|error B|, |error G|)".into(),
+        x_log: true,
+        y_log: true,
+        series,
+        legend: Legend::LowerLeft,
+    };
+    let groups: Vec<(usize, f64, f64)> = rows
+        .iter()
+        .filter_map(|r| {
+            let m = r
+                .method
+                .strip_prefix("piecewise ")?
+                .strip_suffix(" groups")?;
+            Some((m.parse().ok()?, shown_error(r), r.seconds))
+        })
+        .collect();
+    let by_groups = Chart {
+        title: "Piece-wise estimate from m random particle groups, against all groups".into(),
+        x_label: "m (particle groups)".into(),
+        y_label: "max(|error B|, |error G|) / wall time (s)".into(),
+        x_log: true,
+        y_log: true,
+        series: vec![
+            Series::new(
+                "error",
+                groups.iter().map(|&(m, e, _)| (m as f64, e)).collect(),
+                Style::Line,
+            ),
+            Series::new(
+                "time (s)",
+                groups.iter().map(|&(m, _, t)| (m as f64, t)).collect(),
+                Style::Line,
+            ),
+        ],
+        legend: Legend::LowerLeft,
+    };
+    [time_error, by_groups]
 }

@@ -453,6 +453,10 @@ enum Command {
         /// Write the table as CSV.
         #[arg(long, value_name = "FILE")]
         csv: Option<PathBuf>,
+        /// Write the charts (time against error; piece-wise error against groups) as SVG + CSV
+        /// into DIR.
+        #[arg(long, value_name = "DIR")]
+        plots: Option<PathBuf>,
         /// Print JSON instead of a table.
         #[arg(long)]
         json: bool,
@@ -552,6 +556,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             network,
             law,
             csv,
+            plots,
             json,
         } => {
             let (_, p) = input.read()?;
@@ -565,6 +570,14 @@ fn run(cli: Cli) -> Result<(), Error> {
                 write::write_file(path, |w| {
                     std::io::Write::write_all(w, granmod::cost::csv(&rows).as_bytes())
                 })?;
+            }
+            if let Some(dir) = &plots {
+                let [time_error, groups] = granmod::cost::charts(&rows);
+                for (name, chart) in [("cost_time_error", time_error), ("cost_groups", groups)] {
+                    for path in granmod::report::plots::write(dir, name, &chart)? {
+                        eprintln!("wrote {}", path.display());
+                    }
+                }
             }
             if json {
                 emit(&format!("{}\n", to_json(&rows)?));

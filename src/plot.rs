@@ -201,6 +201,31 @@ pub fn to_svg(chart: &Chart) -> Result<String> {
     Ok(buf)
 }
 
+/// A tick label with at most four significant digits (log axes hand plotters' ticks over with
+/// rounding errors such as 0.09999999999): `0.1`, `2500`, `1e-6`, `3.5e4`.
+fn tick(v: f64) -> String {
+    let trim = |s: String| -> String {
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    };
+    let a = v.abs();
+    if a == 0.0 {
+        "0".into()
+    } else if (1e-3..1e5).contains(&a) {
+        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+        trim(format!("{v:.decimals$}"))
+    } else {
+        let s = format!("{v:.3e}");
+        match s.split_once('e') {
+            Some((m, e)) => format!("{}e{e}", trim(m.to_string())),
+            None => s,
+        }
+    }
+}
+
 /// Draw axes, series and legend on `root` with the given coordinates (linear or log).
 fn draw<X, Y>(
     chart: &Chart,
@@ -225,6 +250,8 @@ where
         .x_desc(chart.x_label.as_str())
         .y_desc(chart.y_label.as_str())
         .label_style(("sans-serif", 14))
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
         .draw()
         .map_err(plot_err)?;
     for (k, (s, p)) in chart.series.iter().zip(pts).enumerate() {
@@ -318,5 +345,28 @@ fn io_error(path: &Path, e: std::io::Error) -> Error {
     Error::Io {
         file: path.to_path_buf(),
         source: e,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tick;
+
+    #[test]
+    fn ticks_read_as_people_write_them() {
+        for (v, s) in [
+            (0.09999999999999999, "0.1"),
+            (0.0, "0"),
+            (2500.0, "2500"),
+            (9.999999999e-5, "1e-4"),
+            (1e-6, "1e-6"),
+            (35000.0, "35000"),
+            (3.5e5, "3.5e5"),
+            (-0.25, "-0.25"),
+            (1.0, "1"),
+            (0.001, "0.001"),
+        ] {
+            assert_eq!(tick(v), s, "{v}");
+        }
     }
 }

@@ -58,3 +58,58 @@ fn cost_table_on_the_disk_fixture() {
     assert_eq!(text.lines().count(), rows.len() + 1);
     assert_eq!(granmod::cost::csv(&rows).lines().count(), rows.len() + 1);
 }
+
+/// The cost charts: time against error holds every row measured against the exact response,
+/// at its own time and error; the groups chart one point per subset size.
+#[test]
+fn cost_charts_hold_every_row() {
+    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures/lmp_2d_disks/packing.dump");
+    let p = read_packing(&path, FrameSelection::Last, &ReadOptions::default()).unwrap();
+    let c = detect(&p, &DetectOptions::default()).unwrap();
+    let opts = CostOptions {
+        law: ContactLaw::Linear {
+            kn: 1e5,
+            ks: Tangential::Ratio(0.2857142857142857),
+        },
+        tolerances: vec![1e-2, 1e-6, 1e-10],
+        group_counts: vec![10, 100],
+        seed: 3,
+    };
+    let rows = cost(&p, &c, &opts).unwrap();
+    let [time_error, groups] = granmod::cost::charts(&rows);
+    let points: usize = time_error
+        .series
+        .iter()
+        .filter(|s| s.name != "network, CG (tol 1e-2 ... 1e-10)")
+        .map(|s| s.points.len())
+        .sum();
+    assert_eq!(
+        points,
+        rows.iter().filter(|r| r.reference == "exact").count()
+    );
+    let voigt = rows.iter().find(|r| r.method == "voigt").unwrap();
+    let s = time_error
+        .series
+        .iter()
+        .find(|s| s.name == "voigt")
+        .unwrap();
+    assert_eq!(
+        s.points,
+        vec![(
+            voigt.seconds,
+            voigt.error_bulk.abs().max(voigt.error_shear.abs())
+        )]
+    );
+    assert_eq!(groups.series[0].points.len(), 2);
+    let svg = granmod::plot::to_svg(&time_error).unwrap();
+    let doc = roxmltree::Document::parse(&svg).unwrap();
+    let texts: Vec<&str> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .filter_map(|n| n.text().map(str::trim))
+        .collect();
+    for name in ["voigt", "best_fit", "network direct", "network, CG points"] {
+        assert!(texts.contains(&name), "{name} not in {texts:?}");
+    }
+}

@@ -116,7 +116,10 @@ pub fn run(scene: &Scene, ro: RunOptions) -> Result<RunResult> {
     // Silent for --quiet and file-only runs (and, in `progress`, when stderr is no terminal).
     let show = ro.progress
         && scene.output.progress
-        && matches!(scene.output.format, super::Format::Table | super::Format::Json);
+        && matches!(
+            scene.output.format,
+            super::Format::Table | super::Format::Json
+        );
     // A frame counter for a series; a spinner for one frame (a large read, a network solve).
     let bar = if sel.is_series() {
         crate::progress::frames(show)
