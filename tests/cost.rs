@@ -6,8 +6,9 @@ use granmod::contact::{ContactLaw, DetectOptions, detect};
 use granmod::cost::{CostOptions, cost};
 use granmod::io::{FrameSelection, ReadOptions, read_packing};
 
-#[test]
-fn cost_table_on_the_disk_fixture() {
+/// The cost rows of the disk fixture with the deck's law, for these CG tolerances and subset
+/// sizes.
+fn disk_cost(tolerances: Vec<f64>, group_counts: Vec<usize>) -> Vec<granmod::cost::CostRow> {
     let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("fixtures/lmp_2d_disks/packing.dump");
     let p = read_packing(&path, FrameSelection::Last, &ReadOptions::default()).unwrap();
@@ -17,11 +18,16 @@ fn cost_table_on_the_disk_fixture() {
             kn: 1e5,
             ks: Tangential::Ratio(0.2857142857142857),
         },
-        tolerances: vec![1e-2, 1e-4, 1e-6, 1e-8, 1e-10],
-        group_counts: vec![10, 100, 700],
+        tolerances,
+        group_counts,
         seed: 3,
     };
-    let rows = cost(&p, &c, &opts).unwrap();
+    cost(&p, &c, &opts).unwrap()
+}
+
+#[test]
+fn cost_table_on_the_disk_fixture() {
+    let rows = disk_cost(vec![1e-2, 1e-4, 1e-6, 1e-8, 1e-10], vec![10, 100, 700]);
     let row = |m: &str| {
         rows.iter()
             .find(|r| r.method == m)
@@ -63,20 +69,7 @@ fn cost_table_on_the_disk_fixture() {
 /// at its own time and error; the groups chart one point per subset size.
 #[test]
 fn cost_charts_hold_every_row() {
-    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("fixtures/lmp_2d_disks/packing.dump");
-    let p = read_packing(&path, FrameSelection::Last, &ReadOptions::default()).unwrap();
-    let c = detect(&p, &DetectOptions::default()).unwrap();
-    let opts = CostOptions {
-        law: ContactLaw::Linear {
-            kn: 1e5,
-            ks: Tangential::Ratio(0.2857142857142857),
-        },
-        tolerances: vec![1e-2, 1e-6, 1e-10],
-        group_counts: vec![10, 100],
-        seed: 3,
-    };
-    let rows = cost(&p, &c, &opts).unwrap();
+    let rows = disk_cost(vec![1e-2, 1e-6, 1e-10], vec![10, 100]);
     let [time_error, groups] = granmod::cost::charts(&rows);
     let points: usize = time_error
         .series

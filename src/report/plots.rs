@@ -116,15 +116,7 @@ pub fn moduli_vs_ks(p: &Packing, c: &Contacts, base: &AnalysisOptions) -> Result
 
 /// `E` of every estimate against the timestep.
 pub fn moduli_series(rows: &[SeriesRow]) -> Chart {
-    let mut names: Vec<String> = Vec::new();
-    for r in rows {
-        for (n, _) in &r.moduli {
-            if !names.contains(n) {
-                names.push(n.clone());
-            }
-        }
-    }
-    let series = names
+    let series = crate::report::series::estimate_names(rows)
         .iter()
         .map(|n| {
             Series::new(

@@ -65,7 +65,7 @@ impl SeriesRow {
 }
 
 /// The estimates named in any row, in order of first appearance.
-fn estimate_names(rows: &[SeriesRow]) -> Vec<String> {
+pub fn estimate_names(rows: &[SeriesRow]) -> Vec<String> {
     let mut names: Vec<String> = Vec::new();
     for r in rows {
         for (n, _) in &r.moduli {
