@@ -13,6 +13,7 @@ use crate::packing::{Packing, Stats};
 use crate::tensor::Isotropic;
 use crate::volume::{VolumeMethod, Volumes, volumes};
 use serde::Serialize;
+use std::borrow::Cow;
 use std::time::Instant;
 
 /// Which estimates to compute.
@@ -203,8 +204,10 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
         None => RattlerCriterion::default_for(packing.dim(), frictional),
     };
     let coordination = Coordination::new(contacts, criterion);
-    // Without rattlers: keep the contacts (and their stiffnesses) between non-rattlers.
-    let (kept, kn, ks): (Vec<_>, Vec<f64>, Vec<f64>) = if opts.remove_rattlers {
+    lap("coordination", &mut timings);
+    // Without rattlers: keep the contacts (and their stiffnesses) between non-rattlers; with
+    // them, borrow the list (a copy is 90 bytes per contact, the largest array of a run).
+    let (kept, kn, ks): (Cow<[_]>, Vec<f64>, Vec<f64>) = if opts.remove_rattlers {
         let mut kept = Vec::new();
         let (mut kn2, mut ks2) = (Vec::new(), Vec::new());
         for (k, c) in contacts.list.iter().enumerate() {
@@ -219,9 +222,9 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
             coordination.rattlers,
             contacts.len() - kept.len()
         ));
-        (kept, kn2, ks2)
+        (Cow::Owned(kept), kn2, ks2)
     } else {
-        (contacts.list.clone(), kn, ks)
+        (Cow::Borrowed(&contacts.list), kn, ks)
     };
     let net = Network {
         dim: packing.dim(),

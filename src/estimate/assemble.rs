@@ -1,36 +1,32 @@
 //! The one assembly loop behind every estimate: a sum over contacts of rank-one terms
-//! `w · (p ⊗ q) ⊗ (p ⊗ q)`, accumulated with faer matrix products over fixed chunks of
-//! contacts in parallel and added up in chunk order, so the result is the same bit for bit
-//! whatever the thread count.
+//! `w · (p ⊗ q) ⊗ (p ⊗ q)` and of frame terms (the same summed over an orthonormal frame in
+//! one slot), accumulated in fixed-size arrays over fixed chunks of contacts in parallel and
+//! added up in chunk order, so the result is the same bit for bit whatever the thread count.
+//!
+//! Why frame terms: a contact's tangential part `ks (I - n⊗n)` is a sum over the tangent
+//! frame, and `Σ_t t⊗t = I - n⊗n`. Writing it as `ks I - ks n⊗n` turns three rank-one terms
+//! per contact into one, plus a `d × d` sum `G = Σ w x⊗x` that is expanded once at the end;
+//! no tangent vectors are computed. The split costs accuracy when the normal and tangential
+//! parts differ by orders of magnitude ([`split_ok`]); such contacts keep three terms. The sums were bounded by filling the factor matrices, not by
+//! the products (profiled at 10^6 spheres), so they are accumulated directly here.
 //!
 //! Each term goes into two accumulators: the raw `d² × d²` tensor as the paper writes it, and
 //! the symmetric part in the volumetric-deviatoric basis (see [`crate::tensor`]).
 
 use crate::cell::Dim;
 use crate::tensor::{SymTensor4, Tensor4, sym_dim, vd_coords};
-use faer::{Accum, Mat, Par};
+use faer::Mat;
 use rayon::prelude::*;
 
 /// How the raw tensor pairs the vectors of a term.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Layout {
-    /// Stiffness sums `C_ijkl += w p_i q_j q_k p_l` (eqn 26 with `p = l`, `q = n` or `t`).
+    /// Stiffness sums `C_ijkl += w p_i q_j q_k p_l` (eqn 26 with `p = l`, `q = n` or `t`);
+    /// a frame term sums over `q`.
     Stiffness,
-    /// Flexibility sums `H_ijkl += w p_i q_j p_k q_l` (eqn 30 with `p = n` or `t`, `q = A l`).
+    /// Flexibility sums `H_ijkl += w p_i q_j p_k q_l` (eqn 30 with `p = n` or `t`, `q = A l`);
+    /// a frame term sums over `p`.
     Flexibility,
-}
-
-/// One rank-one term.
-#[derive(Debug, Clone, Copy)]
-pub struct Term {
-    /// Weight.
-    pub w: f64,
-    /// First vector.
-    pub p: [f64; 3],
-    /// Second vector.
-    pub q: [f64; 3],
-    /// For flexibilities: a term of infinite weight (`ks = 0`); `w` is then ignored.
-    pub infinite: bool,
 }
 
 /// The sums: raw tensor, symmetric part, symmetric infinite part, count of infinite items.
@@ -45,108 +41,207 @@ pub struct Sums {
     pub n_infinite: usize,
 }
 
+/// Where an item's terms go: the running sums of one chunk of items. Every vector is in 3D
+/// layout (a 2D term has zero `z` components), so the loops have fixed lengths.
+pub struct Acc {
+    dim: Dim,
+    /// Raw tensor, row `3i + j`, column `3k + l`.
+    raw: [[f64; 9]; 9],
+    /// Symmetric part, volumetric-deviatoric coordinates (the first 3 in 2D).
+    sym: [[f64; 6]; 6],
+    /// Symmetric part of the infinite terms.
+    inf: [[f64; 6]; 6],
+    /// `Σ w x⊗x` of the finite frame terms.
+    frame: [[f64; 3]; 3],
+    /// Whether the current item produced an infinite term.
+    item_infinite: bool,
+    n_infinite: usize,
+}
+
+impl Acc {
+    fn new(dim: Dim) -> Acc {
+        Acc {
+            dim,
+            raw: [[0.0; 9]; 9],
+            sym: [[0.0; 6]; 6],
+            inf: [[0.0; 6]; 6],
+            frame: [[0.0; 3]; 3],
+            item_infinite: false,
+            n_infinite: 0,
+        }
+    }
+
+    /// Add `w (p⊗q)⊗(p⊗q)` in the pairing of `layout`.
+    #[inline]
+    pub fn rank_one(&mut self, layout: Layout, w: f64, p: [f64; 3], q: [f64; 3]) {
+        let mut left = [0.0; 9];
+        let mut right = [0.0; 9];
+        for i in 0..3 {
+            for j in 0..3 {
+                left[3 * i + j] = w * p[i] * q[j];
+                right[3 * i + j] = match layout {
+                    Layout::Stiffness => q[i] * p[j],
+                    Layout::Flexibility => p[i] * q[j],
+                };
+            }
+        }
+        for (row, l) in self.raw.iter_mut().zip(left) {
+            for (x, r) in row.iter_mut().zip(right) {
+                *x += l * r;
+            }
+        }
+        let mut u = [0.0; 6];
+        vd_coords(self.dim, p, q, &mut u);
+        add_outer(&mut self.sym, w, &u);
+    }
+
+    /// Add an infinite rank-one term (unit weight): it enters only the infinite
+    /// part.
+    #[inline]
+    pub fn rank_one_infinite(&mut self, p: [f64; 3], q: [f64; 3]) {
+        let mut u = [0.0; 6];
+        vd_coords(self.dim, p, q, &mut u);
+        add_outer(&mut self.inf, 1.0, &u);
+        self.item_infinite = true;
+    }
+
+    /// Add `w Σ_t (x⊗t)⊗(x⊗t)` (stiffness) or `w Σ_t (t⊗x)⊗(t⊗x)` (flexibility) over an
+    /// orthonormal frame `t` of the `d`-dimensional space.
+    #[inline]
+    pub fn frame(&mut self, w: f64, x: [f64; 3]) {
+        for i in 0..3 {
+            for j in 0..3 {
+                self.frame[i][j] += w * x[i] * x[j];
+            }
+        }
+    }
+
+    fn add(&mut self, o: &Acc) {
+        for (a, b) in self.raw.iter_mut().zip(&o.raw) {
+            for (x, y) in a.iter_mut().zip(b) {
+                *x += y;
+            }
+        }
+        for (s, t) in [(&mut self.sym, &o.sym), (&mut self.inf, &o.inf)] {
+            for (a, b) in s.iter_mut().zip(t) {
+                for (x, y) in a.iter_mut().zip(b) {
+                    *x += y;
+                }
+            }
+        }
+        for (a, b) in self.frame.iter_mut().zip(&o.frame) {
+            for (x, y) in a.iter_mut().zip(b) {
+                *x += y;
+            }
+        }
+        self.n_infinite += o.n_infinite;
+    }
+}
+
+fn add_outer(m: &mut [[f64; 6]; 6], w: f64, u: &[f64; 6]) {
+    for (row, a) in m.iter_mut().zip(u) {
+        let wa = w * a;
+        for (x, b) in row.iter_mut().zip(u) {
+            *x += wa * b;
+        }
+    }
+}
+
+/// The symmetric part of a frame sum `Σ_t sym(x⊗t)⊗sym(x⊗t)` with `G = Σ w x⊗x`: since
+/// `sym(x⊗t)` is linear in both vectors and `Σ_t t⊗t = I`, it is
+/// `Σ_ab G_ab Σ_j u(e_a, e_j) u(e_b, e_j)ᵀ` (the same for either slot, `sym` being symmetric).
+fn expand_frame_sym(dim: Dim, g: &[[f64; 3]; 3], out: &mut [[f64; 6]; 6]) {
+    let d = dim.n();
+    let e = |k: usize| {
+        let mut v = [0.0; 3];
+        v[k] = 1.0;
+        v
+    };
+    for a in 0..d {
+        for b in 0..d {
+            if g[a][b] == 0.0 {
+                continue;
+            }
+            for j in 0..d {
+                let (mut ua, mut ub) = ([0.0; 6], [0.0; 6]);
+                vd_coords(dim, e(a), e(j), &mut ua);
+                vd_coords(dim, e(b), e(j), &mut ub);
+                for r in 0..6 {
+                    for s in 0..6 {
+                        out[r][s] += g[a][b] * ua[r] * ub[s];
+                    }
+                }
+            }
+        }
+    }
+}
+
 const CHUNK: usize = 1024;
 
-/// Sum the terms that `terms(item, push)` pushes for each item in `0..n_items`, and scale by
-/// `scale`.
+/// A contact's stiffness (or flexibility) split as `(a - b) n⊗n + b I` loses the smaller part
+/// `a` to rounding in proportion to `b / a`: the split is used only while the two parts are
+/// within this factor of each other (a rounding loss of 4 bits at most); otherwise the caller
+/// writes the tangential terms out.
+pub const SPLIT_RATIO: f64 = 16.0;
+
+/// Whether `a` and `b` are positive and within [`SPLIT_RATIO`] of each other.
+pub fn split_ok(a: f64, b: f64) -> bool {
+    a > 0.0 && b > 0.0 && a <= SPLIT_RATIO * b && b <= SPLIT_RATIO * a
+}
+
+/// Sum the terms that `terms(item, acc)` adds for each item in `0..n_items`, and scale the
+/// finite parts by `scale`.
 pub fn assemble<F>(dim: Dim, layout: Layout, n_items: usize, scale: f64, terms: F) -> Sums
 where
-    F: Fn(usize, &mut Vec<Term>) + Sync,
+    F: Fn(usize, &mut Acc) + Sync,
 {
-    let d = dim.n();
-    let dd = d * d;
-    let m = sym_dim(dim);
-    // Per chunk: raw, symmetric, infinite parts and the count of infinite items.
-    type Partial = (Mat<f64>, Mat<f64>, Mat<f64>, usize);
-    let chunks: Vec<Partial> = (0..n_items.div_ceil(CHUNK))
+    let chunks: Vec<Acc> = (0..n_items.div_ceil(CHUNK))
         .into_par_iter()
         .map(|c| {
-            let mut buf = Vec::with_capacity(CHUNK * 3);
-            let mut n_inf = 0;
+            let mut acc = Acc::new(dim);
             for item in c * CHUNK..((c + 1) * CHUNK).min(n_items) {
-                let before = buf.len();
-                terms(item, &mut buf);
-                if buf[before..].iter().any(|t| t.infinite) {
-                    n_inf += 1;
-                }
+                acc.item_infinite = false;
+                terms(item, &mut acc);
+                acc.n_infinite += usize::from(acc.item_infinite);
             }
-            let nf = buf.iter().filter(|t| !t.infinite).count();
-            let ni = buf.len() - nf;
-            // Left factors carry the weights; right factors are plain.
-            let mut left = Mat::<f64>::zeros(dd, nf);
-            let mut right = Mat::<f64>::zeros(nf, dd);
-            let mut sl = Mat::<f64>::zeros(m, nf);
-            let mut sr = Mat::<f64>::zeros(nf, m);
-            let mut il = Mat::<f64>::zeros(m, ni);
-            let mut u = [0.0; 6];
-            let (mut kf, mut ki) = (0, 0);
-            for t in &buf {
-                vd_coords(dim, t.p, t.q, &mut u);
-                if t.infinite {
-                    for r in 0..m {
-                        il[(r, ki)] = u[r];
-                    }
-                    ki += 1;
-                    continue;
-                }
-                for i in 0..d {
-                    for j in 0..d {
-                        left[(d * i + j, kf)] = t.w * t.p[i] * t.q[j];
-                        right[(kf, d * i + j)] = match layout {
-                            Layout::Stiffness => t.q[i] * t.p[j],
-                            Layout::Flexibility => t.p[i] * t.q[j],
-                        };
-                    }
-                }
-                for r in 0..m {
-                    sl[(r, kf)] = t.w * u[r];
-                    sr[(kf, r)] = u[r];
-                }
-                kf += 1;
-            }
-            let mut raw = Mat::<f64>::zeros(dd, dd);
-            let mut sym = Mat::<f64>::zeros(m, m);
-            let mut inf = Mat::<f64>::zeros(m, m);
-            if nf > 0 {
-                faer::linalg::matmul::matmul(
-                    &mut raw,
-                    Accum::Replace,
-                    &left,
-                    &right,
-                    1.0,
-                    Par::Seq,
-                );
-                faer::linalg::matmul::matmul(&mut sym, Accum::Replace, &sl, &sr, 1.0, Par::Seq);
-            }
-            if ni > 0 {
-                faer::linalg::matmul::matmul(
-                    &mut inf,
-                    Accum::Replace,
-                    &il,
-                    il.transpose(),
-                    1.0,
-                    Par::Seq,
-                );
-            }
-            (raw, sym, inf, n_inf)
+            acc
         })
         .collect();
-    let mut raw = Mat::<f64>::zeros(dd, dd);
-    let mut sym = Mat::<f64>::zeros(m, m);
-    let mut inf = Mat::<f64>::zeros(m, m);
-    let mut n_infinite = 0;
-    for (r, s, i, n) in chunks {
-        raw += &r;
-        sym += &s;
-        inf += &i;
-        n_infinite += n;
+    let mut total = Acc::new(dim);
+    for c in &chunks {
+        total.add(c);
     }
-    raw *= faer::Scale(scale);
-    sym *= faer::Scale(scale);
+    // The frame sums: raw `δ_jk G_il` (stiffness, frame over q) or `δ_ik G_jl` (flexibility,
+    // frame over p); the symmetric parts as in `expand_frame_sym`.
+    let d = dim.n();
+    for i in 0..d {
+        for j in 0..d {
+            for k in 0..d {
+                for l in 0..d {
+                    let v = match layout {
+                        Layout::Stiffness if j == k => total.frame[i][l],
+                        Layout::Flexibility if i == k => total.frame[j][l],
+                        _ => 0.0,
+                    };
+                    total.raw[3 * i + j][3 * k + l] += v;
+                }
+            }
+        }
+    }
+    let frame = total.frame;
+    expand_frame_sym(dim, &frame, &mut total.sym);
+    let dd = d * d;
+    let m = sym_dim(dim);
+    let raw = Mat::<f64>::from_fn(dd, dd, |r, c| {
+        let (i, j, k, l) = (r / d, r % d, c / d, c % d);
+        scale * total.raw[3 * i + j][3 * k + l]
+    });
+    let sym = Mat::<f64>::from_fn(m, m, |r, c| scale * total.sym[r][c]);
+    let inf = Mat::<f64>::from_fn(m, m, |r, c| total.inf[r][c]);
     Sums {
         raw: Tensor4 { dim, m: raw },
         sym: SymTensor4::new(dim, sym),
         infinite: SymTensor4::new(dim, inf),
-        n_infinite,
+        n_infinite: total.n_infinite,
     }
 }

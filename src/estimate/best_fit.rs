@@ -3,38 +3,40 @@
 //! displacement field is the least-squares fit of the particle displacements, which gives a
 //! lower bound in the paper's sense.
 
-use super::assemble::{Layout, Term, assemble};
+use super::assemble::{Acc, Layout, assemble, split_ok};
 use super::fabric::{Fabric, Mat3, apply};
 use super::{Estimate, Network, tangents};
 
-/// Push the flexibility terms of one contact seen through the fabric inverse `a`, with weight
-/// factor `share` (1 for a whole contact, 1/2 for one end of it).
-pub(crate) fn flexibility_terms(
-    net: &Network,
-    c: usize,
-    a: &Mat3,
-    share: f64,
-    out: &mut Vec<Term>,
-) {
+/// Add the flexibility terms of one contact seen through the fabric inverse `a`, with weight
+/// factor `share` (1 for a whole contact, 1/2 for one end of it): `S ⊗ g ⊗ g` with
+/// `S = hn n⊗n + hs (I - n⊗n)`, as one rank-one and one frame term when `hn` and `hs` are
+/// close ([`split_ok`]), else as a normal and `d - 1` tangential terms. An infinite compliance
+/// (`kn = 0` or `ks = 0`) goes to the infinite part with unit weight.
+pub(crate) fn flexibility_terms(net: &Network, c: usize, a: &Mat3, share: f64, acc: &mut Acc) {
     let k = &net.contacts[c];
     let g = apply(a, k.l);
+    let (kn, ks) = (net.kn[c], net.ks[c]);
+    const F: Layout = Layout::Flexibility;
+    if split_ok(kn, ks) {
+        let (hn, hs) = (share / kn, share / ks);
+        acc.rank_one(F, hn - hs, k.n, g);
+        acc.frame(hs, g);
+        return;
+    }
     // A contact without normal stiffness transmits nothing in the normal direction: infinite
     // normal compliance, like ks = 0 tangentially.
-    let (kn, ks) = (net.kn[c], net.ks[c]);
-    out.push(Term {
-        w: share / kn,
-        p: k.n,
-        q: g,
-        infinite: kn == 0.0,
-    });
+    if kn == 0.0 {
+        acc.rank_one_infinite(k.n, g);
+    } else {
+        acc.rank_one(F, share / kn, k.n, g);
+    }
     let (t1, t2) = tangents(net.dim, k.n);
     for t in std::iter::once(t1).chain(t2) {
-        out.push(Term {
-            w: share / ks,
-            p: t,
-            q: g,
-            infinite: ks == 0.0,
-        });
+        if ks == 0.0 {
+            acc.rank_one_infinite(t, g);
+        } else {
+            acc.rank_one(F, share / ks, t, g);
+        }
     }
 }
 

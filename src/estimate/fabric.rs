@@ -90,7 +90,7 @@ pub struct LocalCounts {
     pub ill_conditioned: usize,
 }
 
-fn outer_sum(dim: Dim, l: &[[f64; 3]], scale: f64) -> Mat3 {
+fn outer_sum(dim: Dim, l: impl IntoIterator<Item = [f64; 3]>, scale: f64) -> Mat3 {
     let d = dim.n();
     let mut f = [[0.0; 3]; 3];
     for v in l {
@@ -125,15 +125,18 @@ pub fn invert(dim: Dim, f: Mat3, policy: LocalPolicy) -> Fabric {
     let eig = SymmetricEigen::new(m);
     // The d in-plane eigenpairs: in 2D the padded zero row adds an exact zero eigenvalue whose
     // vector is e_z; drop it.
-    let mut pairs: Vec<(f64, [f64; 3])> = (0..3)
-        .map(|k| {
-            let v = eig.eigenvectors.column(k);
-            (eig.eigenvalues[k], [v[0], v[1], v[2]])
-        })
-        .filter(|(_, v)| d == 3 || v[2].abs() < 0.5)
-        .collect();
-    pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
-    pairs.truncate(d);
+    // A fixed array, not a Vec: this runs once per particle.
+    let mut all = [(0.0, [0.0; 3]); 3];
+    let mut n = 0;
+    for k in 0..3 {
+        let v = eig.eigenvectors.column(k);
+        if d == 3 || v[2].abs() < 0.5 {
+            all[n] = (eig.eigenvalues[k], [v[0], v[1], v[2]]);
+            n += 1;
+        }
+    }
+    all[..n].sort_by(|a, b| a.0.total_cmp(&b.0));
+    let pairs = &all[..n.min(d)];
     let top = pairs.iter().map(|p| p.0).fold(0.0, f64::max);
     let low = pairs.first().map_or(0.0, |p| p.0);
     let condition = if low > 0.0 { top / low } else { f64::INFINITY };
@@ -151,7 +154,7 @@ pub fn invert(dim: Dim, f: Mat3, policy: LocalPolicy) -> Fabric {
         _ => 0.0,
     };
     let mut a = [[0.0; 3]; 3];
-    for (lam, v) in &pairs {
+    for (lam, v) in pairs {
         let lam = lam + shift;
         if status != LocalStatus::Regular && shift == 0.0 && lam <= cutoff {
             continue;
@@ -178,10 +181,9 @@ pub fn invert(dim: Dim, f: Mat3, policy: LocalPolicy) -> Fabric {
 /// The global fabric `F = (1/V) Σ_c l⊗l` and its inverse. An error if the contacts do not
 /// span the space (no best-fit estimate exists then).
 pub fn global(net: &Network) -> Result<Fabric> {
-    let l: Vec<[f64; 3]> = net.contacts.iter().map(|c| c.l).collect();
     let fab = invert(
         net.dim,
-        outer_sum(net.dim, &l, 1.0 / net.volume),
+        outer_sum(net.dim, net.contacts.iter().map(|c| c.l), 1.0 / net.volume),
         LocalPolicy::PseudoInverse,
     );
     match fab.status {
@@ -226,12 +228,11 @@ pub fn local(net: &Network, policy: LocalPolicy) -> LocalFabrics {
     let fabrics: Vec<Fabric> = (0..net.n_particles)
         .into_par_iter()
         .map(|a| {
-            let l: Vec<[f64; 3]> = idx[offsets[a]..offsets[a + 1]]
-                .iter()
-                .map(|&k| net.contacts[k].l)
-                .collect();
             let scale = 1.0 / (2.0 * net.local_volume[a]);
-            invert(net.dim, outer_sum(net.dim, &l, scale), policy)
+            let l = idx[offsets[a]..offsets[a + 1]]
+                .iter()
+                .map(|&k| net.contacts[k].l);
+            invert(net.dim, outer_sum(net.dim, l, scale), policy)
         })
         .collect();
     let mut counts = LocalCounts::default();

@@ -111,7 +111,6 @@ impl Estimate {
         }
     }
 }
-
 /// A unit vector orthogonal to `n` and a second completing the right-handed frame (3D), or
 /// the in-plane tangent (2D).
 pub(crate) fn tangents(dim: Dim, n: [f64; 3]) -> ([f64; 3], Option<[f64; 3]>) {

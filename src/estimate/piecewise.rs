@@ -7,7 +7,7 @@
 //! The energy-consistent variant uses one fabric per contact, `Ā = (A^a + A^b)/2`:
 //! `H = (1/V) Σ_c S_ik (Ā l)_j (Ā l)_l`. With equal local fabrics both equal eqn 30.
 
-use super::assemble::{Layout, Term, assemble};
+use super::assemble::{Acc, Layout, assemble};
 use super::best_fit::flexibility_terms;
 use super::fabric::LocalFabrics;
 use super::{Estimate, Network};
@@ -32,7 +32,7 @@ pub fn piecewise(net: &Network, local: &LocalFabrics, form: PiecewiseForm) -> Es
         Layout::Flexibility,
         net.contacts.len(),
         1.0 / net.volume,
-        |c, out: &mut Vec<Term>| {
+        |c, out: &mut Acc| {
             let k = &net.contacts[c];
             match form {
                 PiecewiseForm::Paper => {

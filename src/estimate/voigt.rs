@@ -2,32 +2,31 @@
 //! `K = kn n⊗n + ks (I - n⊗n)`. Every particle moves with the mean displacement field, so
 //! this is an upper bound on the stiffness of the network.
 
-use super::assemble::{Layout, Term, assemble};
+use super::assemble::{Layout, assemble, split_ok};
 use super::{Estimate, Network, tangents};
 
-/// The Voigt estimate.
+/// The Voigt estimate. Per contact `l ⊗ K ⊗ l` with `K = (kn - ks) n⊗n + ks I`: one rank-one
+/// term and one frame term (three rank-one terms when `kn` and `ks` are far apart).
 pub fn voigt(net: &Network) -> Estimate {
     let sums = assemble(
         net.dim,
         Layout::Stiffness,
         net.contacts.len(),
         1.0 / net.volume,
-        |c, out| {
+        |c, acc| {
             let k = &net.contacts[c];
-            out.push(Term {
-                w: net.kn[c],
-                p: k.l,
-                q: k.n,
-                infinite: false,
-            });
-            let (t1, t2) = tangents(net.dim, k.n);
-            for t in std::iter::once(t1).chain(t2) {
-                out.push(Term {
-                    w: net.ks[c],
-                    p: k.l,
-                    q: t,
-                    infinite: false,
-                });
+            let (kn, ks) = (net.kn[c], net.ks[c]);
+            if ks == 0.0 {
+                acc.rank_one(Layout::Stiffness, kn, k.l, k.n);
+            } else if split_ok(kn, ks) {
+                acc.rank_one(Layout::Stiffness, kn - ks, k.l, k.n);
+                acc.frame(ks, k.l);
+            } else {
+                acc.rank_one(Layout::Stiffness, kn, k.l, k.n);
+                let (t1, t2) = tangents(net.dim, k.n);
+                for t in std::iter::once(t1).chain(t2) {
+                    acc.rank_one(Layout::Stiffness, ks, k.l, t);
+                }
             }
         },
     );
