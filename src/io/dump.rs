@@ -417,9 +417,12 @@ impl DumpReader {
                     },
                 ));
             };
+            drop(spare);
             let mut h = h;
             h.row_digits = frame::first_row_digits(&block);
             let data = frame::parse_block(&self.lines, &h, &block)?;
+            // The text is not needed once parsed: free it before the packing is built.
+            drop(block);
             let raw = RawFrame { header: h, data };
             return Ok((self.index - 1, to_packing(&raw, opts, self.lines.path())?));
         }
@@ -427,7 +430,9 @@ impl DumpReader {
         loop {
             let index = self.index;
             if sel.wants(index) {
-                return match self.next_raw()? {
+                let raw = self.next_raw()?;
+                self.block = Vec::new(); // the parsed frame's text
+                return match raw {
                     Some(raw) => Ok((index, to_packing(&raw, opts, &path)?)),
                     None => break,
                 };

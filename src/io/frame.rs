@@ -284,49 +284,67 @@ pub fn read_block(r: &mut LineReader, header: &FrameHeader, block: &mut Vec<u8>)
 const CHUNK: usize = 1 << 18;
 
 /// Parse a data block into row-major numbers. Errors carry the line number in the file.
+///
+/// Each chunk parses straight into its own rows of the result (its row count is its number of
+/// lines), so the numbers are held once, not once per chunk and again in the result.
 pub fn parse_block(r: &LineReader, header: &FrameHeader, block: &[u8]) -> Result<Vec<f64>> {
     let ncol = header.columns.len();
-    // Split at newlines into chunks of about CHUNK bytes.
+    if ncol == 0 {
+        return Err(r.error_at(
+            header.data_line.saturating_sub(1),
+            ParseErrorKind::MissingColumn {
+                needed: "column names after `ITEM: ATOMS` / `ITEM: ENTRIES`".into(),
+            },
+        ));
+    }
+    // Split at newlines into chunks of about CHUNK bytes, with their line counts.
     let mut chunks = Vec::new();
+    let mut rows = 0;
     let mut start = 0;
     while start < block.len() {
         let mut end = (start + CHUNK).min(block.len());
         while end < block.len() && block[end - 1] != b'\n' {
             end += 1;
         }
-        chunks.push(&block[start..end]);
+        let chunk = &block[start..end];
+        let body = chunk.strip_suffix(b"\n").unwrap_or(chunk);
+        let lines = 1 + body.iter().filter(|b| **b == b'\n').count();
+        chunks.push((chunk, lines));
+        rows += lines;
         start = end;
+    }
+    let mut data = vec![0.0; rows * ncol];
+    let mut outs = Vec::with_capacity(chunks.len());
+    let mut rest = data.as_mut_slice();
+    for (_, lines) in &chunks {
+        let (head, tail) = rest.split_at_mut(lines * ncol);
+        outs.push(head);
+        rest = tail;
     }
     let parsed: Vec<ChunkResult> = chunks
         .par_iter()
-        .map(|c| parse_chunk(c, &header.columns))
+        .zip(outs.into_par_iter())
+        .map(|((c, _), out)| parse_chunk(c, &header.columns, out))
         .collect();
-    let mut data = Vec::with_capacity(header.count * ncol);
     let mut line = header.data_line;
-    for p in parsed {
-        match p {
-            Ok((v, nlines)) => {
-                data.extend_from_slice(&v);
-                line += nlines;
-            }
-            Err((k, kind)) => return Err(r.error_at(line + k, kind)),
+    for (p, (_, lines)) in parsed.into_iter().zip(&chunks) {
+        if let Err((k, kind)) = p {
+            return Err(r.error_at(line + k, kind));
         }
+        line += lines;
     }
     Ok(data)
 }
 
-/// A parsed chunk: its values and line count, or the line (within the chunk) and kind of its
-/// first error.
-type ChunkResult = std::result::Result<(Vec<f64>, usize), (usize, ParseErrorKind)>;
+/// A parsed chunk, or the line (within the chunk) and kind of its first error.
+type ChunkResult = std::result::Result<(), (usize, ParseErrorKind)>;
 
-fn parse_chunk(chunk: &[u8], columns: &[String]) -> ChunkResult {
+/// Parse the lines of `chunk` into `out` (`ncol` values per line).
+fn parse_chunk(chunk: &[u8], columns: &[String], out: &mut [f64]) -> ChunkResult {
     let ncol = columns.len();
-    let mut out = Vec::with_capacity(chunk.len() / 8);
     // Every line of a block ends in `\n` (see `LineReader::read_block`).
     let body = chunk.strip_suffix(b"\n").unwrap_or(chunk);
-    let mut nlines = 0;
-    for (k, line) in body.split(|b| *b == b'\n').enumerate() {
-        nlines = k + 1;
+    for (k, (line, row)) in body.split(|b| *b == b'\n').zip(out.chunks_mut(ncol)).enumerate() {
         let mut n = 0;
         for tok in line
             .split(|b| b.is_ascii_whitespace())
@@ -353,7 +371,7 @@ fn parse_chunk(chunk: &[u8], columns: &[String]) -> ChunkResult {
                     },
                 ));
             }
-            out.push(v);
+            row[n] = v;
             n += 1;
         }
         if n != ncol {
@@ -366,7 +384,7 @@ fn parse_chunk(chunk: &[u8], columns: &[String]) -> ChunkResult {
             ));
         }
     }
-    Ok((out, nlines))
+    Ok(())
 }
 
 /// Read and parse the next whole frame, or `None` at the end of the file.
