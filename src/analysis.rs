@@ -7,7 +7,7 @@ use crate::contact::{ContactLaw, Contacts, Coordination, RattlerCriterion, Stiff
 use crate::error::{Error, Result};
 use crate::estimate::fabric::{self, Fabric, LocalCounts, LocalPolicy};
 use crate::estimate::network::{NetworkOptions, NetworkReport, network};
-use crate::estimate::piecewise::{PiecewiseForm, piecewise};
+use crate::estimate::piecewise::{PiecewiseForm, piecewise, piecewise_streamed};
 use crate::estimate::{Estimate, Network, best_fit::best_fit, voigt::voigt};
 use crate::packing::{Packing, Stats};
 use crate::tensor::Isotropic;
@@ -265,9 +265,31 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
     }
     let mut local_counts = None;
     if opts.estimates.piecewise || opts.estimates.piecewise_energy {
-        let local = fabric::local(&net, opts.local_policy);
-        lap("local_fabrics", &mut timings);
-        let c = local.counts;
+        // The paper's form alone needs no stored local fabrics; the energy-consistent form
+        // needs both ends' fabrics of every contact.
+        let (c, worst) = if opts.estimates.piecewise_energy {
+            let local = fabric::local(&net, opts.local_policy);
+            lap("local_fabrics", &mut timings);
+            if opts.estimates.piecewise {
+                estimates.push(piecewise(&net, &local, PiecewiseForm::Paper));
+                lap("piecewise", &mut timings);
+            }
+            estimates.push(piecewise(&net, &local, PiecewiseForm::EnergyConsistent));
+            lap("piecewise_energy", &mut timings);
+            let worst = local
+                .fabrics
+                .iter()
+                .zip(&local.included)
+                .filter(|(f, inc)| **inc && f.status == fabric::LocalStatus::Regular)
+                .map(|(f, _)| f.condition)
+                .fold(1.0, f64::max);
+            (local.counts, worst)
+        } else {
+            let (e, summary) = piecewise_streamed(&net, opts.local_policy);
+            estimates.push(e);
+            lap("piecewise", &mut timings);
+            (summary.counts, summary.worst_regular_condition)
+        };
         local_counts = Some(c);
         if c.singular + c.ill_conditioned > 0 {
             notes.push(format!(
@@ -279,26 +301,11 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
                 c.no_contacts
             ));
         }
-        let worst = local
-            .fabrics
-            .iter()
-            .zip(&local.included)
-            .filter(|(f, inc)| **inc && f.status == fabric::LocalStatus::Regular)
-            .map(|(f, _)| f.condition)
-            .fold(1.0, f64::max);
         if worst > 1e3 {
             notes.push(format!(
                 "the worst invertible local fabric in the piece-wise estimate has condition number {worst:.3e}: such particles (usually rattlers resting on a few nearly coplanar contacts) dominate the piece-wise flexibility{}",
                 if opts.remove_rattlers { "" } else { "; --remove-rattlers (with a stricter --rattler-min) leaves such particles out" }
             ));
-        }
-        if opts.estimates.piecewise {
-            estimates.push(piecewise(&net, &local, PiecewiseForm::Paper));
-            lap("piecewise", &mut timings);
-        }
-        if opts.estimates.piecewise_energy {
-            estimates.push(piecewise(&net, &local, PiecewiseForm::EnergyConsistent));
-            lap("piecewise_energy", &mut timings);
         }
     }
     let run_network = match opts.estimates.network {

@@ -131,6 +131,9 @@ fn image_range(geom: &CellGeometry, widths: [f64; 3], halo: f64) -> [i32; 3] {
     m
 }
 
+/// Particles searched per parallel task (see [`detect`]).
+const BLOCK: usize = 4096;
+
 /// Find every contact of `packing`.
 pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
     let tol = opts.tolerance;
@@ -229,77 +232,88 @@ pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
         c
     };
 
-    // Search from every particle into its own class and every smaller one.
+    // Search from every particle into its own class and every smaller one, in blocks of
+    // particles: one contact vector per block, not per particle (a vector per particle held
+    // four contacts of capacity for about two found, and dominated the peak memory).
     type Found = (Vec<Contact>, Vec<(usize, usize)>, usize);
-    let found: Vec<Found> = (0..n)
+    let found: Vec<Found> = (0..n.div_ceil(BLOCK))
         .into_par_iter()
-        .map(|i| {
+        .map(|blk| {
             let mut out = Vec::new();
             let mut same = Vec::new();
             let mut examined = 0;
-            let xi = wrapped[i];
-            for (k, t) in trees.iter().enumerate().take(class_of[i] + 1) {
-                let Some(tree) = &t.tree else { continue };
-                let q = radii[i] + t.r_max + tol;
-                if q < 0.0 {
-                    continue;
-                }
-                let hits = tree
-                    .query(&xi)
-                    .within::<SquaredEuclidean<f64>>(q * q)
-                    .unsorted()
-                    .execute();
-                examined += hits.len();
-                for h in hits {
-                    let site = t.sites[h.item as usize];
-                    let j = site.particle as usize;
-                    let own_class = k == class_of[i];
-                    // Each pair once: within a class keep i < j (or a positive self-image);
-                    // across classes the search runs from the larger class only.
-                    if own_class && (j < i || (j == i && site.image <= [0, 0, 0])) {
+            for i in blk * BLOCK..((blk + 1) * BLOCK).min(n) {
+                let xi = wrapped[i];
+                for (k, t) in trees.iter().enumerate().take(class_of[i] + 1) {
+                    let Some(tree) = &t.tree else { continue };
+                    let q = radii[i] + t.r_max + tol;
+                    if q < 0.0 {
                         continue;
                     }
-                    let d = shift(site.image);
-                    let xj = [
-                        wrapped[j][0] + d[0],
-                        wrapped[j][1] + d[1],
-                        wrapped[j][2] + d[2],
-                    ];
-                    let mut l = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
-                    let len = norm(l);
-                    let reach = radii[i] + radii[j];
-                    if len > reach + tol {
-                        continue;
+                    let hits = tree
+                        .query(&xi)
+                        .within::<SquaredEuclidean<f64>>(q * q)
+                        .unsorted()
+                        .execute();
+                    examined += hits.len();
+                    for h in hits {
+                        let site = t.sites[h.item as usize];
+                        let j = site.particle as usize;
+                        let own_class = k == class_of[i];
+                        // Each pair once: within a class keep i < j (or a positive self-image);
+                        // across classes the search runs from the larger class only.
+                        if own_class && (j < i || (j == i && site.image <= [0, 0, 0])) {
+                            continue;
+                        }
+                        let d = shift(site.image);
+                        let xj = [
+                            wrapped[j][0] + d[0],
+                            wrapped[j][1] + d[1],
+                            wrapped[j][2] + d[2],
+                        ];
+                        let mut l = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
+                        let len = norm(l);
+                        let reach = radii[i] + radii[j];
+                        if len > reach + tol {
+                            continue;
+                        }
+                        let (mut a, mut b, mut image) = (i, j, site.image);
+                        if j < i {
+                            // Orient from the lower index.
+                            (a, b) = (j, i);
+                            l = [-l[0], -l[1], -l[2]];
+                            image = [-image[0], -image[1], -image[2]];
+                        }
+                        if len == 0.0 {
+                            same.push((a, b));
+                            continue;
+                        }
+                        out.push(Contact {
+                            a,
+                            b,
+                            l,
+                            n: [l[0] / len, l[1] / len, l[2] / len],
+                            overlap: reach - len,
+                            image,
+                        });
                     }
-                    let (mut a, mut b, mut image) = (i, j, site.image);
-                    if j < i {
-                        // Orient from the lower index.
-                        (a, b) = (j, i);
-                        l = [-l[0], -l[1], -l[2]];
-                        image = [-image[0], -image[1], -image[2]];
-                    }
-                    if len == 0.0 {
-                        same.push((a, b));
-                        continue;
-                    }
-                    out.push(Contact {
-                        a,
-                        b,
-                        l,
-                        n: [l[0] / len, l[1] / len, l[2] / len],
-                        overlap: reach - len,
-                        image,
-                    });
                 }
             }
+            out.shrink_to_fit();
             (out, same, examined)
         })
         .collect();
+    drop(trees);
+    drop(frac);
+    drop(wrapped);
     let mut list: Vec<Contact> = Vec::with_capacity(found.iter().map(|f| f.0.len()).sum());
     let mut coincident = Vec::new();
     let mut candidates = 0;
+    // Each block is freed as soon as it is copied: the blocks are large enough to live in
+    // their own pages, so the copy does not hold the contacts twice.
     for (c, s, e) in found {
-        list.extend(c);
+        list.extend_from_slice(&c);
+        drop(c);
         coincident.extend(s);
         candidates += e;
     }

@@ -90,7 +90,7 @@ pub struct LocalCounts {
     pub ill_conditioned: usize,
 }
 
-fn outer_sum(dim: Dim, l: impl IntoIterator<Item = [f64; 3]>, scale: f64) -> Mat3 {
+pub(crate) fn outer_sum(dim: Dim, l: impl IntoIterator<Item = [f64; 3]>, scale: f64) -> Mat3 {
     let d = dim.n();
     let mut f = [[0.0; 3]; 3];
     for v in l {

@@ -9,9 +9,10 @@
 
 use super::assemble::{Acc, Layout, assemble};
 use super::best_fit::flexibility_terms;
-use super::fabric::LocalFabrics;
+use super::fabric::{self, LocalCounts, LocalFabrics, LocalPolicy, LocalStatus};
 use super::{Estimate, Network};
 use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 
 /// Which piece-wise form.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -69,4 +70,73 @@ pub fn piecewise(net: &Network, local: &LocalFabrics, form: PiecewiseForm) -> Es
         PiecewiseForm::EnergyConsistent => "piecewise_energy",
     };
     Estimate::from_flexibility(name, sums)
+}
+
+/// What [`piecewise_streamed`] saw of the local fabrics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LocalSummary {
+    /// Particles by the class of their local fabric.
+    pub counts: LocalCounts,
+    /// The largest condition number among the regular fabrics that entered (1 if none).
+    pub worst_regular_condition: f64,
+}
+
+/// The paper's form (eqn 32) without storing the local fabrics: the sum runs over particles,
+/// and each particle's fabric is built, inverted and used at once. The same estimate as
+/// [`piecewise`] with [`fabric::local`] (to rounding: the terms are added in another order),
+/// in the memory of the contact incidence instead of 184 bytes of fabric per particle.
+pub fn piecewise_streamed(net: &Network, policy: LocalPolicy) -> (Estimate, LocalSummary) {
+    let (offsets, idx) = fabric::incidence(net.n_particles, net.contacts);
+    let classes: [AtomicUsize; 4] = Default::default();
+    // Conditions are at least 1, and the bit patterns of positive floats order as integers.
+    let worst = AtomicU64::new(1f64.to_bits());
+    let sums = assemble(
+        net.dim,
+        Layout::Flexibility,
+        net.n_particles,
+        1.0 / net.volume,
+        |a, acc: &mut Acc| {
+            let mine = &idx[offsets[a]..offsets[a + 1]];
+            let f = fabric::outer_sum(
+                net.dim,
+                mine.iter().map(|&c| net.contacts[c].l),
+                1.0 / (2.0 * net.local_volume[a]),
+            );
+            let fab = fabric::invert(net.dim, f, policy);
+            let class = match fab.status {
+                LocalStatus::Regular => 0,
+                LocalStatus::NoContacts => 1,
+                LocalStatus::Singular => 2,
+                LocalStatus::IllConditioned => 3,
+            };
+            classes[class].fetch_add(1, Ordering::Relaxed);
+            let included = match fab.status {
+                LocalStatus::Regular => {
+                    worst.fetch_max(fab.condition.to_bits(), Ordering::Relaxed);
+                    true
+                }
+                LocalStatus::NoContacts => false,
+                _ => policy != LocalPolicy::Exclude,
+            };
+            if included {
+                for &c in mine {
+                    flexibility_terms(net, c, &fab.a, 0.5, acc);
+                }
+            }
+        },
+    );
+    let [regular, no_contacts, singular, ill_conditioned] =
+        classes.map(|c| c.load(Ordering::Relaxed));
+    (
+        Estimate::from_flexibility("piecewise", sums),
+        LocalSummary {
+            counts: LocalCounts {
+                regular,
+                no_contacts,
+                singular,
+                ill_conditioned,
+            },
+            worst_regular_condition: f64::from_bits(worst.load(Ordering::Relaxed)),
+        },
+    )
 }

@@ -344,7 +344,11 @@ fn parse_chunk(chunk: &[u8], columns: &[String], out: &mut [f64]) -> ChunkResult
     let ncol = columns.len();
     // Every line of a block ends in `\n` (see `LineReader::read_block`).
     let body = chunk.strip_suffix(b"\n").unwrap_or(chunk);
-    for (k, (line, row)) in body.split(|b| *b == b'\n').zip(out.chunks_mut(ncol)).enumerate() {
+    for (k, (line, row)) in body
+        .split(|b| *b == b'\n')
+        .zip(out.chunks_mut(ncol))
+        .enumerate()
+    {
         let mut n = 0;
         for tok in line
             .split(|b| b.is_ascii_whitespace())

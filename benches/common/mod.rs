@@ -1,0 +1,181 @@
+//! What the benches time, in one place: the packings (the frictional LAMMPS fixture, 2000
+//! spheres, tiled `k³` times), the bench sizes, and each stage of a run as a function. The
+//! benches call these; `tests/benches_smoke.rs` calls the same functions on the untiled
+//! fixture and checks their results, so a bench cannot silently time something broken.
+//!
+//! Sizes: `GRANMOD_BENCH_SIZES` is a comma-separated list of `1e4`, `1e5`, `1e6` (the tilings
+//! 2³, 4³, 8³: 16 000, 128 000 and 1 024 000 spheres); the default `1e4` keeps `cargo bench`
+//! short. `GRANMOD_BENCH_SIZES=1e4,1e5,1e6 cargo bench` runs them all.
+
+#![allow(dead_code)] // each bench uses a part
+
+use granmod::contact::law::Tangential;
+use granmod::contact::{ContactLaw, Contacts, DetectOptions, detect};
+use granmod::estimate::fabric::{self, LocalPolicy};
+use granmod::estimate::piecewise::{PiecewiseForm, piecewise, piecewise_streamed};
+use granmod::estimate::{Estimate, Network, best_fit::best_fit, voigt::voigt};
+use granmod::io::{FrameSelection, ReadOptions, read_packing};
+use granmod::volume::{VolumeMethod, Volumes, volumes};
+use granmod::{Packing, Result};
+use std::path::{Path, PathBuf};
+
+/// Spheres in the fixture.
+pub const BASE: usize = 2000;
+
+/// The fixture's law (LAMMPS gran/hooke/history, `in.lmp`: kn 1e5, kt = 2/7 kn).
+pub fn law() -> ContactLaw {
+    ContactLaw::Linear {
+        kn: 1e5,
+        ks: Tangential::Ratio(2.0 / 7.0),
+    }
+}
+
+/// The frictional fixture, 2000 spheres.
+pub fn fixture() -> Result<Packing> {
+    read_packing(
+        &fixture_path(),
+        FrameSelection::Last,
+        &ReadOptions::default(),
+    )
+}
+
+/// Where the fixture is.
+pub fn fixture_path() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/lmp_hooke_history/packing.dump.gz")
+}
+
+/// The tile counts `k` (packings of `2000 k³` spheres) named by `GRANMOD_BENCH_SIZES`.
+pub fn tilings() -> Vec<usize> {
+    tilings_from(std::env::var("GRANMOD_BENCH_SIZES").ok().as_deref())
+}
+
+/// The tile counts for a size list such as `1e4,1e6` (`None`: the default, `1e4`).
+pub fn tilings_from(spec: Option<&str>) -> Vec<usize> {
+    spec.unwrap_or("1e4")
+        .split(',')
+        .filter_map(|s| match s.trim() {
+            "1e4" => Some(2),
+            "1e5" => Some(4),
+            "1e6" => Some(8),
+            "" => None,
+            other => {
+                eprintln!("GRANMOD_BENCH_SIZES: `{other}` ignored (expected 1e4, 1e5, 1e6)");
+                None
+            }
+        })
+        .collect()
+}
+
+/// The fixture tiled `k³` times.
+pub fn tiled(base: &Packing, k: usize) -> Result<Packing> {
+    granmod::tile::tile(base, [k, k, k])
+}
+
+/// Write `p` as a plain-text dump in a fresh temporary directory (deleted when the returned
+/// guard drops) and return its path and size in bytes.
+pub fn write_dump(p: &Packing) -> Result<(tempfile::TempDir, PathBuf, u64)> {
+    let io = |e: std::io::Error| granmod::Error::Io {
+        file: std::env::temp_dir(),
+        source: e,
+    };
+    let dir = tempfile::tempdir().map_err(io)?;
+    let path = dir.path().join("packing.dump");
+    granmod::io::write::write_file(&path, |w| granmod::io::write::write_dump(w, p, &[]))?;
+    let size = std::fs::metadata(&path).map_err(io)?.len();
+    Ok((dir, path, size))
+}
+
+/// Stage: parse a dump.
+pub fn parse(path: &Path) -> Result<Packing> {
+    read_packing(path, FrameSelection::Last, &ReadOptions::default())
+}
+
+/// Stage: contact detection.
+pub fn contacts(p: &Packing) -> Result<Contacts> {
+    detect(p, &DetectOptions::default())
+}
+
+/// Stage: volumes.
+pub fn vols(p: &Packing) -> Result<Volumes> {
+    volumes(p, VolumeMethod::Cell)
+}
+
+/// The inputs every estimate needs, owned.
+pub struct Input {
+    pub contacts: Contacts,
+    pub volumes: Volumes,
+    pub kn: Vec<f64>,
+    pub ks: Vec<f64>,
+    pub n_particles: usize,
+    pub dim: granmod::Dim,
+}
+
+impl Input {
+    /// Contacts, volumes and stiffnesses of `p`.
+    pub fn new(p: &Packing) -> Result<Input> {
+        let contacts = contacts(p)?;
+        let volumes = vols(p)?;
+        let s = law().stiffness(p, &contacts)?;
+        Ok(Input {
+            contacts,
+            volumes,
+            kn: s.kn,
+            ks: s.ks,
+            n_particles: p.len(),
+            dim: p.dim(),
+        })
+    }
+
+    /// The estimates' view.
+    pub fn network(&self) -> Network<'_> {
+        Network {
+            dim: self.dim,
+            volume: self.volumes.total,
+            n_particles: self.n_particles,
+            contacts: &self.contacts.list,
+            kn: &self.kn,
+            ks: &self.ks,
+            local_volume: &self.volumes.local,
+        }
+    }
+}
+
+/// Stage: Voigt.
+pub fn stage_voigt(net: &Network) -> Estimate {
+    voigt(net)
+}
+
+/// Stage: global fabric and best fit.
+pub fn stage_best_fit(net: &Network) -> Result<Estimate> {
+    Ok(best_fit(net, &fabric::global(net)?))
+}
+
+/// Stage: local fabrics and piece-wise (paper form), as `analyze` runs it.
+pub fn stage_piecewise(net: &Network) -> Estimate {
+    piecewise_streamed(net, LocalPolicy::PseudoInverse).0
+}
+
+/// The piece-wise estimate from stored local fabrics (the energy-consistent form needs them).
+pub fn stage_piecewise_stored(net: &Network) -> Estimate {
+    let local = fabric::local(net, LocalPolicy::PseudoInverse);
+    piecewise(net, &local, PiecewiseForm::Paper)
+}
+
+/// End to end: read the dump, find the contacts, run Voigt, best fit and piece-wise through
+/// the library's entry point.
+pub fn end_to_end(path: &Path) -> Result<granmod::analysis::Analysis> {
+    let p = parse(path)?;
+    let c = contacts(&p)?;
+    let opts = granmod::analysis::AnalysisOptions {
+        law: law(),
+        estimates: "voigt,best-fit,piecewise".parse()?,
+        local_policy: LocalPolicy::PseudoInverse,
+        volume: VolumeMethod::Cell,
+        remove_rattlers: false,
+        rattler_min: None,
+        network: Default::default(),
+        prestress: false,
+        contact_forces: None,
+    };
+    granmod::analysis::analyze(&p, &c, &opts)
+}
