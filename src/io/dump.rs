@@ -193,7 +193,9 @@ pub fn to_packing(raw: &RawFrame, opts: &ReadOptions, file: &Path) -> Result<Pac
     let mut positions = Vec::with_capacity(n);
     let mut radii = Vec::with_capacity(n);
     let mut images = img.map(|_| Vec::with_capacity(n));
-    let mut seen: HashMap<u64, usize> = HashMap::with_capacity(n);
+    // Duplicate ids: a fast hasher (the default SipHash took 5% of a 10^6-sphere run).
+    let mut seen: HashMap<u64, usize, foldhash::fast::FixedState> =
+        HashMap::with_capacity_and_hasher(n, foldhash::fast::FixedState::default());
     let integer = |v: f64, name: &str, line: usize, max: f64| -> Result<f64> {
         if v.fract() != 0.0 || v.abs() > max {
             Err(err(
