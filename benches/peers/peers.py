@@ -1,5 +1,5 @@
 """Contact detection and the Voigt sum with the tools users reach for today, timed on the same
-dump as granmod: scipy's cKDTree (periodic `boxsize`), freud's AABBQuery and LinkCell, and a
+dump as granmod: scipy's cKDTree (periodic `boxsize`), freud's AABBQuery, and a
 numpy einsum for the tensor sum. Called by run.sh with the dump and granmod's release example
 `large_pipeline`, whose stage times (contacts, voigt) are the granmod side.
 
@@ -59,14 +59,11 @@ def ckdtree(x, r, box):
     return exact(x, r, box, pairs[:, 0], pairs[:, 1])
 
 
-def freud_query(kind, x, r, box):
+def freud_query(x, r, box):
     fbox = freud.box.Box(*box)
     pts = (x - box / 2).astype(np.float32)
     rmax = 2 * r.max() + 1e-6  # freud works in float32: a margin, then the float64 test
-    if kind == "aabb":
-        nq = freud.locality.AABBQuery(fbox, pts)
-    else:
-        nq = freud.locality.LinkCell(fbox, pts, cell_width=rmax)
+    nq = freud.locality.AABBQuery(fbox, pts)
     nl = nq.query(pts, dict(r_max=rmax, exclude_ii=True)).toNeighborList()
     return exact(x, r, box, nl.query_point_indices.astype(np.int64), nl.point_indices.astype(np.int64))
 
@@ -84,7 +81,7 @@ def granmod(example, dump):
     runs = []
     for _ in range(REPEAT):
         out = subprocess.run([example, dump], check=True, capture_output=True, text=True).stdout
-        stage = {m[0]: (float(m[1]), m[2]) for m in re.findall(r"^(\w+)\s+([\d.]+) s .*?  (.*)$", out, re.M)}
+        stage = {m[0]: (float(m[1]), m[2]) for m in re.findall(r"^(\w+)\s+([\d.]+) s\s+peak RSS.*?B/particle\)\s*(.*)$", out, re.M)}
         runs.append(stage)
     return {
         "contacts_s": statistics.median(s["contacts"][0] for s in runs),
@@ -104,8 +101,7 @@ def main():
     counts = {}
     for name, fn in [
         ("scipy cKDTree (boxsize)", lambda: ckdtree(x, r, box)),
-        ("freud AABBQuery", lambda: freud_query("aabb", x, r, box)),
-        ("freud LinkCell", lambda: freud_query("cell", x, r, box)),
+        ("freud AABBQuery", lambda: freud_query(x, r, box)),
     ]:
         t, (i, j, l) = median_time(fn)
         counts[name] = len(i)

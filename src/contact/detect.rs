@@ -222,15 +222,19 @@ pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
     {
         return Err(Error::Invalid("the kd-tree could not be built".into()));
     }
-    let class_of: Vec<usize> = {
+    // At most 65 classes (see `radius_classes`): a byte each.
+    let class_of: Vec<u8> = {
         let mut c = vec![0; n];
         for (k, members) in classes.iter().enumerate() {
             for &i in members {
-                c[i] = k;
+                c[i] = k as u8;
             }
         }
         c
     };
+    // Only the search is left: free what built the trees (8 + 24 bytes per particle).
+    drop(classes);
+    drop(frac);
 
     // Search from every particle into its own class and every smaller one, in blocks of
     // particles: one contact vector per block, not per particle (a vector per particle held
@@ -244,7 +248,7 @@ pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
             let mut examined = 0;
             for i in blk * BLOCK..((blk + 1) * BLOCK).min(n) {
                 let xi = wrapped[i];
-                for (k, t) in trees.iter().enumerate().take(class_of[i] + 1) {
+                for (k, t) in trees.iter().enumerate().take(usize::from(class_of[i]) + 1) {
                     let Some(tree) = &t.tree else { continue };
                     let q = radii[i] + t.r_max + tol;
                     if q < 0.0 {
@@ -259,7 +263,7 @@ pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
                     for h in hits {
                         let site = t.sites[h.item as usize];
                         let j = site.particle as usize;
-                        let own_class = k == class_of[i];
+                        let own_class = k == usize::from(class_of[i]);
                         // Each pair once: within a class keep i < j (or a positive self-image);
                         // across classes the search runs from the larger class only.
                         if own_class && (j < i || (j == i && site.image <= [0, 0, 0])) {
@@ -304,7 +308,6 @@ pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
         })
         .collect();
     drop(trees);
-    drop(frac);
     drop(wrapped);
     let mut list: Vec<Contact> = Vec::with_capacity(found.iter().map(|f| f.0.len()).sum());
     let mut coincident = Vec::new();
