@@ -39,7 +39,7 @@ struct Table {
 impl Table {
     fn row(&mut self, stage: &str, extra: &str) {
         let s = self.t.elapsed().as_secs_f64();
-        if stage != "parse" && stage != "tile" {
+        if !["tile", "write", "parse"].contains(&stage) {
             self.after_parse += s;
         }
         let rss = peak_rss_bytes();
