@@ -7,12 +7,13 @@ use crate::contact::{ContactLaw, Contacts, Coordination, RattlerCriterion, Stiff
 use crate::error::{Error, Result};
 use crate::estimate::fabric::{self, Fabric, LocalCounts, LocalPolicy};
 use crate::estimate::network::{NetworkOptions, NetworkReport, network};
-use crate::estimate::piecewise::{PiecewiseForm, piecewise};
+use crate::estimate::piecewise::{PiecewiseForm, piecewise, piecewise_streamed};
 use crate::estimate::{Estimate, Network, best_fit::best_fit, voigt::voigt};
 use crate::packing::{Packing, Stats};
 use crate::tensor::Isotropic;
 use crate::volume::{VolumeMethod, Volumes, volumes};
 use serde::Serialize;
+use std::borrow::Cow;
 use std::time::Instant;
 
 /// Which estimates to compute.
@@ -270,8 +271,10 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
         None => RattlerCriterion::default_for(packing.dim(), frictional),
     };
     let coordination = Coordination::new(contacts, criterion);
-    // Without rattlers: keep the contacts (and their stiffnesses) between non-rattlers.
-    let (kept, kn, ks): (Vec<_>, Vec<f64>, Vec<f64>) = if opts.remove_rattlers {
+    lap("coordination", &mut timings);
+    // Without rattlers: keep the contacts (and their stiffnesses) between non-rattlers; with
+    // them, borrow the list (a copy is 90 bytes per contact, the largest array of a run).
+    let (kept, kn, ks): (Cow<[_]>, Vec<f64>, Vec<f64>) = if opts.remove_rattlers {
         let mut kept = Vec::new();
         let (mut kn2, mut ks2) = (Vec::new(), Vec::new());
         for (k, c) in contacts.list.iter().enumerate() {
@@ -286,9 +289,9 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
             coordination.rattlers,
             contacts.len() - kept.len()
         ));
-        (kept, kn2, ks2)
+        (Cow::Owned(kept), kn2, ks2)
     } else {
-        (contacts.list.clone(), kn, ks)
+        (Cow::Borrowed(&contacts.list), kn, ks)
     };
     let net = Network {
         dim: packing.dim(),
@@ -332,10 +335,40 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
     let mut kept_local = None;
     let wants_piecewise = opts.estimates.piecewise || opts.estimates.piecewise_energy;
     if wants_piecewise || opts.keep_particle_data {
-        let local = fabric::local(&net, opts.local_policy);
-        work.local_fabrics = local.fabrics.len();
-        lap("local_fabrics", &mut timings);
-        let c = local.counts;
+        // The paper's form alone needs no stored local fabrics (each is built, used and
+        // dropped); the energy-consistent form needs both ends' fabrics of every contact, and
+        // per-particle output keeps them.
+        let (c, worst) = if opts.estimates.piecewise_energy || opts.keep_particle_data {
+            let local = fabric::local(&net, opts.local_policy);
+            work.local_fabrics = local.fabrics.len();
+            lap("local_fabrics", &mut timings);
+            if opts.estimates.piecewise {
+                estimates.push(piecewise(&net, &local, PiecewiseForm::Paper));
+                lap("piecewise", &mut timings);
+            }
+            if opts.estimates.piecewise_energy {
+                estimates.push(piecewise(&net, &local, PiecewiseForm::EnergyConsistent));
+                lap("piecewise_energy", &mut timings);
+            }
+            let worst = local
+                .fabrics
+                .iter()
+                .zip(&local.included)
+                .filter(|(f, inc)| **inc && f.status == fabric::LocalStatus::Regular)
+                .map(|(f, _)| f.condition)
+                .fold(1.0, f64::max);
+            let c = local.counts;
+            if opts.keep_particle_data {
+                kept_local = Some(local);
+            }
+            (c, worst)
+        } else {
+            let (e, summary) = piecewise_streamed(&net, opts.local_policy);
+            work.local_fabrics = net.n_particles;
+            estimates.push(e);
+            lap("piecewise", &mut timings);
+            (summary.counts, summary.worst_regular_condition)
+        };
         local_counts = Some(c);
         if c.singular + c.ill_conditioned > 0 {
             notes.push(format!(
@@ -347,29 +380,11 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
                 c.no_contacts
             ));
         }
-        let worst = local
-            .fabrics
-            .iter()
-            .zip(&local.included)
-            .filter(|(f, inc)| **inc && f.status == fabric::LocalStatus::Regular)
-            .map(|(f, _)| f.condition)
-            .fold(1.0, f64::max);
         if worst > 1e3 && wants_piecewise {
             notes.push(format!(
                 "the worst invertible local fabric in the piece-wise estimate has condition number {worst:.3e}: such particles (usually rattlers resting on a few nearly coplanar contacts) dominate the piece-wise flexibility{}",
                 if opts.remove_rattlers { "" } else { "; --remove-rattlers (with a stricter --rattler-min) leaves such particles out" }
             ));
-        }
-        if opts.estimates.piecewise {
-            estimates.push(piecewise(&net, &local, PiecewiseForm::Paper));
-            lap("piecewise", &mut timings);
-        }
-        if opts.estimates.piecewise_energy {
-            estimates.push(piecewise(&net, &local, PiecewiseForm::EnergyConsistent));
-            lap("piecewise_energy", &mut timings);
-        }
-        if opts.keep_particle_data {
-            kept_local = Some(local);
         }
     }
     let run_network = match opts.estimates.network {
@@ -570,7 +585,7 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
         }
     }
     let particle_data = kept_local.map(|local| ParticleData {
-        contacts: kept.clone(),
+        contacts: kept.to_vec(),
         local,
         fluctuations,
     });

@@ -211,7 +211,9 @@ pub fn to_packing(raw: &RawFrame, opts: &ReadOptions, file: &Path) -> Result<Pac
     let mut positions = Vec::with_capacity(n);
     let mut radii = Vec::with_capacity(n);
     let mut images = img.map(|_| Vec::with_capacity(n));
-    let mut seen: HashMap<u64, usize> = HashMap::with_capacity(n);
+    // Duplicate ids: a fast hasher (the default SipHash took 5% of a 10^6-sphere run).
+    let mut seen: HashMap<u64, usize, foldhash::fast::FixedState> =
+        HashMap::with_capacity_and_hasher(n, foldhash::fast::FixedState::default());
     let integer = |v: f64, name: &str, line: usize, max: f64| -> Result<f64> {
         if v.fract() != 0.0 || v.abs() > max {
             Err(err(
@@ -435,9 +437,12 @@ impl DumpReader {
                     },
                 ));
             };
+            drop(spare);
             let mut h = h;
             h.row_digits = frame::first_row_digits(&block);
             let data = frame::parse_block(&self.lines, &h, &block)?;
+            // The text is not needed once parsed: free it before the packing is built.
+            drop(block);
             let raw = RawFrame { header: h, data };
             return Ok((self.index - 1, to_packing(&raw, opts, self.lines.path())?));
         }
@@ -445,7 +450,9 @@ impl DumpReader {
         loop {
             let index = self.index;
             if sel.wants(index) {
-                return match self.next_raw()? {
+                let raw = self.next_raw()?;
+                self.block = Vec::new(); // the parsed frame's text
+                return match raw {
                     Some(raw) => Ok((index, to_packing(&raw, opts, &path)?)),
                     None => break,
                 };
