@@ -353,3 +353,252 @@ fn polydispersity_one_to_twenty() {
     // The volumes add up whatever the sizes.
     assert!((a.volumes.local.iter().sum::<f64>() / a.volumes.total - 1.0).abs() < 1e-12);
 }
+
+fn find<'a>(a: &'a granmod::analysis::Analysis, name: &str) -> &'a granmod::estimate::Estimate {
+    a.estimates.iter().find(|e| e.name == name).unwrap()
+}
+
+/// `‖x - y‖ / ‖y‖` of the symmetric stiffness matrices.
+fn rel(x: &granmod::estimate::Estimate, y: &granmod::estimate::Estimate) -> f64 {
+    (&x.stiffness.vd - &y.stiffness.vd).norm_l2() / y.stiffness.vd.norm_l2().max(1e-300)
+}
+
+#[test]
+fn a_rattler_is_flagged_and_carries_no_load_in_the_network() {
+    // The loose particle with a single contact is a rattler under any criterion (a frictional
+    // law needs 2 contacts). In the exact network response it carries no load: it follows its
+    // neighbour, so leaving it out (or its contact) changes the network stiffness by rounding
+    // only, while Voigt loses exactly that contact's term l K l / V.
+    let p = lattice_with_loose_particle(1);
+    let c = detect(&p, &DetectOptions::default()).unwrap();
+    let base = analyze(&p, &c, &opts(0.4, LocalPolicy::default())).unwrap();
+    assert_eq!(base.coordination.rattlers, 1);
+    assert!(base.coordination.rattler[0]);
+    let mut o = opts(0.4, LocalPolicy::default());
+    o.remove_rattlers = true;
+    let cut = analyze(&p, &c, &o).unwrap();
+    assert_eq!(
+        cut.contacts,
+        c.len() - 1,
+        "the rattler's one contact is left out"
+    );
+    assert!(
+        cut.notes.iter().any(|n| n.contains("rattlers")),
+        "{:?}",
+        cut.notes
+    );
+    let d = rel(find(&cut, "network"), find(&base, "network"));
+    assert!(d < 1e-10, "network moved by {d:e} without the rattler");
+    // Voigt: the difference is the rattler's contact alone, kn n⊗n⊗n⊗n |l|² / V plus the
+    // tangential part; its xxxx component is kn l_x² n_x² / V (the contact lies along x).
+    let k = c.list.iter().find(|k| k.a == 0 || k.b == 0).unwrap();
+    let dv = find(&base, "voigt").raw.get(0, 0, 0, 0) - find(&cut, "voigt").raw.get(0, 0, 0, 0);
+    let expect = 1e5 * k.l[0] * k.l[0] * k.n[0] * k.n[0] / 64.0;
+    assert!((dv - expect).abs() < 1e-9 * expect, "{dv} vs {expect}");
+}
+
+#[test]
+fn ks_over_kn_of_1e_minus_12_and_1e3() {
+    let p = common::random_packing(
+        5,
+        400,
+        Dim::Three,
+        [common::edge_for(400, Dim::Three, 1.0); 3],
+        (0.55, 0.7),
+    );
+    let c = detect(&p, &DetectOptions::default()).unwrap();
+    let run = |r: f64| analyze(&p, &c, &opts(r, LocalPolicy::default())).unwrap();
+    // 1e-12 is the Ks -> 0 limit to about that ratio (times the condition of the limit),
+    // measured against the Voigt stiffness: the piece-wise estimate of this isotropic packing
+    // goes to zero with Ks (each particle's flexibility is dominated by 1/Ks), so its own norm
+    // is no scale.
+    let zero = run(0.0);
+    let tiny = run(1e-12);
+    all_finite(&tiny);
+    let scale = find(&zero, "voigt").stiffness.vd.norm_l2();
+    for name in [
+        "voigt",
+        "best_fit",
+        "piecewise",
+        "piecewise_energy",
+        "network",
+    ] {
+        let (x, y) = (find(&tiny, name), find(&zero, name));
+        let d = (&x.stiffness.vd - &y.stiffness.vd).norm_l2() / scale;
+        assert!(
+            d < 1e-6,
+            "{name}: Ks/Kn = 1e-12 is {d:e} of Voigt away from Ks = 0"
+        );
+    }
+    // 1e3: Voigt (eqn 26) is linear in the contact stiffness, C(ks) = C(0) + ks/kn (C(kn) - C(0));
+    // the exact network response stays below it (minimum potential energy).
+    let one = run(1.0);
+    let big = run(1e3);
+    all_finite(&big);
+    let v = |a: &granmod::analysis::Analysis| find(a, "voigt").stiffness.vd.clone();
+    let lin = &v(&zero) + (&v(&one) - &v(&zero)) * faer::Scale(1e3);
+    let d = (&v(&big) - &lin).norm_l2() / lin.norm_l2();
+    assert!(d < 1e-12, "Voigt is not linear in ks: {d:e}");
+    let net = big
+        .below_voigt
+        .iter()
+        .find(|(n, _)| n == "network")
+        .unwrap()
+        .1;
+    assert!(net > -1e-9, "network above Voigt at Ks/Kn = 1e3: {net:e}");
+    for e in &big.estimates {
+        assert!(
+            e.moduli.shear > 0.0 && e.moduli.bulk > 0.0,
+            "{}: {:?}",
+            e.name,
+            e.moduli
+        );
+    }
+}
+
+#[test]
+fn a_particle_touching_its_own_image_in_a_thin_cell() {
+    // One sphere in a periodic cell 0.9 diameters thick: its only contact is with its own image,
+    // l = (0, 0, 0.9). Voigt C_zzzz = kn l_z² / V exactly. Translating the sphere moves its
+    // image with it, so the normal stretch cannot relax; but a rotation ω slides the two touching
+    // surfaces past each other by 2r ω × n, any tangential vector, and so relaxes the tangential
+    // spring entirely: the network response is Voigt with normal springs only.
+    let cell = Cell::orthogonal([0.0; 3], [6.0, 6.0, 0.9], [true; 3], Dim::Three);
+    let p = Packing::new(cell, vec![[1.0, 1.0, 0.2]], vec![0.5]);
+    let c = detect(&p, &DetectOptions::default()).unwrap();
+    let mut o = opts(0.4, LocalPolicy::default());
+    o.estimates = common::paper_estimates(true);
+    o.estimates.best_fit = false; // one direction of contact: the fabric is singular
+    let a = analyze(&p, &c, &o).unwrap();
+    all_finite(&a);
+    let cz = find(&a, "voigt").raw.get(2, 2, 2, 2);
+    let expect = 1e5 * 0.81 / (6.0 * 6.0 * 0.9);
+    assert!((cz - expect).abs() < 1e-12 * expect, "{cz} vs {expect}");
+    let normal_only = analyze(&p, &c, &{
+        let mut q = o.clone();
+        q.law = granmod::contact::ContactLaw::Linear {
+            kn: 1e5,
+            ks: granmod::contact::law::Tangential::Ratio(0.0),
+        };
+        q
+    })
+    .unwrap();
+    let d = rel(find(&a, "network"), find(&normal_only, "voigt"));
+    assert!(
+        d < 1e-9,
+        "network differs from normal-spring Voigt by {d:e}"
+    );
+    assert!(
+        rel(find(&a, "network"), find(&a, "voigt")) > 0.1,
+        "the rotation relaxes shear"
+    );
+}
+
+#[test]
+fn a_single_particle_has_no_stiffness_and_says_so() {
+    let cell = Cell::orthogonal([0.0; 3], [10.0; 3], [true; 3], Dim::Three);
+    let p = Packing::new(cell, vec![[1.0, 1.0, 1.0]], vec![0.5]);
+    let c = detect(&p, &DetectOptions::default()).unwrap();
+    assert!(c.is_empty());
+    let a = analyze(&p, &c, &opts(0.4, LocalPolicy::default())).unwrap();
+    assert_eq!((a.contacts, a.coordination.rattlers), (0, 1));
+    assert!(
+        a.notes.iter().any(|n| n.contains("no contacts")),
+        "{:?}",
+        a.notes
+    );
+    for e in &a.estimates {
+        assert!(
+            e.stiffness.vd.norm_l2() == 0.0,
+            "{}: a lone sphere resists nothing",
+            e.name
+        );
+    }
+}
+
+#[test]
+fn branch_vectors_at_an_offset_of_a_million_with_millimetre_radii() {
+    // Spheres of radius 1e-3 in a periodic cell whose origin is at 1e6. The stored coordinates
+    // carry their own rounding (ulp(1e6) = 1.2e-10, 6e-8 of |l| = 2e-3); the branch vectors must
+    // lose nothing beyond it: each equals the exact difference of the stored coordinates plus
+    // the image shift, to 1e-9 relative, across the periodic faces too.
+    let r = 1e-3;
+    let off = 1e6;
+    let edge = 16.0 * r;
+    let base = common::random_packing(3, 300, Dim::Three, [edge; 3], (r, r));
+    let mut p = base.clone();
+    p.cell.origin = [off; 3];
+    p.positions = base.positions.iter().map(|x| x.map(|v| v + off)).collect();
+    let c = detect(&p, &DetectOptions::default()).unwrap();
+    let c0 = detect(&base, &DetectOptions::default()).unwrap();
+    assert!(c.len() > 100);
+    let mut crossing = 0;
+    for k in &c.list {
+        let (xa, xb) = (p.positions[k.a], p.positions[k.b]);
+        if k.image != [0; 3] {
+            crossing += 1;
+        }
+        for i in 0..3 {
+            // Sterbenz: xb - xa is exact for floats this close; the image shift is a multiple
+            // of the (exactly representable) edge.
+            let exact = (xb[i] - xa[i]) + k.image[i] as f64 * edge;
+            assert!(
+                (k.l[i] - exact).abs() <= 1e-9 * k.length(),
+                "component {i}: {} vs {exact}",
+                k.l[i]
+            );
+        }
+    }
+    assert!(crossing > 0, "some contacts cross the periodic faces");
+    // Against the packing at the origin: the same contacts, each branch vector component
+    // within the coordinates' own rounding: half an ulp(1e6) = 5.8e-11 for each of the two
+    // stored coordinates.
+    let ulp = 1e6f64.next_up() - 1e6;
+    assert_eq!(c.len(), c0.len());
+    for (x, y) in c.list.iter().zip(&c0.list) {
+        assert_eq!((x.a, x.b, x.image), (y.a, y.b, y.image));
+        for i in 0..3 {
+            assert!((x.l[i] - y.l[i]).abs() <= ulp, "{} vs {}", x.l[i], y.l[i]);
+        }
+    }
+}
+
+#[test]
+fn hertz_moduli_scale_as_dimensional_analysis_says() {
+    // Hertz (LAMMPS): kn = 3/2 Kn sqrt(r* δ) with Kn a force per area. Lengths × s make every
+    // contact's kn × s, and C = (1/V) Σ l K l × s · s² / s^d: unchanged in 3D, × s in 2D.
+    for dim in [Dim::Three, Dim::Two] {
+        let l = common::edge_for(300, dim, 1.0);
+        let p = common::random_packing(43, 300, dim, [l; 3], (0.5, 0.7));
+        let mut o = opts(0.4, LocalPolicy::default());
+        o.law = granmod::contact::ContactLaw::HertzLammps { kn: 1e6, kt: 4e5 };
+        let run = |q: &Packing| {
+            let c = detect(q, &DetectOptions::default()).unwrap();
+            analyze(q, &c, &o).unwrap()
+        };
+        let base = run(&p);
+        for s in [1e-9, 1e3] {
+            let a = run(&scaled(&p, s));
+            assert_eq!(a.contacts, base.contacts);
+            let expect = if dim == Dim::Three { 1.0 } else { s };
+            assert!(
+                (a.kn.mean / (base.kn.mean * s) - 1.0).abs() < 1e-12,
+                "kn scales as s"
+            );
+            let v = base.estimates[0].moduli;
+            for (e, f) in base.estimates.iter().zip(&a.estimates) {
+                for (x, y, scale) in [
+                    (e.moduli.bulk, f.moduli.bulk, v.bulk),
+                    (e.moduli.shear, f.moduli.shear, v.shear),
+                ] {
+                    let d = (y - x * expect).abs() / (scale * expect);
+                    assert!(
+                        d < 1e-9,
+                        "{dim:?} {} at s = {s}: off by {d:e} of Voigt",
+                        e.name
+                    );
+                }
+            }
+        }
+    }
+}

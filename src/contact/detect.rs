@@ -161,6 +161,21 @@ pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
         })
         .collect();
     let frac: Vec<[f64; 3]> = wrapped.iter().map(|w| geom.to_fractional(*w)).collect();
+    // Work relative to the cell origin: far from the origin (coordinates of 1e6 with radii of
+    // 1e-3) adding an image shift to an absolute coordinate would round the branch vector to
+    // the coordinate's ulp; relative to the origin the subtraction is exact (Sterbenz) and
+    // the shifts keep the branch vectors to the coordinates' own precision.
+    let o = cell.origin;
+    let wrapped: Vec<[f64; 3]> = wrapped
+        .iter()
+        .map(|w| {
+            let mut r = [w[0] - o[0], w[1] - o[1], w[2] - o[2]];
+            if packing.dim() == Dim::Two {
+                r[2] = 0.0;
+            }
+            r
+        })
+        .collect();
     let radii = &packing.radii;
     let r_max_all = radii.iter().copied().fold(0.0, f64::max);
     let widths = cell.widths();

@@ -353,6 +353,20 @@ impl DumpReader {
         })
     }
 
+    /// Read a dump (plain or gzip) from any source, such as bytes in memory; `name` stands
+    /// for the file in error messages.
+    pub fn from_reader(
+        source: impl std::io::BufRead + Send + 'static,
+        name: &Path,
+    ) -> Result<DumpReader> {
+        Ok(DumpReader {
+            lines: LineReader::new(super::lines::maybe_gz(source, name)?, name),
+            block: Vec::new(),
+            index: 0,
+            previous_count: None,
+        })
+    }
+
     /// The file being read.
     pub fn path(&self) -> &Path {
         self.lines.path()

@@ -9,19 +9,30 @@ use std::path::{Path, PathBuf};
 
 /// Open a file for reading, decompressing it transparently if it is gzip.
 pub fn open_maybe_gz(path: &Path) -> Result<Box<dyn BufRead + Send>> {
-    let io_err = |source| Error::Io {
+    let file = File::open(path).map_err(|source| Error::Io {
         file: path.to_path_buf(),
         source,
-    };
-    let mut file = BufReader::with_capacity(1 << 20, File::open(path).map_err(io_err)?);
-    let head = file.fill_buf().map_err(io_err)?;
+    })?;
+    maybe_gz(BufReader::with_capacity(1 << 20, file), path)
+}
+
+/// Wrap an already open source, decompressing it transparently if it starts with the gzip
+/// magic bytes; `path` names it in errors.
+pub fn maybe_gz(
+    mut source: impl BufRead + Send + 'static,
+    path: &Path,
+) -> Result<Box<dyn BufRead + Send>> {
+    let head = source.fill_buf().map_err(|source| Error::Io {
+        file: path.to_path_buf(),
+        source,
+    })?;
     if head.len() >= 2 && head[0] == 0x1f && head[1] == 0x8b {
         Ok(Box::new(BufReader::with_capacity(
             1 << 20,
-            MultiGzDecoder::new(file),
+            MultiGzDecoder::new(source),
         )))
     } else {
-        Ok(Box::new(file))
+        Ok(Box::new(source))
     }
 }
 

@@ -229,7 +229,28 @@ pub fn read_contacts(
     index: Option<usize>,
     layout: &LocalLayout,
 ) -> Result<ContactList> {
-    let mut lines = LineReader::open(path)?;
+    read_contacts_from(LineReader::open(path)?, index, layout)
+}
+
+/// [`read_contacts`] from any source, such as bytes in memory: `source` is plain or gzip and
+/// `name` stands for the file in error messages.
+pub fn read_contacts_from_reader(
+    source: impl std::io::BufRead + Send + 'static,
+    name: &Path,
+    index: Option<usize>,
+    layout: &LocalLayout,
+) -> Result<ContactList> {
+    let lines = LineReader::new(super::lines::maybe_gz(source, name)?, name);
+    read_contacts_from(lines, index, layout)
+}
+
+fn read_contacts_from(
+    mut lines: LineReader,
+    index: Option<usize>,
+    layout: &LocalLayout,
+) -> Result<ContactList> {
+    let path = lines.path().to_path_buf();
+    let path = path.as_path();
     let mut block = Vec::new();
     let mut prev = None;
     let mut last = None;

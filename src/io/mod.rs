@@ -9,4 +9,4 @@ pub mod local;
 pub mod write;
 
 pub use dump::{DumpReader, FrameSelection, ReadOptions, read_packing};
-pub use local::{ContactList, LocalLayout, read_contacts};
+pub use local::{ContactList, LocalLayout, read_contacts, read_contacts_from_reader};
