@@ -15,6 +15,11 @@ use crate::volume::{VolumeMethod, Volumes, volumes};
 use serde::Serialize;
 use std::time::Instant;
 
+/// Inversion residuals (`‖A G A - A‖ / ‖A‖`) above this get a note: a sound inversion in double
+/// precision leaves about `condition × 1e-16`, so this flags a condition near `1e6` and worse
+/// rounding, or a wrong inverse.
+pub const RESIDUAL_WARNING: f64 = 1e-10;
+
 /// Which estimates to compute.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct EstimateSet {
@@ -157,6 +162,9 @@ pub struct Analysis {
     pub fabric: Option<Fabric>,
     /// The local fabric classes (when the piece-wise estimate ran).
     pub local: Option<LocalCounts>,
+    /// Condition numbers and inversion residuals of the local fabrics that enter the
+    /// piece-wise estimates.
+    pub local_conditions: Option<crate::estimate::fabric::ConditionStats>,
     /// The policy for local fabrics.
     pub local_policy: LocalPolicy,
     /// The estimates.
@@ -257,15 +265,29 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
                 f.condition
             ));
         }
+        if f.residual > RESIDUAL_WARNING {
+            notes.push(format!(
+                "the global fabric inversion has a relative residual of {:.3e} (above {RESIDUAL_WARNING:.0e})",
+                f.residual
+            ));
+        }
         estimates.push(best_fit(&net, f));
         lap("best_fit", &mut timings);
     }
     let mut local_counts = None;
+    let mut local_conditions = None;
     if opts.estimates.piecewise || opts.estimates.piecewise_energy {
         let local = fabric::local(&net, opts.local_policy);
         lap("local_fabrics", &mut timings);
         let c = local.counts;
         local_counts = Some(c);
+        local_conditions = Some(local.conditions);
+        if local.conditions.max_residual > RESIDUAL_WARNING {
+            notes.push(format!(
+                "a local fabric inversion has a relative residual of {:.3e} (above {RESIDUAL_WARNING:.0e}): its inverse is unreliable",
+                local.conditions.max_residual
+            ));
+        }
         if c.singular + c.ill_conditioned > 0 {
             notes.push(format!(
                 "{} particles have a singular and {} an ill-conditioned local fabric (condition above {:.0e}); policy {:?} applied to them; {} have no contacts and contribute nothing",
@@ -392,6 +414,12 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
                     e.name, r.dropped
                 ));
             }
+            if r.residual > RESIDUAL_WARNING {
+                notes.push(format!(
+                    "{}: the inversion has a relative residual of {:.3e} (above {RESIDUAL_WARNING:.0e})",
+                    e.name, r.residual
+                ));
+            }
             if r.condition > 1e12 {
                 notes.push(format!(
                     "{}: the flexibility is ill-conditioned (scaled condition number {:.3e})",
@@ -495,6 +523,7 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
         zero_stiffness,
         fabric,
         local: local_counts,
+        local_conditions,
         local_policy: opts.local_policy,
         estimates,
         network: network_report,

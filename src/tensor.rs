@@ -306,6 +306,9 @@ pub struct InversionReport {
     pub dropped: usize,
     /// Directions of infinite compliance taken in the limit (`ks = 0` contacts).
     pub infinite: usize,
+    /// `‖X M X - X‖ / ‖X‖` (max norms) of the diagonally scaled matrix `M` and its computed
+    /// (pseudo-)inverse `X`: zero up to rounding when the inversion is right.
+    pub residual: f64,
 }
 
 /// A minor- and major-symmetric fourth-order tensor in the volumetric-deviatoric basis.
@@ -494,6 +497,18 @@ impl SymTensor4 {
                 dropped = k;
             }
         }
+        let residual = {
+            let xmx = &inv * &scaled * &inv;
+            let top = (0..k)
+                .flat_map(|i| (0..k).map(move |j| (i, j)))
+                .map(|(i, j)| inv[(i, j)].abs())
+                .fold(0.0, f64::max);
+            let err = (0..k)
+                .flat_map(|i| (0..k).map(move |j| (i, j)))
+                .map(|(i, j)| (xmx[(i, j)] - inv[(i, j)]).abs())
+                .fold(0.0, f64::max);
+            if top > 0.0 { err / top } else { 0.0 }
+        };
         let unscaled = Mat::from_fn(k, k, |i, j| d[i] * inv[(i, j)] * d[j]);
         let full = &z * &unscaled * z.transpose();
         (
@@ -502,6 +517,7 @@ impl SymTensor4 {
                 condition,
                 dropped,
                 infinite,
+                residual,
             },
         )
     }

@@ -155,3 +155,22 @@ fn thread_count_changes_no_bit() {
         assert_eq!(e.moduli, f.moduli, "{}", e.name);
     }
 }
+
+#[test]
+fn thread_count_changes_no_bit_of_the_network_response_either() {
+    // The network solve (assembly, ordering, factorization, refinement) on 1 and 2 threads:
+    // the same bits, like the closed-form estimates above.
+    for dim in [Dim::Three, Dim::Two] {
+        let p = random_packing(23, 800, dim);
+        let o = common::linear_options(0.37, common::paper_estimates(true));
+        let go = || {
+            let c = detect(&p, &DetectOptions::default()).unwrap();
+            analyze(&p, &c, &o).unwrap()
+        };
+        let (x, y) = (common::on_threads(1, go), common::on_threads(2, go));
+        let (e, f) = (x.estimates.last().unwrap(), y.estimates.last().unwrap());
+        assert_eq!(e.name, "network");
+        assert_eq!(e.raw.components(), f.raw.components(), "{dim:?}");
+        assert_eq!(x.network.unwrap().residuals, y.network.unwrap().residuals);
+    }
+}

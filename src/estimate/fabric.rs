@@ -62,6 +62,83 @@ pub struct Fabric {
     pub condition: f64,
     /// What the inversion found.
     pub status: LocalStatus,
+    /// `‖A G A - A‖ / ‖A‖` (max norms) for the matrix `G` actually inverted (`F`, or `F + λ…I`
+    /// under [`LocalPolicy::Regularize`]): a Penrose identity, which an inverse and a
+    /// pseudo-inverse (directions dropped) both satisfy; zero up to rounding when the inversion
+    /// is right, of the order of `condition × 1e-16` when rounding hurts.
+    pub residual: f64,
+}
+
+/// Condition numbers and residuals over the local fabrics that enter an estimate.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+pub struct ConditionStats {
+    /// Fabrics counted (included, with contacts).
+    pub count: usize,
+    /// Median condition number (infinite ones, of singular fabrics, count as largest).
+    pub median: f64,
+    /// Largest finite condition number.
+    pub max_finite: f64,
+    /// Largest condition number among the regular fabrics (those inverted as they are).
+    pub max_regular: f64,
+    /// Largest inversion residual (see [`Fabric::residual`]).
+    pub max_residual: f64,
+}
+
+impl ConditionStats {
+    /// The statistics of the fabrics for which `include` holds.
+    pub fn of(fabrics: &[Fabric], included: &[bool]) -> ConditionStats {
+        let mut c: Vec<f64> = fabrics
+            .iter()
+            .zip(included)
+            .filter(|(f, inc)| **inc && f.status != LocalStatus::NoContacts)
+            .map(|(f, _)| f.condition)
+            .collect();
+        c.sort_by(f64::total_cmp);
+        let used = || {
+            fabrics
+                .iter()
+                .zip(included)
+                .filter(|(f, inc)| **inc && f.status != LocalStatus::NoContacts)
+                .map(|(f, _)| f)
+        };
+        ConditionStats {
+            count: c.len(),
+            median: c.get(c.len() / 2).copied().unwrap_or(0.0),
+            max_finite: c
+                .iter()
+                .copied()
+                .filter(|x| x.is_finite())
+                .fold(0.0, f64::max),
+            max_regular: used()
+                .filter(|f| f.status == LocalStatus::Regular)
+                .map(|f| f.condition)
+                .fold(0.0, f64::max),
+            max_residual: used().map(|f| f.residual).fold(0.0, f64::max),
+        }
+    }
+}
+
+/// `‖A G A - A‖_max / ‖A‖_max` in the leading `d × d` block.
+fn penrose_residual(d: usize, g: &Mat3, a: &Mat3) -> f64 {
+    let mul = |x: &Mat3, y: &Mat3| {
+        let mut z = [[0.0; 3]; 3];
+        for i in 0..d {
+            for j in 0..d {
+                z[i][j] = (0..d).map(|k| x[i][k] * y[k][j]).sum();
+            }
+        }
+        z
+    };
+    let aga = mul(&mul(a, g), a);
+    let mut num = 0.0f64;
+    let mut den = 0.0f64;
+    for i in 0..d {
+        for j in 0..d {
+            num = num.max((aga[i][j] - a[i][j]).abs());
+            den = den.max(a[i][j].abs());
+        }
+    }
+    if den > 0.0 { num / den } else { 0.0 }
 }
 
 /// The local fabrics of every particle.
@@ -75,6 +152,8 @@ pub struct LocalFabrics {
     pub included: Vec<bool>,
     /// Counts by status: regular, no contacts, singular, ill-conditioned.
     pub counts: LocalCounts,
+    /// Condition numbers and residuals of the fabrics that enter the estimate.
+    pub conditions: ConditionStats,
 }
 
 /// How many local fabrics fell in each class.
@@ -120,6 +199,7 @@ pub fn invert(dim: Dim, f: Mat3, policy: LocalPolicy) -> Fabric {
             eigenvalues: [0.0; 3],
             condition: f64::INFINITY,
             status: LocalStatus::NoContacts,
+            residual: 0.0,
         };
     }
     let eig = SymmetricEigen::new(m);
@@ -166,12 +246,21 @@ pub fn invert(dim: Dim, f: Mat3, policy: LocalPolicy) -> Fabric {
     for (k, p) in pairs.iter().enumerate() {
         ev[k] = p.0;
     }
+    // The matrix inverted: the fabric, shifted under regularization.
+    let mut g = [[0.0; 3]; 3];
+    for i in 0..d {
+        for j in 0..d {
+            g[i][j] = f[i][j] + if i == j { shift } else { 0.0 };
+        }
+    }
+    let residual = penrose_residual(d, &g, &a);
     Fabric {
         f,
         a,
         eigenvalues: ev,
         condition,
         status,
+        residual,
     }
 }
 
@@ -235,7 +324,7 @@ pub fn local(net: &Network, policy: LocalPolicy) -> LocalFabrics {
         })
         .collect();
     let mut counts = LocalCounts::default();
-    let included = fabrics
+    let included: Vec<bool> = fabrics
         .iter()
         .map(|f| {
             match f.status {
@@ -251,11 +340,13 @@ pub fn local(net: &Network, policy: LocalPolicy) -> LocalFabrics {
             }
         })
         .collect();
+    let conditions = ConditionStats::of(&fabrics, &included);
     LocalFabrics {
         fabrics,
         policy,
         included,
         counts,
+        conditions,
     }
 }
 

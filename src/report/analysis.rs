@@ -78,7 +78,7 @@ pub fn to_json(a: &Analysis, input: Value, law: Value) -> Value {
         },
         "radii": a.radii,
         "fabric": a.fabric,
-        "local_fabrics": { "policy": a.local_policy, "counts": a.local },
+        "local_fabrics": { "policy": a.local_policy, "counts": a.local, "conditions": a.local_conditions },
         "network": a.network,
         "estimates": Value::Object(estimates),
         "notes": a.notes,
@@ -127,10 +127,11 @@ pub fn table(a: &Analysis, header: &str, law: &str) -> String {
             / (tr / d as f64);
         let _ = writeln!(
             s,
-            "fabric    eigenvalues {} (max deviation from isotropy {:.3e}; condition {:.3})",
+            "fabric    eigenvalues {} (max deviation from isotropy {:.3e}; condition {:.3}, inversion residual {:.1e})",
             ev.join(" "),
             dev,
-            f.condition
+            f.condition,
+            f.residual
         );
     }
     if let Some(c) = a.local {
@@ -138,6 +139,13 @@ pub fn table(a: &Analysis, header: &str, law: &str) -> String {
             s,
             "local     {} regular, {} singular, {} ill-conditioned, {} without contacts (policy {:?})",
             c.regular, c.singular, c.ill_conditioned, c.no_contacts, a.local_policy
+        );
+    }
+    if let Some(c) = a.local_conditions {
+        let _ = writeln!(
+            s,
+            "          condition median {:.3e}, max {:.3e} (max of the regular ones {:.3e}); inversion residual max {:.1e}",
+            c.median, c.max_finite, c.max_regular, c.max_residual
         );
     }
     let _ = writeln!(s);
@@ -164,6 +172,32 @@ pub fn table(a: &Analysis, header: &str, law: &str) -> String {
             );
         }
         let _ = writeln!(s);
+    }
+    let inversions: Vec<String> = a
+        .estimates
+        .iter()
+        .filter_map(|e| {
+            e.inversion.map(|r| {
+                format!(
+                    "{} condition {:.3e} residual {:.1e}{}",
+                    e.name,
+                    r.condition,
+                    r.residual,
+                    if r.dropped > 0 {
+                        format!(" ({} dropped)", r.dropped)
+                    } else {
+                        String::new()
+                    }
+                )
+            })
+        })
+        .collect();
+    if !inversions.is_empty() {
+        let _ = writeln!(
+            s,
+            "inversions (scaled flexibility to stiffness): {}",
+            inversions.join("; ")
+        );
     }
     let _ = writeln!(
         s,
