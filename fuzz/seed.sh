@@ -37,6 +37,7 @@ gzip -c corpus/contacts/lmp_hooke_history.local >corpus/contacts/gzip-slice.loca
 for f in "$root"/tests/bad_inputs/* "$root"/tests/odd_inputs/* "$root"/tests/fuzz_regressions/*; do
     [[ -e $f ]] || continue
     case $f in
+        *.md) ;;
         *.local) cp "$f" corpus/contacts/ ;;
         *) cp "$f" corpus/dump/ ;;
     esac

@@ -15,7 +15,8 @@ fuzz_target!(|data: &[u8]| {
         LocalLayout::Spec("id1=1,id2=2,dist=3,fx=4,fy=5,fz=6".into()),
     ] {
         for index in [None, Some(0)] {
-            if let Ok(c) = read_contacts_from_reader(Cursor::new(data.to_vec()), name, index, &layout)
+            if let Ok(c) =
+                read_contacts_from_reader(Cursor::new(data.to_vec()), name, index, &layout)
             {
                 assert!(c.dist.as_ref().is_none_or(|d| d.len() == c.len()));
                 assert!(c.force.as_ref().is_none_or(|f| f.len() == c.len()));

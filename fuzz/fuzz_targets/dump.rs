@@ -10,7 +10,8 @@ use std::path::Path;
 fuzz_target!(|data: &[u8]| {
     // Both the streaming path (every frame) and the keep-the-last path, which parse differently.
     for sel in [FrameSelection::All, FrameSelection::Last] {
-        let Ok(reader) = DumpReader::from_reader(Cursor::new(data.to_vec()), Path::new("fuzz.dump"))
+        let Ok(reader) =
+            DumpReader::from_reader(Cursor::new(data.to_vec()), Path::new("fuzz.dump"))
         else {
             continue;
         };
