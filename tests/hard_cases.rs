@@ -602,3 +602,69 @@ fn hertz_moduli_scale_as_dimensional_analysis_says() {
         }
     }
 }
+
+#[test]
+fn collinear_contacts_in_2d_and_coplanar_ones_in_3d_through_the_whole_analysis() {
+    // 2D: a periodic row of 8 disks along x, spacing 1, radius 0.5005: each touches its two
+    // neighbours on one line. Every local fabric and the global one have rank 1: the best fit
+    // does not exist (a note says so), every local fabric is singular. Voigt C_xxxx =
+    // kn N l² / V with N = 8 contacts of l = 1 in V = 8 × 4. In the exact response the disks
+    // roll (rotation ω slides the surfaces by 2rω) and relax every tangential spring, and the
+    // normal springs in series stretch uniformly: the network is Voigt with normal springs only.
+    let cell = Cell::orthogonal([0.0, 0.0, -0.5], [8.0, 4.0, 0.5], [true; 3], Dim::Two);
+    let row = Packing::new(
+        cell,
+        (0..8).map(|i| [i as f64 + 0.5, 2.0, 0.0]).collect(),
+        vec![0.5005; 8],
+    );
+    let c = detect(&row, &DetectOptions::default()).unwrap();
+    assert_eq!(c.len(), 8);
+    let a = analyze(&row, &c, &opts(0.4, LocalPolicy::default())).unwrap();
+    all_finite(&a);
+    assert!(a.estimates.iter().all(|e| e.name != "best_fit"));
+    assert!(
+        a.notes
+            .iter()
+            .any(|n| n.contains("best fit skipped") && n.contains("do not span")),
+        "{:?}",
+        a.notes
+    );
+    assert_eq!(a.local.unwrap().singular, 8);
+    let expect = 1e5 * 8.0 / 32.0;
+    let cx = find(&a, "voigt").raw.get(0, 0, 0, 0);
+    assert!((cx - expect).abs() < 1e-12 * expect, "{cx} vs {expect}");
+    let net = find(&a, "network").raw.get(0, 0, 0, 0);
+    assert!(
+        (net - expect).abs() < 1e-9 * expect,
+        "network {net} vs {expect}"
+    );
+    assert!(
+        find(&a, "network").raw.get(0, 1, 0, 1).abs() < 1e-9 * expect,
+        "shear relaxed"
+    );
+    // 3D: a flat square layer of spheres in a tall periodic cell: contacts in the xy plane
+    // only, so every local fabric and the global one have rank 2.
+    let cell = Cell::orthogonal([0.0; 3], [6.0, 6.0, 10.0], [true; 3], Dim::Three);
+    let layer = Packing::new(
+        cell,
+        (0..36)
+            .map(|k| [(k % 6) as f64 + 0.5, (k / 6) as f64 + 0.5, 5.0])
+            .collect(),
+        vec![0.5005; 36],
+    );
+    let c = detect(&layer, &DetectOptions::default()).unwrap();
+    assert_eq!(c.len(), 72);
+    let a = analyze(&layer, &c, &opts(0.4, LocalPolicy::default())).unwrap();
+    all_finite(&a);
+    assert_eq!(a.local.unwrap().singular, 36);
+    assert!(
+        a.notes.iter().any(|n| n.contains("do not span")),
+        "{:?}",
+        a.notes
+    );
+    assert_eq!(
+        find(&a, "voigt").raw.get(2, 2, 2, 2),
+        0.0,
+        "nothing resists z"
+    );
+}
