@@ -395,6 +395,15 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
                 "network: the largest true relative residual is {worst:.3e}"
             ));
         }
+        match r.report.condition {
+            // With floppy modes the shifted matrix is ill-conditioned by design and the note
+            // on the solver says so; the residuals then tell how well refinement did.
+            Some(k) if k > 1e12 && r.report.shift == 0.0 => notes.push(format!(
+                "network: the factored stiffness matrix is ill-conditioned (estimated condition number {k:.3e}): the fluctuations carry relative errors up to about {:.0e}, the residuals above say how far the solve is from K x = b",
+                k * f64::EPSILON
+            )),
+            _ => {}
+        }
         network_report = Some(r.report);
         lap("network", &mut timings);
     }

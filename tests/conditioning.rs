@@ -131,4 +131,35 @@ fn every_inversion_and_the_network_solve_report_condition_and_residual() {
     );
     assert!(t.contains("residual"), "{t}");
     assert_eq!(j["network"]["residuals"].as_array().unwrap().len(), 6);
+    // The condition number of the factored network matrix is reported.
+    let k = net.condition.unwrap();
+    assert!(k.is_finite() && k > 1.0, "{k}");
+    assert!(t.contains(&format!("condition ~{k:.2e}")), "{t}");
+    assert_eq!(j["network"]["condition"].as_f64(), Some(k));
+}
+
+#[test]
+fn the_network_condition_is_a_property_of_the_matrix_alone() {
+    // A dense frictional packing (no floppy modes, no shift): multiplying every contact
+    // stiffness by 1e3 multiplies K by 1e3 and leaves its condition number as it was.
+    let l = common::edge_for(400, Dim::Three, 1.0);
+    let p = common::random_packing(9, 400, Dim::Three, [l; 3], (0.7, 0.8));
+    let a = run(&p);
+    let net = a.network.as_ref().unwrap();
+    assert_eq!(net.shift, 0.0, "{}", net.solver);
+    let k = net.condition.unwrap();
+    assert!(k.is_finite() && k > 1.0 && k < 1e12, "{k}");
+    assert!(
+        !a.notes.iter().any(|n| n.contains("ill-conditioned")),
+        "{:?}",
+        a.notes
+    );
+    let c = detect(&p, &DetectOptions::default()).unwrap();
+    let mut o = common::linear_options(0.4, common::paper_estimates(true));
+    if let granmod::contact::ContactLaw::Linear { kn, .. } = &mut o.law {
+        *kn *= 1e3;
+    }
+    let stiffer = analyze(&p, &c, &o).unwrap();
+    let k2 = stiffer.network.unwrap().condition.unwrap();
+    assert!((k2 / k - 1.0).abs() < 1e-9, "{k} vs {k2}");
 }

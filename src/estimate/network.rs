@@ -84,10 +84,65 @@ pub struct NetworkReport {
     pub iterations: Vec<usize>,
     /// True relative residual `‖K x - b‖ / ‖b‖` per right-hand side, recomputed after the solve.
     pub residuals: Vec<f64>,
+    /// Estimated 2-norm condition number of the matrix the direct solver factored (`K`, or
+    /// `K + μ diag(K)` when the network has floppy modes): the largest eigenvalue from
+    /// [`CONDITION_ITERATIONS`] power iterations over the smallest from as many inverse
+    /// iterations with the factor. Both are Rayleigh quotients, so this is a lower bound, close
+    /// when the extreme eigenvalues are separated. `None` for the CG solver.
+    pub condition: Option<f64>,
     /// Particles held affine at non-periodic boundaries.
     pub boundary_particles: usize,
     /// Whether the geometric stiffness of the contact forces was assembled.
     pub prestress: bool,
+}
+
+/// Power and inverse iterations behind [`NetworkReport::condition`].
+pub const CONDITION_ITERATIONS: usize = 20;
+
+/// `λ_max / λ_min` of the symmetric positive definite `M` (see [`NetworkReport::condition`]),
+/// given `M x` and `M⁻¹ x`.
+fn condition_estimate(
+    n: usize,
+    apply: impl Fn(&Mat<f64>) -> Mat<f64>,
+    solve: impl Fn(&Mat<f64>) -> Mat<f64>,
+) -> f64 {
+    if n == 0 {
+        return 1.0;
+    }
+    // A fixed start with a component along every eigenvector of practical interest.
+    let start = Mat::from_fn(n, 1, |i, _| 1.0 + ((i * 7919) % 97) as f64 / 97.0);
+    let rayleigh = |x: &Mat<f64>, mx: &Mat<f64>| {
+        (0..n).map(|i| x[(i, 0)] * mx[(i, 0)]).sum::<f64>()
+            / (0..n).map(|i| x[(i, 0)] * x[(i, 0)]).sum::<f64>()
+    };
+    let normalized = |x: Mat<f64>| {
+        let s = x.norm_l2();
+        if s > 0.0 && s.is_finite() {
+            x * faer::Scale(1.0 / s)
+        } else {
+            x
+        }
+    };
+    let mut x = normalized(start.clone());
+    let mut top = 0.0;
+    for _ in 0..CONDITION_ITERATIONS {
+        let mx = apply(&x);
+        top = rayleigh(&x, &mx);
+        x = normalized(mx);
+    }
+    let mut y = normalized(start);
+    let mut low = f64::INFINITY;
+    for _ in 0..CONDITION_ITERATIONS {
+        let z = solve(&y);
+        // y·M⁻¹y / y·y bounds 1/λ_min from below.
+        low = 1.0 / rayleigh(&y, &z);
+        y = normalized(z);
+    }
+    if low > 0.0 && low.is_finite() {
+        top / low
+    } else {
+        f64::INFINITY
+    }
 }
 
 /// The result of the network solve.
@@ -371,7 +426,26 @@ pub fn network(
     }
     let lower_nnz = trip.iter().filter(|t| t.row >= t.col).count();
 
-    let (x, iterations, shift, solver_name) = match opts.solver {
+    let apply_shifted = |x: &Mat<f64>, mu: f64| {
+        let mut out = Mat::<f64>::zeros(nfree, 1);
+        faer::sparse::linalg::matmul::sparse_dense_matmul(
+            out.as_mut(),
+            Accum::Replace,
+            kff.as_ref(),
+            x.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        if mu > 0.0 {
+            for g in 0..ndof {
+                if map[g] != usize::MAX {
+                    out[(map[g], 0)] += mu * diag[g] * x[(map[g], 0)];
+                }
+            }
+        }
+        out
+    };
+    let (x, iterations, shift, solver_name, condition) = match opts.solver {
         Solver::Direct => {
             let lower: Vec<Triplet<usize, usize, f64>> =
                 trip.iter().filter(|t| t.row >= t.col).copied().collect();
@@ -397,6 +471,11 @@ pub fn network(
                     vec![],
                     0.0,
                     "direct (sparse Cholesky)".to_string(),
+                    Some(condition_estimate(
+                        nfree,
+                        |x| apply_shifted(x, 0.0),
+                        |x| llt.solve(x),
+                    )),
                 ),
                 Err(_) => {
                     // Floppy modes: factor K + μ D and refine against K itself. The right-hand
@@ -455,6 +534,8 @@ pub fn network(
                         x += llt.solve(&res);
                         steps += 1;
                     }
+                    let condition =
+                        condition_estimate(nfree, |x| apply_shifted(x, mu), |x| llt.solve(x));
                     (
                         x,
                         vec![steps],
@@ -462,13 +543,14 @@ pub fn network(
                         format!(
                             "direct (sparse Cholesky of K + {mu:e} diag(K): the network has floppy modes; {steps} refinement steps against K)"
                         ),
+                        Some(condition),
                     )
                 }
             }
         }
         Solver::Cg { tol, max_iter } => {
             let (x, it) = cg(&kff, &rhs, &map, per, tol, max_iter);
-            (x, it, 0.0, format!("cg (block Jacobi, tol {tol:e})"))
+            (x, it, 0.0, format!("cg (block Jacobi, tol {tol:e})"), None)
         }
     };
     // True residuals.
@@ -529,6 +611,7 @@ pub fn network(
             shift,
             iterations,
             residuals,
+            condition,
             boundary_particles,
             prestress: prestress.is_some(),
         },
@@ -656,4 +739,35 @@ fn cg(
         its.push(it);
     }
     (x, its)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn condition_estimate_of_a_known_spectrum() {
+        // M = Q diag(λ) Qᵀ with a Householder Q, λ from 1e-3 to 1e5 with gaps at both ends
+        // (0.5 below the top, 3× above the bottom): κ = 1e8, which 20 power and inverse
+        // iterations resolve to well under a percent, and never overestimate.
+        let n = 40;
+        let lam: Vec<f64> = (0..n)
+            .map(|i| match i {
+                0 => 1e-3,
+                i if i == n - 1 => 1e5,
+                i => 3e-3 + (5e4 - 3e-3) * i as f64 / n as f64,
+            })
+            .collect();
+        let v = Mat::from_fn(n, 1, |i, _| ((i * 37) % 11) as f64 - 5.0);
+        let vv = v.norm_l2().powi(2);
+        let q = Mat::from_fn(n, n, |i, j| {
+            (if i == j { 1.0 } else { 0.0 }) - 2.0 * v[(i, 0)] * v[(j, 0)] / vv
+        });
+        let m = &q * Mat::from_fn(n, n, |i, j| if i == j { lam[i] } else { 0.0 }) * q.transpose();
+        let minv =
+            &q * Mat::from_fn(n, n, |i, j| if i == j { 1.0 / lam[i] } else { 0.0 }) * q.transpose();
+        let k = condition_estimate(n, |x| &m * x, |x| &minv * x);
+        assert!(k <= 1e8 * (1.0 + 1e-9), "{k:e} overestimates");
+        assert!(k > 0.99e8, "{k:e}");
+    }
 }

@@ -237,7 +237,7 @@ pub fn table(a: &Analysis, header: &str, law: &str) -> String {
         let worst = r.residuals.iter().copied().fold(0.0, f64::max);
         let _ = writeln!(
             s,
-            "network: {} DOFs ({} per particle: translations{}{}{}), {} empty rows removed, {} fixed, {} solved, {} nonzeros; {}; residual {:.2e}{}",
+            "network: {} DOFs ({} per particle: translations{}{}{}), {} empty rows removed, {} fixed, {} solved, {} nonzeros; {}; residual {:.2e}{}{}",
             r.dof_total,
             r.dof_per_particle,
             if r.rotations { " + rotations" } else { "" },
@@ -257,7 +257,9 @@ pub fn table(a: &Analysis, header: &str, law: &str) -> String {
                 String::new()
             } else {
                 format!(", iterations {:?}", r.iterations)
-            }
+            },
+            r.condition
+                .map_or(String::new(), |k| format!(", condition ~{k:.2e}"))
         );
     }
     for n in &a.notes {
