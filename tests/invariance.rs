@@ -83,11 +83,20 @@ proptest! {
         for (e, f) in x.estimates.iter().zip(&y.estimates) {
             let rotated = e.raw.rotated(r);
             let d = (&rotated.m - &f.raw.m).norm_l2() / e.raw.m.norm_l2();
-            prop_assert!(d < 1e-10, "{}: rotated tensor differs by {:e}", e.name, d);
+            // Rounding enters the piece-wise estimates through each local fabric inversion,
+            // amplified by its condition number κ (at most the 1e8 limit for the fabrics
+            // inverted as they are): allow κ·1e-15.
+            let tol = if e.name.starts_with("piecewise") {
+                let k = x.local_conditions.map_or(1.0, |c| c.max_regular);
+                1e-10f64.max(1e-15 * k)
+            } else {
+                1e-10
+            };
+            prop_assert!(d < tol, "{}: rotated tensor differs by {:e} (tolerance {:e})", e.name, d, tol);
             for (u, v) in [(e.moduli.bulk, f.moduli.bulk), (e.moduli.shear, f.moduli.shear), (e.moduli.youngs, f.moduli.youngs)] {
-                prop_assert!(rel(u, v) < 1e-10, "{}: modulus {} vs {}", e.name, u, v);
+                prop_assert!(rel(u, v) < tol, "{}: modulus {} vs {}", e.name, u, v);
             }
-            prop_assert!((e.moduli.poisson - f.moduli.poisson).abs() < 1e-10);
+            prop_assert!((e.moduli.poisson - f.moduli.poisson).abs() < tol);
         }
     }
 }
