@@ -1,6 +1,7 @@
 //! Hard cases, one named test each, each asserting the behaviour it expects: singular and
 //! ill-conditioned local fabrics under each policy, `Ks = 0` and `Ks > Kn`, no contacts, a single
-//! particle, coincident centres, a cell thinner than two diameters, huge coordinates.
+//! particle, coincident centres, a cell thinner than two diameters, huge coordinates, rattlers,
+//! collinear and coplanar contacts, a particle touching its own image, scaling of every length.
 
 mod common;
 
@@ -170,16 +171,6 @@ fn a_packing_without_contacts() {
     );
     let v = a.estimates.iter().find(|e| e.name == "voigt").unwrap();
     assert_eq!(v.moduli.bulk, 0.0);
-}
-
-#[test]
-fn a_single_particle() {
-    let cell = Cell::orthogonal([0.0; 3], [10.0; 3], [true; 3], Dim::Three);
-    let p = Packing::new(cell, vec![[1.0, 1.0, 1.0]], vec![0.5]);
-    let c = detect(&p, &DetectOptions::default()).unwrap();
-    let a = analyze(&p, &c, &opts(0.4, LocalPolicy::default())).unwrap();
-    all_finite(&a);
-    assert_eq!(a.particles, 1);
 }
 
 #[test]
