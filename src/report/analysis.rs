@@ -144,8 +144,8 @@ pub fn table(a: &Analysis, header: &str, law: &str) -> String {
     if let Some(c) = a.local_conditions {
         let _ = writeln!(
             s,
-            "          condition median {:.3e}, max {:.3e} (max of the regular ones {:.3e}); inversion residual max {:.1e}",
-            c.median, c.max_finite, c.max_regular, c.max_residual
+            "          condition median {:.3e}, max of the regular ones {:.3e}, max overall {:.3e} (singular and ill-conditioned ones under the policy); inversion residual max {:.1e}",
+            c.median, c.max_regular, c.max_finite, c.max_residual
         );
     }
     let _ = writeln!(s);
