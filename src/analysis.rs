@@ -16,6 +16,11 @@ use serde::Serialize;
 use std::borrow::Cow;
 use std::time::Instant;
 
+/// Inversion residuals (`‖A G A - A‖ / ‖A‖`) above this get a note: a sound inversion in double
+/// precision leaves about `condition × 1e-16`, so this flags a condition near `1e6` and worse
+/// rounding, or a wrong inverse.
+pub const RESIDUAL_WARNING: f64 = 1e-10;
+
 /// Which estimates to compute.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct EstimateSet {
@@ -215,6 +220,9 @@ pub struct Analysis {
     pub fabric: Option<Fabric>,
     /// The local fabric classes (when the piece-wise estimate ran).
     pub local: Option<LocalCounts>,
+    /// Condition numbers and inversion residuals of the local fabrics that enter the
+    /// piece-wise estimates.
+    pub local_conditions: Option<crate::estimate::fabric::ConditionStats>,
     /// The policy for local fabrics.
     pub local_policy: LocalPolicy,
     /// The estimates.
@@ -328,17 +336,24 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
                 f.condition
             ));
         }
+        if f.residual > RESIDUAL_WARNING {
+            notes.push(format!(
+                "the global fabric inversion has a relative residual of {:.3e} (above {RESIDUAL_WARNING:.0e})",
+                f.residual
+            ));
+        }
         estimates.push(best_fit(&net, f));
         lap("best_fit", &mut timings);
     }
     let mut local_counts = None;
+    let mut local_conditions = None;
     let mut kept_local = None;
     let wants_piecewise = opts.estimates.piecewise || opts.estimates.piecewise_energy;
     if wants_piecewise || opts.keep_particle_data {
         // The paper's form alone needs no stored local fabrics (each is built, used and
         // dropped); the energy-consistent form needs both ends' fabrics of every contact, and
         // per-particle output keeps them.
-        let (c, worst) = if opts.estimates.piecewise_energy || opts.keep_particle_data {
+        let (c, conditions) = if opts.estimates.piecewise_energy || opts.keep_particle_data {
             let local = fabric::local(&net, opts.local_policy);
             work.local_fabrics = local.fabrics.len();
             lap("local_fabrics", &mut timings);
@@ -350,26 +365,27 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
                 estimates.push(piecewise(&net, &local, PiecewiseForm::EnergyConsistent));
                 lap("piecewise_energy", &mut timings);
             }
-            let worst = local
-                .fabrics
-                .iter()
-                .zip(&local.included)
-                .filter(|(f, inc)| **inc && f.status == fabric::LocalStatus::Regular)
-                .map(|(f, _)| f.condition)
-                .fold(1.0, f64::max);
-            let c = local.counts;
+            let summary = (local.counts, local.conditions);
             if opts.keep_particle_data {
                 kept_local = Some(local);
             }
-            (c, worst)
+            summary
         } else {
             let (e, summary) = piecewise_streamed(&net, opts.local_policy);
             work.local_fabrics = net.n_particles;
             estimates.push(e);
             lap("piecewise", &mut timings);
-            (summary.counts, summary.worst_regular_condition)
+            (summary.counts, summary.conditions)
         };
         local_counts = Some(c);
+        local_conditions = Some(conditions);
+        if conditions.max_residual > RESIDUAL_WARNING {
+            notes.push(format!(
+                "a local fabric inversion has a relative residual of {:.3e} (above {RESIDUAL_WARNING:.0e}): its inverse is unreliable",
+                conditions.max_residual
+            ));
+        }
+        let worst = conditions.max_regular;
         if c.singular + c.ill_conditioned > 0 {
             notes.push(format!(
                 "{} particles have a singular and {} an ill-conditioned local fabric (condition above {:.0e}); policy {:?} applied to them; {} have no contacts and contribute nothing",
@@ -471,6 +487,15 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
                 "network: the largest true relative residual is {worst:.3e}"
             ));
         }
+        match r.report.condition {
+            // With floppy modes the shifted matrix is ill-conditioned by design and the note
+            // on the solver says so; the residuals then tell how well refinement did.
+            Some(k) if k > 1e12 && r.report.shift == 0.0 => notes.push(format!(
+                "network: the factored stiffness matrix is ill-conditioned (estimated condition number {k:.3e}): the fluctuations carry relative errors up to about {:.0e}, the residuals above say how far the solve is from K x = b",
+                k * f64::EPSILON
+            )),
+            _ => {}
+        }
         network_report = Some(r.report);
         if opts.keep_particle_data {
             fluctuations = Some(r.fluctuations);
@@ -491,6 +516,12 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
                 notes.push(format!(
                     "{}: {} singular directions dropped in the inversion (pseudo-inverse)",
                     e.name, r.dropped
+                ));
+            }
+            if r.residual > RESIDUAL_WARNING {
+                notes.push(format!(
+                    "{}: the inversion has a relative residual of {:.3e} (above {RESIDUAL_WARNING:.0e})",
+                    e.name, r.residual
                 ));
             }
             if r.condition > 1e12 {
@@ -603,6 +634,7 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
         zero_stiffness,
         fabric,
         local: local_counts,
+        local_conditions,
         local_policy: opts.local_policy,
         estimates,
         network: network_report,

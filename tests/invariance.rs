@@ -83,11 +83,20 @@ proptest! {
         for (e, f) in x.estimates.iter().zip(&y.estimates) {
             let rotated = e.raw.rotated(r);
             let d = (&rotated.m - &f.raw.m).norm_l2() / e.raw.m.norm_l2();
-            prop_assert!(d < 1e-10, "{}: rotated tensor differs by {:e}", e.name, d);
+            // Rounding enters the piece-wise estimates through each local fabric inversion,
+            // amplified by its condition number κ (at most the 1e8 limit for the fabrics
+            // inverted as they are): allow κ·1e-15.
+            let tol = if e.name.starts_with("piecewise") {
+                let k = x.local_conditions.map_or(1.0, |c| c.max_regular);
+                1e-10f64.max(1e-15 * k)
+            } else {
+                1e-10
+            };
+            prop_assert!(d < tol, "{}: rotated tensor differs by {:e} (tolerance {:e})", e.name, d, tol);
             for (u, v) in [(e.moduli.bulk, f.moduli.bulk), (e.moduli.shear, f.moduli.shear), (e.moduli.youngs, f.moduli.youngs)] {
-                prop_assert!(rel(u, v) < 1e-10, "{}: modulus {} vs {}", e.name, u, v);
+                prop_assert!(rel(u, v) < tol, "{}: modulus {} vs {}", e.name, u, v);
             }
-            prop_assert!((e.moduli.poisson - f.moduli.poisson).abs() < 1e-10);
+            prop_assert!((e.moduli.poisson - f.moduli.poisson).abs() < tol);
         }
     }
 }
@@ -153,5 +162,24 @@ fn thread_count_changes_no_bit() {
     for (e, f) in x.estimates.iter().zip(&y.estimates) {
         assert_eq!(e.raw.components(), f.raw.components(), "{}", e.name);
         assert_eq!(e.moduli, f.moduli, "{}", e.name);
+    }
+}
+
+#[test]
+fn thread_count_changes_no_bit_of_the_network_response_either() {
+    // The network solve (assembly, ordering, factorization, refinement) on 1 and 2 threads:
+    // the same bits, like the closed-form estimates above.
+    for dim in [Dim::Three, Dim::Two] {
+        let p = random_packing(23, 800, dim);
+        let o = common::linear_options(0.37, common::paper_estimates(true));
+        let go = || {
+            let c = detect(&p, &DetectOptions::default()).unwrap();
+            analyze(&p, &c, &o).unwrap()
+        };
+        let (x, y) = (common::on_threads(1, go), common::on_threads(2, go));
+        let (e, f) = (x.estimates.last().unwrap(), y.estimates.last().unwrap());
+        assert_eq!(e.name, "network");
+        assert_eq!(e.raw.components(), f.raw.components(), "{dim:?}");
+        assert_eq!(x.network.unwrap().residuals, y.network.unwrap().residuals);
     }
 }

@@ -9,7 +9,7 @@
 
 use super::assemble::{Acc, Layout, assemble};
 use super::best_fit::flexibility_terms;
-use super::fabric::{self, LocalCounts, LocalFabrics, LocalPolicy, LocalStatus};
+use super::fabric::{self, ConditionStats, LocalCounts, LocalFabrics, LocalPolicy, LocalStatus};
 use super::{Estimate, Network};
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
@@ -77,8 +77,9 @@ pub fn piecewise(net: &Network, local: &LocalFabrics, form: PiecewiseForm) -> Es
 pub struct LocalSummary {
     /// Particles by the class of their local fabric.
     pub counts: LocalCounts,
-    /// The largest condition number among the regular fabrics that entered (1 if none).
-    pub worst_regular_condition: f64,
+    /// Condition numbers and residuals of the fabrics that entered (as
+    /// [`LocalFabrics::conditions`] holds them for stored fabrics).
+    pub conditions: ConditionStats,
 }
 
 /// The paper's form (eqn 32) without storing the local fabrics: the sum runs over particles,
@@ -88,8 +89,14 @@ pub struct LocalSummary {
 pub fn piecewise_streamed(net: &Network, policy: LocalPolicy) -> (Estimate, LocalSummary) {
     let (offsets, idx) = fabric::incidence(net.n_particles, net.contacts);
     let classes: [AtomicUsize; 4] = Default::default();
-    // Conditions are at least 1, and the bit patterns of positive floats order as integers.
-    let worst = AtomicU64::new(1f64.to_bits());
+    // The bit patterns of non-negative floats order as integers; UNUSED marks the particles
+    // whose fabric does not enter (8 bytes a particle, for the median).
+    const UNUSED: u64 = u64::MAX;
+    let worst = AtomicU64::new(0f64.to_bits());
+    let max_residual = AtomicU64::new(0f64.to_bits());
+    let conditions: Vec<AtomicU64> = (0..net.n_particles)
+        .map(|_| AtomicU64::new(UNUSED))
+        .collect();
     let sums = assemble(
         net.dim,
         Layout::Flexibility,
@@ -119,6 +126,8 @@ pub fn piecewise_streamed(net: &Network, policy: LocalPolicy) -> (Estimate, Loca
                 _ => policy != LocalPolicy::Exclude,
             };
             if included {
+                conditions[a].store(fab.condition.to_bits(), Ordering::Relaxed);
+                max_residual.fetch_max(fab.residual.to_bits(), Ordering::Relaxed);
                 for &c in mine {
                     flexibility_terms(net, c, &fab.a, 0.5, acc);
                 }
@@ -136,7 +145,16 @@ pub fn piecewise_streamed(net: &Network, policy: LocalPolicy) -> (Estimate, Loca
                 singular,
                 ill_conditioned,
             },
-            worst_regular_condition: f64::from_bits(worst.load(Ordering::Relaxed)),
+            conditions: ConditionStats::from_conditions(
+                conditions
+                    .into_iter()
+                    .map(AtomicU64::into_inner)
+                    .filter(|&b| b != UNUSED)
+                    .map(f64::from_bits)
+                    .collect(),
+                f64::from_bits(worst.load(Ordering::Relaxed)),
+                f64::from_bits(max_residual.load(Ordering::Relaxed)),
+            ),
         },
     )
 }
