@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 root=..
-mkdir -p corpus/dump corpus/contacts
+mkdir -p corpus/dump corpus/contacts corpus/scene
 
 # slice FILE ROWS OUT: the first frame's header with its count set to ROWS, then ROWS rows.
 slice() {
@@ -39,7 +39,10 @@ for f in "$root"/tests/bad_inputs/* "$root"/tests/odd_inputs/* "$root"/tests/fuz
     case $f in
         *.md) ;;
         *.local) cp "$f" corpus/contacts/ ;;
+        *.toml) cp "$f" corpus/scene/ ;;
         *) cp "$f" corpus/dump/ ;;
     esac
 done
+cp "$root"/examples/scenes/*.toml corpus/scene/
+echo "corpus/scene: $(ls corpus/scene | wc -l) files"
 echo "corpus/dump: $(ls corpus/dump | wc -l) files, corpus/contacts: $(ls corpus/contacts | wc -l) files"
