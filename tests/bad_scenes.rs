@@ -85,3 +85,21 @@ fn scene_with_a_missing_dump() {
     let e = granmod::scene::run::run(&s, Default::default()).unwrap_err();
     assert!(e.to_string().contains("no/such/packing.dump"), "{e}");
 }
+
+/// A loading without the network response (or without a per-particle output) is refused
+/// before any data is read, with what to change.
+#[test]
+fn a_loading_needs_the_network_and_a_particle_output() {
+    let base = "[input]\ndump = \"a.dump\"\n[law]\nkind = \"linear\"\nkn = 1.0\nks = 1.0\n";
+    for (extra, says) in [
+        (
+            "[estimates]\nnetwork = false\n[output]\nloading = \"shear-xy\"\nvtu = \"p.vtu\"\n",
+            "estimates.network = true",
+        ),
+        ("[output]\nloading = \"uniaxial\"\n", "output.vtu"),
+    ] {
+        let s = Scene::from_toml(&format!("{base}{extra}"), Path::new("s.toml")).unwrap();
+        let e = s.analysis_options().unwrap_err();
+        assert!(e.to_string().contains(says), "{e}");
+    }
+}

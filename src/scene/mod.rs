@@ -602,6 +602,16 @@ impl Scene {
 
     /// The analysis options this scene stands for (contact forces are added by the runner).
     pub fn analysis_options(&self) -> Result<crate::analysis::AnalysisOptions> {
+        if self.output.loading.is_some() && self.estimates.network == Switch::Off {
+            return Err(Error::Invalid(
+                "output.loading asks for the local strain field, which needs the network response: set estimates.network = true (or leave out loading)".into(),
+            ));
+        }
+        if self.output.loading.is_some() && !self.output.particle_fields() {
+            return Err(Error::Invalid(
+                "output.loading sets the local strain of the per-particle fields: give output.vtu or output.particles too".into(),
+            ));
+        }
         Ok(crate::analysis::AnalysisOptions {
             law: self.law.law()?,
             tangential: self.effects.tangential,
