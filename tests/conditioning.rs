@@ -7,7 +7,7 @@ mod common;
 
 use granmod::analysis::{Analysis, analyze};
 use granmod::cell::{Cell, Dim};
-use granmod::contact::{DetectOptions, detect};
+use granmod::contact::{ContactLaw, DetectOptions, detect};
 use granmod::packing::Packing;
 use granmod::report::analysis::{table, to_json};
 use serde_json::json;
@@ -162,4 +162,57 @@ fn the_network_condition_is_a_property_of_the_matrix_alone() {
     let stiffer = analyze(&p, &c, &o).unwrap();
     let k2 = stiffer.network.unwrap().condition.unwrap();
     assert!((k2 / k - 1.0).abs() < 1e-9, "{k} vs {k2}");
+}
+
+/// A slightly compressed FCC crystal under Hertz-Mindlin in which one particle is made of a
+/// material 1e13 times softer: its contacts are 1e13 times softer (the softer material
+/// dominates `E*`), so the network matrix has a condition number of at least about that ratio,
+/// with no floppy mode (no shift), and the report warns; with one material it does not.
+#[test]
+fn an_ill_conditioned_network_is_reported() {
+    use granmod::contact::law::Material;
+    let mut p = common::crystal(Dim::Three, 2);
+    for r in &mut p.radii {
+        *r *= 1.0 + 1e-4;
+    }
+    p.types[5] = 2;
+    let c = detect(&p, &DetectOptions::default()).unwrap();
+    assert_eq!(c.len(), 6 * p.len());
+    let hard = Material {
+        youngs_modulus: 1e7,
+        poisson_ratio: 0.3,
+    };
+    for (soft, warned) in [(1e-6, true), (1e7, false)] {
+        let mut o = common::linear_options(0.0, common::paper_estimates(true));
+        o.law = ContactLaw::HertzMindlin {
+            materials: vec![
+                hard,
+                Material {
+                    youngs_modulus: soft,
+                    ..hard
+                },
+            ],
+        };
+        let a = analyze(&p, &c, &o).unwrap();
+        let n = a.network.as_ref().unwrap();
+        assert_eq!(n.shift, 0.0);
+        let k = n.condition.unwrap();
+        let note = a
+            .notes
+            .iter()
+            .any(|s| s.contains("the factored stiffness matrix is ill-conditioned"));
+        assert_eq!(note, warned, "condition {k:e}: {:?}", a.notes);
+        if warned {
+            assert!(k > 1e12, "{k:e}");
+        } else {
+            assert!(k < 1e6, "{k:e}");
+        }
+        for e in &a.estimates {
+            assert!(
+                e.moduli.bulk.is_finite() && e.moduli.shear.is_finite(),
+                "{}",
+                e.name
+            );
+        }
+    }
 }
