@@ -55,6 +55,7 @@ impl Input {
         Ok(ReadOptions {
             dim,
             default_radius: self.radius,
+            keep_other_columns: true,
         })
     }
 }

@@ -463,3 +463,28 @@ fn plots_hold_their_series() {
     let series = csv("moduli_series");
     assert_eq!(series.len(), 3 * r.series.len());
 }
+
+/// The dump's other columns (velocities, forces, ...) are kept only when the particles dump
+/// will write them back.
+#[test]
+fn other_columns_are_kept_only_for_the_particles_dump() {
+    let quick = "[estimates]\nbest_fit = false\npiecewise = false\nnetwork = false\n";
+    let dropped = run_scene(&with(quick));
+    assert!(dropped.last_packing.fields.is_empty());
+    let dir = tempfile::tempdir().unwrap();
+    let kept = run_scene(&with(&format!(
+        "{quick}[output]\nparticles = \"{}\"\n",
+        dir.path().join("p.dump").display()
+    )));
+    let (_, full) = DumpReader::open(Path::new("fixtures/lmp_hooke_history/packing.dump.gz"))
+        .unwrap()
+        .read_one(FrameSelection::Last, &ReadOptions::default())
+        .unwrap();
+    assert!(!full.fields.is_empty());
+    assert_eq!(kept.last_packing.fields, full.fields);
+    // The estimates do not depend on the columns kept.
+    assert_eq!(
+        dropped.last.analysis.estimates[0].moduli,
+        kept.last.analysis.estimates[0].moduli
+    );
+}

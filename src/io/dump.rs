@@ -11,12 +11,25 @@ use std::collections::HashMap;
 use std::path::Path;
 
 /// How to read a particle dump.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct ReadOptions {
     /// Force 2D or 3D; `None` detects it (see [`detect_dim`]).
     pub dim: Option<Dim>,
     /// Radius for dumps without a `radius` or `diameter` column (`dump atom`).
     pub default_radius: Option<f64>,
+    /// Keep the dump's other columns (velocities, forces, ...) as [`Packing::fields`]; when
+    /// nothing will write them back, dropping them saves their memory (8 bytes a value).
+    pub keep_other_columns: bool,
+}
+
+impl Default for ReadOptions {
+    fn default() -> Self {
+        ReadOptions {
+            dim: None,
+            default_radius: None,
+            keep_other_columns: true,
+        }
+    }
 }
 
 /// Which frames of a trajectory to read.
@@ -326,7 +339,7 @@ pub fn to_packing(raw: &RawFrame, opts: &ReadOptions, file: &Path) -> Result<Pac
         .columns
         .iter()
         .enumerate()
-        .filter(|(k, _)| !used.contains(k))
+        .filter(|(k, _)| opts.keep_other_columns && !used.contains(k))
         .map(|(k, name)| Field {
             name: name.clone(),
             values: raw.column_values(k),

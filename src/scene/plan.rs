@@ -109,12 +109,17 @@ impl Plan {
             Stage::Read,
             true,
             format!(
-                "frames `{frames}` of {}{}",
+                "frames `{frames}` of {}{}{}",
                 scene.input.dump.display(),
                 if frames.is_series() {
                     ", streamed, analysed in parallel batches, written as a time series"
                 } else {
                     ""
+                },
+                if scene.output.particles.is_some() {
+                    "; the dump's other columns are kept for the particles dump"
+                } else {
+                    "; the dump's other columns (velocities, forces, ...) are dropped: no output writes them"
                 }
             ),
         );

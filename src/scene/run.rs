@@ -71,6 +71,8 @@ impl Scene {
         Ok(ReadOptions {
             dim,
             default_radius: self.input.radius,
+            // Only the particles dump writes the dump's other columns back.
+            keep_other_columns: self.output.particles.is_some(),
         })
     }
 
