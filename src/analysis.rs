@@ -441,7 +441,10 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
             Some(
                 kept.iter()
                     .zip(f)
-                    .map(|(c, f)| (f[0] * c.n[0] + f[1] * c.n[1] + f[2] * c.n[2]).abs())
+                    .map(|(c, f)| {
+                        let n = c.n();
+                        (f[0] * n[0] + f[1] * n[1] + f[2] * n[2]).abs()
+                    })
                     .collect(),
             )
         } else {

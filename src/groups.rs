@@ -321,7 +321,6 @@ impl GroupSet {
                     a: first,
                     b: first + 1 + k,
                     l: [l * u[0], l * u[1], l * u[2]],
-                    n: *u,
                     overlap: 0.0,
                     image: [0; 3],
                 });

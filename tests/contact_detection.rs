@@ -130,7 +130,8 @@ proptest! {
         for c in &found.list {
             let len = c.length();
             prop_assert!((c.overlap - (p.radii[c.a] + p.radii[c.b] - len)).abs() < 1e-12);
-            let nn = (c.n[0]*c.n[0] + c.n[1]*c.n[1] + c.n[2]*c.n[2]).sqrt();
+            let n = c.n();
+            let nn = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
             prop_assert!((nn - 1.0).abs() < 1e-12);
         }
     }

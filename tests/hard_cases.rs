@@ -184,7 +184,7 @@ fn coincident_centres_are_left_out_and_reported() {
     let c = detect(&p, &DetectOptions::default()).unwrap();
     assert_eq!(c.coincident, vec![(0, 1)]);
     assert_eq!(c.len(), 2);
-    assert!(c.list.iter().all(|k| k.n.iter().all(|x| x.is_finite())));
+    assert!(c.list.iter().all(|k| k.n().iter().all(|x| x.is_finite())));
 }
 
 #[test]
@@ -384,7 +384,7 @@ fn a_rattler_is_flagged_and_carries_no_load_in_the_network() {
     // tangential part; its xxxx component is kn l_x² n_x² / V (the contact lies along x).
     let k = c.list.iter().find(|k| k.a == 0 || k.b == 0).unwrap();
     let dv = find(&base, "voigt").raw.get(0, 0, 0, 0) - find(&cut, "voigt").raw.get(0, 0, 0, 0);
-    let expect = 1e5 * k.l[0] * k.l[0] * k.n[0] * k.n[0] / 64.0;
+    let expect = 1e5 * k.l[0] * k.l[0] * k.n()[0] * k.n()[0] / 64.0;
     assert!((dv - expect).abs() < 1e-9 * expect, "{dv} vs {expect}");
 }
 

@@ -76,7 +76,6 @@ fn star(normals: &[[f64; 3]], r: f64) -> Vec<Contact> {
             a: 0,
             b: k + 1,
             l: [2.0 * r * n[0], 2.0 * r * n[1], 2.0 * r * n[2]],
-            n: *n,
             overlap: 0.0,
             image: [0; 3],
         })

@@ -29,8 +29,6 @@ pub struct Contact {
     pub b: usize,
     /// Branch vector from the centre of `a` to the centre of (the image of) `b`.
     pub l: [f64; 3],
-    /// Unit normal `l / |l|`.
-    pub n: [f64; 3],
     /// `r_a + r_b - |l|` (negative for pairs inside the tolerance but not touching).
     pub overlap: f64,
     /// Image of `b` relative to the wrapped position of `a`: `l = x_b + h·image - x_a` with
@@ -42,6 +40,13 @@ impl Contact {
     /// `|l|`.
     pub fn length(&self) -> f64 {
         norm(self.l)
+    }
+
+    /// The unit normal `l / |l|`. Computed, not stored: at 2 contacts a particle the 24 bytes
+    /// it would take are 12 % of a large run's memory, and every estimate reads `l` anyway.
+    pub fn n(&self) -> [f64; 3] {
+        let len = norm(self.l);
+        [self.l[0] / len, self.l[1] / len, self.l[2] / len]
     }
 }
 
@@ -316,7 +321,6 @@ pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
                             a,
                             b,
                             l,
-                            n: [l[0] / len, l[1] / len, l[2] / len],
                             overlap: reach - len,
                             image,
                         });
@@ -405,7 +409,6 @@ pub fn from_list(packing: &Packing, pairs: &[(usize, usize)]) -> Result<Contacts
             a,
             b,
             l,
-            n: [l[0] / len, l[1] / len, l[2] / len],
             overlap: packing.radii[a] + packing.radii[b] - len,
             image,
         });

@@ -14,23 +14,24 @@ use super::{Estimate, Network, tangents};
 /// (`kn = 0` or `ks = 0`) goes to the infinite part with unit weight.
 pub(crate) fn flexibility_terms(net: &Network, c: usize, a: &Mat3, share: f64, acc: &mut Acc) {
     let k = &net.contacts[c];
+    let n = k.n();
     let g = apply(a, k.l);
     let (kn, ks) = (net.kn[c], net.ks[c]);
     const F: Layout = Layout::Flexibility;
     if split_ok(kn, ks) {
         let (hn, hs) = (share / kn, share / ks);
-        acc.rank_one(F, hn - hs, k.n, g);
+        acc.rank_one(F, hn - hs, n, g);
         acc.frame(hs, g);
         return;
     }
     // A contact without normal stiffness transmits nothing in the normal direction: infinite
     // normal compliance, like ks = 0 tangentially.
     if kn == 0.0 {
-        acc.rank_one_infinite(k.n, g);
+        acc.rank_one_infinite(n, g);
     } else {
-        acc.rank_one(F, share / kn, k.n, g);
+        acc.rank_one(F, share / kn, n, g);
     }
-    let (t1, t2) = tangents(net.dim, k.n);
+    let (t1, t2) = tangents(net.dim, n);
     for t in std::iter::once(t1).chain(t2) {
         if ks == 0.0 {
             acc.rank_one_infinite(t, g);

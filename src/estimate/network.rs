@@ -216,7 +216,7 @@ pub fn network(
         .map(|c| {
             let k = &net.contacts[c];
             let (kn, ks) = (net.kn[c], net.ks[c]);
-            let nn = k.n;
+            let nn = k.n();
             let mut kmat = [[0.0; 3]; 3];
             for i in 0..d {
                 for j in 0..d {

@@ -15,15 +15,16 @@ pub fn voigt(net: &Network) -> Estimate {
         1.0 / net.volume,
         |c, acc| {
             let k = &net.contacts[c];
+            let n = k.n();
             let (kn, ks) = (net.kn[c], net.ks[c]);
             if ks == 0.0 {
-                acc.rank_one(Layout::Stiffness, kn, k.l, k.n);
+                acc.rank_one(Layout::Stiffness, kn, k.l, n);
             } else if split_ok(kn, ks) {
-                acc.rank_one(Layout::Stiffness, kn - ks, k.l, k.n);
+                acc.rank_one(Layout::Stiffness, kn - ks, k.l, n);
                 acc.frame(ks, k.l);
             } else {
-                acc.rank_one(Layout::Stiffness, kn, k.l, k.n);
-                let (t1, t2) = tangents(net.dim, k.n);
+                acc.rank_one(Layout::Stiffness, kn, k.l, n);
+                let (t1, t2) = tangents(net.dim, n);
                 for t in std::iter::once(t1).chain(t2) {
                     acc.rank_one(Layout::Stiffness, ks, k.l, t);
                 }

@@ -170,9 +170,9 @@ fn row(c: &Contact, p: &Packing, force: Option<[f64; 3]>) -> String {
         c.l[0],
         c.l[1],
         c.l[2],
-        c.n[0],
-        c.n[1],
-        c.n[2],
+        c.n()[0],
+        c.n()[1],
+        c.n()[2],
         c.image[0],
         c.image[1],
         c.image[2]

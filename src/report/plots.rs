@@ -160,7 +160,7 @@ pub fn contact_normals(c: &Contacts) -> Chart {
         for (k, axis) in ["x", "y", "z"].iter().enumerate() {
             let mut h = [0usize; NORMAL_BINS];
             for ct in &c.list {
-                let b = ((ct.n[k].abs() * NORMAL_BINS as f64) as usize).min(NORMAL_BINS - 1);
+                let b = ((ct.n()[k].abs() * NORMAL_BINS as f64) as usize).min(NORMAL_BINS - 1);
                 h[b] += 1;
             }
             series.push(Series::new(
@@ -182,7 +182,8 @@ pub fn contact_normals(c: &Contacts) -> Chart {
         let width = 180.0 / NORMAL_BINS as f64;
         let mut h = [0usize; NORMAL_BINS];
         for ct in &c.list {
-            let deg = ct.n[1].atan2(ct.n[0]).to_degrees().rem_euclid(180.0);
+            let n = ct.n();
+            let deg = n[1].atan2(n[0]).to_degrees().rem_euclid(180.0);
             let b = ((deg / width) as usize).min(NORMAL_BINS - 1);
             h[b] += 1;
         }
