@@ -91,7 +91,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     let bytes = std::fs::metadata(&path)?.len() as f64;
                     tab.row("write", &format!("{:.1} MB", bytes / 1e6));
                     let t = Instant::now();
-                    let q = common::parse(&path);
+                    let q = common::parse_for_analysis(&path);
                     let mbs = bytes / 1e6 / t.elapsed().as_secs_f64();
                     std::fs::remove_file(&path)?;
                     let q = q?;
@@ -103,7 +103,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         (None, Some(path)) => {
             let path = std::path::PathBuf::from(path);
             let bytes = std::fs::metadata(&path)?.len() as f64;
-            let p = common::parse(&path)?;
+            let p = common::parse_for_analysis(&path)?;
             let mbs = bytes / 1e6 / tab.t.elapsed().as_secs_f64();
             tab.n = p.len();
             tab.row(

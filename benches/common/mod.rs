@@ -90,6 +90,16 @@ pub fn parse(path: &Path) -> Result<Packing> {
     read_packing(path, FrameSelection::Last, &ReadOptions::default())
 }
 
+/// Stage: parse a dump as an analysis does when no output writes the dump's other columns
+/// back (they are not kept).
+pub fn parse_for_analysis(path: &Path) -> Result<Packing> {
+    let opts = ReadOptions {
+        keep_other_columns: false,
+        ..ReadOptions::default()
+    };
+    read_packing(path, FrameSelection::Last, &opts)
+}
+
 /// Stage: contact detection.
 pub fn contacts(p: &Packing) -> Result<Contacts> {
     detect(p, &DetectOptions::default())
@@ -164,7 +174,7 @@ pub fn stage_piecewise_stored(net: &Network) -> Estimate {
 /// End to end: read the dump, find the contacts, run Voigt, best fit and piece-wise through
 /// the library's entry point.
 pub fn end_to_end(path: &Path) -> Result<granmod::analysis::Analysis> {
-    let p = parse(path)?;
+    let p = parse_for_analysis(path)?;
     let c = contacts(&p)?;
     let opts = granmod::analysis::AnalysisOptions {
         estimates: "voigt,best-fit,piecewise".parse()?,
