@@ -5,7 +5,7 @@
 
 mod common;
 
-use granmod::analysis::{AnalysisOptions, analyze};
+use granmod::analysis::{Analysis, AnalysisOptions, analyze};
 use granmod::cell::{Cell, Dim};
 use granmod::contact::{DetectOptions, detect};
 use granmod::estimate::fabric::{LocalPolicy, LocalStatus, invert};
@@ -242,6 +242,25 @@ fn scaled(p: &Packing, s: f64) -> Packing {
     q
 }
 
+/// Every estimate's `B` and `G` in `a` are `expect` times those in `base`, judged against the
+/// Voigt moduli (a floppy network's own moduli are rounding noise), to 1e-9.
+fn assert_moduli_scaled(dim: Dim, s: f64, base: &Analysis, a: &Analysis, expect: f64) {
+    let v = base.estimates[0].moduli;
+    for (e, f) in base.estimates.iter().zip(&a.estimates) {
+        for (x, y, scale) in [
+            (e.moduli.bulk, f.moduli.bulk, v.bulk),
+            (e.moduli.shear, f.moduli.shear, v.shear),
+        ] {
+            let d = (y - x * expect).abs() / (scale * expect);
+            assert!(
+                d < 1e-9,
+                "{dim:?} {} at s = {s}: off by {d:e} of Voigt",
+                e.name
+            );
+        }
+    }
+}
+
 #[test]
 fn length_scales_of_1e_minus_9_and_1e3_scale_as_dimensional_analysis_says() {
     // With stiffnesses in force per length, C = (1/V) Σ l K l scales as s² / s^d: as 1/s in
@@ -262,19 +281,9 @@ fn length_scales_of_1e_minus_9_and_1e3_scale_as_dimensional_analysis_says() {
             );
             let expect = if dim == Dim::Three { 1.0 / s } else { 1.0 };
             // Judged against the Voigt moduli: a floppy network's own moduli are rounding noise.
+            assert_moduli_scaled(dim, s, &base, &a, expect);
             let v = base.estimates[0].moduli;
             for (e, f) in base.estimates.iter().zip(&a.estimates) {
-                for (x, y, scale) in [
-                    (e.moduli.bulk, f.moduli.bulk, v.bulk),
-                    (e.moduli.shear, f.moduli.shear, v.shear),
-                ] {
-                    let d = (y - x * expect).abs() / (scale * expect);
-                    assert!(
-                        d < 1e-9,
-                        "{dim:?} {} at s = {s}: off by {d:e} of Voigt",
-                        e.name
-                    );
-                }
                 if e.moduli.shear > 1e-6 * v.shear {
                     assert!(
                         (e.moduli.poisson - f.moduli.poisson).abs() < 1e-9,
@@ -576,20 +585,7 @@ fn hertz_moduli_scale_as_dimensional_analysis_says() {
                 (a.kn.mean / (base.kn.mean * s) - 1.0).abs() < 1e-12,
                 "kn scales as s"
             );
-            let v = base.estimates[0].moduli;
-            for (e, f) in base.estimates.iter().zip(&a.estimates) {
-                for (x, y, scale) in [
-                    (e.moduli.bulk, f.moduli.bulk, v.bulk),
-                    (e.moduli.shear, f.moduli.shear, v.shear),
-                ] {
-                    let d = (y - x * expect).abs() / (scale * expect);
-                    assert!(
-                        d < 1e-9,
-                        "{dim:?} {} at s = {s}: off by {d:e} of Voigt",
-                        e.name
-                    );
-                }
-            }
+            assert_moduli_scaled(dim, s, &base, &a, expect);
         }
     }
 }
