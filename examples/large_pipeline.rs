@@ -19,17 +19,6 @@ mod common;
 
 use std::time::Instant;
 
-fn peak_rss_bytes() -> f64 {
-    std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("VmHWM:"))
-                .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
-        })
-        .map_or(f64::NAN, |kb| kb * 1024.0)
-}
-
 struct Table {
     n: usize,
     t: Instant,
@@ -42,7 +31,7 @@ impl Table {
         if !["tile", "write", "parse"].contains(&stage) {
             self.after_parse += s;
         }
-        let rss = peak_rss_bytes();
+        let rss = common::peak_rss_bytes();
         println!(
             "{stage:<12} {s:>9.3} s   peak RSS {:>9.1} MB ({:>6.0} B/particle)  {extra}",
             rss / 1e6,
@@ -120,14 +109,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     tab.row("volumes", "");
     let s = common::law().stiffness(&p, &contacts)?;
     tab.row("stiffness", "");
-    let input = common::Input {
-        contacts,
-        volumes,
-        kn: s.kn,
-        ks: s.ks,
-        n_particles: p.len(),
-        dim: p.dim(),
-    };
+    let input = common::Input::from_parts(&p, contacts, volumes, s);
     let net = input.network();
     let v = common::stage_voigt(&net);
     tab.row("voigt", &format!("B = {:.12e}", v.moduli.bulk));
@@ -140,8 +122,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         tab.after_parse,
         t0.elapsed().as_secs_f64(),
         tab.n,
-        peak_rss_bytes() / 1e6,
-        peak_rss_bytes() / tab.n.max(1) as f64
+        common::peak_rss_bytes() / 1e6,
+        common::peak_rss_bytes() / tab.n.max(1) as f64
     );
     Ok(())
 }

@@ -14,15 +14,12 @@ use granmod::estimate::network::{NetworkOptions, Solver, network};
 use granmod::io::{FrameSelection, ReadOptions, read_packing};
 use std::time::Instant;
 
+#[path = "../benches/common/mod.rs"]
+mod common;
+
+/// Peak resident memory in MiB.
 fn peak_rss_mb() -> f64 {
-    std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("VmHWM:"))
-                .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
-        })
-        .map_or(f64::NAN, |kb| kb / 1024.0)
+    common::peak_rss_bytes() / (1024.0 * 1024.0)
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

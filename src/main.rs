@@ -315,14 +315,18 @@ fn run_scene(scene: &Scene, show: &Show) -> Result<(), Error> {
     if show.print_scene {
         emit(&scene.to_toml()?);
     }
-    if show.explain {
-        emit(&scene.plan()?.to_string());
-    }
     if show.dry_run {
+        if show.explain {
+            emit(&scene.plan()?.to_string());
+        }
         return Ok(());
+    }
+    fn explain(plan: &granmod::scene::Plan) {
+        emit(&plan.to_string());
     }
     let opts = granmod::scene::run::RunOptions {
         progress: !show.no_progress,
+        on_plan: show.explain.then_some(explain as fn(&granmod::scene::Plan)),
     };
     let r = granmod::scene::run::run(scene, opts)?;
     for path in granmod::scene::outputs::write_files(scene, &r)? {

@@ -126,14 +126,24 @@ impl Input {
         let contacts = contacts(p)?;
         let volumes = vols(p)?;
         let s = law().stiffness(p, &contacts)?;
-        Ok(Input {
+        Ok(Input::from_parts(p, contacts, volumes, s))
+    }
+
+    /// From stages run one at a time (as `large_pipeline` does, to time each).
+    pub fn from_parts(
+        p: &Packing,
+        contacts: Contacts,
+        volumes: Volumes,
+        s: granmod::contact::Stiffness,
+    ) -> Input {
+        Input {
             contacts,
             volumes,
             kn: s.kn,
             ks: s.ks,
             n_particles: p.len(),
             dim: p.dim(),
-        })
+        }
     }
 
     /// The estimates' view.
@@ -181,4 +191,16 @@ pub fn end_to_end(path: &Path) -> Result<granmod::analysis::Analysis> {
         ..granmod::analysis::AnalysisOptions::new(law())
     };
     granmod::analysis::analyze(&p, &c, &opts)
+}
+
+/// The peak resident memory of this process so far (Linux `VmHWM`), bytes; NaN elsewhere.
+pub fn peak_rss_bytes() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
+        })
+        .map_or(f64::NAN, |kb| kb * 1024.0)
 }

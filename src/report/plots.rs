@@ -5,7 +5,7 @@
 //! - `moduli_series.svg`: `E` of every estimate along a trajectory (series runs only);
 //! - `contact_normals.svg`: the distribution of the contact normals against the isotropic one.
 
-use crate::analysis::{AnalysisOptions, EstimateSet, analyze};
+use crate::analysis::{Analysis, AnalysisOptions, EstimateSet, analyze};
 use crate::closed_form::{self, ClosedFormInput};
 use crate::contact::law::Tangential;
 use crate::contact::{ContactLaw, Contacts};
@@ -25,20 +25,20 @@ fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 }
 
 /// `E` and `ν` against `Ks/Kn` (two charts): closed forms as lines, the packing's Voigt and
-/// best-fit estimates (linear law with the mean `kn` of `base`) as markers.
-pub fn moduli_vs_ks(p: &Packing, c: &Contacts, base: &AnalysisOptions) -> Result<[Chart; 2]> {
+/// best-fit estimates (linear law with the mean `kn` of the analysis `a` of this packing and
+/// its contacts `c`, run with `base`) as markers. The closed forms take the packing's `N`, `V`
+/// and `r` as the analysis's own closed-form comparison does.
+pub fn moduli_vs_ks(
+    p: &Packing,
+    c: &Contacts,
+    base: &AnalysisOptions,
+    a: &Analysis,
+) -> Result<[Chart; 2]> {
     let dim = p.dim();
-    let kn = {
-        let s = base.law.stiffness(p, c)?;
-        s.kn.iter().sum::<f64>() / s.kn.len().max(1) as f64
-    };
+    let kn = a.kn.mean;
     let n_c = c.len() as f64;
-    let r = if c.is_empty() {
-        0.0
-    } else {
-        (c.list.iter().map(|k| k.length().powi(2) / 4.0).sum::<f64>() / n_c).sqrt()
-    };
-    let volume = crate::volume::volumes(p, base.volume)?.total;
+    let r = a.radii.rms_half_branch;
+    let volume = a.volumes.total;
     let form = |ratio: f64, voigt: bool| {
         let x = ClosedFormInput {
             n_contacts: n_c,

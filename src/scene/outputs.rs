@@ -88,7 +88,7 @@ pub fn write_files(scene: &Scene, r: &RunResult) -> Result<Vec<String>> {
 pub fn write_plots(dir: &Path, scene: &Scene, r: &RunResult) -> Result<Vec<std::path::PathBuf>> {
     let mut wrote = Vec::new();
     let opts = scene.analysis_options()?;
-    let [e, nu] = plots::moduli_vs_ks(&r.last_packing, &r.last.contacts, &opts)?;
+    let [e, nu] = plots::moduli_vs_ks(&r.last_packing, &r.last.contacts, &opts, &r.last.analysis)?;
     wrote.extend(plots::write(dir, "moduli_vs_ks_E", &e)?);
     wrote.extend(plots::write(dir, "moduli_vs_ks_nu", &nu)?);
     wrote.extend(plots::write(

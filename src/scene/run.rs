@@ -100,11 +100,14 @@ fn shape_of(p: &Packing) -> DataShape {
     }
 }
 
-/// Options of the runner that are not part of the scene (how it reports progress).
+/// Options of the runner that are not part of the scene (how it reports on itself).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct RunOptions {
     /// Show progress bars (they are drawn only on a terminal).
     pub progress: bool,
+    /// Called once with the plan, as soon as the first frame has been read (before any
+    /// analysis): `--explain` prints it from here rather than reading that frame twice.
+    pub on_plan: Option<fn(&Plan)>,
 }
 
 /// Run a scene.
@@ -147,7 +150,13 @@ pub fn run(scene: &Scene, ro: RunOptions) -> Result<RunResult> {
         let mut batch = Vec::with_capacity(threads);
         for f in frames.by_ref().take(threads) {
             let (index, mut p) = f?;
-            let plan = plan.get_or_insert_with(|| Plan::new(scene, &shape_of(&p)));
+            let plan = plan.get_or_insert_with(|| {
+                let made = Plan::new(scene, &shape_of(&p));
+                if let Some(report) = ro.on_plan {
+                    report(&made);
+                }
+                made
+            });
             set_periodic(&mut p, plan.periodic);
             batch.push((index, p));
         }
