@@ -353,3 +353,32 @@ mod tests {
         assert!(!CellGeometry::new(&c).unwrap().periodic()[2]);
     }
 }
+
+/// Periodic axes as a command line writes them: one letter per axis, `p` (periodic) or `f`
+/// (fixed), e.g. `ppf` for a slab between walls normal to z.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PeriodicFlags(pub [bool; 3]);
+
+impl std::str::FromStr for PeriodicFlags {
+    type Err = crate::Error;
+    fn from_str(f: &str) -> crate::Result<PeriodicFlags> {
+        let bad = || {
+            crate::Error::Invalid(format!(
+                "periodic axes `{f}`: expected one letter p or f per axis, e.g. ppf"
+            ))
+        };
+        let chars: Vec<char> = f.chars().collect();
+        if !(2..=3).contains(&chars.len()) {
+            return Err(bad());
+        }
+        let mut p = [false; 3];
+        for (k, c) in chars.iter().enumerate() {
+            p[k] = match c {
+                'p' => true,
+                'f' => false,
+                _ => return Err(bad()),
+            };
+        }
+        Ok(PeriodicFlags(p))
+    }
+}

@@ -81,3 +81,11 @@ pub fn best_fit(dim: Dim, x: ClosedFormInput) -> Isotropic {
         ),
     }
 }
+
+/// The closed form `form` names.
+pub fn evaluate(form: crate::estimate::ClosedForm, dim: Dim, x: ClosedFormInput) -> Isotropic {
+    match form {
+        crate::estimate::ClosedForm::Voigt => voigt(dim, x),
+        crate::estimate::ClosedForm::BestFit => best_fit(dim, x),
+    }
+}

@@ -3,20 +3,12 @@
 //! status, and the local strain under a chosen loading (the best fit of each particle's own
 //! contact displacements in the exact network response, eqn 21 read particle by particle).
 
-use crate::analysis::Analysis;
+use crate::analysis::AnalysisResult;
 use crate::cell::Dim;
 use crate::error::{Error, Result};
 use crate::estimate::fabric::{LocalStatus, Mat3, apply};
+pub use crate::packing::Field;
 use crate::tensor::{sym_dim, vd_coords};
-
-/// One scalar per particle.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Field {
-    /// The column name (`coordination`, `local_strain_xy`, ...).
-    pub name: String,
-    /// One value per particle, in the packing's order.
-    pub values: Vec<f64>,
-}
 
 fn field(name: &str, values: Vec<f64>) -> Field {
     Field {
@@ -27,10 +19,10 @@ fn field(name: &str, values: Vec<f64>) -> Field {
 
 const AXES: [char; 3] = ['x', 'y', 'z'];
 
-/// The fields of an analysis that kept its per-particle data
-/// ([`crate::analysis::AnalysisOptions::keep_particle_data`]). With `loading`, the local strain
+/// The fields of an analysis that kept its per-particle data (a plan with
+/// [`crate::plan::Plan::particle_data`]). With `loading`, the local strain
 /// under that (tensor) strain is added; it needs the network response.
-pub fn particle_fields(a: &Analysis, loading: Option<Mat3>) -> Result<Vec<Field>> {
+pub fn particle_fields(a: &AnalysisResult, loading: Option<Mat3>) -> Result<Vec<Field>> {
     let data = a.particle_data.as_ref().ok_or_else(|| {
         Error::Invalid("per-particle fields need the analysis to keep its particle data".into())
     })?;
@@ -104,7 +96,7 @@ pub fn particle_fields(a: &Analysis, loading: Option<Mat3>) -> Result<Vec<Field>
 /// displacement of the centres in the network response. A particle whose contacts deform
 /// affinely gets `ε^a = ε` exactly (`F^a A^a = I`); particles left out by the local-fabric
 /// policy, and those without contacts, get zero.
-fn local_strain(a: &Analysis, eps: Mat3, fluct: &[Vec<[f64; 3]>]) -> Result<Vec<Mat3>> {
+fn local_strain(a: &AnalysisResult, eps: Mat3, fluct: &[Vec<[f64; 3]>]) -> Result<Vec<Mat3>> {
     let data = a
         .particle_data
         .as_ref()

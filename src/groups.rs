@@ -25,6 +25,7 @@
 //! as a [`Network`] (centres and neighbours as particles), and [`GroupSet::estimates`] calls
 //! the Voigt, best-fit and piece-wise assembly on it with only the centres' regions fitted.
 
+use crate::analysis::PreparedFrame;
 use crate::cell::Dim;
 use crate::contact::Contact;
 use crate::error::{Error, Result};
@@ -37,6 +38,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use rayon::prelude::*;
+use std::borrow::Cow;
 use std::f64::consts::{PI, TAU};
 
 /// How a set of random groups is drawn.
@@ -352,19 +354,17 @@ impl GroupSet {
             )));
         }
         let contacts = self.contacts();
-        let kn_v = vec![kn; contacts.len()];
-        let ks_v = vec![ks; contacts.len()];
+        let m = contacts.len();
         let centres = self.centres();
-        let local_volume = vec![self.local_volume(); centres.len()];
-        let net = Network {
-            dim: self.dim,
-            volume: self.volume(),
-            n_particles: centres.len(),
-            contacts: &contacts,
-            kn: &kn_v,
-            ks: &ks_v,
-            local_volume: &local_volume,
-        };
+        let frame = PreparedFrame::from_parts(
+            self.dim,
+            self.volume(),
+            vec![self.local_volume(); centres.len()],
+            Cow::Owned(contacts),
+            vec![kn; m],
+            vec![ks; m],
+        );
+        let net = frame.view();
         let pairs = Network {
             volume: 2.0 * self.volume(),
             ..net

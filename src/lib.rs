@@ -3,59 +3,71 @@
 //! The micromechanics of granular packings: granmod reads sphere and disk packings written by
 //! DEM engines (LAMMPS, LIGGGHTS), builds their contact network, and computes the elastic
 //! tensors of Liao, Chang, Young & Chang (1997), "Stress-strain relationship for granular
-//! materials based on the hypothesis of best fit".
+//! materials based on the hypothesis of best fit" (Voigt, best fit, piece-wise fit), with the
+//! paper's closed forms beside them, and the exact quasi-static response of the network.
+//!
+//! Every analysis has the same shape: configure it ([`AnalysisConfig`]), compute it on a frame
+//! ([`analyze`]), read the results ([`AnalysisResult`], keyed by [`EstimateKind`]):
+//!
+//! ```
+//! use granmod::{AnalysisConfig, ContactLaw, EstimateKind, FrameSelection, Tangential};
+//!
+//! let packing = granmod::read_packing(
+//!     "fixtures/lmp_hooke_history/packing.dump.gz".as_ref(),
+//!     FrameSelection::Last,
+//!     &Default::default(),
+//! )?;
+//! let contacts = granmod::detect(&packing, &Default::default())?;
+//! let config = AnalysisConfig::new(ContactLaw::Linear { kn: 1e5, ks: Tangential::Ratio(2.0 / 7.0) })
+//!     .with_estimates(&[EstimateKind::Voigt, EstimateKind::Network]);
+//! let result = granmod::analyze(&packing, &contacts, &config)?;
+//! let network = result.estimate(EstimateKind::Network).expect("the plan computes it");
+//! println!("B = {:.4e}, G = {:.4e}", network.moduli.bulk, network.moduli.shear);
+//! let voigt = result.estimate(EstimateKind::Voigt).expect("the plan computes it");
+//! assert!(voigt.moduli.shear > network.moduli.shear); // Voigt is an upper bound
+//! # Ok::<(), granmod::Error>(())
+//! ```
 //!
 //! Data flows one way:
 //!
 //! ```text
-//! dump file ─► io ─► Packing ─► contact::detect ─► Contacts ─► contact::law ─► kn, ks
-//!                      └──────► volume (V, e, V^a) ──┐
-//!                                                    ▼
-//!   estimate::{voigt, best_fit, piecewise, network} ─► Tensor4 / SymTensor4 ─► moduli, report
+//! dump file ─► io ─► Packing ─► contact::detect ─► Contacts ─┐
+//! AnalysisConfig + the frame's shape ─► plan::Plan ───────────┤ (the only place that decides)
+//!                                                             ▼
+//! analysis::execute: PreparedFrame (volumes V^a, kn, ks, coordination, rattlers)
+//!   ─► estimate::{voigt, best_fit, piecewise, network} ─► Tensor4 / SymTensor4 ─► moduli
+//!   ─► AnalysisResult (estimates by EstimateKind, closed forms, notes, timings by Stage)
 //! ```
 //!
-//! The whole pipeline on a shipped fixture:
-//!
-//! ```
-//! use granmod::analysis::{analyze, AnalysisOptions};
-//! use granmod::contact::{detect, ContactLaw, DetectOptions, law::Tangential};
-//! use granmod::io::{read_packing, FrameSelection, ReadOptions};
-//!
-//! let p = read_packing("fixtures/lmp_hooke_history/packing.dump.gz".as_ref(),
-//!                      FrameSelection::Last, &ReadOptions::default())?;
-//! let contacts = detect(&p, &DetectOptions::default())?;
-//! let opts = AnalysisOptions {
-//!     estimates: "voigt,best-fit,network".parse()?,
-//!     ..AnalysisOptions::new(ContactLaw::Linear { kn: 1e5, ks: Tangential::Ratio(2.0 / 7.0) })
-//! };
-//! let a = analyze(&p, &contacts, &opts)?;
-//! for e in &a.estimates {
-//!     println!("{:10} E = {:.4e}  nu = {:.4}", e.name, e.moduli.youngs, e.moduli.poisson);
-//! }
-//! assert!(a.estimates[0].moduli.bulk > a.estimates[2].moduli.bulk); // Voigt above the network
-//! # Ok::<(), granmod::Error>(())
-//! ```
+//! The core modules below hold the pipeline; [`app`] holds what the command line does around
+//! it (scene files and trajectories, reports, cost tables, the paper's figures).
 
 pub mod analysis;
+pub mod app;
 pub mod cell;
 pub mod closed_form;
+pub mod config;
 pub mod contact;
-pub mod cost;
 pub mod error;
 pub mod estimate;
 pub mod fields;
 pub mod groups;
 pub mod io;
 pub mod packing;
-pub mod paper;
-pub mod plot;
-pub mod progress;
-pub mod report;
-pub mod scene;
+pub mod plan;
 pub mod tensor;
 pub mod tile;
 pub mod volume;
 
+pub use analysis::{AnalysisResult, PreparedFrame, analyze, execute};
 pub use cell::{Cell, Dim};
+pub use config::{AnalysisConfig, Switch, Walls};
+pub use contact::law::{Material, Tangential};
+pub use contact::{ContactLaw, Contacts, DetectOptions, detect};
 pub use error::{Error, ParseErrorKind, Result};
+pub use estimate::network::Solver;
+pub use estimate::{Estimate, EstimateKind};
+pub use io::{DumpReader, FrameSelection, ReadOptions, read_packing};
 pub use packing::Packing;
+pub use plan::{Plan, Stage};
+pub use tensor::Isotropic;

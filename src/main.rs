@@ -1,14 +1,14 @@
 //! The `granmod` command line: argument parsing and printing only; the library does the work.
 
 use clap::{Parser, Subcommand};
-use granmod::contact::law::Tangential;
-use granmod::io::{DumpReader, FrameSelection, ReadOptions, write};
-use granmod::report::info::PackingInfo;
-use granmod::scene::{
-    Effects, Estimates, Format, InputSpec, LawSpec, Loading, NetworkSpec, Outputs, Policies, Scene,
-    SolverKind, Switch, VolumeSpec, Walls,
-};
-use granmod::{Dim, Error};
+use granmod::app::scene::{Format, InputSpec, Loading, Outputs, Scene};
+use granmod::cell::PeriodicFlags;
+use granmod::config::{AnalysisConfig, Effects, Estimates, Policies, SolverKind, Switch, Walls};
+use granmod::contact::law::{parse_hertz_lammps, parse_materials};
+use granmod::estimate::fabric::LocalPolicy;
+use granmod::io::{FrameSelection, write};
+use granmod::volume::VolumeMethod;
+use granmod::{ContactLaw, Error, EstimateKind, Solver, Tangential};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -28,9 +28,9 @@ struct Cli {
 struct Input {
     /// A LAMMPS or LIGGGHTS text dump (`dump atom` / `dump custom`), plain or .gz.
     file: PathBuf,
-    /// Which frame: first, last, or a 0-based index.
+    /// Which frame: first, last, or a 0-based index (`all`, `every:K` for a series).
     #[arg(long, default_value = "last")]
-    frame: String,
+    frame: FrameSelection,
     /// Force the dimension (2 or 3) instead of detecting it.
     #[arg(long)]
     dim: Option<u8>,
@@ -39,30 +39,9 @@ struct Input {
     radius: Option<f64>,
 }
 
-impl Input {
-    fn read(&self) -> Result<(usize, granmod::Packing), Error> {
-        let sel: FrameSelection = self.frame.parse()?;
-        DumpReader::open(&self.file)?.read_one(sel, &self.options()?)
-    }
-
-    fn options(&self) -> Result<ReadOptions, Error> {
-        let dim = match self.dim {
-            None => None,
-            Some(2) => Some(Dim::Two),
-            Some(3) => Some(Dim::Three),
-            Some(d) => return Err(Error::Invalid(format!("--dim {d}: expected 2 or 3"))),
-        };
-        Ok(ReadOptions {
-            dim,
-            default_radius: self.radius,
-            keep_other_columns: true,
-        })
-    }
-}
-
 /// Where the contacts come from and how they are read.
 #[derive(clap::Args)]
-struct Network {
+struct ContactFlags {
     /// Take contacts from this `dump local` instead of searching (the same frame's timestep).
     #[arg(long, value_name = "FILE")]
     contacts_from: Option<PathBuf>,
@@ -74,48 +53,87 @@ struct Network {
     contact_tol: f64,
 }
 
-impl Network {
+impl Input {
     /// The input part of a scene: the dump, its frames, and where the contacts come from.
-    fn spec(&self, input: &Input) -> Result<InputSpec, Error> {
-        Ok(InputSpec {
-            dump: input.file.clone(),
-            frames: input.frame.parse()?,
-            dim: input.dim,
-            radius: input.radius,
-            contacts: self.contacts_from.clone(),
-            contact_columns: self.contact_columns.clone(),
-            contact_tol: self.contact_tol,
-        })
+    fn spec(&self, c: &ContactFlags) -> InputSpec {
+        InputSpec {
+            dump: self.file.clone(),
+            frames: self.frame,
+            dim: self.dim,
+            radius: self.radius,
+            contacts: c.contacts_from.clone(),
+            contact_columns: c.contact_columns.clone(),
+            contact_tol: c.contact_tol,
+        }
     }
 
-    fn contacts(
-        &self,
-        input: &Input,
-        p: &granmod::Packing,
-    ) -> Result<granmod::scene::run::FrameContacts, Error> {
-        let spec = self.spec(input)?;
-        // The contact dump's frame follows --frame: its last frame for `last`.
-        let frame = match spec.frames {
-            granmod::io::FrameSelection::Last => None,
-            granmod::io::FrameSelection::Index(k) => Some(k),
-            _ => Some(0),
+    fn alone(&self) -> InputSpec {
+        self.spec(&ContactFlags {
+            contacts_from: None,
+            contact_columns: None,
+            contact_tol: 0.0,
+        })
+    }
+}
+
+/// The contact law, from flags.
+#[derive(clap::Args, Clone)]
+struct Law {
+    /// Linear law: normal stiffness (LAMMPS gran/hooke `Kn`).
+    #[arg(long)]
+    kn: Option<f64>,
+    /// Linear law: tangential stiffness (LAMMPS gran/hooke `Kt`).
+    #[arg(long)]
+    ks: Option<f64>,
+    /// Linear law: tangential stiffness as a ratio of kn.
+    #[arg(long, conflicts_with = "ks")]
+    ks_ratio: Option<f64>,
+    /// Hertz-Mindlin from Young's modulus and Poisson ratio, per type: `E:nu[,E:nu...]`.
+    #[arg(long, value_name = "E:NU,...", value_parser = parse_materials,
+          conflicts_with_all = ["kn", "ks", "ks_ratio"])]
+    hertz: Option<Vec<granmod::Material>>,
+    /// LAMMPS gran/hertz/history constants `Kn,Kt`.
+    #[arg(long, value_name = "KN,KT", value_parser = parse_hertz_lammps,
+          conflicts_with_all = ["kn", "ks", "ks_ratio", "hertz"])]
+    hertz_lammps: Option<ContactLaw>,
+}
+
+impl Law {
+    fn law(&self) -> Result<ContactLaw, Error> {
+        let law = match (&self.hertz, &self.hertz_lammps, self.kn) {
+            (Some(m), _, _) => ContactLaw::HertzMindlin {
+                materials: m.clone(),
+            },
+            (_, Some(law), _) => law.clone(),
+            (_, _, Some(kn)) => ContactLaw::Linear {
+                kn,
+                ks: match (self.ks, self.ks_ratio) {
+                    (Some(v), _) => Tangential::Value(v),
+                    (None, Some(r)) => Tangential::Ratio(r),
+                    (None, None) => return Err(Error::Invalid("--kn needs --ks or --ks-ratio".into())),
+                },
+            },
+            _ => return Err(Error::Invalid(
+                "give a contact law: --kn K --ks K (or --ks-ratio R), --hertz E:nu, or --hertz-lammps Kn,Kt".into(),
+            )),
         };
-        granmod::scene::run::contacts_of(&spec, frame, p)
+        law.validate()?;
+        Ok(law)
     }
 }
 
 /// The analysis flags of `analyze`: each sets one key of the scene it stands for.
 #[derive(clap::Args)]
 struct AnalyzeFlags {
-    /// Which estimates: voigt,best-fit,piecewise,piecewise-energy,network (default: the
-    /// first three, and network for packings of at most 20 000 particles).
-    #[arg(long)]
-    estimates: Option<String>,
-    /// Linear solver of the network row: direct or cg.
-    #[arg(long, default_value = "direct")]
-    solver: String,
+    /// Which estimates (comma-separated; default: voigt, best-fit, piecewise, and network for
+    /// packings of at most 20 000 particles).
+    #[arg(long, value_delimiter = ',')]
+    estimates: Option<Vec<EstimateKind>>,
+    /// Linear solver of the network row.
+    #[arg(long, value_enum, default_value_t = SolverKind::Direct)]
+    solver: SolverKind,
     /// Relative residual of the CG solver.
-    #[arg(long, default_value_t = 1e-10)]
+    #[arg(long, default_value_t = granmod::config::DEFAULT_TOL)]
     tol: f64,
     /// Leave out particle rotations in the network row (they enter only when ks > 0).
     #[arg(long)]
@@ -128,10 +146,10 @@ struct AnalyzeFlags {
     prestress: bool,
     /// Periodic axes, overriding the box: one letter per axis, p (periodic) or f, e.g. ppf.
     #[arg(long, value_name = "FLAGS")]
-    periodic: Option<String>,
-    /// Boundary of non-periodic axes in the network row: affine (rigid walls) or free.
-    #[arg(long, default_value = "affine")]
-    walls: String,
+    periodic: Option<PeriodicFlags>,
+    /// Boundary of non-periodic axes in the network row.
+    #[arg(long, value_enum, default_value_t = Walls::Affine)]
+    walls: Walls,
     /// Leave rattlers (and their contacts) out of every estimate.
     #[arg(long)]
     remove_rattlers: bool,
@@ -141,10 +159,10 @@ struct AnalyzeFlags {
     rattler_min: Option<usize>,
     /// Local fabric policy for the piece-wise estimate: pinv, exclude, or regularize:LAMBDA.
     #[arg(long, default_value = "pinv")]
-    local_policy: String,
-    /// V from the cell or from the convex hull of the particles: cell or convex-hull.
-    #[arg(long, default_value = "cell")]
-    volume: String,
+    local_policy: LocalPolicy,
+    /// V from the cell or from the convex hull of the particles.
+    #[arg(long, value_enum, default_value_t = VolumeMethod::Cell)]
+    volume: VolumeMethod,
     /// Print the full record as JSON.
     #[arg(long)]
     json: bool,
@@ -169,9 +187,51 @@ struct AnalyzeFlags {
     /// Write per-particle fields of the last frame as a LAMMPS dump with extra columns (OVITO).
     #[arg(long, value_name = "FILE")]
     particles: Option<PathBuf>,
-    /// Loading for the per-particle local strain: isotropic, uniaxial or shear-xy.
-    #[arg(long)]
-    loading: Option<String>,
+    /// Loading for the per-particle local strain.
+    #[arg(long, value_enum)]
+    loading: Option<Loading>,
+}
+
+impl AnalyzeFlags {
+    /// The scene these flags (with the input and law flags) stand for.
+    fn scene(&self, input: InputSpec, law: &Law) -> Result<Scene, Error> {
+        let config = AnalysisConfig {
+            law: law.law()?,
+            effects: Effects {
+                rotations: if self.no_rotations { Switch::Off } else { Switch::Auto },
+                tangential: !self.no_tangential,
+                prestress: self.prestress,
+                periodic: self.periodic.map(|p| p.0),
+                walls: self.walls,
+            },
+            estimates: self.estimates.as_deref().map_or_else(Estimates::default, Estimates::only),
+            network: Solver::from_kind(self.solver, self.tol, granmod::config::DEFAULT_MAX_ITER)?,
+            policies: Policies {
+                local_fabric: self.local_policy,
+                remove_rattlers: self.remove_rattlers,
+                rattler_min: self.rattler_min,
+                volume: self.volume,
+            },
+        };
+        let output = Outputs {
+            format: match (self.json, self.quiet) {
+                (true, _) => Format::Json,
+                (false, true) => Format::Quiet,
+                _ => Format::Table,
+            },
+            json: self.json_out.clone(),
+            csv: self.csv.clone(),
+            series: self.series.clone(),
+            plots: self.plots.clone(),
+            vtu: self.vtu.clone(),
+            particles: self.particles.clone(),
+            loading: self.loading,
+            progress: true,
+        };
+        let scene = Scene { input, config, output };
+        scene.validate()?;
+        Ok(scene)
+    }
 }
 
 /// How a run shows itself besides its results.
@@ -191,127 +251,9 @@ struct Show {
     no_progress: bool,
 }
 
-fn choice<T: Copy>(flag: &str, value: &str, options: &[(&str, T)]) -> Result<T, Error> {
-    options
-        .iter()
-        .find(|(name, _)| *name == value)
-        .map(|(_, v)| *v)
-        .ok_or_else(|| {
-            let names: Vec<&str> = options.iter().map(|(n, _)| *n).collect();
-            Error::Invalid(format!("--{flag} {value}: expected {}", names.join(", ")))
-        })
-}
-
-fn periodic_flags(f: &str) -> Result<[bool; 3], Error> {
-    let bad = || {
-        Error::Invalid(format!(
-            "--periodic {f}: expected one letter p or f per axis, e.g. ppf"
-        ))
-    };
-    let chars: Vec<char> = f.chars().collect();
-    if !(2..=3).contains(&chars.len()) {
-        return Err(bad());
-    }
-    let mut p = [false; 3];
-    for (k, c) in chars.iter().enumerate() {
-        p[k] = match c {
-            'p' => true,
-            'f' => false,
-            _ => return Err(bad()),
-        };
-    }
-    Ok(p)
-}
-
-impl AnalyzeFlags {
-    /// The scene these flags (with the input, contact and law flags) stand for.
-    fn scene(&self, input: &Input, network: &Network, law: &Law) -> Result<Scene, Error> {
-        let estimates = match &self.estimates {
-            Some(s) => Estimates::from_set(s.parse()?),
-            None => Estimates::default(),
-        };
-        let loading = match self.loading.as_deref() {
-            None => None,
-            Some(s) => Some(choice(
-                "loading",
-                s,
-                &[
-                    ("isotropic", Loading::Isotropic),
-                    ("uniaxial", Loading::Uniaxial),
-                    ("shear-xy", Loading::ShearXy),
-                ],
-            )?),
-        };
-        let scene = Scene {
-            input: network.spec(input)?,
-            law: law.spec()?,
-            effects: Effects {
-                rotations: if self.no_rotations {
-                    Switch::Off
-                } else {
-                    Switch::Auto
-                },
-                tangential: !self.no_tangential,
-                prestress: self.prestress,
-                periodic: self.periodic.as_deref().map(periodic_flags).transpose()?,
-                walls: choice(
-                    "walls",
-                    &self.walls,
-                    &[("affine", Walls::Affine), ("free", Walls::Free)],
-                )?,
-            },
-            estimates,
-            network: NetworkSpec {
-                solver: choice(
-                    "solver",
-                    &self.solver,
-                    &[("direct", SolverKind::Direct), ("cg", SolverKind::Cg)],
-                )?,
-                tol: self.tol,
-                ..NetworkSpec::default()
-            },
-            policies: Policies {
-                local_fabric: self
-                    .local_policy
-                    .parse()
-                    .map_err(|e| Error::Invalid(format!("--local-policy: {e}")))?,
-                remove_rattlers: self.remove_rattlers,
-                rattler_min: self.rattler_min,
-                volume: choice(
-                    "volume",
-                    &self.volume,
-                    &[
-                        ("cell", VolumeSpec::Cell),
-                        ("convex-hull", VolumeSpec::ConvexHull),
-                    ],
-                )?,
-            },
-            output: Outputs {
-                format: if self.json {
-                    Format::Json
-                } else if self.quiet {
-                    Format::Quiet
-                } else {
-                    Format::Table
-                },
-                json: self.json_out.clone(),
-                csv: self.csv.clone(),
-                series: self.series.clone(),
-                plots: self.plots.clone(),
-                vtu: self.vtu.clone(),
-                particles: self.particles.clone(),
-                loading,
-                progress: true,
-            },
-        };
-        // What can be checked without the data (the law, the solver settings) is checked now.
-        scene.analysis_options()?;
-        Ok(scene)
-    }
-}
-
 /// Run a scene: print what `show` asks for, then the results.
 fn run_scene(scene: &Scene, show: &Show) -> Result<(), Error> {
+    use granmod::app::scene::{outputs, run};
     if show.print_scene {
         emit(&scene.to_toml()?);
     }
@@ -321,87 +263,19 @@ fn run_scene(scene: &Scene, show: &Show) -> Result<(), Error> {
         }
         return Ok(());
     }
-    fn explain(plan: &granmod::scene::Plan) {
+    fn explain(plan: &granmod::Plan) {
         emit(&plan.to_string());
     }
-    let opts = granmod::scene::run::RunOptions {
+    let opts = run::RunOptions {
         progress: !show.no_progress,
-        on_plan: show.explain.then_some(explain as fn(&granmod::scene::Plan)),
+        on_plan: show.explain.then_some(explain as fn(&granmod::Plan)),
     };
-    let r = granmod::scene::run::run(scene, opts)?;
-    for path in granmod::scene::outputs::write_files(scene, &r)? {
+    let r = run::run(scene, opts)?;
+    for path in outputs::write_files(scene, &r)? {
         eprintln!("wrote {path}");
     }
-    emit(&granmod::scene::outputs::stdout_text(scene, &r)?);
+    emit(&outputs::stdout_text(scene, &r)?);
     Ok(())
-}
-
-/// The contact law, from flags.
-#[derive(clap::Args, Clone)]
-struct Law {
-    /// Linear law: normal stiffness (LAMMPS gran/hooke `Kn`).
-    #[arg(long)]
-    kn: Option<f64>,
-    /// Linear law: tangential stiffness (LAMMPS gran/hooke `Kt`).
-    #[arg(long)]
-    ks: Option<f64>,
-    /// Linear law: tangential stiffness as a ratio of kn.
-    #[arg(long, conflicts_with = "ks")]
-    ks_ratio: Option<f64>,
-    /// Hertz-Mindlin from Young's modulus and Poisson ratio, per type: `E:nu[,E:nu...]`.
-    #[arg(long, value_name = "E:NU,...", conflicts_with_all = ["kn", "ks", "ks_ratio"])]
-    hertz: Option<String>,
-    /// LAMMPS gran/hertz/history constants `Kn,Kt`.
-    #[arg(long, value_name = "KN,KT", conflicts_with_all = ["kn", "ks", "ks_ratio", "hertz"])]
-    hertz_lammps: Option<String>,
-}
-
-impl Law {
-    /// The scene's law for these flags.
-    fn spec(&self) -> Result<LawSpec, Error> {
-        let num = |s: &str, what: &str| -> Result<f64, Error> {
-            s.trim()
-                .parse::<f64>()
-                .map_err(|_| Error::Invalid(format!("{what}: `{s}` is not a number")))
-        };
-        let spec = if let Some(spec) = &self.hertz {
-            let mut materials = Vec::new();
-            for part in spec.split(',') {
-                let (e, nu) = part
-                    .split_once(':')
-                    .ok_or_else(|| Error::Invalid(format!("--hertz `{part}`: expected E:nu")))?;
-                materials.push(granmod::contact::law::Material {
-                    youngs_modulus: num(e, "--hertz E")?,
-                    poisson_ratio: num(nu, "--hertz nu")?,
-                });
-            }
-            LawSpec::hertz_mindlin(materials)
-        } else if let Some(spec) = &self.hertz_lammps {
-            let (kn, kt) = spec.split_once(',').ok_or_else(|| {
-                Error::Invalid(format!("--hertz-lammps `{spec}`: expected Kn,Kt"))
-            })?;
-            LawSpec::hertz_lammps(num(kn, "--hertz-lammps Kn")?, num(kt, "--hertz-lammps Kt")?)
-        } else if let Some(kn) = self.kn {
-            let ks = match (self.ks, self.ks_ratio) {
-                (Some(v), _) => Tangential::Value(v),
-                (None, Some(r)) => Tangential::Ratio(r),
-                (None, None) => {
-                    return Err(Error::Invalid("--kn needs --ks or --ks-ratio".into()));
-                }
-            };
-            LawSpec::linear(kn, ks)
-        } else {
-            return Err(Error::Invalid(
-                "give a contact law: --kn K --ks K (or --ks-ratio R), --hertz E:nu, or --hertz-lammps Kn,Kt".into(),
-            ));
-        };
-        spec.law()?;
-        Ok(spec)
-    }
-
-    fn law(&self) -> Result<granmod::contact::ContactLaw, Error> {
-        self.spec()?.law()
-    }
 }
 
 #[derive(Subcommand)]
@@ -411,7 +285,7 @@ enum Command {
         #[command(flatten)]
         input: Input,
         #[command(flatten)]
-        network: Network,
+        contacts: ContactFlags,
         /// Rattlers: particles left with fewer than K contacts after removing rattlers
         /// repeatedly (default d + 1, for frictionless packings; 2 suits frictional ones).
         #[arg(long, value_name = "K")]
@@ -432,7 +306,7 @@ enum Command {
         #[command(flatten)]
         input: Input,
         #[command(flatten)]
-        network: Network,
+        contacts: ContactFlags,
         #[command(flatten)]
         law: Law,
         #[command(flatten)]
@@ -452,7 +326,7 @@ enum Command {
         #[command(flatten)]
         input: Input,
         #[command(flatten)]
-        network: Network,
+        contacts: ContactFlags,
         #[command(flatten)]
         law: Law,
         /// Write the table as CSV.
@@ -472,7 +346,7 @@ enum Command {
         input: Input,
         /// Copies along a, b, c, e.g. 10x10x10 (NXxNY in 2D).
         #[arg(long)]
-        reps: String,
+        reps: granmod::tile::Reps,
         /// Output dump (.gz to compress).
         #[arg(long, short)]
         out: PathBuf,
@@ -508,122 +382,62 @@ enum Command {
 fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
         Command::Info { input, json } => {
-            let (index, p) = input.read()?;
-            let frames = (input.frame == "last").then_some(index + 1);
-            let info = PackingInfo::new(&input.file.display().to_string(), index, frames, &p);
+            let (index, p) = input.alone().read_frame()?;
+            let frames = (input.frame == FrameSelection::Last).then_some(index + 1);
+            let file = input.file.display().to_string();
+            let info = granmod::app::report::info::PackingInfo::new(&file, index, frames, &p);
             emit_result(json, &info)?;
         }
-        Command::Contacts {
-            input,
-            network,
-            rattler_min,
-            csv,
-            local,
-            json,
-        } => {
-            let (_, p) = input.read()?;
-            let found = network.contacts(&input, &p)?;
-            let (source, c) = (found.source, found.contacts);
-            use granmod::contact::{Coordination, RattlerCriterion};
-            // Without a law the friction is unknown: show the frictionless criterion (d + 1)
-            // and the frictional one (2) unless the user chose.
-            let frictionless = RattlerCriterion::Iterative(p.dim().n() + 1);
-            let z = Coordination::new(
-                &c,
-                rattler_min.map_or(frictionless, RattlerCriterion::Iterative),
-            );
-            let v = granmod::volume::volumes(&p, granmod::volume::VolumeMethod::Cell)?;
-            let mut summary =
-                granmod::report::contacts::ContactSummary::new(&source, &p, &c, &z, &v);
-            if rattler_min.is_none() {
-                let alt = Coordination::new(&c, RattlerCriterion::Iterative(2));
-                summary.alternative =
-                    Some((alt.criterion, alt.rattlers, alt.mean_without_rattlers));
-            }
+        Command::Contacts { input, contacts, rattler_min, csv, local, json } => {
+            let spec = input.spec(&contacts);
+            let (_, p) = spec.read_frame()?;
+            let found = spec.contacts_of_frame(&p)?;
+            let c = &found.contacts;
             if let Some(path) = &csv {
-                write::write_file(path, |w| write::write_contacts_csv(w, &p, &c))?;
+                write::write_file(path, |w| write::write_contacts_csv(w, &p, c))?;
             }
             if let Some(path) = &local {
-                write::write_file(path, |w| write::write_contacts_local(w, &p, &c))?;
+                write::write_file(path, |w| write::write_contacts_local(w, &p, c))?;
             }
+            let summary = granmod::app::report::contacts::ContactSummary::compute(
+                &found.source, &p, c, rattler_min,
+            )?;
             emit_result(json, &summary)?;
         }
-        Command::Analyze {
-            input,
-            network,
-            law,
-            flags,
-            show,
-        } => run_scene(&flags.scene(&input, &network, &law)?, &show)?,
+        Command::Analyze { input, contacts, law, flags, show } => {
+            run_scene(&flags.scene(input.spec(&contacts), &law)?, &show)?
+        }
         Command::Run { scene, show } => run_scene(&Scene::read(&scene)?, &show)?,
-        Command::Cost {
-            input,
-            network,
-            law,
-            csv,
-            plots,
-            json,
-        } => {
-            let (_, p) = input.read()?;
-            let c = network.contacts(&input, &p)?.contacts;
-            let opts = granmod::cost::CostOptions {
-                law: law.law()?,
-                ..Default::default()
-            };
-            let rows = granmod::cost::cost(&p, &c, &opts)?;
-            if let Some(path) = &csv {
-                write::write_file(path, |w| {
-                    std::io::Write::write_all(w, granmod::cost::csv(&rows).as_bytes())
-                })?;
-            }
-            if let Some(dir) = &plots {
-                let [time_error, groups] = granmod::cost::charts(&rows);
-                for (name, chart) in [("cost_time_error", time_error), ("cost_groups", groups)] {
-                    for path in granmod::report::plots::write(dir, name, &chart)? {
-                        eprintln!("wrote {}", path.display());
-                    }
-                }
+        Command::Cost { input, contacts, law, csv, plots, json } => {
+            let spec = input.spec(&contacts);
+            let (_, p) = spec.read_frame()?;
+            let c = spec.contacts_of_frame(&p)?.contacts;
+            let opts = granmod::app::cost::CostOptions { law: law.law()?, ..Default::default() };
+            let rows = granmod::app::cost::cost(&p, &c, &opts)?;
+            for path in granmod::app::cost::write_files(&rows, csv.as_deref(), plots.as_deref())? {
+                eprintln!("wrote {}", path.display());
             }
             if json {
                 emit(&format!("{}\n", to_json(&rows)?));
             } else {
-                emit(&granmod::cost::table(&rows));
+                emit(&granmod::app::cost::table(&rows));
             }
         }
         Command::Tile { input, reps, out } => {
-            let (_, p) = input.read()?;
-            let bad = || {
-                Error::Invalid(format!(
-                    "--reps {reps}: expected NXxNYxNZ such as 4x4x4 (NXxNY in 2D)"
-                ))
-            };
-            let mut r = [1usize; 3];
-            let parts: Vec<&str> = reps.split('x').collect();
-            if parts.len() != p.dim().n() {
-                return Err(bad());
-            }
-            for (k, s) in parts.iter().enumerate() {
-                r[k] = s.parse().map_err(|_| bad())?;
-            }
-            let t = granmod::tile::tile(&p, r)?;
+            let (_, p) = input.alone().read_frame()?;
+            let t = granmod::tile::tile(&p, reps.for_dim(p.dim())?)?;
             write::write_file(&out, |w| write::write_dump(w, &t, &[]))?;
             eprintln!("wrote {} particles to {}", t.len(), out.display());
         }
-        Command::Paper {
-            out,
-            groups,
-            seed,
-            ratios_per_decade,
-            fixtures,
-        } => {
-            let opts = granmod::paper::PaperOptions {
+        Command::Paper { out, groups, seed, ratios_per_decade, fixtures } => {
+            let opts = granmod::app::paper::PaperOptions {
                 groups,
                 seed,
                 ratios_per_decade,
                 fixtures,
                 ..Default::default()
             };
-            for f in granmod::paper::write_all(&out, &opts)? {
+            for f in granmod::app::paper::write_all(&out, &opts)? {
                 println!("{}", f.display());
             }
         }

@@ -8,7 +8,8 @@ use std::collections::HashMap;
 /// A per-particle column kept by name (`vx`, `c_coord`, `f_...`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Field {
-    /// The column name as the dump header gives it.
+    /// The column name (as the dump header gives it, or `coordination`, `local_strain_xy`,
+    /// ... for computed fields).
     pub name: String,
     /// One value per particle, in the packing's order.
     pub values: Vec<f64>,

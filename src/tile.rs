@@ -5,6 +5,45 @@ use crate::cell::{Cell, Dim};
 use crate::error::{Error, Result};
 use crate::packing::{Field, Packing};
 
+/// Copies along each edge as a command line writes them: `NXxNYxNZ` (`NXxNY` in 2D).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Reps(Vec<usize>);
+
+impl std::str::FromStr for Reps {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Reps> {
+        let bad = || {
+            Error::Invalid(format!(
+                "reps `{s}`: expected NXxNYxNZ such as 4x4x4 (NXxNY in 2D)"
+            ))
+        };
+        let counts: Vec<usize> = s
+            .split('x')
+            .map(|k| k.trim().parse().map_err(|_| bad()))
+            .collect::<Result<_>>()?;
+        if !(2..=3).contains(&counts.len()) {
+            return Err(bad());
+        }
+        Ok(Reps(counts))
+    }
+}
+
+impl Reps {
+    /// The three counts for a packing of dimension `dim` (one count per in-plane axis).
+    pub fn for_dim(&self, dim: Dim) -> Result<[usize; 3]> {
+        if self.0.len() != dim.n() {
+            return Err(Error::Invalid(format!(
+                "{} tile counts for a {}D packing: give one per axis",
+                self.0.len(),
+                dim.n()
+            )));
+        }
+        let mut r = [1; 3];
+        r[..self.0.len()].copy_from_slice(&self.0);
+        Ok(r)
+    }
+}
+
 /// Repeat `p` `reps[k]` times along each edge. Every tiled axis must be periodic.
 pub fn tile(p: &Packing, reps: [usize; 3]) -> Result<Packing> {
     let periodic = p.cell.periodic();

@@ -75,9 +75,28 @@ pub struct Contacts {
     pub ghosts: usize,
     /// kd-trees built (one per radius class; zero for contacts from a list).
     pub trees: usize,
+    /// The engine's force on each contact (aligned with `list`), when the contacts come from
+    /// a contact dump with force columns: its normal part is the prestress.
+    pub forces: Option<Vec<[f64; 3]>>,
 }
 
 impl Contacts {
+    /// Contacts given as a list (synthetic sets, random groups): no search, no source list.
+    pub fn from_contacts(dim: Dim, n_particles: usize, list: Vec<Contact>) -> Contacts {
+        Contacts {
+            n_particles,
+            dim,
+            candidates: list.len(),
+            list,
+            coincident: Vec::new(),
+            tolerance: 0.0,
+            source: None,
+            ghosts: 0,
+            trees: 0,
+            forces: None,
+        }
+    }
+
     /// Number of contacts.
     pub fn len(&self) -> usize {
         self.list.len()
@@ -358,6 +377,7 @@ pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
         source: None,
         ghosts,
         trees: tree_count,
+        forces: None,
     })
 }
 
@@ -424,5 +444,6 @@ pub fn from_list(packing: &Packing, pairs: &[(usize, usize)]) -> Result<Contacts
         source: Some(source),
         ghosts: 0,
         trees: 0,
+        forces: None,
     })
 }

@@ -103,7 +103,53 @@ fn check(name: &str, v: f64, allow_zero: bool) -> Result<()> {
     Ok(())
 }
 
+/// Hertz-Mindlin materials as a command line writes them: `E:nu[,E:nu...]`, one per particle
+/// type.
+pub fn parse_materials(spec: &str) -> Result<Vec<Material>> {
+    spec.split(',')
+        .map(|part| {
+            let (e, nu) = part
+                .split_once(':')
+                .ok_or_else(|| Error::Invalid(format!("material `{part}`: expected E:nu")))?;
+            Ok(Material {
+                youngs_modulus: number(e, "Young's modulus")?,
+                poisson_ratio: number(nu, "Poisson ratio")?,
+            })
+        })
+        .collect()
+}
+
+/// LAMMPS `gran/hertz/history` constants as a command line writes them: `Kn,Kt`.
+pub fn parse_hertz_lammps(spec: &str) -> Result<ContactLaw> {
+    let (kn, kt) = spec
+        .split_once(',')
+        .ok_or_else(|| Error::Invalid(format!("Hertz constants `{spec}`: expected Kn,Kt")))?;
+    Ok(ContactLaw::HertzLammps {
+        kn: number(kn, "Kn")?,
+        kt: number(kt, "Kt")?,
+    })
+}
+
+fn number(s: &str, what: &str) -> Result<f64> {
+    s.trim()
+        .parse::<f64>()
+        .map_err(|_| Error::Invalid(format!("{what}: `{s}` is not a number")))
+}
+
 impl ContactLaw {
+    /// Whether the law gives contacts a tangential stiffness (decided before any data is
+    /// read: a linear law with `ks = 0` does not).
+    pub fn has_tangential(&self) -> bool {
+        match self {
+            ContactLaw::Linear {
+                ks: Tangential::Value(v) | Tangential::Ratio(v),
+                ..
+            } => *v > 0.0,
+            ContactLaw::HertzLammps { kt, .. } => *kt > 0.0,
+            ContactLaw::HertzMindlin { .. } => true,
+        }
+    }
+
     /// A sentence for reports: the law and its parameters.
     pub fn describe(&self) -> String {
         match self {

@@ -5,7 +5,7 @@
 
 use super::assemble::{Acc, Layout, assemble, split_ok};
 use super::fabric::{Fabric, Mat3, apply};
-use super::{Estimate, Network, tangents};
+use super::{Estimate, EstimateKind, Network, tangents};
 
 /// Add the flexibility terms of one contact seen through the fabric inverse `a`, with weight
 /// factor `share` (1 for a whole contact, 1/2 for one end of it): `S ⊗ g ⊗ g` with
@@ -50,5 +50,5 @@ pub fn best_fit(net: &Network, fabric: &Fabric) -> Estimate {
         1.0 / net.volume,
         |c, out| flexibility_terms(net, c, &fabric.a, 1.0, out),
     );
-    Estimate::from_flexibility("best_fit", sums)
+    Estimate::from_flexibility(EstimateKind::BestFit, sums)
 }

@@ -14,7 +14,7 @@ pub mod voigt;
 use crate::cell::Dim;
 use crate::contact::Contact;
 use crate::tensor::{InversionReport, Isotropic, SymTensor4, SymmetryDefects, Tensor4};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The contact network as the estimates see it: geometry, stiffness and volumes.
 #[derive(Debug, Clone, Copy)]
@@ -35,9 +35,99 @@ pub struct Network<'a> {
     pub local_volume: &'a [f64],
 }
 
+/// Which estimate: the identity of a row of results, of a flag value and of a scene key.
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    Serialize,
+    Deserialize,
+    clap::ValueEnum,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum EstimateKind {
+    /// Eqn 26: uniform strain.
+    Voigt,
+    /// Eqn 30: the best fit of the contact displacements to a uniform strain.
+    #[value(alias = "best_fit", alias = "bestfit")]
+    BestFit,
+    /// Eqn 32: the piece-wise best fit, in the paper's form.
+    #[value(alias = "piece-wise")]
+    Piecewise,
+    /// The energy-consistent piece-wise variant.
+    #[value(alias = "piecewise_energy")]
+    PiecewiseEnergy,
+    /// The exact quasi-static response of the contact network.
+    #[value(alias = "exact")]
+    Network,
+}
+
+impl EstimateKind {
+    /// Every estimate, in the order they are computed and reported.
+    pub const ALL: [EstimateKind; 5] = [
+        EstimateKind::Voigt,
+        EstimateKind::BestFit,
+        EstimateKind::Piecewise,
+        EstimateKind::PiecewiseEnergy,
+        EstimateKind::Network,
+    ];
+
+    /// The name in reports, JSON records and scene keys (`best_fit`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            EstimateKind::Voigt => "voigt",
+            EstimateKind::BestFit => "best_fit",
+            EstimateKind::Piecewise => "piecewise",
+            EstimateKind::PiecewiseEnergy => "piecewise_energy",
+            EstimateKind::Network => "network",
+        }
+    }
+
+    /// Whether the estimate is one of the paper's (with a closed form for isotropic fabrics).
+    pub fn closed_form(self) -> Option<ClosedForm> {
+        match self {
+            EstimateKind::Voigt => Some(ClosedForm::Voigt),
+            EstimateKind::BestFit | EstimateKind::Piecewise | EstimateKind::PiecewiseEnergy => {
+                Some(ClosedForm::BestFit)
+            }
+            EstimateKind::Network => None,
+        }
+    }
+}
+
+impl std::fmt::Display for EstimateKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The paper's closed forms for isotropic fabrics and uniform stiffness.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ClosedForm {
+    /// Eqns 42 (3D) and 43 (2D).
+    Voigt,
+    /// Eqns 44 (3D) and 45 (2D).
+    BestFit,
+}
+
+impl std::fmt::Display for ClosedForm {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            ClosedForm::Voigt => "voigt",
+            ClosedForm::BestFit => "best_fit",
+        })
+    }
+}
+
 /// Whether an estimate's defining sum is a stiffness or a flexibility.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub enum Kind {
+pub enum Sum {
     /// `σ = C : ε`.
     Stiffness,
     /// `ε = H : σ`.
@@ -47,10 +137,10 @@ pub enum Kind {
 /// One estimate of the elastic tensor.
 #[derive(Debug, Clone)]
 pub struct Estimate {
-    /// `voigt`, `best_fit`, `piecewise`, ...
-    pub name: String,
+    /// Which estimate.
+    pub kind: EstimateKind,
     /// What `raw` is.
-    pub kind: Kind,
+    pub sum: Sum,
     /// The tensor as the paper's sum defines it, unsymmetrized (for a flexibility with `ks = 0`
     /// contacts, the finite part only).
     pub raw: Tensor4,
@@ -72,10 +162,10 @@ pub struct Estimate {
 
 impl Estimate {
     /// An estimate from a stiffness sum.
-    pub fn from_stiffness(name: &str, raw: Tensor4, sym: SymTensor4) -> Estimate {
+    pub fn from_stiffness(kind: EstimateKind, raw: Tensor4, sym: SymTensor4) -> Estimate {
         Estimate {
-            name: name.into(),
-            kind: Kind::Stiffness,
+            kind,
+            sum: Sum::Stiffness,
             defects: raw.symmetry_defects(),
             raw,
             flexibility: None,
@@ -89,7 +179,7 @@ impl Estimate {
 
     /// An estimate from a flexibility sum, inverted on the symmetric subspace (in the limit
     /// of infinite compliance for the part `infinite`).
-    pub fn from_flexibility(name: &str, sums: assemble::Sums) -> Estimate {
+    pub fn from_flexibility(kind: EstimateKind, sums: assemble::Sums) -> Estimate {
         let assemble::Sums {
             raw,
             sym,
@@ -98,8 +188,8 @@ impl Estimate {
         } = sums;
         let (stiffness, report) = sym.limit_inverse((n_infinite > 0).then_some(&infinite));
         Estimate {
-            name: name.into(),
-            kind: Kind::Flexibility,
+            kind,
+            sum: Sum::Flexibility,
             defects: raw.symmetry_defects(),
             raw,
             moduli: stiffness.isotropic(),

@@ -10,7 +10,7 @@
 use super::assemble::{Acc, Layout, assemble};
 use super::best_fit::flexibility_terms;
 use super::fabric::{self, ConditionStats, LocalCounts, LocalFabrics, LocalPolicy, LocalStatus};
-use super::{Estimate, Network};
+use super::{Estimate, EstimateKind, Network};
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 
@@ -66,8 +66,8 @@ pub fn piecewise(net: &Network, local: &LocalFabrics, form: PiecewiseForm) -> Es
         },
     );
     let name = match form {
-        PiecewiseForm::Paper => "piecewise",
-        PiecewiseForm::EnergyConsistent => "piecewise_energy",
+        PiecewiseForm::Paper => EstimateKind::Piecewise,
+        PiecewiseForm::EnergyConsistent => EstimateKind::PiecewiseEnergy,
     };
     Estimate::from_flexibility(name, sums)
 }
@@ -137,7 +137,7 @@ pub fn piecewise_streamed(net: &Network, policy: LocalPolicy) -> (Estimate, Loca
     let [regular, no_contacts, singular, ill_conditioned] =
         classes.map(|c| c.load(Ordering::Relaxed));
     (
-        Estimate::from_flexibility("piecewise", sums),
+        Estimate::from_flexibility(EstimateKind::Piecewise, sums),
         LocalSummary {
             counts: LocalCounts {
                 regular,

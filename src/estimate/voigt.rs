@@ -3,7 +3,7 @@
 //! this is an upper bound on the stiffness of the network.
 
 use super::assemble::{Layout, assemble, split_ok};
-use super::{Estimate, Network, tangents};
+use super::{Estimate, EstimateKind, Network, tangents};
 
 /// The Voigt estimate. Per contact `l ⊗ K ⊗ l` with `K = (kn - ks) n⊗n + ks I`: one rank-one
 /// term and one frame term (three rank-one terms when `kn` and `ks` are far apart).
@@ -31,5 +31,5 @@ pub fn voigt(net: &Network) -> Estimate {
             }
         },
     );
-    Estimate::from_stiffness("voigt", sums.raw, sums.sym)
+    Estimate::from_stiffness(EstimateKind::Voigt, sums.raw, sums.sym)
 }

@@ -7,7 +7,7 @@ use crate::cell::Dim;
 use crate::error::Result;
 use crate::estimate::fabric::LocalCounts;
 use crate::groups::{GroupOptions, GroupSet, random_groups};
-use crate::plot::{Chart, Legend, Series, Style};
+use crate::app::chart::{Chart, Legend, Series, Style};
 
 /// One point of Fig. 5.
 #[derive(Debug, Clone)]

@@ -5,13 +5,13 @@
 //! fixture), each in 2D and 3D, written as SVG
 //! charts with their points as CSV, and one table CSV per figure with every number computed.
 
-pub mod closed_forms;
+pub mod closed_form_figures;
 pub mod fixtures;
 pub mod random_groups;
 
 use crate::cell::Dim;
 use crate::error::{Error, Result};
-use crate::plot::{Chart, Legend, Series, Style, write_csv, write_svg};
+use crate::app::chart::{Chart, Legend, Series, Style, write_csv, write_svg};
 use fixtures::{Fixture, SweepRow};
 use random_groups::{GroupFigure, GroupRow};
 use std::fmt::Write as _;
@@ -62,7 +62,7 @@ impl PaperOptions {
     /// The ratios of the sweeps: `ratios_per_decade` per decade from 1e-3 to 1.
     pub fn ratios(&self) -> Vec<f64> {
         let decades = (RATIO_MAX / RATIO_MIN).log10().round() as usize;
-        closed_forms::log_range(
+        closed_form_figures::log_range(
             RATIO_MIN,
             RATIO_MAX,
             decades * self.ratios_per_decade.max(1) + 1,
@@ -227,8 +227,8 @@ pub fn write(out: &Path, data: &PaperData) -> Result<Vec<PathBuf>> {
     };
     let (dfx, drows) = &data.disks;
     let (sfx, srows) = &data.spheres;
-    let [f1, f2] = closed_forms::charts(sfx, srows, RATIO_MIN, RATIO_MAX);
-    let [f3, f4] = closed_forms::charts(dfx, drows, RATIO_MIN, RATIO_MAX);
+    let [f1, f2] = closed_form_figures::charts(sfx, srows, RATIO_MIN, RATIO_MAX);
+    let [f3, f4] = closed_form_figures::charts(dfx, drows, RATIO_MIN, RATIO_MAX);
     chart("fig1_spheres_E", &f1)?;
     chart("fig2_spheres_nu", &f2)?;
     chart("fig3_disks_E", &f3)?;

@@ -1,7 +1,8 @@
 //! Time series: one row per analysed frame (coordination, void ratio, fabric anisotropy and
 //! the moduli of every estimate), written as CSV or JSON.
 
-use crate::analysis::Analysis;
+use crate::analysis::AnalysisResult;
+use crate::estimate::EstimateKind;
 use crate::tensor::Isotropic;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -29,12 +30,12 @@ pub struct SeriesRow {
     /// there is no fabric).
     pub fabric_anisotropy: f64,
     /// Moduli by estimate, in the order the analysis computed them.
-    pub moduli: Vec<(String, Isotropic)>,
+    pub moduli: Vec<(EstimateKind, Isotropic)>,
 }
 
 impl SeriesRow {
     /// The row of one analysed frame.
-    pub fn new(frame: usize, timestep: u64, a: &Analysis) -> SeriesRow {
+    pub fn new(frame: usize, timestep: u64, a: &AnalysisResult) -> SeriesRow {
         let fabric_anisotropy = a.fabric.as_ref().map_or(0.0, |f| {
             let ev = &f.eigenvalues[..a.dimension];
             let mean = ev.iter().sum::<f64>() / ev.len() as f64;
@@ -58,19 +59,19 @@ impl SeriesRow {
             moduli: a
                 .estimates
                 .iter()
-                .map(|e| (e.name.clone(), e.moduli))
+                .map(|e| (e.kind, e.moduli))
                 .collect(),
         }
     }
 }
 
 /// The estimates named in any row, in order of first appearance.
-pub fn estimate_names(rows: &[SeriesRow]) -> Vec<String> {
-    let mut names: Vec<String> = Vec::new();
+pub fn estimate_names(rows: &[SeriesRow]) -> Vec<EstimateKind> {
+    let mut names: Vec<EstimateKind> = Vec::new();
     for r in rows {
         for (n, _) in &r.moduli {
             if !names.contains(n) {
-                names.push(n.clone());
+                names.push(*n);
             }
         }
     }
@@ -136,7 +137,7 @@ pub fn json(rows: &[SeriesRow]) -> serde_json::Value {
             "rattlers": r.rattlers,
             "void_ratio": r.void_ratio,
             "fabric_anisotropy": r.fabric_anisotropy,
-            "moduli": r.moduli.iter().map(|(k, m)| (k.clone(), serde_json::json!(m))).collect::<serde_json::Map<_, _>>(),
+            "moduli": r.moduli.iter().map(|(k, m)| (k.name().to_string(), serde_json::json!(m))).collect::<serde_json::Map<_, _>>(),
         })).collect::<Vec<_>>(),
     })
 }

@@ -6,7 +6,7 @@
 use super::fixtures::{Fixture, KN, SweepRow};
 use crate::cell::Dim;
 use crate::closed_form::{self, ClosedFormInput};
-use crate::plot::{Chart, Legend, Series, Style};
+use crate::app::chart::{Chart, Legend, Series, Style};
 
 /// Points per closed-form curve.
 const CURVE_POINTS: usize = 61;

@@ -2,7 +2,10 @@
 //! Figs 1-4): Voigt, best fit, piece-wise and the exact network response, for a linear law
 //! with `kn` fixed and `ks = ratio · kn`, with the energy-sense ordering of the tensors.
 
-use crate::analysis::{AnalysisOptions, EstimateSet, analyze};
+use crate::analysis::analyze;
+use crate::config::AnalysisConfig;
+use crate::estimate::EstimateKind;
+use crate::plan::Stage;
 use crate::cell::Dim;
 use crate::contact::law::Tangential;
 use crate::contact::{ContactLaw, Contacts, Coordination, DetectOptions, RattlerCriterion, detect};
@@ -116,22 +119,19 @@ pub fn sweep(fx: &Fixture, ratios: &[f64]) -> Result<Vec<SweepRow>> {
     ratios
         .iter()
         .map(|&ratio| {
-            let opts = AnalysisOptions {
-                estimates: EstimateSet {
-                    voigt: true,
-                    best_fit: true,
-                    piecewise: true,
-                    piecewise_energy: false,
-                    network: Some(true),
-                },
-                ..AnalysisOptions::new(ContactLaw::Linear {
-                    kn: KN,
-                    ks: Tangential::Ratio(ratio),
-                })
-            };
-            let a = analyze(&fx.packing, &fx.contacts, &opts)?;
-            let get = |name: &str| {
-                a.estimates.iter().find(|e| e.name == name).ok_or_else(|| {
+            let config = AnalysisConfig::new(ContactLaw::Linear {
+                kn: KN,
+                ks: Tangential::Ratio(ratio),
+            })
+            .with_estimates(&[
+                EstimateKind::Voigt,
+                EstimateKind::BestFit,
+                EstimateKind::Piecewise,
+                EstimateKind::Network,
+            ]);
+            let a = analyze(&fx.packing, &fx.contacts, &config)?;
+            let get = |name: EstimateKind| {
+                a.estimate(name).ok_or_else(|| {
                     Error::Invalid(format!(
                         "{}: the {name} estimate did not run at Ks/Kn = {ratio}: {}",
                         fx.name,
@@ -140,17 +140,13 @@ pub fn sweep(fx: &Fixture, ratios: &[f64]) -> Result<Vec<SweepRow>> {
                 })
             };
             let (v, b, p, n) = (
-                get("voigt")?,
-                get("best_fit")?,
-                get("piecewise")?,
-                get("network")?,
+                get(EstimateKind::Voigt)?,
+                get(EstimateKind::BestFit)?,
+                get(EstimateKind::Piecewise)?,
+                get(EstimateKind::Network)?,
             );
             let top = v.stiffness.eigenvalues().last().copied().unwrap_or(1.0);
-            let secs = a
-                .timings
-                .iter()
-                .find(|(s, _)| s == "network")
-                .map_or(0.0, |t| t.1);
+            let secs = a.timing(Stage::Network).unwrap_or(0.0);
             Ok(SweepRow {
                 ratio,
                 voigt: v.moduli,

@@ -5,14 +5,16 @@
 //! - `moduli_series.svg`: `E` of every estimate along a trajectory (series runs only);
 //! - `contact_normals.svg`: the distribution of the contact normals against the isotropic one.
 
-use crate::analysis::{Analysis, AnalysisOptions, EstimateSet, analyze};
+use crate::analysis::{AnalysisResult, analyze};
+use crate::config::AnalysisConfig;
+use crate::estimate::EstimateKind;
 use crate::closed_form::{self, ClosedFormInput};
 use crate::contact::law::Tangential;
 use crate::contact::{ContactLaw, Contacts};
 use crate::error::Result;
 use crate::packing::Packing;
-use crate::plot::{Chart, Legend, Series, Style, write_csv, write_svg};
-use crate::report::series::SeriesRow;
+use crate::app::chart::{Chart, Legend, Series, Style, write_csv, write_svg};
+use crate::app::report::series::SeriesRow;
 use std::path::{Path, PathBuf};
 
 /// The `Ks/Kn` ratios at which the packing's own estimates are computed.
@@ -31,8 +33,8 @@ fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 pub fn moduli_vs_ks(
     p: &Packing,
     c: &Contacts,
-    base: &AnalysisOptions,
-    a: &Analysis,
+    base: &AnalysisConfig,
+    a: &AnalysisResult,
 ) -> Result<[Chart; 2]> {
     let dim = p.dim();
     let kn = a.kn.mean;
@@ -56,22 +58,15 @@ pub fn moduli_vs_ks(
     let grid = log_grid(SWEEP_RATIOS[0], 1.0, 61);
     let mut computed = Vec::new();
     for ratio in SWEEP_RATIOS {
-        let opts = AnalysisOptions {
+        let config = AnalysisConfig {
             law: ContactLaw::Linear {
                 kn,
                 ks: Tangential::Ratio(ratio),
             },
-            estimates: EstimateSet {
-                voigt: true,
-                best_fit: true,
-                piecewise: false,
-                piecewise_energy: false,
-                network: Some(false),
-            },
-            keep_particle_data: false,
             ..base.clone()
-        };
-        let a = analyze(p, c, &opts)?;
+        }
+        .with_estimates(&[EstimateKind::Voigt, EstimateKind::BestFit]);
+        let a = analyze(p, c, &config)?;
         computed.push((ratio, a.estimates));
     }
     let chart = |label: &str, pick: fn(&crate::tensor::Isotropic) -> f64| {
@@ -83,14 +78,14 @@ pub fn moduli_vs_ks(
                 Style::Line,
             ));
         }
-        for (name, key) in [("Voigt", "voigt"), ("best fit", "best_fit")] {
+        for (name, key) in [("Voigt", EstimateKind::Voigt), ("best fit", EstimateKind::BestFit)] {
             series.push(Series::new(
                 &format!("{name}, this packing"),
                 computed
                     .iter()
                     .filter_map(|(x, est)| {
                         est.iter()
-                            .find(|e| e.name == key)
+                            .find(|e| e.kind == key)
                             .map(|e| (*x, pick(&e.moduli)))
                     })
                     .collect(),
@@ -116,11 +111,11 @@ pub fn moduli_vs_ks(
 
 /// `E` of every estimate against the timestep.
 pub fn moduli_series(rows: &[SeriesRow]) -> Chart {
-    let series = crate::report::series::estimate_names(rows)
+    let series = crate::app::report::series::estimate_names(rows)
         .iter()
         .map(|n| {
             Series::new(
-                n,
+                n.name(),
                 rows.iter()
                     .filter_map(|r| {
                         r.moduli

@@ -1,94 +1,11 @@
-//! `granmod analyze`: the analysis as a readable table and as the full JSON record (schema
-//! `granmod.analysis/1`), with all components of every tensor under the estimate's name.
+//! `granmod analyze`: the analysis of one frame as the table a user reads, and as one line
+//! per estimate (`--quiet`).
 
-use crate::analysis::Analysis;
-use crate::estimate::Kind;
-use crate::tensor::Tensor4;
-use serde_json::{Value, json};
+use crate::analysis::AnalysisResult;
 use std::fmt::Write as _;
 
-/// The JSON schema identifier written into every record.
-pub const SCHEMA: &str = "granmod.analysis/1";
-
-fn mat_rows(m: &faer::Mat<f64>) -> Value {
-    Value::Array(
-        (0..m.nrows())
-            .map(|i| Value::Array((0..m.ncols()).map(|j| json!(m[(i, j)])).collect()))
-            .collect(),
-    )
-}
-
-fn tensor_json(t: &Tensor4) -> Value {
-    json!(t.components())
-}
-
-/// The full record. `input` describes where the data came from.
-pub fn to_json(a: &Analysis, input: Value, law: Value) -> Value {
-    let mut estimates = serde_json::Map::new();
-    for e in &a.estimates {
-        let cf = a
-            .closed_forms
-            .iter()
-            .find(|(n, _)| *n == e.name)
-            .map(|(_, c)| c);
-        let mut rec = json!({
-            "kind": e.kind,
-            "components": tensor_json(&e.raw),
-            "components_note": match e.kind {
-                Kind::Stiffness => "C_ijkl as eqn 26 defines it, row-major in (i,j,k,l), unsymmetrized",
-                Kind::Flexibility => "H_ijkl as the estimate's sum defines it, row-major in (i,j,k,l), unsymmetrized",
-            },
-            "stiffness_symmetric_components": tensor_json(&e.stiffness.to_tensor4()),
-            "stiffness_mandel": mat_rows(&e.stiffness.mandel()),
-            "moduli": e.moduli,
-            "anisotropy": e.anisotropy,
-            "symmetry_defects": e.defects,
-            "inversion": e.inversion,
-            "infinite_compliance_contacts": e.infinite_compliance_contacts,
-            "closed_form": cf,
-        });
-        if let Some(h) = &e.flexibility {
-            rec["flexibility_mandel"] = mat_rows(&h.mandel());
-        }
-        estimates.insert(e.name.clone(), rec);
-    }
-    json!({
-        "schema": SCHEMA,
-        "input": input,
-        "law": law,
-        "packing": {
-            "particles": a.particles,
-            "dimension": a.dimension,
-            "volume": a.volumes.total,
-            "volume_method": a.volumes.method,
-            "solid_volume": a.volumes.solid,
-            "void_ratio": a.volumes.void_ratio,
-        },
-        "contacts": {
-            "count": a.contacts,
-            "mean_coordination": a.coordination.mean,
-            "mean_coordination_without_rattlers": a.coordination.mean_without_rattlers,
-            "rattlers": a.coordination.rattlers,
-            "zero_contacts": a.coordination.zero_contacts,
-            "rattler_criterion": a.coordination.criterion,
-            "kn": a.kn,
-            "ks": a.ks,
-            "uniform_stiffness": a.uniform_stiffness,
-            "zero_stiffness": a.zero_stiffness,
-        },
-        "radii": a.radii,
-        "fabric": a.fabric,
-        "local_fabrics": { "policy": a.local_policy, "counts": a.local, "conditions": a.local_conditions },
-        "network": a.network,
-        "estimates": Value::Object(estimates),
-        "notes": a.notes,
-        "below_voigt_min_eigenvalue": a.below_voigt.iter().map(|(k, v)| (k.clone(), json!(v))).collect::<serde_json::Map<_, _>>(),
-        "timings_seconds": a.timings.iter().map(|(k, v)| (k.clone(), json!(v))).collect::<serde_json::Map<_, _>>(),
-    })
-}
-
 /// The table a user reads.
-pub fn table(a: &Analysis, header: &str, law: &str) -> String {
+pub fn table(a: &AnalysisResult, header: &str, law: &str) -> String {
     let mut s = String::new();
     let what = if a.dimension == 2 { "disks" } else { "spheres" };
     let _ = writeln!(s, "{header}");
@@ -159,9 +76,9 @@ pub fn table(a: &Analysis, header: &str, law: &str) -> String {
         let _ = write!(
             s,
             "{:<17} {:>12.5e} {:>9.5} {:>12.5e} {:>12.5e} {:>8.4}",
-            e.name, m.youngs, m.poisson, m.bulk, m.shear, e.anisotropy
+            e.kind, m.youngs, m.poisson, m.bulk, m.shear, e.anisotropy
         );
-        if let Some((_, c)) = a.closed_forms.iter().find(|(n, _)| *n == e.name) {
+        if let Some((_, c)) = a.closed_forms.iter().find(|(k, _)| *k == e.kind) {
             let _ = write!(
                 s,
                 " | {:>12.5e} {:>9.5} {:>+9.2e} {:>+9.2e}",
@@ -180,7 +97,7 @@ pub fn table(a: &Analysis, header: &str, law: &str) -> String {
             e.inversion.map(|r| {
                 format!(
                     "{} condition {:.3e} residual {:.1e}{}",
-                    e.name,
+                    e.kind,
                     r.condition,
                     r.residual,
                     if r.dropped > 0 {
@@ -269,14 +186,14 @@ pub fn table(a: &Analysis, header: &str, law: &str) -> String {
 }
 
 /// The one-line-per-estimate result that `--quiet` prints.
-pub fn quiet(a: &Analysis) -> String {
+pub fn quiet(a: &AnalysisResult) -> String {
     let mut s = String::new();
     for e in &a.estimates {
         let m = e.moduli;
         let _ = writeln!(
             s,
             "{} E={:.6e} nu={:.6} B={:.6e} G={:.6e}",
-            e.name, m.youngs, m.poisson, m.bulk, m.shear
+            e.kind, m.youngs, m.poisson, m.bulk, m.shear
         );
     }
     s

@@ -1,9 +1,10 @@
 //! What a finished run writes: the files its scene names and the text for standard output.
 
-use super::run::{RunResult, record};
-use super::{Format, Scene};
+use super::run::RunResult;
+use super::{Format, Outputs, Scene};
+use crate::app::report::record;
 use crate::error::{Error, Result};
-use crate::report::{particles, plots, series};
+use crate::app::report::{particles, plots, series};
 use std::path::Path;
 
 fn write_text(path: &Path, text: &str) -> Result<()> {
@@ -16,37 +17,12 @@ fn pretty(v: &serde_json::Value) -> Result<String> {
         .map_err(|e| Error::Invalid(format!("JSON: {e}")))
 }
 
-/// The full record of a run: for one frame, that frame's analysis record (schema
-/// `granmod.analysis/1`); for a series, `granmod.run/1` with every frame's record. Both carry
-/// the scene and the plan.
-pub fn full_record(scene: &Scene, r: &RunResult) -> Result<serde_json::Value> {
-    let scene_v = serde_json::to_value(scene).map_err(|e| Error::Invalid(e.to_string()))?;
-    let plan_v = serde_json::to_value(&r.plan).map_err(|e| Error::Invalid(e.to_string()))?;
-    let mut v = if scene.input.frames.is_series() {
-        let frames = if r.records.is_empty() {
-            vec![record(scene, &r.last)?]
-        } else {
-            r.records.clone()
-        };
-        serde_json::json!({
-            "schema": "granmod.run/1",
-            "series": series::json(&r.series),
-            "frames": frames,
-        })
-    } else {
-        record(scene, &r.last)?
-    };
-    v["scene"] = scene_v;
-    v["plan"] = plan_v;
-    Ok(v)
-}
-
 /// Write the files the scene names (JSON, CSV, time series, per-particle fields).
 pub fn write_files(scene: &Scene, r: &RunResult) -> Result<Vec<String>> {
     let o = &scene.output;
     let mut wrote = Vec::new();
     if let Some(path) = &o.json {
-        write_text(path, &pretty(&full_record(scene, r)?)?)?;
+        write_text(path, &pretty(&record::run(scene, r)?)?)?;
         wrote.push(path.display().to_string());
     }
     if let Some(path) = &o.csv {
@@ -87,8 +63,12 @@ pub fn write_files(scene: &Scene, r: &RunResult) -> Result<Vec<String>> {
 /// (of the last frame), and the moduli along the trajectory (series runs).
 pub fn write_plots(dir: &Path, scene: &Scene, r: &RunResult) -> Result<Vec<std::path::PathBuf>> {
     let mut wrote = Vec::new();
-    let opts = scene.analysis_options()?;
-    let [e, nu] = plots::moduli_vs_ks(&r.last_packing, &r.last.contacts, &opts, &r.last.analysis)?;
+    let [e, nu] = plots::moduli_vs_ks(
+        &r.last_packing,
+        &r.last.contacts,
+        &scene.config,
+        &r.last.analysis,
+    )?;
     wrote.extend(plots::write(dir, "moduli_vs_ks_E", &e)?);
     wrote.extend(plots::write(dir, "moduli_vs_ks_nu", &nu)?);
     wrote.extend(plots::write(
@@ -125,9 +105,9 @@ pub fn stdout_text(scene: &Scene, r: &RunResult) -> Result<String> {
     let series_run = scene.input.frames.is_series();
     Ok(match scene.output.format {
         Format::None => String::new(),
-        Format::Json => pretty(&full_record(scene, r)?)?,
+        Format::Json => pretty(&record::run(scene, r)?)?,
         Format::Quiet if series_run => series::csv(&r.series),
-        Format::Quiet => crate::report::analysis::quiet(&r.last.analysis),
+        Format::Quiet => crate::app::report::table::quiet(&r.last.analysis),
         Format::Table if series_run => format!(
             "granmod: {} frames of {} (selection {})\n{}",
             r.series.len(),
@@ -143,8 +123,26 @@ pub fn stdout_text(scene: &Scene, r: &RunResult) -> Result<String> {
                 r.last.timestep,
                 r.last.contacts_source
             );
-            let law = scene.law.law()?;
-            crate::report::analysis::table(&r.last.analysis, &header, &law.describe())
+            crate::app::report::table::table(&r.last.analysis, &header, &scene.config.law.describe())
         }
     })
+}
+
+/// The outputs, as a sentence for the plan.
+pub fn describe(o: &Outputs) -> String {
+    let mut parts = vec![format!("{:?} on standard output", o.format).to_lowercase()];
+    let files = [
+        ("json", &o.json),
+        ("csv", &o.csv),
+        ("series", &o.series),
+        ("plots", &o.plots),
+        ("vtu", &o.vtu),
+        ("particles", &o.particles),
+    ];
+    for (name, path) in files {
+        if let Some(p) = path {
+            parts.push(format!("{name} {}", p.display()));
+        }
+    }
+    parts.join("; ")
 }

@@ -1,17 +1,18 @@
 //! The runner: reads the frames a scene selects (streamed; a time series is analysed in
-//! parallel batches of frames), runs the stages of its [`Plan`] on each, and keeps what the
-//! outputs need: one summary row per frame, the full record of each frame when JSON is asked
-//! for, and the last frame in full for the per-particle fields.
+//! parallel batches of frames), plans the run once from the first frame, has the executor run
+//! that plan's stages on each frame, and keeps what the outputs need: one summary row per
+//! frame, the full record of each frame when JSON is asked for, and the last frame in full for
+//! the per-particle fields.
 
-use super::plan::{DataShape, Plan};
 use super::{InputSpec, Scene};
-use crate::analysis::{Analysis, AnalysisOptions, analyze};
+use crate::analysis::{AnalysisResult, execute};
+use crate::plan::{DataShape, Plan};
 use crate::cell::{Boundary, Dim};
 use crate::contact::{Contacts, DetectOptions, detect, from_list};
 use crate::error::{Error, Result};
 use crate::io::{DumpReader, LocalLayout, ReadOptions, read_contacts};
 use crate::packing::Packing;
-use crate::report::series::SeriesRow;
+use crate::app::report::series::SeriesRow;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -38,7 +39,7 @@ pub struct FrameResult {
     /// The contact stage's work.
     pub contact_work: ContactWork,
     /// The analysis.
-    pub analysis: Analysis,
+    pub analysis: AnalysisResult,
     /// The contacts (for the plots of the last frame).
     pub contacts: Contacts,
 }
@@ -60,19 +61,10 @@ pub struct RunResult {
 
 impl Scene {
     fn read_options(&self) -> Result<ReadOptions> {
-        let dim = match self.input.dim {
-            None => None,
-            Some(2) => Some(Dim::Two),
-            Some(3) => Some(Dim::Three),
-            Some(d) => {
-                return Err(Error::Invalid(format!("input.dim = {d}: expected 2 or 3")));
-            }
-        };
         Ok(ReadOptions {
-            dim,
+            dim: dim_of(self.input.dim)?,
             default_radius: self.input.radius,
-            // Only the particles dump writes the dump's other columns back.
-            keep_other_columns: self.output.particles.is_some(),
+            keep_other_columns: self.io().keep_other_columns,
         })
     }
 
@@ -83,20 +75,12 @@ impl Scene {
             f => f,
         };
         let (_, p) = DumpReader::open(&self.input.dump)?.read_one(first, &self.read_options()?)?;
-        Ok(shape_of(&p))
+        Ok(DataShape::of(&p))
     }
 
-    /// The plan for this scene on its data.
+    /// The plan for this scene on its data (reads the first selected frame).
     pub fn plan(&self) -> Result<Plan> {
-        Ok(Plan::new(self, &self.data_shape()?))
-    }
-}
-
-fn shape_of(p: &Packing) -> DataShape {
-    DataShape {
-        dim: p.dim(),
-        periodic: p.cell.periodic(),
-        particles: p.len(),
+        Ok(self.plan_for(&self.data_shape()?))
     }
 }
 
@@ -112,8 +96,8 @@ pub struct RunOptions {
 
 /// Run a scene.
 pub fn run(scene: &Scene, ro: RunOptions) -> Result<RunResult> {
+    scene.validate()?;
     let read = scene.read_options()?;
-    let opts = scene.analysis_options()?;
     let reader = DumpReader::open(&scene.input.dump)?;
     let sel = scene.input.frames;
     let keep_records = scene.output.json.is_some() || scene.output.format == super::Format::Json;
@@ -127,9 +111,9 @@ pub fn run(scene: &Scene, ro: RunOptions) -> Result<RunResult> {
         );
     // A frame counter for a series; a spinner for one frame (a large read, a network solve).
     let bar = if sel.is_series() {
-        crate::progress::frames(show)
+        crate::app::progress::frames(show)
     } else {
-        crate::progress::spinner(
+        crate::app::progress::spinner(
             show,
             &format!("reading and analysing {}", scene.input.dump.display()),
         )
@@ -151,7 +135,7 @@ pub fn run(scene: &Scene, ro: RunOptions) -> Result<RunResult> {
         for f in frames.by_ref().take(threads) {
             let (index, mut p) = f?;
             let plan = plan.get_or_insert_with(|| {
-                let made = Plan::new(scene, &shape_of(&p));
+                let made = scene.plan_for(&DataShape::of(&p));
                 if let Some(report) = ro.on_plan {
                     report(&made);
                 }
@@ -163,10 +147,11 @@ pub fn run(scene: &Scene, ro: RunOptions) -> Result<RunResult> {
         if batch.is_empty() {
             break;
         }
+        let Some(plan) = plan.as_ref() else { break };
         let done: Vec<Result<(FrameResult, Packing)>> = batch
             .into_par_iter()
             .map(|(index, p)| {
-                let r = analyse_frame(scene, &mut opts.clone(), index, &p)?;
+                let r = analyse_frame(scene, plan, index, &p)?;
                 Ok((r, p))
             })
             .collect();
@@ -174,7 +159,7 @@ pub fn run(scene: &Scene, ro: RunOptions) -> Result<RunResult> {
             let (r, p) = d?;
             series.push(SeriesRow::new(r.index, r.timestep, &r.analysis));
             if keep_records {
-                records.push(record(scene, &r)?);
+                records.push(crate::app::report::record::frame(scene, &r)?);
             }
             bar.inc(1);
             last = Some((r, p));
@@ -211,22 +196,12 @@ fn set_periodic(p: &mut Packing, periodic: [bool; 3]) {
     }
 }
 
-fn analyse_frame(
-    scene: &Scene,
-    opts: &mut AnalysisOptions,
-    index: usize,
-    p: &Packing,
-) -> Result<FrameResult> {
+fn analyse_frame(scene: &Scene, plan: &Plan, index: usize, p: &Packing) -> Result<FrameResult> {
     // A single `last` frame is the last one of the contact dump too; otherwise frame k of
     // the dump is frame k of the contact dump.
     let frame = (scene.input.frames != crate::io::FrameSelection::Last).then_some(index);
-    let FrameContacts {
-        source,
-        contacts,
-        forces,
-    } = contacts_of(&scene.input, frame, p)?;
-    opts.contact_forces = forces;
-    let analysis = analyze(p, &contacts, opts)?;
+    let FrameContacts { source, contacts } = contacts_of(&scene.input, frame, p)?;
+    let analysis = execute(plan, p, &contacts)?;
     Ok(FrameResult {
         index,
         timestep: p.timestep,
@@ -241,16 +216,46 @@ fn analyse_frame(
     })
 }
 
-/// A frame's contacts, where they came from, and the engine's force on each (when the contact
-/// dump has force columns).
+/// A frame's contacts and where they came from.
 #[derive(Debug)]
 pub struct FrameContacts {
     /// `kd-tree`, or the contact dump's path.
     pub source: String,
-    /// The contacts.
+    /// The contacts (with the engine's force on each when the contact dump has force
+    /// columns).
     pub contacts: Contacts,
-    /// Forces aligned with the contacts.
-    pub forces: Option<Vec<[f64; 3]>>,
+}
+
+impl InputSpec {
+    /// The contacts of the one frame a single-frame command reads (`--frame`): the contact
+    /// dump's frame follows the dump's, its last frame for `last`.
+    pub fn contacts_of_frame(&self, p: &Packing) -> Result<FrameContacts> {
+        let frame = match self.frames {
+            crate::io::FrameSelection::Last => None,
+            crate::io::FrameSelection::Index(k) => Some(k),
+            _ => Some(0),
+        };
+        contacts_of(self, frame, p)
+    }
+
+    /// Read the one frame a single-frame command names.
+    pub fn read_frame(&self) -> Result<(usize, Packing)> {
+        let read = ReadOptions {
+            dim: dim_of(self.dim)?,
+            default_radius: self.radius,
+            keep_other_columns: true,
+        };
+        DumpReader::open(&self.dump)?.read_one(self.frames, &read)
+    }
+}
+
+fn dim_of(d: Option<u8>) -> Result<Option<Dim>> {
+    match d {
+        None => Ok(None),
+        Some(2) => Ok(Some(Dim::Two)),
+        Some(3) => Ok(Some(Dim::Three)),
+        Some(d) => Err(Error::Invalid(format!("dim = {d}: expected 2 or 3"))),
+    }
 }
 
 /// The contacts of a frame: from the input's contact dump (its frame `frame`, or its last
@@ -265,7 +270,6 @@ pub fn contacts_of(input: &InputSpec, frame: Option<usize>, p: &Packing) -> Resu
                     tolerance: input.contact_tol,
                 },
             )?,
-            forces: None,
         }),
         Some(path) => {
             let layout = match &input.contact_columns {
@@ -274,34 +278,16 @@ pub fn contacts_of(input: &InputSpec, frame: Option<usize>, p: &Packing) -> Resu
             };
             let list = read_contacts(path, frame, &layout)?;
             let pairs = list.indices(p, path)?;
-            let c = from_list(p, &pairs)?;
-            let forces = match (&list.force, &c.source) {
+            let mut c = from_list(p, &pairs)?;
+            c.forces = match (&list.force, &c.source) {
                 (Some(f), Some(src)) => Some(src.iter().map(|&k| f[k]).collect()),
                 _ => None,
             };
             Ok(FrameContacts {
                 source: path.display().to_string(),
                 contacts: c,
-                forces,
             })
         }
     }
 }
 
-/// The full record of one frame: the analysis record with the scene, the plan's work counts
-/// and the contact stage's.
-pub fn record(scene: &Scene, r: &FrameResult) -> Result<serde_json::Value> {
-    let input = serde_json::json!({
-        "file": scene.input.dump.display().to_string(),
-        "frame": r.index,
-        "timestep": r.timestep,
-        "contacts_from": r.contacts_source,
-    });
-    let law = serde_json::to_value(&scene.law).map_err(|e| Error::Invalid(e.to_string()))?;
-    let mut v = crate::report::analysis::to_json(&r.analysis, input, law);
-    v["work"] = serde_json::json!({
-        "contacts": r.contact_work,
-        "analysis": r.analysis.work,
-    });
-    Ok(v)
-}

@@ -10,9 +10,11 @@ use crate::estimate::network::{NetworkOptions, Solver, network};
 use crate::estimate::piecewise::{PiecewiseForm, piecewise};
 use crate::estimate::{Network, best_fit::best_fit, voigt::voigt};
 use crate::packing::Packing;
-use crate::plot::{Chart, Legend, Series, Style};
+use crate::app::chart::{Chart, Legend, Series, Style};
 use crate::tensor::Isotropic;
-use crate::volume::{VolumeMethod, volumes};
+use crate::analysis::PreparedFrame;
+use crate::config::AnalysisConfig;
+use crate::plan::Plan;
 use serde::Serialize;
 use std::time::Instant;
 
@@ -66,17 +68,9 @@ fn rel(x: f64, r: f64) -> f64 {
 
 /// Time every estimate and solver setting on one packing.
 pub fn cost(p: &Packing, contacts: &Contacts, opts: &CostOptions) -> Result<Vec<CostRow>> {
-    let vols = volumes(p, VolumeMethod::Cell)?;
-    let k = opts.law.stiffness(p, contacts)?;
-    let net = Network {
-        dim: p.dim(),
-        volume: vols.total,
-        n_particles: p.len(),
-        contacts: &contacts.list,
-        kn: &k.kn,
-        ks: &k.ks,
-        local_volume: &vols.local,
-    };
+    let plan = Plan::for_packing(&AnalysisConfig::new(opts.law.clone()), p);
+    let frame = PreparedFrame::new(&plan, p, contacts)?;
+    let net = frame.view();
     let boundary = crate::analysis::boundary_particles(p);
     let timed = |f: &mut dyn FnMut() -> Result<Isotropic>| -> Result<(f64, Isotropic)> {
         let t = Instant::now();
@@ -176,7 +170,7 @@ pub fn cost(p: &Packing, contacts: &Contacts, opts: &CostOptions) -> Result<Vec<
             let mut v_s = 0.0;
             for &a in &pool[..m] {
                 sub.included[a] = true;
-                v_s += vols.local[a];
+                v_s += frame.volumes.local[a];
             }
             let sub_net = Network { volume: v_s, ..net };
             let moduli = piecewise(&sub_net, &sub, PiecewiseForm::Paper).moduli;
@@ -303,4 +297,25 @@ pub fn charts(rows: &[CostRow]) -> [Chart; 2] {
         legend: Legend::LowerLeft,
     };
     [time_error, by_groups]
+}
+
+/// Write the table as CSV to `csv` and the charts (time against error; piece-wise error
+/// against groups) as SVG + CSV into `plots`, each when given; the paths written.
+pub fn write_files(
+    rows: &[CostRow],
+    csv_path: Option<&std::path::Path>,
+    plots: Option<&std::path::Path>,
+) -> Result<Vec<std::path::PathBuf>> {
+    let mut wrote = Vec::new();
+    if let Some(path) = csv_path {
+        crate::io::write::write_file(path, |w| std::io::Write::write_all(w, csv(rows).as_bytes()))?;
+        wrote.push(path.to_path_buf());
+    }
+    if let Some(dir) = plots {
+        let [time_error, groups] = charts(rows);
+        for (name, chart) in [("cost_time_error", time_error), ("cost_groups", groups)] {
+            wrote.extend(crate::app::report::plots::write(dir, name, &chart)?);
+        }
+    }
+    Ok(wrote)
 }

@@ -1,7 +1,8 @@
 //! What granmod shows a user: summaries of packings and analyses, as text tables and JSON;
 //! time series; per-particle fields for ParaView (VTU) and OVITO (LAMMPS dump).
 
-pub mod analysis;
+pub mod record;
+pub mod table;
 pub mod contacts;
 pub mod info;
 pub mod particles;

@@ -45,6 +45,26 @@ pub struct ContactSummary {
 }
 
 impl ContactSummary {
+    /// The summary `granmod contacts` prints: coordination and rattlers by the criterion
+    /// `rattler_min` names, or (the friction being unknown without a law) by the frictionless
+    /// one, `d + 1`, with the frictional one, 2, beside it.
+    pub fn compute(
+        source: &str,
+        p: &Packing,
+        c: &Contacts,
+        rattler_min: Option<usize>,
+    ) -> crate::Result<ContactSummary> {
+        let frictionless = RattlerCriterion::Iterative(p.dim().n() + 1);
+        let z = Coordination::new(c, rattler_min.map_or(frictionless, RattlerCriterion::Iterative));
+        let v = crate::volume::volumes(p, crate::volume::VolumeMethod::Cell)?;
+        let mut summary = ContactSummary::new(source, p, c, &z, &v);
+        if rattler_min.is_none() {
+            let alt = Coordination::new(c, RattlerCriterion::Iterative(2));
+            summary.alternative = Some((alt.criterion, alt.rattlers, alt.mean_without_rattlers));
+        }
+        Ok(summary)
+    }
+
     /// Summarise.
     pub fn new(
         source: &str,

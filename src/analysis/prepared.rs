@@ -1,0 +1,183 @@
+//! A prepared frame: what every estimate reads, built once per frame. The packing's volumes,
+//! each contact's stiffness under the law, the coordination and rattlers, and the contacts the
+//! estimates use (all of them, or those between non-rattlers when the policy removes
+//! rattlers). Estimates, cost tables, random groups, benches and tests all start here; the
+//! estimates see it through [`PreparedFrame::view`].
+
+use crate::cell::Dim;
+use crate::contact::{Contact, Contacts, Coordination, RattlerCriterion, Stiffness};
+use crate::error::Result;
+use crate::estimate::Network;
+use crate::packing::Packing;
+use crate::plan::Plan;
+use crate::volume::{VolumeMethod, Volumes, volumes};
+use std::borrow::Cow;
+
+/// One frame, ready for the estimates.
+#[derive(Debug, Clone)]
+pub struct PreparedFrame<'a> {
+    /// 2D or 3D.
+    pub dim: Dim,
+    /// Particles of the packing.
+    pub n_particles: usize,
+    /// `V`, `e`, `V^a`.
+    pub volumes: Volumes,
+    /// Coordination and rattlers, over every contact.
+    pub coordination: Coordination,
+    /// The contacts the estimates use: borrowed from the caller unless rattlers are removed
+    /// (a copy is 64 bytes a contact, the largest array of a run).
+    pub contacts: Cow<'a, [Contact]>,
+    /// Normal stiffness of each used contact.
+    pub kn: Vec<f64>,
+    /// Tangential stiffness of each used contact (zero when the plan leaves tangential
+    /// springs out).
+    pub ks: Vec<f64>,
+    /// The engine's force on each used contact, when the contact dump had force columns.
+    pub forces: Option<Vec<[f64; 3]>>,
+    /// Contacts (of all, before rattler removal) that got zero normal stiffness.
+    pub zero_stiffness: usize,
+    /// Contacts left out with the rattlers.
+    pub removed_contacts: usize,
+}
+
+impl<'a> PreparedFrame<'a> {
+    /// Prepare a packing and its contacts as the plan says: volumes by the plan's method,
+    /// stiffness by its law, tangential springs only if it keeps them, rattlers removed if its
+    /// policy says so.
+    pub fn new(plan: &Plan, packing: &Packing, contacts: &'a Contacts) -> Result<PreparedFrame<'a>> {
+        let vols = volumes(packing, plan.config.policies.volume)?;
+        let stiffness = stiffness(plan, packing, contacts)?;
+        let coordination = coordination(plan, packing, contacts, &stiffness);
+        Ok(PreparedFrame::assemble(plan, contacts, vols, stiffness, coordination))
+    }
+
+    /// The frame from its stages' results (the executor times each stage on its own).
+    pub(crate) fn assemble(
+        plan: &Plan,
+        contacts: &'a Contacts,
+        volumes: Volumes,
+        stiffness: Stiffness,
+        coordination: Coordination,
+    ) -> PreparedFrame<'a> {
+        let mut frame = PreparedFrame {
+            dim: contacts.dim,
+            n_particles: contacts.n_particles,
+            volumes,
+            coordination,
+            contacts: Cow::Borrowed(&contacts.list),
+            kn: stiffness.kn,
+            ks: stiffness.ks,
+            forces: contacts.forces.clone(),
+            zero_stiffness: stiffness.zero_stiffness,
+            removed_contacts: 0,
+        };
+        if plan.config.policies.remove_rattlers {
+            frame.remove_rattlers();
+        }
+        frame
+    }
+
+    /// A frame from its parts, for contact sets that do not come from a packing (random
+    /// particle groups, synthetic tests): every contact used, no rattler removed.
+    pub fn from_parts(
+        dim: Dim,
+        volume: f64,
+        local_volume: Vec<f64>,
+        contacts: Cow<'a, [Contact]>,
+        kn: Vec<f64>,
+        ks: Vec<f64>,
+    ) -> PreparedFrame<'a> {
+        let n = local_volume.len();
+        let list = Contacts::from_contacts(dim, n, contacts.to_vec());
+        let solid: f64 = local_volume.iter().sum();
+        PreparedFrame {
+            dim,
+            n_particles: n,
+            coordination: Coordination::new(&list, RattlerCriterion::default_for(dim, true)),
+            volumes: Volumes {
+                method: VolumeMethod::Cell,
+                total: volume,
+                solid,
+                void_ratio: if solid > 0.0 { volume / solid - 1.0 } else { 0.0 },
+                local: local_volume,
+            },
+            contacts,
+            kn,
+            ks,
+            forces: None,
+            zero_stiffness: 0,
+            removed_contacts: 0,
+        }
+    }
+
+    /// Keep the contacts (with their stiffnesses and forces) between non-rattlers.
+    fn remove_rattlers(&mut self) {
+        let rattler = &self.coordination.rattler;
+        let keep: Vec<bool> = self
+            .contacts
+            .iter()
+            .map(|c| !rattler[c.a] && !rattler[c.b])
+            .collect();
+        let pick = |v: &[f64]| -> Vec<f64> {
+            v.iter().zip(&keep).filter(|(_, k)| **k).map(|(x, _)| *x).collect()
+        };
+        self.kn = pick(&self.kn);
+        self.ks = pick(&self.ks);
+        self.forces = self.forces.as_ref().map(|f| {
+            f.iter().zip(&keep).filter(|(_, k)| **k).map(|(x, _)| *x).collect()
+        });
+        let kept: Vec<Contact> = self
+            .contacts
+            .iter()
+            .zip(&keep)
+            .filter(|(_, k)| **k)
+            .map(|(c, _)| *c)
+            .collect();
+        self.removed_contacts = self.contacts.len() - kept.len();
+        self.contacts = Cow::Owned(kept);
+    }
+
+    /// The contact network as the estimates read it.
+    pub fn view(&self) -> Network<'_> {
+        Network {
+            dim: self.dim,
+            volume: self.volumes.total,
+            n_particles: self.n_particles,
+            contacts: &self.contacts,
+            kn: &self.kn,
+            ks: &self.ks,
+            local_volume: &self.volumes.local,
+        }
+    }
+
+    /// Whether some used contact has a tangential spring.
+    pub fn frictional(&self) -> bool {
+        self.ks.iter().any(|k| *k > 0.0)
+    }
+}
+
+/// Each contact's stiffness under the plan's law; `ks = 0` when the plan leaves tangential
+/// springs out.
+pub(crate) fn stiffness(plan: &Plan, packing: &Packing, contacts: &Contacts) -> Result<Stiffness> {
+    let mut s = plan.config.law.stiffness(packing, contacts)?;
+    if !plan.config.effects.tangential {
+        s.ks.iter_mut().for_each(|k| *k = 0.0);
+    }
+    Ok(s)
+}
+
+/// Coordination and rattlers by the plan's criterion (which follows the friction of the
+/// contacts unless the policy names one).
+pub(crate) fn coordination(
+    plan: &Plan,
+    packing: &Packing,
+    contacts: &Contacts,
+    stiffness: &Stiffness,
+) -> Coordination {
+    let frictional = stiffness.ks.iter().any(|k| *k > 0.0);
+    let criterion = match plan.config.policies.rattler_min {
+        Some(k) => RattlerCriterion::Iterative(k),
+        None => RattlerCriterion::default_for(packing.dim(), frictional),
+    };
+    Coordination::new(contacts, criterion)
+}
