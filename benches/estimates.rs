@@ -13,9 +13,9 @@ fn estimates(c: &mut Criterion) {
     g.sample_size(10);
     for k in common::tilings() {
         let p = common::tiled(&base, k).expect("periodic fixture tiles");
-        let input = common::Input::new(&p).expect("contacts, volumes, law");
+        let input = common::prepared(&p).expect("contacts, volumes, law");
         drop(p);
-        let net = input.network();
+        let net = input.view();
         let n = net.n_particles;
         g.throughput(Throughput::Elements(n as u64));
         g.bench_with_input(BenchmarkId::new("voigt", n), &net, |b, net| {

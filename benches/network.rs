@@ -5,7 +5,6 @@
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use granmod::contact::law::Tangential;
 use granmod::contact::{ContactLaw, DetectOptions, detect};
-use granmod::estimate::Network;
 use granmod::estimate::network::{NetworkOptions, Solver, network};
 use granmod::io::{FrameSelection, ReadOptions, read_packing};
 use std::hint::black_box;
@@ -23,17 +22,9 @@ fn bench(c: &mut Criterion) {
             kn: 1e5,
             ks: Tangential::Ratio(0.2857142857142857),
         };
-        let s = law.stiffness(&p, &contacts).expect("law");
-        let v = granmod::volume::volumes(&p, Default::default()).expect("volumes");
-        let net = Network {
-            dim: p.dim(),
-            volume: v.total,
-            n_particles: p.len(),
-            contacts: &contacts.list,
-            kn: &s.kn,
-            ks: &s.ks,
-            local_volume: &v.local,
-        };
+        let plan = granmod::Plan::for_packing(&granmod::AnalysisConfig::new(law.clone()), &p);
+        let frame = granmod::PreparedFrame::new(&plan, &p, &contacts).expect("prepared frame");
+        let net = frame.view();
         let boundary = vec![false; p.len()];
         for (name, solver) in [
             ("direct", Solver::Direct),

@@ -109,8 +109,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     tab.row("volumes", "");
     let s = common::law().stiffness(&p, &contacts)?;
     tab.row("stiffness", "");
-    let input = common::Input::from_parts(&p, contacts, volumes, s);
-    let net = input.network();
+    let z = common::coordination(&p, &contacts, &s);
+    tab.row("coordination", &format!("z = {:.4}", z.mean));
+    let input =
+        granmod::PreparedFrame::assemble_owned(&common::plan(&p), contacts, volumes, s, z);
+    let net = input.view();
     let v = common::stage_voigt(&net);
     tab.row("voigt", &format!("B = {:.12e}", v.moduli.bulk));
     let bf = common::stage_best_fit(&net)?;
@@ -118,7 +121,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let pw = common::stage_piecewise(&net);
     tab.row("piecewise", &format!("B = {:.12e}", pw.moduli.bulk));
     println!(
-        "contacts + volumes + stiffness + voigt + best fit + piece-wise: {:.3} s; whole run {:.3} s; {} particles; peak RSS {:.1} MB = {:.0} B/particle",
+        "contacts + volumes + stiffness + coordination + voigt + best fit + piece-wise: {:.3} s; whole run {:.3} s; {} particles; peak RSS {:.1} MB = {:.0} B/particle",
         tab.after_parse,
         t0.elapsed().as_secs_f64(),
         tab.n,

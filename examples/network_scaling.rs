@@ -9,7 +9,6 @@
 
 use granmod::contact::law::Tangential;
 use granmod::contact::{ContactLaw, DetectOptions, detect};
-use granmod::estimate::Network;
 use granmod::estimate::network::{NetworkOptions, Solver, network};
 use granmod::io::{FrameSelection, ReadOptions, read_packing};
 use std::time::Instant;
@@ -41,17 +40,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         kn: 1e5,
         ks: Tangential::Ratio(0.2857142857142857),
     };
-    let s = law.stiffness(&p, &c)?;
-    let v = granmod::volume::volumes(&p, Default::default())?;
-    let net = Network {
-        dim: p.dim(),
-        volume: v.total,
-        n_particles: p.len(),
-        contacts: &c.list,
-        kn: &s.kn,
-        ks: &s.ks,
-        local_volume: &v.local,
-    };
+    let plan = granmod::Plan::for_packing(&granmod::AnalysisConfig::new(law.clone()), &p);
+    let frame = granmod::PreparedFrame::new(&plan, &p, &c)?;
+    let net = frame.view();
     let before = peak_rss_mb();
     let t = Instant::now();
     let r = network(

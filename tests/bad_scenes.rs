@@ -2,7 +2,7 @@
 //! error, at its own line, with what was expected; none panics.
 
 use granmod::ParseErrorKind;
-use granmod::scene::Scene;
+use granmod::app::scene::Scene;
 use std::path::Path;
 
 fn bad(name: &str) -> granmod::Error {
@@ -82,7 +82,7 @@ fn scene_with_a_missing_dump() {
         Path::new("ok.toml"),
     )
     .unwrap();
-    let e = granmod::scene::run::run(&s, Default::default()).unwrap_err();
+    let e = granmod::app::scene::run::run(&s, Default::default()).unwrap_err();
     assert!(e.to_string().contains("no/such/packing.dump"), "{e}");
 }
 
@@ -99,7 +99,7 @@ fn a_loading_needs_the_network_and_a_particle_output() {
         ("[output]\nloading = \"uniaxial\"\n", "output.vtu"),
     ] {
         let s = Scene::from_toml(&format!("{base}{extra}"), Path::new("s.toml")).unwrap();
-        let e = s.analysis_options().unwrap_err();
+        let e = s.validate().unwrap_err();
         assert!(e.to_string().contains(says), "{e}");
     }
 }

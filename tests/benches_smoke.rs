@@ -8,6 +8,8 @@
 #[path = "../benches/common/mod.rs"]
 mod workload;
 
+use granmod::EstimateKind;
+
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(f64::MIN_POSITIVE)
 }
@@ -31,8 +33,8 @@ fn stages_on_a_tiling_match_the_fixture() {
     let big = workload::tiled(&base, 2).unwrap();
     assert_eq!(big.len(), 8 * base.len());
     let (a, b) = (
-        workload::Input::new(&base).unwrap(),
-        workload::Input::new(&big).unwrap(),
+        workload::prepared(&base).unwrap(),
+        workload::prepared(&big).unwrap(),
     );
     assert_eq!(b.contacts.len(), 8 * a.contacts.len());
     for v in [&a.volumes, &b.volumes] {
@@ -40,7 +42,7 @@ fn stages_on_a_tiling_match_the_fixture() {
         assert!(rel(sum, v.total) < 1e-12);
     }
     assert!(rel(b.volumes.total, 8.0 * a.volumes.total) < 1e-12);
-    let (na, nb) = (a.network(), b.network());
+    let (na, nb) = (a.view(), b.view());
     let pairs = [
         (workload::stage_voigt(&na), workload::stage_voigt(&nb)),
         (
@@ -53,12 +55,12 @@ fn stages_on_a_tiling_match_the_fixture() {
         ),
     ];
     for (x, y) in &pairs {
-        assert_eq!(x.name, y.name);
+        assert_eq!(x.kind, y.kind);
         for (u, v) in [
             (x.moduli.bulk, y.moduli.bulk),
             (x.moduli.shear, y.moduli.shear),
         ] {
-            assert!(rel(v, u) < 1e-10, "{}: {u} vs {v}", x.name);
+            assert!(rel(v, u) < 1e-10, "{}: {u} vs {v}", x.kind);
         }
     }
     // The streamed piece-wise sum is the stored one, added in another order.
@@ -75,12 +77,15 @@ fn end_to_end_voigt_equals_its_closed_form() {
     let (_dir, path, _) = workload::write_dump(&p).unwrap();
     let a = workload::end_to_end(&path).unwrap();
     assert_eq!(a.particles, 2000);
-    let names: Vec<&str> = a.estimates.iter().map(|e| e.name.as_str()).collect();
-    assert_eq!(names, ["voigt", "best_fit", "piecewise"]);
+    let names: Vec<EstimateKind> = a.estimates.iter().map(|e| e.kind).collect();
+    assert_eq!(
+        names,
+        [EstimateKind::Voigt, EstimateKind::BestFit, EstimateKind::Piecewise]
+    );
     let (_, voigt) = a
         .closed_forms
         .iter()
-        .find(|(name, _)| name == "voigt")
+        .find(|(name, _)| *name == EstimateKind::Voigt)
         .unwrap();
     assert!(a.uniform_stiffness);
     assert!(voigt.deviation_bulk.abs() < 1e-10, "{voigt:?}");

@@ -5,11 +5,13 @@
 
 mod common;
 
-use granmod::analysis::{Analysis, analyze};
+use granmod::EstimateKind;
+use granmod::analysis::{AnalysisResult, analyze};
 use granmod::cell::{Cell, Dim};
 use granmod::contact::{ContactLaw, DetectOptions, detect};
 use granmod::packing::Packing;
-use granmod::report::analysis::{table, to_json};
+use granmod::app::report::record::to_json;
+use granmod::app::report::table::table;
 use serde_json::json;
 
 /// A square lattice (spacing 1) in the xy plane of a tall periodic cell, the particles lifted
@@ -29,7 +31,7 @@ fn lifted_lattice(eps: f64) -> Packing {
     Packing::new(cell, pos, vec![0.5005; n * n])
 }
 
-fn run(p: &Packing) -> Analysis {
+fn run(p: &Packing) -> AnalysisResult {
     let c = detect(p, &DetectOptions::default()).unwrap();
     let o = common::linear_options(0.4, common::paper_estimates(true));
     analyze(p, &c, &o).unwrap()
@@ -91,25 +93,25 @@ fn every_inversion_and_the_network_solve_report_condition_and_residual() {
     for e in &a.estimates {
         let Some(r) = e.inversion else {
             // Stiffness estimates (Voigt, network) invert nothing.
-            assert!(e.name == "voigt" || e.name == "network", "{}", e.name);
+            assert!(e.kind == EstimateKind::Voigt || e.kind == EstimateKind::Network, "{}", e.kind);
             continue;
         };
         assert!(
             r.condition.is_finite() && r.condition >= 1.0,
             "{}: {r:?}",
-            e.name
+            e.kind
         );
         // A sound double-precision inverse: residual at most ~ condition × 1e-16.
         assert!(
             r.residual < 1e-14 * r.condition.max(1.0),
             "{}: {r:?}",
-            e.name
+            e.kind
         );
-        let rec = &j["estimates"][&e.name]["inversion"];
+        let rec = &j["estimates"][e.kind.name()]["inversion"];
         assert_eq!(rec["condition"].as_f64(), Some(r.condition));
         assert_eq!(rec["residual"].as_f64(), Some(r.residual));
         assert!(
-            t.contains(&format!("{} condition {:.3e}", e.name, r.condition)),
+            t.contains(&format!("{} condition {:.3e}", e.kind, r.condition)),
             "{t}"
         );
         // Independently: the stiffness times the flexibility is the identity on the strain space.
@@ -120,7 +122,7 @@ fn every_inversion_and_the_network_solve_report_condition_and_residual() {
             .flat_map(|i| (0..m).map(move |k| (i, k)))
             .map(|(i, k)| (prod[(i, k)] - if i == k { 1.0 } else { 0.0 }).abs())
             .fold(0.0, f64::max);
-        assert!(err < 1e-12 * r.condition, "{}: C H - I = {err:e}", e.name);
+        assert!(err < 1e-12 * r.condition, "{}: C H - I = {err:e}", e.kind);
     }
     let net = a.network.as_ref().unwrap();
     assert_eq!(net.residuals.len(), 6, "one residual per basis strain");
@@ -211,7 +213,7 @@ fn an_ill_conditioned_network_is_reported() {
             assert!(
                 e.moduli.bulk.is_finite() && e.moduli.shear.is_finite(),
                 "{}",
-                e.name
+                e.kind
             );
         }
     }

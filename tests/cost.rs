@@ -3,12 +3,12 @@
 
 use granmod::contact::law::Tangential;
 use granmod::contact::{ContactLaw, DetectOptions, detect};
-use granmod::cost::{CostOptions, cost};
+use granmod::app::cost::{CostOptions, cost};
 use granmod::io::{FrameSelection, ReadOptions, read_packing};
 
 /// The cost rows of the disk fixture with the deck's law, for these CG tolerances and subset
 /// sizes.
-fn disk_cost(tolerances: Vec<f64>, group_counts: Vec<usize>) -> Vec<granmod::cost::CostRow> {
+fn disk_cost(tolerances: Vec<f64>, group_counts: Vec<usize>) -> Vec<granmod::app::cost::CostRow> {
     let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("fixtures/lmp_2d_disks/packing.dump");
     let p = read_packing(&path, FrameSelection::Last, &ReadOptions::default()).unwrap();
@@ -60,9 +60,9 @@ fn cost_table_on_the_disk_fixture() {
     for m in [10, 100, 700] {
         assert_eq!(row(&format!("piecewise {m} groups")).reference, "piecewise");
     }
-    let text = granmod::cost::table(&rows);
+    let text = granmod::app::cost::table(&rows);
     assert_eq!(text.lines().count(), rows.len() + 1);
-    assert_eq!(granmod::cost::csv(&rows).lines().count(), rows.len() + 1);
+    assert_eq!(granmod::app::cost::csv(&rows).lines().count(), rows.len() + 1);
 }
 
 /// The cost charts: time against error holds every row measured against the exact response,
@@ -70,7 +70,7 @@ fn cost_table_on_the_disk_fixture() {
 #[test]
 fn cost_charts_hold_every_row() {
     let rows = disk_cost(vec![1e-2, 1e-6, 1e-10], vec![10, 100]);
-    let [time_error, groups] = granmod::cost::charts(&rows);
+    let [time_error, groups] = granmod::app::cost::charts(&rows);
     let points: usize = time_error
         .series
         .iter()
@@ -95,7 +95,7 @@ fn cost_charts_hold_every_row() {
         )]
     );
     assert_eq!(groups.series[0].points.len(), 2);
-    let svg = granmod::plot::to_svg(&time_error).unwrap();
+    let svg = granmod::app::chart::to_svg(&time_error).unwrap();
     let doc = roxmltree::Document::parse(&svg).unwrap();
     let texts: Vec<&str> = doc
         .descendants()

@@ -11,7 +11,9 @@
 //! forces (under 0.5% for frictional packings at these overlaps, FIELD-NOTES); and LAMMPS's
 //! contact arms are the radii where granmod splits |l| between them (a 1e-3 effect).
 
-use granmod::analysis::{EstimateSet, analyze};
+use granmod::EstimateKind;
+use granmod::analysis::analyze;
+use granmod::config::Estimates;
 use granmod::contact::{DetectOptions, detect};
 use granmod::io::{FrameSelection, ReadOptions, read_packing};
 use std::path::PathBuf;
@@ -42,17 +44,17 @@ fn network_matches_the_lammps_strain_probe() {
     // The probe deck's springs: kn = 1e5, kt = 28571.428571428572.
     let o = common::linear_options(
         28571.428571428572 / 1e5,
-        EstimateSet {
+        Estimates {
             voigt: true,
             best_fit: true,
             piecewise: true,
             piecewise_energy: false,
-            network: Some(true),
+            network: granmod::Switch::On,
         },
     );
     let a = analyze(&p, &c, &o).unwrap();
-    let get = |n: &str| a.estimates.iter().find(|e| e.name == n).unwrap();
-    let (v, net) = (get("voigt"), get("network"));
+    let get = |n: EstimateKind| common::get(&a, n);
+    let (v, net) = (get(EstimateKind::Voigt), get(EstimateKind::Network));
     // Mandel (weights 1,1,1,√2,√2,√2) to the probe's convention C[I][J] = dσ_I / dε_J with
     // tensor strains: C = diag(1/w) M diag(w).
     let w = [1.0, 1.0, 1.0, 2f64.sqrt(), 2f64.sqrt(), 2f64.sqrt()];
@@ -92,14 +94,14 @@ fn network_matches_the_lammps_strain_probe() {
     );
     // The bounds of the paper against the engine: Voigt above, piece-wise below.
     assert!(bv > b_dem && gv > g_dem, "Voigt lies above the DEM moduli");
-    let pw = get("piecewise").moduli;
+    let pw = get(EstimateKind::Piecewise).moduli;
     assert!(
         pw.bulk < b_dem && pw.shear < g_dem,
         "the piece-wise estimate lies below the DEM moduli"
     );
     // Best fit is not a lower bound on this packing (its G is twice the engine's): at z = 4.3
     // the frictional network is far from affine, and the paper's claim does not hold here.
-    let bf = get("best_fit").moduli;
+    let bf = get(EstimateKind::BestFit).moduli;
     assert!(
         bf.shear > 1.5 * g_dem,
         "best fit G {} vs DEM {g_dem}",

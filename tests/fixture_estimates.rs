@@ -5,7 +5,9 @@
 
 mod common;
 
-use granmod::analysis::{AnalysisOptions, EstimateSet, analyze};
+use granmod::EstimateKind;
+use granmod::analysis::analyze;
+use granmod::config::{AnalysisConfig, Estimates};
 use granmod::contact::{DetectOptions, detect};
 use granmod::io::{FrameSelection, ReadOptions, read_packing};
 use std::path::PathBuf;
@@ -27,13 +29,13 @@ pub fn fixtures() -> Vec<PathBuf> {
     out
 }
 
-fn voigt_and_network() -> EstimateSet {
-    EstimateSet {
+fn voigt_and_network() -> Estimates {
+    Estimates {
         voigt: true,
         best_fit: false,
         piecewise: false,
         piecewise_energy: false,
-        network: Some(true),
+        network: granmod::Switch::On,
     }
 }
 
@@ -59,7 +61,7 @@ fn load(path: &std::path::Path) -> (String, granmod::Packing, granmod::contact::
     (name, p, c)
 }
 
-fn options(ratio: f64) -> AnalysisOptions {
+fn options(ratio: f64) -> AnalysisConfig {
     common::linear_options(ratio, common::paper_estimates(false))
 }
 
@@ -68,10 +70,10 @@ fn estimates_on_every_fixture() {
     for path in fixtures() {
         let (name, p, c) = load(&path);
         let a = analyze(&p, &c, &options(0.4)).unwrap();
-        let get = |n: &str| a.estimates.iter().find(|e| e.name == n).unwrap();
-        let cf = |n: &str| &a.closed_forms.iter().find(|(k, _)| k == n).unwrap().1;
+        let get = |n: EstimateKind| common::get(&a, n);
+        let cf = |n: EstimateKind| a.closed_form(n).unwrap();
         // The Voigt identity.
-        let v = cf("voigt");
+        let v = cf(EstimateKind::Voigt);
         assert!(
             v.deviation_youngs.abs() < 1e-12 && v.deviation_bulk.abs() < 1e-12,
             "{name}: {v:?}"
@@ -89,7 +91,7 @@ fn estimates_on_every_fixture() {
             .fold(0.0, f64::max)
             / mean;
         let tol = 2.0 * aniso * aniso + 1.0 / c.len() as f64;
-        let b = cf("best_fit");
+        let b = cf(EstimateKind::BestFit);
         assert!(
             b.deviation_youngs.abs() < tol,
             "{name}: best fit E deviates by {:e}, tolerance {tol:e}",
@@ -100,7 +102,7 @@ fn estimates_on_every_fixture() {
             "{name}: B of best fit equals B of Voigt (eqns 42, 44)"
         );
         // Voigt above best fit in the energy sense: C_V - H⁻¹ is positive semi-definite.
-        let (cv, cb) = (&get("voigt").stiffness, &get("best_fit").stiffness);
+        let (cv, cb) = (&get(EstimateKind::Voigt).stiffness, &get(EstimateKind::BestFit).stiffness);
         let ev = cv.minus(cb).eigenvalues();
         let top = cv.eigenvalues().last().copied().unwrap();
         assert!(
@@ -109,12 +111,12 @@ fn estimates_on_every_fixture() {
             ev[0]
         );
         // The ordering of Voigt and piece-wise, reported.
-        let pw = get("piecewise");
+        let pw = get(EstimateKind::Piecewise);
         let evp = cv.minus(&pw.stiffness).eigenvalues();
         println!(
             "{name}: E voigt {:.5e}, best fit {:.5e}, piecewise {:.5e}; min eig(C_V - C_PW)/max eig(C_V) = {:.3e}; best-fit deviation {:.2e} (tolerance {tol:.2e})",
-            get("voigt").moduli.youngs,
-            get("best_fit").moduli.youngs,
+            get(EstimateKind::Voigt).moduli.youngs,
+            get(EstimateKind::BestFit).moduli.youngs,
             pw.moduli.youngs,
             evp[0] / top,
             b.deviation_youngs
@@ -156,7 +158,7 @@ fn the_exact_network_response_lies_below_voigt_on_every_fixture() {
 
 #[test]
 fn direct_and_cg_agree_on_a_fixture_with_rattlers_and_with_ks_zero() {
-    use granmod::estimate::network::{NetworkOptions, Solver};
+    use granmod::estimate::network::Solver;
     let path = fixture("lmp_hooke_history");
     let (_, p, c) = load(&path);
     for ratio in [0.2857142857142857, 0.0] {
@@ -170,14 +172,11 @@ fn direct_and_cg_agree_on_a_fixture_with_rattlers_and_with_ks_zero() {
             },
         ] {
             let mut o = options(ratio);
-            o.estimates = EstimateSet {
+            o.estimates = Estimates {
                 voigt: false,
                 ..voigt_and_network()
             };
-            o.network = NetworkOptions {
-                rotations: true,
-                solver,
-            };
+            o.network = solver;
             let a = analyze(&p, &c, &o).unwrap();
             assert!(a.coordination.rattlers > 0, "the fixture has rattlers");
             moduli.push((a.estimates[0].stiffness.clone(), a.network.clone().unwrap()));
@@ -219,7 +218,7 @@ fn prestress_brings_the_frictionless_shear_modulus_to_the_near_jamming_law() {
     let mut o = options(0.0);
     o.estimates = voigt_and_network();
     let plain = analyze(&p, &c, &o).unwrap();
-    o.prestress = true;
+    o.effects.prestress = true;
     let pre = analyze(&p, &c, &o).unwrap();
     let z = pre.coordination.mean_without_rattlers;
     let g_law = pre.estimates[0].moduli.shear * (1.0 - 6.0 / z);
@@ -250,19 +249,19 @@ fn finite_results_from_tiny_to_huge_stiffness_ratios() {
                 assert!(
                     v.is_finite(),
                     "ks/kn = {ratio}: {} has a non-finite modulus: {m:?}",
-                    e.name
+                    e.kind
                 );
             }
             assert!(
                 e.raw.components().iter().all(|x| x.is_finite()),
                 "ks/kn = {ratio}: {}",
-                e.name
+                e.kind
             );
         }
         let bf = a
             .estimates
             .iter()
-            .find(|e| e.name == "best_fit")
+            .find(|e| e.kind == EstimateKind::BestFit)
             .unwrap()
             .moduli;
         // Best fit: E falls with Ks and tends to 0, ν tends to 1/2.

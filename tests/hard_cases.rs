@@ -5,28 +5,30 @@
 
 mod common;
 
-use granmod::analysis::{Analysis, AnalysisOptions, analyze};
+use granmod::EstimateKind;
+use granmod::analysis::{AnalysisResult, analyze};
+use granmod::config::AnalysisConfig;
 use granmod::cell::{Cell, Dim};
 use granmod::contact::{DetectOptions, detect};
 use granmod::estimate::fabric::{LocalPolicy, LocalStatus, invert};
 use granmod::packing::Packing;
 
-fn opts(ratio: f64, policy: LocalPolicy) -> AnalysisOptions {
+fn opts(ratio: f64, policy: LocalPolicy) -> AnalysisConfig {
     let mut o = common::linear_options(ratio, common::paper_estimates(true));
-    o.local_policy = policy;
+    o.policies.local_fabric = policy;
     o
 }
 
-fn all_finite(a: &granmod::analysis::Analysis) {
+fn all_finite(a: &granmod::AnalysisResult) {
     for e in &a.estimates {
         let m = e.moduli;
         for v in [m.bulk, m.shear, m.youngs, m.poisson, e.anisotropy] {
-            assert!(v.is_finite(), "{}: {m:?}", e.name);
+            assert!(v.is_finite(), "{}: {m:?}", e.kind);
         }
         assert!(
             e.raw.components().iter().all(|x| x.is_finite()),
             "{}",
-            e.name
+            e.kind
         );
     }
 }
@@ -133,16 +135,16 @@ fn ks_zero_exactly_and_ks_above_kn() {
     let c = detect(&p, &DetectOptions::default()).unwrap();
     let a = analyze(&p, &c, &opts(0.0, LocalPolicy::default())).unwrap();
     all_finite(&a);
-    let bf = a.estimates.iter().find(|e| e.name == "best_fit").unwrap();
+    let bf = a.estimate(EstimateKind::BestFit).unwrap();
     assert!(bf.infinite_compliance_contacts == c.len());
     // Ks = 0 is the limit Ks -> 0: the same stiffness as at Ks/Kn = 1e-10, to about that ratio.
     // (On this simple cubic lattice the contacts lie along the axes, so normal springs alone
     // resist all three axial strains: the limit keeps E > 0, unlike isotropic packings where
     // only the fabric direction survives and E -> 0, ν -> 1/2; see fixture_estimates.rs.)
     let small = analyze(&p, &c, &opts(1e-10, LocalPolicy::default())).unwrap();
-    for name in ["best_fit", "piecewise", "network", "voigt"] {
-        let x = a.estimates.iter().find(|e| e.name == name).unwrap();
-        let y = small.estimates.iter().find(|e| e.name == name).unwrap();
+    for name in [EstimateKind::BestFit, EstimateKind::Piecewise, EstimateKind::Network, EstimateKind::Voigt] {
+        let x = common::get(&a, name);
+        let y = common::get(&small, name);
         let d =
             (&x.stiffness.vd - &y.stiffness.vd).norm_l2() / y.stiffness.vd.norm_l2().max(1e-300);
         assert!(
@@ -150,7 +152,7 @@ fn ks_zero_exactly_and_ks_above_kn() {
             "{name}: Ks = 0 differs from Ks = 1e-10 Kn by {d:e}"
         );
     }
-    let net = a.estimates.iter().find(|e| e.name == "network").unwrap();
+    let net = a.estimate(EstimateKind::Network).unwrap();
     assert!(net.moduli.bulk > 0.0);
     let b = analyze(&p, &c, &opts(10.0, LocalPolicy::default())).unwrap();
     all_finite(&b);
@@ -169,7 +171,7 @@ fn a_packing_without_contacts() {
         "{:?}",
         a.notes
     );
-    let v = a.estimates.iter().find(|e| e.name == "voigt").unwrap();
+    let v = a.estimate(EstimateKind::Voigt).unwrap();
     assert_eq!(v.moduli.bulk, 0.0);
 }
 
@@ -244,7 +246,7 @@ fn scaled(p: &Packing, s: f64) -> Packing {
 
 /// Every estimate's `B` and `G` in `a` are `expect` times those in `base`, judged against the
 /// Voigt moduli (a floppy network's own moduli are rounding noise), to 1e-9.
-fn assert_moduli_scaled(dim: Dim, s: f64, base: &Analysis, a: &Analysis, expect: f64) {
+fn assert_moduli_scaled(dim: Dim, s: f64, base: &AnalysisResult, a: &AnalysisResult, expect: f64) {
     let v = base.estimates[0].moduli;
     for (e, f) in base.estimates.iter().zip(&a.estimates) {
         for (x, y, scale) in [
@@ -255,7 +257,7 @@ fn assert_moduli_scaled(dim: Dim, s: f64, base: &Analysis, a: &Analysis, expect:
             assert!(
                 d < 1e-9,
                 "{dim:?} {} at s = {s}: off by {d:e} of Voigt",
-                e.name
+                e.kind
             );
         }
     }
@@ -288,7 +290,7 @@ fn length_scales_of_1e_minus_9_and_1e3_scale_as_dimensional_analysis_says() {
                     assert!(
                         (e.moduli.poisson - f.moduli.poisson).abs() < 1e-9,
                         "{dim:?} {}",
-                        e.name
+                        e.kind
                     );
                 }
             }
@@ -354,8 +356,8 @@ fn polydispersity_one_to_twenty() {
     assert!((a.volumes.local.iter().sum::<f64>() / a.volumes.total - 1.0).abs() < 1e-12);
 }
 
-fn find<'a>(a: &'a granmod::analysis::Analysis, name: &str) -> &'a granmod::estimate::Estimate {
-    a.estimates.iter().find(|e| e.name == name).unwrap()
+fn find(a: &granmod::AnalysisResult, name: EstimateKind) -> &granmod::estimate::Estimate {
+    common::get(a, name)
 }
 
 /// `‖x - y‖ / ‖y‖` of the symmetric stiffness matrices.
@@ -375,7 +377,7 @@ fn a_rattler_is_flagged_and_carries_no_load_in_the_network() {
     assert_eq!(base.coordination.rattlers, 1);
     assert!(base.coordination.rattler[0]);
     let mut o = opts(0.4, LocalPolicy::default());
-    o.remove_rattlers = true;
+    o.policies.remove_rattlers = true;
     let cut = analyze(&p, &c, &o).unwrap();
     assert_eq!(
         cut.contacts,
@@ -387,12 +389,12 @@ fn a_rattler_is_flagged_and_carries_no_load_in_the_network() {
         "{:?}",
         cut.notes
     );
-    let d = rel(find(&cut, "network"), find(&base, "network"));
+    let d = rel(find(&cut, EstimateKind::Network), find(&base, EstimateKind::Network));
     assert!(d < 1e-10, "network moved by {d:e} without the rattler");
     // Voigt: the difference is the rattler's contact alone, kn n⊗n⊗n⊗n |l|² / V plus the
     // tangential part; its xxxx component is kn l_x² n_x² / V (the contact lies along x).
     let k = c.list.iter().find(|k| k.a == 0 || k.b == 0).unwrap();
-    let dv = find(&base, "voigt").raw.get(0, 0, 0, 0) - find(&cut, "voigt").raw.get(0, 0, 0, 0);
+    let dv = find(&base, EstimateKind::Voigt).raw.get(0, 0, 0, 0) - find(&cut, EstimateKind::Voigt).raw.get(0, 0, 0, 0);
     let expect = 1e5 * k.l[0] * k.l[0] * k.n()[0] * k.n()[0] / 64.0;
     assert!((dv - expect).abs() < 1e-9 * expect, "{dv} vs {expect}");
 }
@@ -415,13 +417,13 @@ fn ks_over_kn_of_1e_minus_12_and_1e3() {
     let zero = run(0.0);
     let tiny = run(1e-12);
     all_finite(&tiny);
-    let scale = find(&zero, "voigt").stiffness.vd.norm_l2();
+    let scale = find(&zero, EstimateKind::Voigt).stiffness.vd.norm_l2();
     for name in [
-        "voigt",
-        "best_fit",
-        "piecewise",
-        "piecewise_energy",
-        "network",
+        EstimateKind::Voigt,
+        EstimateKind::BestFit,
+        EstimateKind::Piecewise,
+        EstimateKind::PiecewiseEnergy,
+        EstimateKind::Network,
     ] {
         let (x, y) = (find(&tiny, name), find(&zero, name));
         let d = (&x.stiffness.vd - &y.stiffness.vd).norm_l2() / scale;
@@ -435,14 +437,14 @@ fn ks_over_kn_of_1e_minus_12_and_1e3() {
     let one = run(1.0);
     let big = run(1e3);
     all_finite(&big);
-    let v = |a: &granmod::analysis::Analysis| find(a, "voigt").stiffness.vd.clone();
+    let v = |a: &granmod::AnalysisResult| find(a, EstimateKind::Voigt).stiffness.vd.clone();
     let lin = &v(&zero) + (&v(&one) - &v(&zero)) * faer::Scale(1e3);
     let d = (&v(&big) - &lin).norm_l2() / lin.norm_l2();
     assert!(d < 1e-12, "Voigt is not linear in ks: {d:e}");
     let net = big
         .below_voigt
         .iter()
-        .find(|(n, _)| n == "network")
+        .find(|(n, _)| *n == EstimateKind::Network)
         .unwrap()
         .1;
     assert!(net > -1e-9, "network above Voigt at Ks/Kn = 1e3: {net:e}");
@@ -450,7 +452,7 @@ fn ks_over_kn_of_1e_minus_12_and_1e3() {
         assert!(
             e.moduli.shear > 0.0 && e.moduli.bulk > 0.0,
             "{}: {:?}",
-            e.name,
+            e.kind,
             e.moduli
         );
     }
@@ -471,7 +473,7 @@ fn a_particle_touching_its_own_image_in_a_thin_cell() {
     o.estimates.best_fit = false; // one direction of contact: the fabric is singular
     let a = analyze(&p, &c, &o).unwrap();
     all_finite(&a);
-    let cz = find(&a, "voigt").raw.get(2, 2, 2, 2);
+    let cz = find(&a, EstimateKind::Voigt).raw.get(2, 2, 2, 2);
     let expect = 1e5 * 0.81 / (6.0 * 6.0 * 0.9);
     assert!((cz - expect).abs() < 1e-12 * expect, "{cz} vs {expect}");
     let normal_only = analyze(&p, &c, &{
@@ -483,13 +485,13 @@ fn a_particle_touching_its_own_image_in_a_thin_cell() {
         q
     })
     .unwrap();
-    let d = rel(find(&a, "network"), find(&normal_only, "voigt"));
+    let d = rel(find(&a, EstimateKind::Network), find(&normal_only, EstimateKind::Voigt));
     assert!(
         d < 1e-9,
         "network differs from normal-spring Voigt by {d:e}"
     );
     assert!(
-        rel(find(&a, "network"), find(&a, "voigt")) > 0.1,
+        rel(find(&a, EstimateKind::Network), find(&a, EstimateKind::Voigt)) > 0.1,
         "the rotation relaxes shear"
     );
 }
@@ -511,7 +513,7 @@ fn a_single_particle_has_no_stiffness_and_says_so() {
         assert!(
             e.stiffness.vd.norm_l2() == 0.0,
             "{}: a lone sphere resists nothing",
-            e.name
+            e.kind
         );
     }
 }
@@ -608,7 +610,7 @@ fn collinear_contacts_in_2d_and_coplanar_ones_in_3d_through_the_whole_analysis()
     assert_eq!(c.len(), 8);
     let a = analyze(&row, &c, &opts(0.4, LocalPolicy::default())).unwrap();
     all_finite(&a);
-    assert!(a.estimates.iter().all(|e| e.name != "best_fit"));
+    assert!(a.estimates.iter().all(|e| e.kind != EstimateKind::BestFit));
     assert!(
         a.notes
             .iter()
@@ -618,15 +620,15 @@ fn collinear_contacts_in_2d_and_coplanar_ones_in_3d_through_the_whole_analysis()
     );
     assert_eq!(a.local.unwrap().singular, 8);
     let expect = 1e5 * 8.0 / 32.0;
-    let cx = find(&a, "voigt").raw.get(0, 0, 0, 0);
+    let cx = find(&a, EstimateKind::Voigt).raw.get(0, 0, 0, 0);
     assert!((cx - expect).abs() < 1e-12 * expect, "{cx} vs {expect}");
-    let net = find(&a, "network").raw.get(0, 0, 0, 0);
+    let net = find(&a, EstimateKind::Network).raw.get(0, 0, 0, 0);
     assert!(
         (net - expect).abs() < 1e-9 * expect,
         "network {net} vs {expect}"
     );
     assert!(
-        find(&a, "network").raw.get(0, 1, 0, 1).abs() < 1e-9 * expect,
+        find(&a, EstimateKind::Network).raw.get(0, 1, 0, 1).abs() < 1e-9 * expect,
         "shear relaxed"
     );
     // 3D: a flat square layer of spheres in a tall periodic cell: contacts in the xy plane
@@ -650,7 +652,7 @@ fn collinear_contacts_in_2d_and_coplanar_ones_in_3d_through_the_whole_analysis()
         a.notes
     );
     assert_eq!(
-        find(&a, "voigt").raw.get(2, 2, 2, 2),
+        find(&a, EstimateKind::Voigt).raw.get(2, 2, 2, 2),
         0.0,
         "nothing resists z"
     );

@@ -5,7 +5,9 @@
 
 mod common;
 
-use granmod::analysis::{AnalysisOptions, analyze};
+use granmod::EstimateKind;
+use granmod::analysis::analyze;
+use granmod::config::AnalysisConfig;
 use granmod::cell::Dim;
 use granmod::contact::{DetectOptions, detect};
 use granmod::packing::Packing;
@@ -17,11 +19,11 @@ fn random_packing(seed: u64, n: usize, dim: Dim) -> Packing {
     common::random_packing(seed, n, dim, [l, 1.1 * l, l], (0.45, 0.70))
 }
 
-fn options() -> AnalysisOptions {
+fn options() -> AnalysisConfig {
     common::linear_options(0.37, common::paper_estimates(false))
 }
 
-fn run(p: &Packing) -> granmod::analysis::Analysis {
+fn run(p: &Packing) -> granmod::AnalysisResult {
     let c = detect(p, &DetectOptions { tolerance: 0.2 }).unwrap();
     analyze(p, &c, &options()).unwrap()
 }
@@ -86,15 +88,15 @@ proptest! {
             // Rounding enters the piece-wise estimates through each local fabric inversion,
             // amplified by its condition number κ (at most the 1e8 limit for the fabrics
             // inverted as they are): allow κ·1e-15.
-            let tol = if e.name.starts_with("piecewise") {
+            let tol = if matches!(e.kind, EstimateKind::Piecewise | EstimateKind::PiecewiseEnergy) {
                 let k = x.local_conditions.map_or(1.0, |c| c.max_regular);
                 1e-10f64.max(1e-15 * k)
             } else {
                 1e-10
             };
-            prop_assert!(d < tol, "{}: rotated tensor differs by {:e} (tolerance {:e})", e.name, d, tol);
+            prop_assert!(d < tol, "{}: rotated tensor differs by {:e} (tolerance {:e})", e.kind, d, tol);
             for (u, v) in [(e.moduli.bulk, f.moduli.bulk), (e.moduli.shear, f.moduli.shear), (e.moduli.youngs, f.moduli.youngs)] {
-                prop_assert!(rel(u, v) < tol, "{}: modulus {} vs {}", e.name, u, v);
+                prop_assert!(rel(u, v) < tol, "{}: modulus {} vs {}", e.kind, u, v);
             }
             prop_assert!((e.moduli.poisson - f.moduli.poisson).abs() < tol);
         }
@@ -120,7 +122,7 @@ fn translation_and_relabelling_change_nothing() {
             assert_eq!(other.contacts, base.contacts);
             for (e, f) in base.estimates.iter().zip(&other.estimates) {
                 let d = (&e.raw.m - &f.raw.m).norm_l2() / e.raw.m.norm_l2();
-                assert!(d < 1e-10, "{dim:?} {}: {d:e}", e.name);
+                assert!(d < 1e-10, "{dim:?} {}: {d:e}", e.kind);
             }
         }
     }
@@ -146,7 +148,7 @@ fn tiling_changes_no_modulus() {
             assert!(
                 d < 1e-12,
                 "{dim:?} {}: tiling changed the tensor by {d:e}",
-                e.name
+                e.kind
             );
         }
     }
@@ -160,8 +162,8 @@ fn thread_count_changes_no_bit() {
         common::on_threads(2, || run(&p)),
     );
     for (e, f) in x.estimates.iter().zip(&y.estimates) {
-        assert_eq!(e.raw.components(), f.raw.components(), "{}", e.name);
-        assert_eq!(e.moduli, f.moduli, "{}", e.name);
+        assert_eq!(e.raw.components(), f.raw.components(), "{}", e.kind);
+        assert_eq!(e.moduli, f.moduli, "{}", e.kind);
     }
 }
 
@@ -178,7 +180,7 @@ fn thread_count_changes_no_bit_of_the_network_response_either() {
         };
         let (x, y) = (common::on_threads(1, go), common::on_threads(2, go));
         let (e, f) = (x.estimates.last().unwrap(), y.estimates.last().unwrap());
-        assert_eq!(e.name, "network");
+        assert_eq!(e.kind, EstimateKind::Network);
         assert_eq!(e.raw.components(), f.raw.components(), "{dim:?}");
         assert_eq!(x.network.unwrap().residuals, y.network.unwrap().residuals);
     }

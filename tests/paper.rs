@@ -12,14 +12,15 @@
 
 mod common;
 
+use granmod::EstimateKind;
 use granmod::cell::{Cell, Dim};
 use granmod::closed_form::{self, ClosedFormInput};
 use granmod::contact::{DetectOptions, detect};
 use granmod::estimate::fabric;
 use granmod::groups::{GroupOptions, GroupSet, random_groups};
 use granmod::packing::Packing;
-use granmod::paper::fixtures::{Fixture, sweep};
-use granmod::plot::{Chart, Legend, Series, Style, to_csv, to_svg};
+use granmod::app::paper::fixtures::{Fixture, sweep};
+use granmod::app::chart::{Chart, Legend, Series, Style, to_csv, to_svg};
 use std::path::Path;
 
 fn set(dim: Dim, n: usize, e: f64, seed: u64, groups: usize) -> GroupSet {
@@ -96,15 +97,22 @@ fn groups_agree_with_the_packing_path_on_a_triangular_lattice() {
     let vols = granmod::volume::volumes(&p, Default::default()).unwrap();
     let s = set(Dim::Two, 6, vols.void_ratio, 3, 50);
     for ratio in [0.01, 0.4] {
-        let opts = common::linear_options(ratio, "voigt,best-fit,piecewise".parse().unwrap());
+        let opts = common::linear_options(
+            ratio,
+            granmod::config::Estimates::only(&[
+                EstimateKind::Voigt,
+                EstimateKind::BestFit,
+                EstimateKind::Piecewise,
+            ]),
+        );
         let a = granmod::analysis::analyze(&p, &c, &opts).unwrap();
         let g = s.estimates(1e5, ratio * 1e5, Default::default()).unwrap();
         for (name, from_groups) in [
-            ("voigt", &g.voigt),
-            ("best_fit", &g.best_fit),
-            ("piecewise", &g.piecewise),
+            (EstimateKind::Voigt, &g.voigt),
+            (EstimateKind::BestFit, &g.best_fit),
+            (EstimateKind::Piecewise, &g.piecewise),
         ] {
-            let from_packing = a.estimates.iter().find(|e| e.name == name).unwrap();
+            let from_packing = common::get(&a, name);
             // Contacts of the lattice are at 1 ± 1e-16: agreement to a few 1e-15.
             assert!(
                 rel(from_groups.moduli.youngs, from_packing.moduli.youngs) < 1e-12,
@@ -270,8 +278,8 @@ fn voigt_above_network_above_piecewise_on_the_fixtures() {
             let x = ClosedFormInput {
                 n_contacts: fx.contacts.len() as f64,
                 volume: fx.packing.cell.volume(),
-                kn: granmod::paper::fixtures::KN,
-                ks: w.ratio * granmod::paper::fixtures::KN,
+                kn: granmod::app::paper::fixtures::KN,
+                ks: w.ratio * granmod::app::paper::fixtures::KN,
                 r,
             };
             let cf = closed_form::voigt(fx.dim(), x);

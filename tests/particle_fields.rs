@@ -4,18 +4,30 @@
 
 mod common;
 
-use granmod::analysis::{AnalysisOptions, analyze};
+use granmod::plan::{DataShape, Io, Plan};
+use granmod::config::AnalysisConfig;
 use granmod::cell::Dim;
 use granmod::contact::{DetectOptions, detect};
 use granmod::fields::particle_fields;
 use granmod::io::{FrameSelection, ReadOptions, read_packing};
-use granmod::scene::Loading;
+use granmod::app::scene::Loading;
 use vtkio::model::{Attribute, DataSet, IOBuffer};
 
-fn kept(ratio: f64) -> AnalysisOptions {
-    let mut o = common::linear_options(ratio, common::paper_estimates(true));
-    o.keep_particle_data = true;
-    o
+fn kept(ratio: f64) -> AnalysisConfig {
+    common::linear_options(ratio, common::paper_estimates(true))
+}
+
+/// Analyse as a run with a per-particle output does: the plan keeps the particle data.
+fn analyze(
+    p: &granmod::Packing,
+    c: &granmod::Contacts,
+    config: &AnalysisConfig,
+) -> granmod::Result<granmod::AnalysisResult> {
+    let io = Io {
+        particle_fields: true,
+        ..Io::in_memory()
+    };
+    granmod::execute(&Plan::new(config, &DataShape::of(p), &io), p, c)
 }
 
 /// In a perfect crystal every particle is a centre of symmetry: the network response is
@@ -54,7 +66,7 @@ fn a_crystal_strains_affinely_particle_by_particle() {
     }
 }
 
-fn fields_named(a: &granmod::analysis::Analysis, name: &str) -> Vec<f64> {
+fn fields_named(a: &granmod::AnalysisResult, name: &str) -> Vec<f64> {
     particle_fields(a, None)
         .unwrap()
         .into_iter()
@@ -97,7 +109,7 @@ fn fields_of_a_disordered_packing() {
     assert_eq!(r as usize, a.coordination.rattlers);
     // Without the network response there is no strain field, and the error says why.
     let mut o = kept(2.0 / 7.0);
-    o.estimates.network = Some(false);
+    o.estimates.network = granmod::Switch::Off;
     let a2 = analyze(&p, &c, &o).unwrap();
     let e = particle_fields(&a2, Some(Loading::ShearXy.strain(3))).unwrap_err();
     assert!(e.to_string().contains("network"), "{e}");
@@ -118,7 +130,7 @@ fn vtu_and_dump_read_back() {
 
     // The dump, read by granmod's own reader: the fields come back as extra columns.
     let dump = dir.path().join("particles.dump");
-    granmod::report::particles::write_dump(&dump, &p, &fields).unwrap();
+    granmod::app::report::particles::write_dump(&dump, &p, &fields).unwrap();
     let q = read_packing(&dump, FrameSelection::Last, &ReadOptions::default()).unwrap();
     assert_eq!(q.ids, p.ids);
     assert_eq!(q.positions, p.positions);
@@ -129,7 +141,7 @@ fn vtu_and_dump_read_back() {
 
     // The VTU, read by vtkio: the points and every field, value for value.
     let vtu = dir.path().join("particles.vtu");
-    granmod::report::particles::write_vtu(&vtu, &p, &fields).unwrap();
+    granmod::app::report::particles::write_vtu(&vtu, &p, &fields).unwrap();
     let text = std::fs::read(&vtu).unwrap();
     let back = vtkio::Vtk::parse_xml(std::io::BufReader::new(&text[..])).unwrap();
     let DataSet::UnstructuredGrid { pieces, .. } = back.data else {

@@ -16,7 +16,9 @@
 
 mod common;
 
-use granmod::analysis::{Analysis, AnalysisOptions, analyze};
+use granmod::EstimateKind;
+use granmod::analysis::{AnalysisResult, analyze};
+use granmod::config::AnalysisConfig;
 use granmod::cell::Dim;
 use granmod::contact::{ContactLaw, DetectOptions, detect};
 use granmod::packing::Packing;
@@ -29,7 +31,7 @@ fn packing(seed: u64, dim: Dim) -> Packing {
     common::random_packing(seed, n, dim, [l, 1.05 * l, l], (0.5, 0.7))
 }
 
-fn options(ratio: f64, hertz: bool, k: f64) -> AnalysisOptions {
+fn options(ratio: f64, hertz: bool, k: f64) -> AnalysisConfig {
     let mut o = common::linear_options(ratio, common::paper_estimates(true));
     if hertz {
         o.law = ContactLaw::HertzLammps {
@@ -42,7 +44,7 @@ fn options(ratio: f64, hertz: bool, k: f64) -> AnalysisOptions {
     o
 }
 
-fn run(p: &Packing, o: &AnalysisOptions) -> Analysis {
+fn run(p: &Packing, o: &AnalysisConfig) -> AnalysisResult {
     let c = detect(p, &DetectOptions::default()).unwrap();
     analyze(p, &c, o).unwrap()
 }
@@ -58,12 +60,12 @@ fn scaled(p: &Packing, s: f64) -> Packing {
 
 /// Every estimate of `b` is `factor` times that of `a`, judged against the Voigt stiffness
 /// (a floppy network's soft directions are rounding noise on their own scale).
-fn assert_scaled(a: &Analysis, b: &Analysis, factor: f64, what: &str) -> Result<(), TestCaseError> {
+fn assert_scaled(a: &AnalysisResult, b: &AnalysisResult, factor: f64, what: &str) -> Result<(), TestCaseError> {
     prop_assert_eq!(a.contacts, b.contacts);
     let scale = a.estimates[0].stiffness.vd.norm_l2() * factor;
     for (e, f) in a.estimates.iter().zip(&b.estimates) {
         let d = (&e.stiffness.vd * faer::Scale(factor) - &f.stiffness.vd).norm_l2() / scale;
-        prop_assert!(d < 1e-9, "{} {}: off by {:e} of Voigt", what, e.name, d);
+        prop_assert!(d < 1e-9, "{} {}: off by {:e} of Voigt", what, e.kind, d);
     }
     Ok(())
 }
@@ -129,7 +131,7 @@ proptest! {
         for e in &a.estimates {
             let sym = e.stiffness.to_tensor4();
             for (perm, what) in [(MAJOR, "major"), (MINOR_IJ, "minor ij"), (MINOR_KL, "minor kl")] {
-                prop_assert!(defect(&sym, d, perm) < 1e-14, "{} symmetric stiffness: {}", e.name, what);
+                prop_assert!(defect(&sym, d, perm) < 1e-14, "{} symmetric stiffness: {}", e.kind, what);
             }
             let ev = e.stiffness.eigenvalues();
             let top = ev.iter().copied().fold(0.0, f64::max);
@@ -137,11 +139,11 @@ proptest! {
             // one): its soft directions come out as rounding of the direct solve, which the
             // report treats as zero below 1e-9 of the largest Voigt eigenvalue. The closed-form
             // estimates are sums of squares, exact to 1e-12 of their own largest.
-            let (tol, top) = if e.name == "network" { (1e-9, voigt_top) } else { (1e-12, top) };
-            prop_assert!(ev.iter().all(|x| *x >= -tol * top), "{}: {:?}", e.name, ev);
+            let (tol, top) = if e.kind == EstimateKind::Network { (1e-9, voigt_top) } else { (1e-12, top) };
+            prop_assert!(ev.iter().all(|x| *x >= -tol * top), "{}: {:?}", e.kind, ev);
             let raw = &e.raw;
-            match e.name.as_str() {
-                "voigt" => {
+            match e.kind {
+                EstimateKind::Voigt => {
                     prop_assert!(defect(raw, d, REVERSED) < 1e-14, "Voigt C_ijkl = C_lkji");
                     if ratio == 0.0 {
                         for perm in [MAJOR, MINOR_IJ, MINOR_KL] {
@@ -149,12 +151,12 @@ proptest! {
                         }
                     }
                 }
-                "network" => {
+                EstimateKind::Network => {
                     for perm in [MAJOR, MINOR_IJ, MINOR_KL] {
                         prop_assert!(defect(raw, d, perm) < 1e-12, "network symmetry");
                     }
                 }
-                _ => prop_assert!(defect(raw, d, MAJOR) < 1e-13, "{}: H_ijkl = H_klij", e.name),
+                _ => prop_assert!(defect(raw, d, MAJOR) < 1e-13, "{}: H_ijkl = H_klij", e.kind),
             }
         }
     }
@@ -190,7 +192,7 @@ proptest! {
         let v = x.estimates[0].moduli;
         for (e, f) in x.estimates.iter().zip(&y.estimates) {
             for (u, w, scale) in [(e.moduli.bulk, f.moduli.bulk, v.bulk), (e.moduli.shear, f.moduli.shear, v.shear)] {
-                prop_assert!((u - w).abs() < 1e-10 * scale, "{}: {} vs {}", e.name, u, w);
+                prop_assert!((u - w).abs() < 1e-10 * scale, "{}: {} vs {}", e.kind, u, w);
             }
         }
     }

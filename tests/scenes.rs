@@ -4,11 +4,13 @@
 
 mod common;
 
+use granmod::EstimateKind;
 use granmod::ParseErrorKind;
 use granmod::analysis::analyze;
 use granmod::io::{DumpReader, FrameSelection, ReadOptions};
-use granmod::scene::run::{RunOptions, RunResult, run};
-use granmod::scene::{Scene, Stage};
+use granmod::app::scene::run::{RunOptions, RunResult, run};
+use granmod::app::scene::Scene;
+use granmod::plan::Stage;
 use std::path::{Path, PathBuf};
 
 fn scene(text: &str) -> Scene {
@@ -156,10 +158,13 @@ fn bad_scenes_name_their_line() {
         assert!(msg.contains(what), "{msg}");
     }
     // Valid TOML but an impossible combination: an error before any data is read.
-    let e = scene("[input]\ndump = \"a\"\n[law]\nkind = \"linear\"\nkn = 1.0\n")
-        .analysis_options()
-        .unwrap_err();
+    let e = Scene::from_toml(
+        "[input]\ndump = \"a\"\n[law]\nkind = \"linear\"\nkn = 1.0\n",
+        Path::new("bad.toml"),
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("ks"), "{e}");
+    assert_eq!(e.line(), Some(3), "{e}");
 }
 
 /// Every example scene runs, with its output files redirected into a temporary directory.
@@ -183,13 +188,13 @@ fn example_scenes_run() {
             *p = dir.path().join(p.file_name().unwrap());
         }
         let r = run_scene(&s);
-        let wrote = granmod::scene::outputs::write_files(&s, &r).unwrap();
+        let wrote = granmod::app::scene::outputs::write_files(&s, &r).unwrap();
         for w in &wrote {
             assert!(Path::new(w).exists(), "{}: {w}", path.display());
         }
-        let text = granmod::scene::outputs::stdout_text(&s, &r).unwrap();
+        let text = granmod::app::scene::outputs::stdout_text(&s, &r).unwrap();
         assert!(
-            text.is_empty() == (s.output.format == granmod::scene::Format::None),
+            text.is_empty() == (s.output.format == granmod::app::scene::Format::None),
             "{}",
             path.display()
         );
@@ -317,7 +322,7 @@ fn prestress_and_walls_enter_only_when_called_for() {
             .analysis
             .estimates
             .iter()
-            .find(|e| e.name == "network")
+            .find(|e| e.kind == EstimateKind::Network)
             .unwrap()
             .moduli
             .bulk
@@ -335,7 +340,7 @@ fn a_time_series_matches_single_frames() {
     let r = run_scene(&s);
     let frames: Vec<usize> = r.series.iter().map(|row| row.frame).collect();
     assert_eq!(frames, vec![0, 3, 6, 9]);
-    let opts = s.analysis_options().unwrap();
+    let opts = &s.config;
     for row in &r.series {
         let (_, p) = DumpReader::open(Path::new(path))
             .unwrap()
@@ -343,11 +348,11 @@ fn a_time_series_matches_single_frames() {
             .unwrap();
         assert_eq!(p.timestep, row.timestep);
         let c = granmod::contact::detect(&p, &Default::default()).unwrap();
-        let a = analyze(&p, &c, &opts).unwrap();
+        let a = analyze(&p, &c, opts).unwrap();
         assert_eq!(a.contacts, row.contacts);
         assert_eq!(a.volumes.void_ratio, row.void_ratio);
         for (e, (name, m)) in a.estimates.iter().zip(&row.moduli) {
-            assert_eq!(&e.name, name);
+            assert_eq!(&e.kind, name);
             assert_eq!(e.moduli, *m, "frame {}", row.frame);
         }
     }
@@ -356,11 +361,11 @@ fn a_time_series_matches_single_frames() {
     let two = common::on_threads(2, || run_scene(&s).series);
     assert_eq!(one, two);
     // CSV: a header and one line per frame, with the moduli columns of each estimate.
-    let csv = granmod::report::series::csv(&r.series);
+    let csv = granmod::app::report::series::csv(&r.series);
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines.len(), 5);
     assert!(lines[0].contains("voigt_E") && lines[0].contains("piecewise_nu"));
-    let json = granmod::report::series::json(&r.series);
+    let json = granmod::app::report::series::json(&r.series);
     assert_eq!(json["schema"], "granmod.series/1");
     assert_eq!(json["frames"].as_array().unwrap().len(), 4);
 }
@@ -376,7 +381,7 @@ fn plots_hold_their_series() {
         dir.path().display()
     ));
     let r = run_scene(&s);
-    let wrote = granmod::scene::outputs::write_files(&s, &r).unwrap();
+    let wrote = granmod::app::scene::outputs::write_files(&s, &r).unwrap();
     assert_eq!(wrote.len(), 8, "{wrote:?}");
     let texts = |name: &str| -> Vec<String> {
         let svg = std::fs::read_to_string(dir.path().join(format!("{name}.svg"))).unwrap();
@@ -431,7 +436,7 @@ fn plots_hold_their_series() {
         .into_iter()
         .filter(|(s, _, _)| s == "Voigt, this packing")
         .collect();
-    assert_eq!(points.len(), granmod::report::plots::SWEEP_RATIOS.len());
+    assert_eq!(points.len(), granmod::app::report::plots::SWEEP_RATIOS.len());
     for (_, x, e) in points {
         let form = granmod::closed_form::voigt(
             granmod::Dim::Three,

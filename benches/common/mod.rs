@@ -10,13 +10,15 @@
 #![allow(dead_code)] // each bench uses a part
 
 use granmod::contact::law::Tangential;
-use granmod::contact::{ContactLaw, Contacts, DetectOptions, detect};
+use granmod::contact::{
+    ContactLaw, Contacts, Coordination, DetectOptions, RattlerCriterion, Stiffness, detect,
+};
 use granmod::estimate::fabric::{self, LocalPolicy};
 use granmod::estimate::piecewise::{PiecewiseForm, piecewise, piecewise_streamed};
 use granmod::estimate::{Estimate, Network, best_fit::best_fit, voigt::voigt};
 use granmod::io::{FrameSelection, ReadOptions, read_packing};
 use granmod::volume::{VolumeMethod, Volumes, volumes};
-use granmod::{Packing, Result};
+use granmod::{AnalysisConfig, EstimateKind, Packing, Plan, PreparedFrame, Result};
 use std::path::{Path, PathBuf};
 
 /// Spheres in the fixture.
@@ -110,54 +112,30 @@ pub fn vols(p: &Packing) -> Result<Volumes> {
     volumes(p, VolumeMethod::Cell)
 }
 
-/// The inputs every estimate needs, owned.
-pub struct Input {
-    pub contacts: Contacts,
-    pub volumes: Volumes,
-    pub kn: Vec<f64>,
-    pub ks: Vec<f64>,
-    pub n_particles: usize,
-    pub dim: granmod::Dim,
+/// The plan of a bench run: the fixture's law, Voigt, best fit and piece-wise.
+pub fn plan(p: &Packing) -> Plan {
+    let config = AnalysisConfig::new(law()).with_estimates(&[
+        EstimateKind::Voigt,
+        EstimateKind::BestFit,
+        EstimateKind::Piecewise,
+    ]);
+    Plan::for_packing(&config, p)
 }
 
-impl Input {
-    /// Contacts, volumes and stiffnesses of `p`.
-    pub fn new(p: &Packing) -> Result<Input> {
-        let contacts = contacts(p)?;
-        let volumes = vols(p)?;
-        let s = law().stiffness(p, &contacts)?;
-        Ok(Input::from_parts(p, contacts, volumes, s))
-    }
+/// Contacts, volumes, stiffnesses and coordination of `p`: what every estimate reads.
+pub fn prepared(p: &Packing) -> Result<PreparedFrame<'static>> {
+    let plan = plan(p);
+    let contacts = contacts(p)?;
+    let volumes = vols(p)?;
+    let s = law().stiffness(p, &contacts)?;
+    let z = coordination(p, &contacts, &s);
+    Ok(PreparedFrame::assemble_owned(&plan, contacts, volumes, s, z))
+}
 
-    /// From stages run one at a time (as `large_pipeline` does, to time each).
-    pub fn from_parts(
-        p: &Packing,
-        contacts: Contacts,
-        volumes: Volumes,
-        s: granmod::contact::Stiffness,
-    ) -> Input {
-        Input {
-            contacts,
-            volumes,
-            kn: s.kn,
-            ks: s.ks,
-            n_particles: p.len(),
-            dim: p.dim(),
-        }
-    }
-
-    /// The estimates' view.
-    pub fn network(&self) -> Network<'_> {
-        Network {
-            dim: self.dim,
-            volume: self.volumes.total,
-            n_particles: self.n_particles,
-            contacts: &self.contacts.list,
-            kn: &self.kn,
-            ks: &self.ks,
-            local_volume: &self.volumes.local,
-        }
-    }
+/// Stage: coordination and rattlers, by the criterion the analysis uses for this law.
+pub fn coordination(p: &Packing, c: &Contacts, s: &Stiffness) -> Coordination {
+    let frictional = s.ks.iter().any(|k| *k > 0.0);
+    Coordination::new(c, RattlerCriterion::default_for(p.dim(), frictional))
 }
 
 /// Stage: Voigt.
@@ -183,14 +161,10 @@ pub fn stage_piecewise_stored(net: &Network) -> Estimate {
 
 /// End to end: read the dump, find the contacts, run Voigt, best fit and piece-wise through
 /// the library's entry point.
-pub fn end_to_end(path: &Path) -> Result<granmod::analysis::Analysis> {
+pub fn end_to_end(path: &Path) -> Result<granmod::AnalysisResult> {
     let p = parse_for_analysis(path)?;
     let c = contacts(&p)?;
-    let opts = granmod::analysis::AnalysisOptions {
-        estimates: "voigt,best-fit,piecewise".parse()?,
-        ..granmod::analysis::AnalysisOptions::new(law())
-    };
-    granmod::analysis::analyze(&p, &c, &opts)
+    granmod::execute(&plan(&p), &p, &c)
 }
 
 /// The peak resident memory of this process so far (Linux `VmHWM`), bytes; NaN elsewhere.

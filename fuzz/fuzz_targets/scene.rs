@@ -4,8 +4,8 @@
 #![no_main]
 
 use granmod::Dim;
-use granmod::scene::plan::{DataShape, Plan};
-use granmod::scene::Scene;
+use granmod::app::scene::plan::{DataShape, Plan};
+use granmod::app::scene::Scene;
 use libfuzzer_sys::fuzz_target;
 use std::path::Path;
 

@@ -40,6 +40,23 @@ pub struct PreparedFrame<'a> {
     pub removed_contacts: usize,
 }
 
+impl PreparedFrame<'static> {
+    /// Like [`PreparedFrame::assemble`], taking the contacts over instead of borrowing them
+    /// (no copy: for callers that keep the frame and not the contacts, as benches do).
+    pub fn assemble_owned(
+        plan: &Plan,
+        contacts: Contacts,
+        volumes: Volumes,
+        stiffness: Stiffness,
+        coordination: Coordination,
+    ) -> PreparedFrame<'static> {
+        let Contacts {
+            dim, list, forces, ..
+        } = contacts;
+        PreparedFrame::build(plan, dim, Cow::Owned(list), forces, volumes, stiffness, coordination)
+    }
+}
+
 impl<'a> PreparedFrame<'a> {
     /// Prepare a packing and its contacts as the plan says: volumes by the plan's method,
     /// stiffness by its law, tangential springs only if it keeps them, rattlers removed if its
@@ -52,22 +69,37 @@ impl<'a> PreparedFrame<'a> {
     }
 
     /// The frame from its stages' results (the executor times each stage on its own).
-    pub(crate) fn assemble(
+    pub fn assemble(
         plan: &Plan,
         contacts: &'a Contacts,
         volumes: Volumes,
         stiffness: Stiffness,
         coordination: Coordination,
     ) -> PreparedFrame<'a> {
+        let forces = contacts.forces.clone();
+        let list = Cow::Borrowed(contacts.list.as_slice());
+        PreparedFrame::build(plan, contacts.dim, list, forces, volumes, stiffness, coordination)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn build(
+        plan: &Plan,
+        dim: Dim,
+        contacts: Cow<'a, [Contact]>,
+        forces: Option<Vec<[f64; 3]>>,
+        volumes: Volumes,
+        stiffness: Stiffness,
+        coordination: Coordination,
+    ) -> PreparedFrame<'a> {
         let mut frame = PreparedFrame {
-            dim: contacts.dim,
-            n_particles: contacts.n_particles,
+            dim,
+            n_particles: coordination.per_particle.len(),
             volumes,
             coordination,
-            contacts: Cow::Borrowed(&contacts.list),
+            contacts,
             kn: stiffness.kn,
             ks: stiffness.ks,
-            forces: contacts.forces.clone(),
+            forces,
             zero_stiffness: stiffness.zero_stiffness,
             removed_contacts: 0,
         };

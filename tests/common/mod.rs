@@ -3,7 +3,7 @@
 
 #![allow(dead_code)]
 
-use granmod::analysis::{AnalysisOptions, EstimateSet};
+use granmod::config::{AnalysisConfig, Estimates, Switch};
 use granmod::cell::{Cell, Dim};
 use granmod::contact::ContactLaw;
 use granmod::contact::law::Tangential;
@@ -65,10 +65,10 @@ pub fn edge_for(n: usize, dim: Dim, density: f64) -> f64 {
 }
 
 /// Analysis options for the linear law `kn = 1e5`, `ks = ratio · kn`, with these estimates.
-pub fn linear_options(ratio: f64, estimates: EstimateSet) -> AnalysisOptions {
-    AnalysisOptions {
+pub fn linear_options(ratio: f64, estimates: Estimates) -> AnalysisConfig {
+    AnalysisConfig {
         estimates,
-        ..AnalysisOptions::new(ContactLaw::Linear {
+        ..AnalysisConfig::new(ContactLaw::Linear {
             kn: 1e5,
             ks: Tangential::Ratio(ratio),
         })
@@ -76,14 +76,23 @@ pub fn linear_options(ratio: f64, estimates: EstimateSet) -> AnalysisOptions {
 }
 
 /// Every estimate of the paper, with or without the network row.
-pub fn paper_estimates(network: bool) -> EstimateSet {
-    EstimateSet {
+pub fn paper_estimates(network: bool) -> Estimates {
+    Estimates {
         voigt: true,
         best_fit: true,
         piecewise: true,
         piecewise_energy: true,
-        network: Some(network),
+        network: if network { Switch::On } else { Switch::Off },
     }
+}
+
+/// One estimate of a result, which the test's plan computes.
+pub fn get(
+    a: &granmod::AnalysisResult,
+    kind: granmod::EstimateKind,
+) -> &granmod::estimate::Estimate {
+    a.estimate(kind)
+        .unwrap_or_else(|| panic!("the plan computes {kind}"))
 }
 
 /// Run `f` on a rayon pool of `threads` threads.
