@@ -4,7 +4,7 @@ use clap::{Parser, Subcommand};
 use granmod::app::scene::{Format, InputSpec, Loading, Outputs, Scene};
 use granmod::cell::PeriodicFlags;
 use granmod::config::{AnalysisConfig, Effects, Estimates, Policies, SolverKind, Switch, Walls};
-use granmod::contact::law::{parse_hertz_lammps, parse_materials};
+use granmod::contact::law::parse_hertz_lammps;
 use granmod::estimate::fabric::LocalPolicy;
 use granmod::io::{FrameSelection, write};
 use granmod::volume::VolumeMethod;
@@ -89,9 +89,8 @@ struct Law {
     #[arg(long, conflicts_with = "ks")]
     ks_ratio: Option<f64>,
     /// Hertz-Mindlin from Young's modulus and Poisson ratio, per type: `E:nu[,E:nu...]`.
-    #[arg(long, value_name = "E:NU,...", value_parser = parse_materials,
-          conflicts_with_all = ["kn", "ks", "ks_ratio"])]
-    hertz: Option<Vec<granmod::Material>>,
+    #[arg(long, value_name = "E:NU,...", conflicts_with_all = ["kn", "ks", "ks_ratio"])]
+    hertz: Option<granmod::contact::law::Materials>,
     /// LAMMPS gran/hertz/history constants `Kn,Kt`.
     #[arg(long, value_name = "KN,KT", value_parser = parse_hertz_lammps,
           conflicts_with_all = ["kn", "ks", "ks_ratio", "hertz"])]
@@ -102,7 +101,7 @@ impl Law {
     fn law(&self) -> Result<ContactLaw, Error> {
         let law = match (&self.hertz, &self.hertz_lammps, self.kn) {
             (Some(m), _, _) => ContactLaw::HertzMindlin {
-                materials: m.clone(),
+                materials: m.0.clone(),
             },
             (_, Some(law), _) => law.clone(),
             (_, _, Some(kn)) => ContactLaw::Linear {

@@ -92,13 +92,11 @@ fn network_matches_the_lammps_strain_probe() {
         worst < 0.02,
         "an entry of C differs by {worst:e} of the largest Voigt entry"
     );
-    // The bounds of the paper against the engine: Voigt above, piece-wise below.
+    // Voigt, the upper bound, against the engine.
     assert!(bv > b_dem && gv > g_dem, "Voigt lies above the DEM moduli");
-    let pw = get(EstimateKind::Piecewise).moduli;
-    assert!(
-        pw.bulk < b_dem && pw.shear < g_dem,
-        "the piece-wise estimate lies below the DEM moduli"
-    );
+    // (The piece-wise estimate collapses on this packing, 2 % of the engine's moduli, because
+    // of a few nearly singular local fabrics: being below the engine says nothing about it as
+    // a bound, so this test does not claim one; docs/paper.md discusses the estimate.)
     // Best fit is not a lower bound on this packing (its G is twice the engine's): at z = 4.3
     // the frictional network is far from affine, and the paper's claim does not hold here.
     let bf = get(EstimateKind::BestFit).moduli;

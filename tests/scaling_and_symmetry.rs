@@ -70,6 +70,27 @@ fn assert_scaled(a: &AnalysisResult, b: &AnalysisResult, factor: f64, what: &str
     Ok(())
 }
 
+/// `max |sym(raw : ε) - sym : ε| / max |raw|` over the symmetric unit strains `ε`.
+fn symmetric_action_defect(raw: &Tensor4, sym: &Tensor4, d: usize) -> f64 {
+    let top = (0..d.pow(4))
+        .map(|n| raw.get(n / d.pow(3), n / d.pow(2) % d, n / d % d, n % d).abs())
+        .fold(0.0f64, f64::max);
+    let mut err = 0.0f64;
+    for k in 0..d {
+        for l in k..d {
+            for i in 0..d {
+                for j in 0..d {
+                    // ε = (e_k ⊗ e_l + e_l ⊗ e_k) / 2, and the stress symmetrized in (i, j).
+                    let act = |t: &Tensor4, i: usize, j: usize| (t.get(i, j, k, l) + t.get(i, j, l, k)) / 2.0;
+                    let from_raw = (act(raw, i, j) + act(raw, j, i)) / 2.0;
+                    err = err.max((from_raw - act(sym, i, j)).abs());
+                }
+            }
+        }
+    }
+    if top > 0.0 { err / top } else { err }
+}
+
 /// `max |T_ijkl - T_σ(ijkl)| / max |T|` for the index permutation `perm`.
 fn defect(t: &Tensor4, d: usize, perm: fn([usize; 4]) -> [usize; 4]) -> f64 {
     let mut top = 0.0f64;
@@ -129,10 +150,6 @@ proptest! {
         let a = run(&packing(seed, dim), &options(ratio, false, 1.0));
         let voigt_top = a.estimates[0].stiffness.eigenvalues().iter().copied().fold(0.0, f64::max);
         for e in &a.estimates {
-            let sym = e.stiffness.to_tensor4();
-            for (perm, what) in [(MAJOR, "major"), (MINOR_IJ, "minor ij"), (MINOR_KL, "minor kl")] {
-                prop_assert!(defect(&sym, d, perm) < 1e-14, "{} symmetric stiffness: {}", e.kind, what);
-            }
             let ev = e.stiffness.eigenvalues();
             let top = ev.iter().copied().fold(0.0, f64::max);
             // The network of a frictionless packing can be floppy (all of it, in a loose 2D
@@ -145,15 +162,23 @@ proptest! {
             match e.kind {
                 EstimateKind::Voigt => {
                     prop_assert!(defect(raw, d, REVERSED) < 1e-14, "Voigt C_ijkl = C_lkji");
+                    // The symmetric stiffness is the raw sum seen through symmetric strains
+                    // and stresses: sym(C_raw : ε) = C_sym : ε for every symmetric ε.
+                    let sym = e.stiffness.to_tensor4();
+                    prop_assert!(symmetric_action_defect(raw, &sym, d) < 1e-13, "Voigt: C_sym is not the symmetric part of C_raw");
                     if ratio == 0.0 {
                         for perm in [MAJOR, MINOR_IJ, MINOR_KL] {
                             prop_assert!(defect(raw, d, perm) < 1e-14, "Voigt with ks = 0 is fully symmetric");
                         }
                     }
                 }
-                EstimateKind::Network => {
-                    for perm in [MAJOR, MINOR_IJ, MINOR_KL] {
-                        prop_assert!(defect(raw, d, perm) < 1e-12, "network symmetry");
+                EstimateKind::Network | EstimateKind::BestFit => {
+                    // Both lie below Voigt for every strain (the network minimises the energy
+                    // that Voigt evaluates at the affine field; best fit is its dual bound).
+                    let below = a.below_voigt(e.kind).unwrap_or(f64::NAN);
+                    prop_assert!(below >= -1e-9, "{}: C_voigt - C has eigenvalue {:e} of Voigt", e.kind, below);
+                    if e.kind == EstimateKind::BestFit {
+                        prop_assert!(defect(raw, d, MAJOR) < 1e-13, "best fit: H_ijkl = H_klij");
                     }
                 }
                 _ => prop_assert!(defect(raw, d, MAJOR) < 1e-13, "{}: H_ijkl = H_klij", e.kind),

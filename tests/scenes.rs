@@ -493,3 +493,70 @@ fn other_columns_are_kept_only_for_the_particles_dump() {
         kept.last.analysis.estimates[0].moduli
     );
 }
+
+/// The plan that `--explain` prints is the plan that runs: for each effect a scene can turn
+/// on or off, the stages the executor recorded on the frame are exactly the plan's per-frame
+/// stages, in order, and the network set-up the plan printed is the one the solve reports.
+#[test]
+fn the_executed_stages_are_the_printed_plan() {
+    let frictionless = FRICTIONAL.replace("lmp_hooke_history", "lmp_hooke_frictionless");
+    let contact_list = FRICTIONAL.replace(
+        "[law]",
+        "contacts = \"fixtures/lmp_hooke_history/contacts.dump.gz\"\n[law]",
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let vtu = dir.path().join("p.vtu");
+    let cases: Vec<(&str, Scene)> = vec![
+        ("defaults", with("")),
+        ("voigt only", with("[estimates]\nbest_fit = false\npiecewise = false\nnetwork = false\n")),
+        ("energy piece-wise (stored fabrics)", with("[estimates]\npiecewise_energy = true\nnetwork = false\n")),
+        ("network without rotations", with("[estimates]\npiecewise = false\nnetwork = true\n[effects]\nrotations = false\n")),
+        ("no tangential springs", with("[estimates]\nnetwork = true\n[effects]\ntangential = false\n")),
+        ("slab with affine walls", with("[estimates]\nnetwork = true\n[effects]\nperiodic = [true, true, false]\n")),
+        ("slab with free walls", with("[estimates]\nnetwork = true\n[effects]\nperiodic = [true, true, false]\nwalls = \"free\"\n")),
+        ("prestress", scene(&format!("{frictionless}[estimates]\nnetwork = true\n[effects]\nprestress = true\n"))),
+        ("rattlers removed", with("[policies]\nremove_rattlers = true\n")),
+        ("contact dump", scene(&contact_list)),
+        ("network off, no paper estimate", with("[estimates]\nvoigt = false\nbest_fit = false\npiecewise = false\nnetwork = true\n")),
+        (
+            "per-particle output",
+            with(&format!(
+                "[estimates]\nnetwork = true\n[output]\nformat = \"none\"\nvtu = \"{}\"\nloading = \"shear-xy\"\n",
+                vtu.display()
+            )),
+        ),
+    ];
+    for (what, s) in cases {
+        let r = run_scene(&s);
+        let ran = r.last.analysis.stages();
+        assert_eq!(ran, r.plan.analysis_stages(), "{what}:\n{}", r.plan);
+        // Each estimate the plan names is in the result, and no other.
+        for kind in EstimateKind::ALL {
+            assert_eq!(
+                r.plan.computes(kind),
+                r.last.analysis.estimate(kind).is_some(),
+                "{what}: {kind}"
+            );
+        }
+        match (r.plan.network, &r.last.analysis.network) {
+            (Some(np), Some(report)) => {
+                assert_eq!(np.dof_per_particle, report.dof_per_particle, "{what}");
+                assert_eq!(np.rotations, report.rotations, "{what}");
+                assert_eq!(np.prestress, r.last.analysis.work.prestress_terms > 0, "{what}");
+                assert_eq!(np.walls, r.last.analysis.work.wall_particles > 0, "{what}");
+            }
+            (None, None) => {}
+            (p, n) => panic!("{what}: plan {p:?}, solve {n:?}"),
+        }
+        assert_eq!(
+            r.plan.particle_data,
+            r.last.analysis.particle_data.is_some(),
+            "{what}"
+        );
+        assert_eq!(
+            r.plan.runs(Stage::ContactSearch),
+            r.last.contact_work.trees > 0,
+            "{what}"
+        );
+    }
+}

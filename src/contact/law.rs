@@ -103,9 +103,19 @@ fn check(name: &str, v: f64, allow_zero: bool) -> Result<()> {
     Ok(())
 }
 
-/// Hertz-Mindlin materials as a command line writes them: `E:nu[,E:nu...]`, one per particle
-/// type.
-pub fn parse_materials(spec: &str) -> Result<Vec<Material>> {
+/// Hertz-Mindlin materials, one per particle type, as a command line writes them:
+/// `E:nu[,E:nu...]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Materials(pub Vec<Material>);
+
+impl std::str::FromStr for Materials {
+    type Err = Error;
+    fn from_str(spec: &str) -> Result<Materials> {
+        parse_materials(spec).map(Materials)
+    }
+}
+
+fn parse_materials(spec: &str) -> Result<Vec<Material>> {
     spec.split(',')
         .map(|part| {
             let (e, nu) = part

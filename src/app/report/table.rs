@@ -4,11 +4,27 @@
 use crate::analysis::AnalysisResult;
 use std::fmt::Write as _;
 
-/// The table a user reads.
+/// The table a user reads: the packing, its fabrics, one row per estimate with the closed
+/// forms beside it, the inversions, the energy ordering, the network solve and the notes.
 pub fn table(a: &AnalysisResult, header: &str, law: &str) -> String {
-    let mut s = String::new();
+    let mut s = format!("{header}\n");
+    packing_lines(&mut s, a, law);
+    local_lines(&mut s, a);
+    estimate_rows(&mut s, a);
+    inversion_line(&mut s, a);
+    closed_form_lines(&mut s, a);
+    if let Some(r) = &a.network {
+        network_line(&mut s, r);
+    }
+    for n in &a.notes {
+        let _ = writeln!(s, "note: {n}");
+    }
+    s
+}
+
+/// The packing, its contacts, the law and the global fabric.
+fn packing_lines(s: &mut String, a: &AnalysisResult, law: &str) {
     let what = if a.dimension == 2 { "disks" } else { "spheres" };
-    let _ = writeln!(s, "{header}");
     let _ = writeln!(
         s,
         "packing   {} {what} ({}D), V = {:.6e}, void ratio e = {:.6}",
@@ -51,6 +67,10 @@ pub fn table(a: &AnalysisResult, header: &str, law: &str) -> String {
             f.residual
         );
     }
+}
+
+/// The local fabric classes and their conditions.
+fn local_lines(s: &mut String, a: &AnalysisResult) {
     if let Some(c) = a.local {
         let _ = writeln!(
             s,
@@ -65,6 +85,10 @@ pub fn table(a: &AnalysisResult, header: &str, law: &str) -> String {
             c.median, c.max_regular, c.max_finite, c.max_residual
         );
     }
+}
+
+/// One row per estimate, with its closed form beside it.
+fn estimate_rows(s: &mut String, a: &AnalysisResult) {
     let _ = writeln!(s);
     let _ = writeln!(
         s,
@@ -90,6 +114,10 @@ pub fn table(a: &AnalysisResult, header: &str, law: &str) -> String {
         }
         let _ = writeln!(s);
     }
+}
+
+/// What each inversion from flexibility to stiffness did.
+fn inversion_line(s: &mut String, a: &AnalysisResult) {
     let inversions: Vec<String> = a
         .estimates
         .iter()
@@ -116,6 +144,10 @@ pub fn table(a: &AnalysisResult, header: &str, law: &str) -> String {
             inversions.join("; ")
         );
     }
+}
+
+/// Which closed forms, with which radius, and the energy ordering against Voigt.
+fn closed_form_lines(s: &mut String, a: &AnalysisResult) {
     let _ = writeln!(
         s,
         "closed forms: eqns {} for the Voigt row, {} for the others, with r = sqrt(mean |l|²/4) = {:.6e} (mean radius {:.6e}, mean |l|/2 {:.6e})",
@@ -150,7 +182,10 @@ pub fn table(a: &AnalysisResult, header: &str, law: &str) -> String {
             parts.join(", ")
         );
     }
-    if let Some(r) = &a.network {
+}
+
+/// What the network solve did.
+fn network_line(s: &mut String, r: &crate::estimate::network::NetworkReport) {
         let worst = r.residuals.iter().copied().fold(0.0, f64::max);
         let _ = writeln!(
             s,
@@ -179,11 +214,6 @@ pub fn table(a: &AnalysisResult, header: &str, law: &str) -> String {
                 .map_or(String::new(), |k| format!(", condition ~{k:.2e}"))
         );
     }
-    for n in &a.notes {
-        let _ = writeln!(s, "note: {n}");
-    }
-    s
-}
 
 /// The one-line-per-estimate result that `--quiet` prints.
 pub fn quiet(a: &AnalysisResult) -> String {
