@@ -39,6 +39,9 @@ pub fn moduli() -> granmod::Result<[(f64, f64); 2]> {
 fn main() -> granmod::Result<()> {
     let [(bv, gv), (b, g)] = moduli()?;
     println!("Voigt:   B = {bv:.4e}, G = {gv:.4e}");
-    println!("network: B = {b:.4e}, G = {g:.4e} (G/G_Voigt = {:.3})", g / gv);
+    println!(
+        "network: B = {b:.4e}, G = {g:.4e} (G/G_Voigt = {:.3})",
+        g / gv
+    );
     Ok(())
 }

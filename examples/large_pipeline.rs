@@ -111,8 +111,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     tab.row("stiffness", "");
     let z = common::coordination(&p, &contacts, &s);
     tab.row("coordination", &format!("z = {:.4}", z.mean));
-    let input =
-        granmod::PreparedFrame::assemble_owned(&common::plan(&p), contacts, volumes, s, z);
+    let input = granmod::PreparedFrame::assemble_owned(&common::plan(&p), contacts, volumes, s, z);
     let net = input.view();
     let v = common::stage_voigt(&net);
     tab.row("voigt", &format!("B = {:.12e}", v.moduli.bulk));

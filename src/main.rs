@@ -197,13 +197,20 @@ impl AnalyzeFlags {
         let config = AnalysisConfig {
             law: law.law()?,
             effects: Effects {
-                rotations: if self.no_rotations { Switch::Off } else { Switch::Auto },
+                rotations: if self.no_rotations {
+                    Switch::Off
+                } else {
+                    Switch::Auto
+                },
                 tangential: !self.no_tangential,
                 prestress: self.prestress,
                 periodic: self.periodic.map(|p| p.0),
                 walls: self.walls,
             },
-            estimates: self.estimates.as_deref().map_or_else(Estimates::default, Estimates::only),
+            estimates: self
+                .estimates
+                .as_deref()
+                .map_or_else(Estimates::default, Estimates::only),
             network: Solver::from_kind(self.solver, self.tol, granmod::config::DEFAULT_MAX_ITER)?,
             policies: Policies {
                 local_fabric: self.local_policy,
@@ -227,7 +234,11 @@ impl AnalyzeFlags {
             loading: self.loading,
             progress: true,
         };
-        let scene = Scene { input, config, output };
+        let scene = Scene {
+            input,
+            config,
+            output,
+        };
         scene.validate()?;
         Ok(scene)
     }
@@ -387,7 +398,14 @@ fn run(cli: Cli) -> Result<(), Error> {
             let info = granmod::app::report::info::PackingInfo::new(&file, index, frames, &p);
             emit_result(json, &info)?;
         }
-        Command::Contacts { input, contacts, rattler_min, csv, local, json } => {
+        Command::Contacts {
+            input,
+            contacts,
+            rattler_min,
+            csv,
+            local,
+            json,
+        } => {
             let spec = input.spec(&contacts);
             let (_, p) = spec.read_frame()?;
             let found = spec.contacts_of_frame(&p)?;
@@ -399,19 +417,36 @@ fn run(cli: Cli) -> Result<(), Error> {
                 write::write_file(path, |w| write::write_contacts_local(w, &p, c))?;
             }
             let summary = granmod::app::report::contacts::ContactSummary::compute(
-                &found.source, &p, c, rattler_min,
+                &found.source,
+                &p,
+                c,
+                rattler_min,
             )?;
             emit_result(json, &summary)?;
         }
-        Command::Analyze { input, contacts, law, flags, show } => {
-            run_scene(&flags.scene(input.spec(&contacts), &law)?, &show)?
-        }
+        Command::Analyze {
+            input,
+            contacts,
+            law,
+            flags,
+            show,
+        } => run_scene(&flags.scene(input.spec(&contacts), &law)?, &show)?,
         Command::Run { scene, show } => run_scene(&Scene::read(&scene)?, &show)?,
-        Command::Cost { input, contacts, law, csv, plots, json } => {
+        Command::Cost {
+            input,
+            contacts,
+            law,
+            csv,
+            plots,
+            json,
+        } => {
             let spec = input.spec(&contacts);
             let (_, p) = spec.read_frame()?;
             let c = spec.contacts_of_frame(&p)?.contacts;
-            let opts = granmod::app::cost::CostOptions { law: law.law()?, ..Default::default() };
+            let opts = granmod::app::cost::CostOptions {
+                law: law.law()?,
+                ..Default::default()
+            };
             let rows = granmod::app::cost::cost(&p, &c, &opts)?;
             for path in granmod::app::cost::write_files(&rows, csv.as_deref(), plots.as_deref())? {
                 eprintln!("wrote {}", path.display());
@@ -428,7 +463,13 @@ fn run(cli: Cli) -> Result<(), Error> {
             write::write_file(&out, |w| write::write_dump(w, &t, &[]))?;
             eprintln!("wrote {} particles to {}", t.len(), out.display());
         }
-        Command::Paper { out, groups, seed, ratios_per_decade, fixtures } => {
+        Command::Paper {
+            out,
+            groups,
+            seed,
+            ratios_per_decade,
+            fixtures,
+        } => {
             let opts = granmod::app::paper::PaperOptions {
                 groups,
                 seed,

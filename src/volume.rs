@@ -10,9 +10,7 @@ use parry3d_f64::shape::{ConvexPolyhedron, Shape};
 use serde::{Deserialize, Serialize};
 
 /// How the assembly volume `V` is measured.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum VolumeMethod {
     /// The cell: the periodic cell, or the box of a non-periodic dump.

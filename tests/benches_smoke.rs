@@ -80,7 +80,11 @@ fn end_to_end_voigt_equals_its_closed_form() {
     let names: Vec<EstimateKind> = a.estimates.iter().map(|e| e.kind).collect();
     assert_eq!(
         names,
-        [EstimateKind::Voigt, EstimateKind::BestFit, EstimateKind::Piecewise]
+        [
+            EstimateKind::Voigt,
+            EstimateKind::BestFit,
+            EstimateKind::Piecewise
+        ]
     );
     let (_, voigt) = a
         .closed_forms

@@ -7,11 +7,11 @@ mod common;
 
 use granmod::EstimateKind;
 use granmod::analysis::{AnalysisResult, analyze};
+use granmod::app::report::record::to_json;
+use granmod::app::report::table::table;
 use granmod::cell::{Cell, Dim};
 use granmod::contact::{ContactLaw, DetectOptions, detect};
 use granmod::packing::Packing;
-use granmod::app::report::record::to_json;
-use granmod::app::report::table::table;
 use serde_json::json;
 
 /// A square lattice (spacing 1) in the xy plane of a tall periodic cell, the particles lifted
@@ -93,7 +93,11 @@ fn every_inversion_and_the_network_solve_report_condition_and_residual() {
     for e in &a.estimates {
         let Some(r) = e.inversion else {
             // Stiffness estimates (Voigt, network) invert nothing.
-            assert!(e.kind == EstimateKind::Voigt || e.kind == EstimateKind::Network, "{}", e.kind);
+            assert!(
+                e.kind == EstimateKind::Voigt || e.kind == EstimateKind::Network,
+                "{}",
+                e.kind
+            );
             continue;
         };
         assert!(

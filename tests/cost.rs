@@ -1,9 +1,9 @@
 //! `granmod cost` on the small 2D fixture: every estimate and CG tolerance gets a time and an
 //! error against the exact response; the errors behave as they must.
 
+use granmod::app::cost::{CostOptions, cost};
 use granmod::contact::law::Tangential;
 use granmod::contact::{ContactLaw, DetectOptions, detect};
-use granmod::app::cost::{CostOptions, cost};
 use granmod::io::{FrameSelection, ReadOptions, read_packing};
 
 /// The cost rows of the disk fixture with the deck's law, for these CG tolerances and subset
@@ -62,7 +62,10 @@ fn cost_table_on_the_disk_fixture() {
     }
     let text = granmod::app::cost::table(&rows);
     assert_eq!(text.lines().count(), rows.len() + 1);
-    assert_eq!(granmod::app::cost::csv(&rows).lines().count(), rows.len() + 1);
+    assert_eq!(
+        granmod::app::cost::csv(&rows).lines().count(),
+        rows.len() + 1
+    );
 }
 
 /// The cost charts: time against error holds every row measured against the exact response,

@@ -12,7 +12,10 @@ mod first_analysis;
 fn the_first_analysis_example_reads_typed_moduli() {
     let [(bv, gv), (b, g)] = first_analysis::moduli().unwrap();
     assert!(bv > 0.0 && gv > 0.0);
-    assert!(b > 0.0 && b <= bv * (1.0 + 1e-12), "B {b} against Voigt {bv}");
+    assert!(
+        b > 0.0 && b <= bv * (1.0 + 1e-12),
+        "B {b} against Voigt {bv}"
+    );
     // A near-isostatic frictionless packing: G far below Voigt, but not zero.
     assert!(g > 0.0 && g < 0.5 * gv, "G {g} against Voigt {gv}");
 }

@@ -102,7 +102,10 @@ fn estimates_on_every_fixture() {
             "{name}: B of best fit equals B of Voigt (eqns 42, 44)"
         );
         // Voigt above best fit in the energy sense: C_V - H⁻¹ is positive semi-definite.
-        let (cv, cb) = (&get(EstimateKind::Voigt).stiffness, &get(EstimateKind::BestFit).stiffness);
+        let (cv, cb) = (
+            &get(EstimateKind::Voigt).stiffness,
+            &get(EstimateKind::BestFit).stiffness,
+        );
         let ev = cv.minus(cb).eigenvalues();
         let top = cv.eigenvalues().last().copied().unwrap();
         assert!(

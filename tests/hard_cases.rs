@@ -7,8 +7,8 @@ mod common;
 
 use granmod::EstimateKind;
 use granmod::analysis::{AnalysisResult, analyze};
-use granmod::config::AnalysisConfig;
 use granmod::cell::{Cell, Dim};
+use granmod::config::AnalysisConfig;
 use granmod::contact::{DetectOptions, detect};
 use granmod::estimate::fabric::{LocalPolicy, LocalStatus, invert};
 use granmod::packing::Packing;
@@ -142,7 +142,12 @@ fn ks_zero_exactly_and_ks_above_kn() {
     // resist all three axial strains: the limit keeps E > 0, unlike isotropic packings where
     // only the fabric direction survives and E -> 0, ν -> 1/2; see fixture_estimates.rs.)
     let small = analyze(&p, &c, &opts(1e-10, LocalPolicy::default())).unwrap();
-    for name in [EstimateKind::BestFit, EstimateKind::Piecewise, EstimateKind::Network, EstimateKind::Voigt] {
+    for name in [
+        EstimateKind::BestFit,
+        EstimateKind::Piecewise,
+        EstimateKind::Network,
+        EstimateKind::Voigt,
+    ] {
         let x = common::get(&a, name);
         let y = common::get(&small, name);
         let d =
@@ -389,12 +394,16 @@ fn a_rattler_is_flagged_and_carries_no_load_in_the_network() {
         "{:?}",
         cut.notes
     );
-    let d = rel(find(&cut, EstimateKind::Network), find(&base, EstimateKind::Network));
+    let d = rel(
+        find(&cut, EstimateKind::Network),
+        find(&base, EstimateKind::Network),
+    );
     assert!(d < 1e-10, "network moved by {d:e} without the rattler");
     // Voigt: the difference is the rattler's contact alone, kn n⊗n⊗n⊗n |l|² / V plus the
     // tangential part; its xxxx component is kn l_x² n_x² / V (the contact lies along x).
     let k = c.list.iter().find(|k| k.a == 0 || k.b == 0).unwrap();
-    let dv = find(&base, EstimateKind::Voigt).raw.get(0, 0, 0, 0) - find(&cut, EstimateKind::Voigt).raw.get(0, 0, 0, 0);
+    let dv = find(&base, EstimateKind::Voigt).raw.get(0, 0, 0, 0)
+        - find(&cut, EstimateKind::Voigt).raw.get(0, 0, 0, 0);
     let expect = 1e5 * k.l[0] * k.l[0] * k.n()[0] * k.n()[0] / 64.0;
     assert!((dv - expect).abs() < 1e-9 * expect, "{dv} vs {expect}");
 }
@@ -485,13 +494,19 @@ fn a_particle_touching_its_own_image_in_a_thin_cell() {
         q
     })
     .unwrap();
-    let d = rel(find(&a, EstimateKind::Network), find(&normal_only, EstimateKind::Voigt));
+    let d = rel(
+        find(&a, EstimateKind::Network),
+        find(&normal_only, EstimateKind::Voigt),
+    );
     assert!(
         d < 1e-9,
         "network differs from normal-spring Voigt by {d:e}"
     );
     assert!(
-        rel(find(&a, EstimateKind::Network), find(&a, EstimateKind::Voigt)) > 0.1,
+        rel(
+            find(&a, EstimateKind::Network),
+            find(&a, EstimateKind::Voigt)
+        ) > 0.1,
         "the rotation relaxes shear"
     );
 }

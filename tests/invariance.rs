@@ -7,8 +7,8 @@ mod common;
 
 use granmod::EstimateKind;
 use granmod::analysis::analyze;
-use granmod::config::AnalysisConfig;
 use granmod::cell::Dim;
+use granmod::config::AnalysisConfig;
 use granmod::contact::{DetectOptions, detect};
 use granmod::packing::Packing;
 use proptest::prelude::*;

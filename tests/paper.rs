@@ -13,14 +13,14 @@
 mod common;
 
 use granmod::EstimateKind;
+use granmod::app::chart::{Chart, Legend, Series, Style, to_csv, to_svg};
+use granmod::app::paper::fixtures::{Fixture, sweep};
 use granmod::cell::{Cell, Dim};
 use granmod::closed_form::{self, ClosedFormInput};
 use granmod::contact::{DetectOptions, detect};
 use granmod::estimate::fabric;
 use granmod::groups::{GroupOptions, GroupSet, random_groups};
 use granmod::packing::Packing;
-use granmod::app::paper::fixtures::{Fixture, sweep};
-use granmod::app::chart::{Chart, Legend, Series, Style, to_csv, to_svg};
 use std::path::Path;
 
 fn set(dim: Dim, n: usize, e: f64, seed: u64, groups: usize) -> GroupSet {

@@ -4,13 +4,13 @@
 
 mod common;
 
-use granmod::plan::{DataShape, Io, Plan};
-use granmod::config::AnalysisConfig;
+use granmod::app::scene::Loading;
 use granmod::cell::Dim;
+use granmod::config::AnalysisConfig;
 use granmod::contact::{DetectOptions, detect};
 use granmod::fields::particle_fields;
 use granmod::io::{FrameSelection, ReadOptions, read_packing};
-use granmod::app::scene::Loading;
+use granmod::plan::{DataShape, Io, Plan};
 use vtkio::model::{Attribute, DataSet, IOBuffer};
 
 fn kept(ratio: f64) -> AnalysisConfig {

@@ -18,8 +18,8 @@ mod common;
 
 use granmod::EstimateKind;
 use granmod::analysis::{AnalysisResult, analyze};
-use granmod::config::AnalysisConfig;
 use granmod::cell::Dim;
+use granmod::config::AnalysisConfig;
 use granmod::contact::{ContactLaw, DetectOptions, detect};
 use granmod::packing::Packing;
 use granmod::tensor::Tensor4;
@@ -60,7 +60,12 @@ fn scaled(p: &Packing, s: f64) -> Packing {
 
 /// Every estimate of `b` is `factor` times that of `a`, judged against the Voigt stiffness
 /// (a floppy network's soft directions are rounding noise on their own scale).
-fn assert_scaled(a: &AnalysisResult, b: &AnalysisResult, factor: f64, what: &str) -> Result<(), TestCaseError> {
+fn assert_scaled(
+    a: &AnalysisResult,
+    b: &AnalysisResult,
+    factor: f64,
+    what: &str,
+) -> Result<(), TestCaseError> {
     prop_assert_eq!(a.contacts, b.contacts);
     let scale = a.estimates[0].stiffness.vd.norm_l2() * factor;
     for (e, f) in a.estimates.iter().zip(&b.estimates) {
@@ -73,7 +78,10 @@ fn assert_scaled(a: &AnalysisResult, b: &AnalysisResult, factor: f64, what: &str
 /// `max |sym(raw : ε) - sym : ε| / max |raw|` over the symmetric unit strains `ε`.
 fn symmetric_action_defect(raw: &Tensor4, sym: &Tensor4, d: usize) -> f64 {
     let top = (0..d.pow(4))
-        .map(|n| raw.get(n / d.pow(3), n / d.pow(2) % d, n / d % d, n % d).abs())
+        .map(|n| {
+            raw.get(n / d.pow(3), n / d.pow(2) % d, n / d % d, n % d)
+                .abs()
+        })
         .fold(0.0f64, f64::max);
     let mut err = 0.0f64;
     for k in 0..d {
@@ -81,7 +89,9 @@ fn symmetric_action_defect(raw: &Tensor4, sym: &Tensor4, d: usize) -> f64 {
             for i in 0..d {
                 for j in 0..d {
                     // ε = (e_k ⊗ e_l + e_l ⊗ e_k) / 2, and the stress symmetrized in (i, j).
-                    let act = |t: &Tensor4, i: usize, j: usize| (t.get(i, j, k, l) + t.get(i, j, l, k)) / 2.0;
+                    let act = |t: &Tensor4, i: usize, j: usize| {
+                        (t.get(i, j, k, l) + t.get(i, j, l, k)) / 2.0
+                    };
                     let from_raw = (act(raw, i, j) + act(raw, j, i)) / 2.0;
                     err = err.max((from_raw - act(sym, i, j)).abs());
                 }

@@ -7,9 +7,9 @@ mod common;
 use granmod::EstimateKind;
 use granmod::ParseErrorKind;
 use granmod::analysis::analyze;
-use granmod::io::{DumpReader, FrameSelection, ReadOptions};
-use granmod::app::scene::run::{RunOptions, RunResult, run};
 use granmod::app::scene::Scene;
+use granmod::app::scene::run::{RunOptions, RunResult, run};
+use granmod::io::{DumpReader, FrameSelection, ReadOptions};
 use granmod::plan::Stage;
 use std::path::{Path, PathBuf};
 
@@ -436,7 +436,10 @@ fn plots_hold_their_series() {
         .into_iter()
         .filter(|(s, _, _)| s == "Voigt, this packing")
         .collect();
-    assert_eq!(points.len(), granmod::app::report::plots::SWEEP_RATIOS.len());
+    assert_eq!(
+        points.len(),
+        granmod::app::report::plots::SWEEP_RATIOS.len()
+    );
     for (_, x, e) in points {
         let form = granmod::closed_form::voigt(
             granmod::Dim::Three,
@@ -508,16 +511,49 @@ fn the_executed_stages_are_the_printed_plan() {
     let vtu = dir.path().join("p.vtu");
     let cases: Vec<(&str, Scene)> = vec![
         ("defaults", with("")),
-        ("voigt only", with("[estimates]\nbest_fit = false\npiecewise = false\nnetwork = false\n")),
-        ("energy piece-wise (stored fabrics)", with("[estimates]\npiecewise_energy = true\nnetwork = false\n")),
-        ("network without rotations", with("[estimates]\npiecewise = false\nnetwork = true\n[effects]\nrotations = false\n")),
-        ("no tangential springs", with("[estimates]\nnetwork = true\n[effects]\ntangential = false\n")),
-        ("slab with affine walls", with("[estimates]\nnetwork = true\n[effects]\nperiodic = [true, true, false]\n")),
-        ("slab with free walls", with("[estimates]\nnetwork = true\n[effects]\nperiodic = [true, true, false]\nwalls = \"free\"\n")),
-        ("prestress", scene(&format!("{frictionless}[estimates]\nnetwork = true\n[effects]\nprestress = true\n"))),
-        ("rattlers removed", with("[policies]\nremove_rattlers = true\n")),
+        (
+            "voigt only",
+            with("[estimates]\nbest_fit = false\npiecewise = false\nnetwork = false\n"),
+        ),
+        (
+            "energy piece-wise (stored fabrics)",
+            with("[estimates]\npiecewise_energy = true\nnetwork = false\n"),
+        ),
+        (
+            "network without rotations",
+            with("[estimates]\npiecewise = false\nnetwork = true\n[effects]\nrotations = false\n"),
+        ),
+        (
+            "no tangential springs",
+            with("[estimates]\nnetwork = true\n[effects]\ntangential = false\n"),
+        ),
+        (
+            "slab with affine walls",
+            with("[estimates]\nnetwork = true\n[effects]\nperiodic = [true, true, false]\n"),
+        ),
+        (
+            "slab with free walls",
+            with(
+                "[estimates]\nnetwork = true\n[effects]\nperiodic = [true, true, false]\nwalls = \"free\"\n",
+            ),
+        ),
+        (
+            "prestress",
+            scene(&format!(
+                "{frictionless}[estimates]\nnetwork = true\n[effects]\nprestress = true\n"
+            )),
+        ),
+        (
+            "rattlers removed",
+            with("[policies]\nremove_rattlers = true\n"),
+        ),
         ("contact dump", scene(&contact_list)),
-        ("network off, no paper estimate", with("[estimates]\nvoigt = false\nbest_fit = false\npiecewise = false\nnetwork = true\n")),
+        (
+            "network off, no paper estimate",
+            with(
+                "[estimates]\nvoigt = false\nbest_fit = false\npiecewise = false\nnetwork = true\n",
+            ),
+        ),
         (
             "per-particle output",
             with(&format!(
@@ -542,7 +578,11 @@ fn the_executed_stages_are_the_printed_plan() {
             (Some(np), Some(report)) => {
                 assert_eq!(np.dof_per_particle, report.dof_per_particle, "{what}");
                 assert_eq!(np.rotations, report.rotations, "{what}");
-                assert_eq!(np.prestress, r.last.analysis.work.prestress_terms > 0, "{what}");
+                assert_eq!(
+                    np.prestress,
+                    r.last.analysis.work.prestress_terms > 0,
+                    "{what}"
+                );
                 assert_eq!(np.walls, r.last.analysis.work.wall_particles > 0, "{what}");
             }
             (None, None) => {}

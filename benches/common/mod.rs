@@ -129,7 +129,9 @@ pub fn prepared(p: &Packing) -> Result<PreparedFrame<'static>> {
     let volumes = vols(p)?;
     let s = law().stiffness(p, &contacts)?;
     let z = coordination(p, &contacts, &s);
-    Ok(PreparedFrame::assemble_owned(&plan, contacts, volumes, s, z))
+    Ok(PreparedFrame::assemble_owned(
+        &plan, contacts, volumes, s, z,
+    ))
 }
 
 /// Stage: coordination and rattlers, by the criterion the analysis uses for this law.

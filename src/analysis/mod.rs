@@ -62,7 +62,8 @@ impl Record {
 
     /// A stage has finished: record it with the time since the previous one.
     fn done(&mut self, stage: Stage) {
-        self.timings.push((stage, self.clock.elapsed().as_secs_f64()));
+        self.timings
+            .push((stage, self.clock.elapsed().as_secs_f64()));
         self.clock = Instant::now();
     }
 

@@ -49,11 +49,8 @@ pub(super) fn run(
     rec.work.network_dof_per_particle = r.report.dof_per_particle;
     note_floppy(&r.stiffness, &r.voigt, net.dim, rec);
     note_solve(&r.report, rec);
-    let estimate = Estimate::from_stiffness(
-        EstimateKind::Network,
-        r.stiffness.to_tensor4(),
-        r.stiffness,
-    );
+    let estimate =
+        Estimate::from_stiffness(EstimateKind::Network, r.stiffness.to_tensor4(), r.stiffness);
     rec.done(Stage::Network);
     Ok(NetworkOutcome {
         estimate,
@@ -74,7 +71,9 @@ fn prestress_forces(plan: &Plan, frame: &PreparedFrame, rec: &mut Record) -> Res
                     frame.contacts.len()
                 )));
             }
-            rec.note("network: prestress from the engine's contact forces (their normal part)".into());
+            rec.note(
+                "network: prestress from the engine's contact forces (their normal part)".into(),
+            );
             Ok(frame
                 .contacts
                 .iter()

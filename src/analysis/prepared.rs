@@ -53,7 +53,15 @@ impl PreparedFrame<'static> {
         let Contacts {
             dim, list, forces, ..
         } = contacts;
-        PreparedFrame::build(plan, dim, Cow::Owned(list), forces, volumes, stiffness, coordination)
+        PreparedFrame::build(
+            plan,
+            dim,
+            Cow::Owned(list),
+            forces,
+            volumes,
+            stiffness,
+            coordination,
+        )
     }
 }
 
@@ -61,11 +69,21 @@ impl<'a> PreparedFrame<'a> {
     /// Prepare a packing and its contacts as the plan says: volumes by the plan's method,
     /// stiffness by its law, tangential springs only if it keeps them, rattlers removed if its
     /// policy says so.
-    pub fn new(plan: &Plan, packing: &Packing, contacts: &'a Contacts) -> Result<PreparedFrame<'a>> {
+    pub fn new(
+        plan: &Plan,
+        packing: &Packing,
+        contacts: &'a Contacts,
+    ) -> Result<PreparedFrame<'a>> {
         let vols = volumes(packing, plan.config.policies.volume)?;
         let stiffness = stiffness(plan, packing, contacts)?;
         let coordination = coordination(plan, packing, contacts, &stiffness);
-        Ok(PreparedFrame::assemble(plan, contacts, vols, stiffness, coordination))
+        Ok(PreparedFrame::assemble(
+            plan,
+            contacts,
+            vols,
+            stiffness,
+            coordination,
+        ))
     }
 
     /// The frame from its stages' results (the executor times each stage on its own).
@@ -78,7 +96,15 @@ impl<'a> PreparedFrame<'a> {
     ) -> PreparedFrame<'a> {
         let forces = contacts.forces.clone();
         let list = Cow::Borrowed(contacts.list.as_slice());
-        PreparedFrame::build(plan, contacts.dim, list, forces, volumes, stiffness, coordination)
+        PreparedFrame::build(
+            plan,
+            contacts.dim,
+            list,
+            forces,
+            volumes,
+            stiffness,
+            coordination,
+        )
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -130,7 +156,11 @@ impl<'a> PreparedFrame<'a> {
                 method: VolumeMethod::Cell,
                 total: volume,
                 solid,
-                void_ratio: if solid > 0.0 { volume / solid - 1.0 } else { 0.0 },
+                void_ratio: if solid > 0.0 {
+                    volume / solid - 1.0
+                } else {
+                    0.0
+                },
                 local: local_volume,
             },
             contacts,
@@ -151,12 +181,20 @@ impl<'a> PreparedFrame<'a> {
             .map(|c| !rattler[c.a] && !rattler[c.b])
             .collect();
         let pick = |v: &[f64]| -> Vec<f64> {
-            v.iter().zip(&keep).filter(|(_, k)| **k).map(|(x, _)| *x).collect()
+            v.iter()
+                .zip(&keep)
+                .filter(|(_, k)| **k)
+                .map(|(x, _)| *x)
+                .collect()
         };
         self.kn = pick(&self.kn);
         self.ks = pick(&self.ks);
         self.forces = self.forces.as_ref().map(|f| {
-            f.iter().zip(&keep).filter(|(_, k)| **k).map(|(x, _)| *x).collect()
+            f.iter()
+                .zip(&keep)
+                .filter(|(_, k)| **k)
+                .map(|(x, _)| *x)
+                .collect()
         });
         let kept: Vec<Contact> = self
             .contacts

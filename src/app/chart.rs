@@ -5,7 +5,7 @@
 //! form (`series,x,y`), so every plotted number can be read back.
 //!
 //! ```
-//! use granmod::plot::{Chart, Legend, Series, Style, to_svg};
+//! use granmod::app::chart::{Chart, Legend, Series, Style, to_svg};
 //! let chart = Chart {
 //!     title: "E against Ks/Kn".into(),
 //!     x_label: "Ks/Kn".into(),

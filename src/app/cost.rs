@@ -3,6 +3,9 @@
 //! direct solve), and the piece-wise estimate from random subsets of particle groups (the
 //! paper's Sec. 5.4 represents a packing by its particle groups) against the full one.
 
+use crate::analysis::PreparedFrame;
+use crate::app::chart::{Chart, Legend, Series, Style};
+use crate::config::AnalysisConfig;
 use crate::contact::{ContactLaw, Contacts, Coordination, RattlerCriterion};
 use crate::error::Result;
 use crate::estimate::fabric::{self, LocalPolicy};
@@ -10,11 +13,8 @@ use crate::estimate::network::{NetworkOptions, Solver, network};
 use crate::estimate::piecewise::{PiecewiseForm, piecewise};
 use crate::estimate::{Network, best_fit::best_fit, voigt::voigt};
 use crate::packing::Packing;
-use crate::app::chart::{Chart, Legend, Series, Style};
-use crate::tensor::Isotropic;
-use crate::analysis::PreparedFrame;
-use crate::config::AnalysisConfig;
 use crate::plan::Plan;
+use crate::tensor::Isotropic;
 use serde::Serialize;
 use std::time::Instant;
 

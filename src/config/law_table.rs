@@ -101,9 +101,9 @@ impl LawTable {
                 if t.kn.is_some() || t.ks.is_some() || t.ks_ratio.is_some() || t.kt.is_some() {
                     return Err("takes materials only".into());
                 }
-                let materials = t.materials.ok_or(
-                    "needs materials = [{ youngs_modulus = E, poisson_ratio = nu }, ...]",
-                )?;
+                let materials = t
+                    .materials
+                    .ok_or("needs materials = [{ youngs_modulus = E, poisson_ratio = nu }, ...]")?;
                 ContactLaw::HertzMindlin { materials }
             }
         };

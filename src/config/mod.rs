@@ -87,9 +87,7 @@ impl AnalysisConfig {
 }
 
 /// What the boundary of a non-periodic axis does in the network response.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, clap::ValueEnum,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum Walls {
     /// Particles touching a face of the box move with the mean strain (rigid, affine walls).

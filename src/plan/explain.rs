@@ -43,18 +43,21 @@ pub(super) fn steps(plan: &Plan, data: &DataShape, io: &Io) -> Vec<Step> {
         },
     );
     let e = &c.estimates;
+    step(Stage::Voigt, e.voigt, asked(e.voigt, EstimateKind::Voigt));
     step(
         Stage::GlobalFabric,
         true,
         if e.best_fit {
             "best fit inverts it; the report gives its anisotropy".into()
         } else {
-            "the report and the time series give its anisotropy (one pass over the contacts)"
-                .into()
+            "the report and the time series give its anisotropy (one pass over the contacts)".into()
         },
     );
-    step(Stage::Voigt, e.voigt, asked(e.voigt, EstimateKind::Voigt));
-    step(Stage::BestFit, e.best_fit, asked(e.best_fit, EstimateKind::BestFit));
+    step(
+        Stage::BestFit,
+        e.best_fit,
+        asked(e.best_fit, EstimateKind::BestFit),
+    );
     step(
         Stage::LocalFabrics,
         plan.local_fabrics != LocalFabrics::None,
@@ -165,9 +168,7 @@ fn local_fabrics(plan: &Plan, io: &Io) -> String {
                 "the energy-consistent form needs both ends of every contact"
             }
         ),
-        LocalFabrics::Stored => {
-            "the per-particle output holds the local fabric eigenvalues".into()
-        }
+        LocalFabrics::Stored => "the per-particle output holds the local fabric eigenvalues".into(),
     }
 }
 

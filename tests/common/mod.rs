@@ -3,8 +3,8 @@
 
 #![allow(dead_code)]
 
-use granmod::config::{AnalysisConfig, Estimates, Switch};
 use granmod::cell::{Cell, Dim};
+use granmod::config::{AnalysisConfig, Estimates, Switch};
 use granmod::contact::ContactLaw;
 use granmod::contact::law::Tangential;
 use granmod::packing::Packing;

@@ -4,9 +4,9 @@
 //! fixture's points use its own `N`, `V` and `r² = mean |l|²/4`.
 
 use super::fixtures::{Fixture, KN, SweepRow};
+use crate::app::chart::{Chart, Legend, Series, Style};
 use crate::cell::Dim;
 use crate::closed_form::{self, ClosedFormInput};
-use crate::app::chart::{Chart, Legend, Series, Style};
 
 /// Points per closed-form curve.
 const CURVE_POINTS: usize = 61;

@@ -3,15 +3,15 @@
 //! with `kn` fixed and `ks = ratio · kn`, with the energy-sense ordering of the tensors.
 
 use crate::analysis::analyze;
-use crate::config::AnalysisConfig;
-use crate::estimate::EstimateKind;
-use crate::plan::Stage;
 use crate::cell::Dim;
+use crate::config::AnalysisConfig;
 use crate::contact::law::Tangential;
 use crate::contact::{ContactLaw, Contacts, Coordination, DetectOptions, RattlerCriterion, detect};
 use crate::error::{Error, Result};
+use crate::estimate::EstimateKind;
 use crate::io::{FrameSelection, ReadOptions, read_packing};
 use crate::packing::Packing;
+use crate::plan::Stage;
 use crate::tensor::{Isotropic, SymTensor4};
 use std::path::Path;
 

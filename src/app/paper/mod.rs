@@ -9,9 +9,9 @@ pub mod closed_form_figures;
 pub mod fixtures;
 pub mod random_groups;
 
+use crate::app::chart::{Chart, Legend, Series, Style, write_csv, write_svg};
 use crate::cell::Dim;
 use crate::error::{Error, Result};
-use crate::app::chart::{Chart, Legend, Series, Style, write_csv, write_svg};
 use fixtures::{Fixture, SweepRow};
 use random_groups::{GroupFigure, GroupRow};
 use std::fmt::Write as _;

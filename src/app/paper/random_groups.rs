@@ -3,11 +3,11 @@
 //! Voigt and best-fit estimates of the same groups. The spread of an estimate from one set is
 //! measured, not assumed: independent replica sets (other seeds) give its standard deviation.
 
+use crate::app::chart::{Chart, Legend, Series, Style};
 use crate::cell::Dim;
 use crate::error::Result;
 use crate::estimate::fabric::LocalCounts;
 use crate::groups::{GroupOptions, GroupSet, random_groups};
-use crate::app::chart::{Chart, Legend, Series, Style};
 
 /// One point of Fig. 5.
 #[derive(Debug, Clone)]

@@ -55,7 +55,10 @@ impl ContactSummary {
         rattler_min: Option<usize>,
     ) -> crate::Result<ContactSummary> {
         let frictionless = RattlerCriterion::Iterative(p.dim().n() + 1);
-        let z = Coordination::new(c, rattler_min.map_or(frictionless, RattlerCriterion::Iterative));
+        let z = Coordination::new(
+            c,
+            rattler_min.map_or(frictionless, RattlerCriterion::Iterative),
+        );
         let v = crate::volume::volumes(p, crate::volume::VolumeMethod::Cell)?;
         let mut summary = ContactSummary::new(source, p, c, &z, &v);
         if rattler_min.is_none() {

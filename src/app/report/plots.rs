@@ -6,15 +6,15 @@
 //! - `contact_normals.svg`: the distribution of the contact normals against the isotropic one.
 
 use crate::analysis::{AnalysisResult, analyze};
-use crate::config::AnalysisConfig;
-use crate::estimate::EstimateKind;
+use crate::app::chart::{Chart, Legend, Series, Style, write_csv, write_svg};
+use crate::app::report::series::SeriesRow;
 use crate::closed_form::{self, ClosedFormInput};
+use crate::config::AnalysisConfig;
 use crate::contact::law::Tangential;
 use crate::contact::{ContactLaw, Contacts};
 use crate::error::Result;
+use crate::estimate::EstimateKind;
 use crate::packing::Packing;
-use crate::app::chart::{Chart, Legend, Series, Style, write_csv, write_svg};
-use crate::app::report::series::SeriesRow;
 use std::path::{Path, PathBuf};
 
 /// The `Ks/Kn` ratios at which the packing's own estimates are computed.
@@ -78,7 +78,10 @@ pub fn moduli_vs_ks(
                 Style::Line,
             ));
         }
-        for (name, key) in [("Voigt", EstimateKind::Voigt), ("best fit", EstimateKind::BestFit)] {
+        for (name, key) in [
+            ("Voigt", EstimateKind::Voigt),
+            ("best fit", EstimateKind::BestFit),
+        ] {
             series.push(Series::new(
                 &format!("{name}, this packing"),
                 computed

@@ -88,7 +88,6 @@ pub fn to_json(a: &AnalysisResult, input: Value, law: Value) -> Value {
     })
 }
 
-
 fn stage_name(s: Stage) -> String {
     serde_json::to_value(s)
         .ok()

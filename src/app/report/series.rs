@@ -56,11 +56,7 @@ impl SeriesRow {
             rattlers: a.coordination.rattlers,
             void_ratio: a.volumes.void_ratio,
             fabric_anisotropy,
-            moduli: a
-                .estimates
-                .iter()
-                .map(|e| (e.kind, e.moduli))
-                .collect(),
+            moduli: a.estimates.iter().map(|e| (e.kind, e.moduli)).collect(),
         }
     }
 }

@@ -186,34 +186,34 @@ fn closed_form_lines(s: &mut String, a: &AnalysisResult) {
 
 /// What the network solve did.
 fn network_line(s: &mut String, r: &crate::estimate::network::NetworkReport) {
-        let worst = r.residuals.iter().copied().fold(0.0, f64::max);
-        let _ = writeln!(
-            s,
-            "network: {} DOFs ({} per particle: translations{}{}{}), {} empty rows removed, {} fixed, {} solved, {} nonzeros; {}; residual {:.2e}{}{}",
-            r.dof_total,
-            r.dof_per_particle,
-            if r.rotations { " + rotations" } else { "" },
-            if r.tangential {
-                ", tangential springs"
-            } else {
-                ", normal springs only"
-            },
-            if r.prestress { ", prestress" } else { "" },
-            r.dof_empty,
-            r.dof_fixed,
-            r.dof_solved,
-            r.nonzeros,
-            r.solver,
-            worst,
-            if r.iterations.is_empty() {
-                String::new()
-            } else {
-                format!(", iterations {:?}", r.iterations)
-            },
-            r.condition
-                .map_or(String::new(), |k| format!(", condition ~{k:.2e}"))
-        );
-    }
+    let worst = r.residuals.iter().copied().fold(0.0, f64::max);
+    let _ = writeln!(
+        s,
+        "network: {} DOFs ({} per particle: translations{}{}{}), {} empty rows removed, {} fixed, {} solved, {} nonzeros; {}; residual {:.2e}{}{}",
+        r.dof_total,
+        r.dof_per_particle,
+        if r.rotations { " + rotations" } else { "" },
+        if r.tangential {
+            ", tangential springs"
+        } else {
+            ", normal springs only"
+        },
+        if r.prestress { ", prestress" } else { "" },
+        r.dof_empty,
+        r.dof_fixed,
+        r.dof_solved,
+        r.nonzeros,
+        r.solver,
+        worst,
+        if r.iterations.is_empty() {
+            String::new()
+        } else {
+            format!(", iterations {:?}", r.iterations)
+        },
+        r.condition
+            .map_or(String::new(), |k| format!(", condition ~{k:.2e}"))
+    );
+}
 
 /// The one-line-per-estimate result that `--quiet` prints.
 pub fn quiet(a: &AnalysisResult) -> String {

@@ -61,7 +61,10 @@ struct SceneFile {
     effects: crate::config::Effects,
     #[serde(default)]
     estimates: crate::config::Estimates,
-    #[serde(default = "crate::config::direct_solver", with = "crate::config::solver_table")]
+    #[serde(
+        default = "crate::config::direct_solver",
+        with = "crate::config::solver_table"
+    )]
     network: crate::estimate::network::Solver,
     #[serde(default)]
     policies: crate::config::Policies,
@@ -267,7 +270,9 @@ impl Scene {
     /// loading has the network response and a per-particle output to go with.
     pub fn validate(&self) -> Result<()> {
         self.config.validate()?;
-        if self.output.loading.is_some() && self.config.estimates.network == crate::config::Switch::Off {
+        if self.output.loading.is_some()
+            && self.config.estimates.network == crate::config::Switch::Off
+        {
             return Err(Error::Invalid(
                 "output.loading asks for the local strain field, which needs the network response: set estimates.network = true (or leave out loading)".into(),
             ));

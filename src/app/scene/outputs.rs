@@ -3,8 +3,8 @@
 use super::run::RunResult;
 use super::{Format, Outputs, Scene};
 use crate::app::report::record;
-use crate::error::{Error, Result};
 use crate::app::report::{particles, plots, series};
+use crate::error::{Error, Result};
 use std::path::Path;
 
 fn write_text(path: &Path, text: &str) -> Result<()> {
@@ -123,7 +123,11 @@ pub fn stdout_text(scene: &Scene, r: &RunResult) -> Result<String> {
                 r.last.timestep,
                 r.last.contacts_source
             );
-            crate::app::report::table::table(&r.last.analysis, &header, &scene.config.law.describe())
+            crate::app::report::table::table(
+                &r.last.analysis,
+                &header,
+                &scene.config.law.describe(),
+            )
         }
     })
 }

@@ -6,13 +6,13 @@
 
 use super::{InputSpec, Scene};
 use crate::analysis::{AnalysisResult, execute};
-use crate::plan::{DataShape, Plan};
+use crate::app::report::series::SeriesRow;
 use crate::cell::{Boundary, Dim};
 use crate::contact::{Contacts, DetectOptions, detect, from_list};
 use crate::error::{Error, Result};
 use crate::io::{DumpReader, LocalLayout, ReadOptions, read_contacts};
 use crate::packing::Packing;
-use crate::app::report::series::SeriesRow;
+use crate::plan::{DataShape, Plan};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -290,4 +290,3 @@ pub fn contacts_of(input: &InputSpec, frame: Option<usize>, p: &Packing) -> Resu
         }
     }
 }
-
