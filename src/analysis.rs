@@ -2,12 +2,13 @@
 //! for, with the closed forms beside them and a record of what each numerically delicate step
 //! did. This is the library's main entry point; the CLI and scenes only configure it.
 
-use crate::closed_form::{self, ClosedFormInput};
+use crate::closed_form;
 use crate::contact::{ContactLaw, Contacts, Coordination, RattlerCriterion, Stiffness};
 use crate::error::{Error, Result};
 use crate::estimate::fabric::{self, Fabric, LocalCounts, LocalPolicy};
 use crate::estimate::network::{NetworkOptions, NetworkReport, network};
 use crate::estimate::piecewise::{PiecewiseForm, piecewise, piecewise_streamed};
+use crate::estimate::soft::{self, SoftPolicy};
 use crate::estimate::{Estimate, Network, best_fit::best_fit, voigt::voigt};
 use crate::packing::{Packing, Stats};
 use crate::tensor::Isotropic;
@@ -93,6 +94,8 @@ pub struct AnalysisOptions {
     pub estimates: EstimateSet,
     /// What to do with singular local fabrics.
     pub local_policy: LocalPolicy,
+    /// What best fit and piece-wise do with contacts of near-zero stiffness.
+    pub soft_contacts: SoftPolicy,
     /// How `V` is measured.
     pub volume: VolumeMethod,
     /// Leave out the contacts of rattlers (see [`RattlerCriterion`]) before any estimate.
@@ -125,6 +128,7 @@ impl AnalysisOptions {
             law,
             estimates: EstimateSet::default(),
             local_policy: LocalPolicy::default(),
+            soft_contacts: SoftPolicy::default(),
             volume: VolumeMethod::default(),
             remove_rattlers: false,
             rattler_min: None,
@@ -159,7 +163,8 @@ pub struct Work {
 /// Per-particle data kept for output when [`AnalysisOptions::keep_particle_data`] is set.
 #[derive(Debug, Clone)]
 pub struct ParticleData {
-    /// The contacts the estimates used (rattlers' removed when asked).
+    /// The contacts the local fabrics used (rattlers' removed when asked, and soft contacts
+    /// under the soft-contact policy).
     pub contacts: Vec<crate::contact::Contact>,
     /// Local fabrics (always built for per-particle output).
     pub local: fabric::LocalFabrics,
@@ -178,6 +183,8 @@ pub struct ClosedFormComparison {
     pub mean_half_branch: Isotropic,
     /// With `r² = mean(|l|²/4)`: for Voigt with uniform stiffness this is an identity.
     pub rms_half_branch: Isotropic,
+    /// The contact set the closed form was evaluated on: the one the estimate used.
+    pub contacts: crate::closed_form::ContactSetStats,
     /// `(computed - closed form) / closed form` for `E`, against the rms form.
     pub deviation_youngs: f64,
     /// The same for `ν` (absolute difference, `ν` may be zero).
@@ -310,14 +317,19 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
         ks: &ks,
         local_volume: &vols.local,
     };
+    // Best fit and piece-wise read one selected contact list (soft contacts), Voigt and the
+    // network all contacts; each estimate records the set it used.
+    let all_used = soft::select(&net, &packing.radii, None).report;
+    let flex = soft::select(&net, &packing.radii, Some(opts.soft_contacts));
+    let fnet = flex.network(&net);
     let mut estimates = Vec::new();
     if opts.estimates.voigt {
-        estimates.push(voigt(&net));
+        estimates.push(voigt(&net).with_contacts(all_used));
         lap("voigt", &mut timings);
     }
     let needs_fabric = opts.estimates.best_fit;
     let fabric = if needs_fabric || !contacts.is_empty() {
-        match fabric::global(&net) {
+        match fabric::global(&fnet) {
             Ok(f) => Some(f),
             Err(e) if needs_fabric => {
                 notes.push(format!("best fit skipped: {e}"));
@@ -342,7 +354,7 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
                 f.residual
             ));
         }
-        estimates.push(best_fit(&net, f));
+        estimates.push(best_fit(&fnet, f).with_contacts(flex.report));
         lap("best_fit", &mut timings);
     }
     let mut local_counts = None;
@@ -354,15 +366,20 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
         // dropped); the energy-consistent form needs both ends' fabrics of every contact, and
         // per-particle output keeps them.
         let (c, conditions) = if opts.estimates.piecewise_energy || opts.keep_particle_data {
-            let local = fabric::local(&net, opts.local_policy);
+            let local = fabric::local(&fnet, opts.local_policy);
             work.local_fabrics = local.fabrics.len();
             lap("local_fabrics", &mut timings);
             if opts.estimates.piecewise {
-                estimates.push(piecewise(&net, &local, PiecewiseForm::Paper));
+                estimates.push(
+                    piecewise(&fnet, &local, PiecewiseForm::Paper).with_contacts(flex.report),
+                );
                 lap("piecewise", &mut timings);
             }
             if opts.estimates.piecewise_energy {
-                estimates.push(piecewise(&net, &local, PiecewiseForm::EnergyConsistent));
+                estimates.push(
+                    piecewise(&fnet, &local, PiecewiseForm::EnergyConsistent)
+                        .with_contacts(flex.report),
+                );
                 lap("piecewise_energy", &mut timings);
             }
             let summary = (local.counts, local.conditions);
@@ -371,9 +388,9 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
             }
             summary
         } else {
-            let (e, summary) = piecewise_streamed(&net, opts.local_policy);
+            let (e, summary) = piecewise_streamed(&fnet, opts.local_policy);
             work.local_fabrics = net.n_particles;
-            estimates.push(e);
+            estimates.push(e.with_contacts(flex.report));
             lap("piecewise", &mut timings);
             (summary.counts, summary.conditions)
         };
@@ -480,7 +497,8 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
                 crate::tensor::sym_dim(net.dim)
             ));
         }
-        estimates.push(Estimate::from_stiffness("network", raw, r.stiffness));
+        estimates
+            .push(Estimate::from_stiffness("network", raw, r.stiffness).with_contacts(all_used));
         if r.report.shift > 0.0 {
             notes.push(format!("network: {}", r.report.solver));
         }
@@ -527,7 +545,12 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
                     e.name, r.residual
                 ));
             }
-            if r.condition > 1e12 {
+            if r.dropped + r.infinite == crate::tensor::sym_dim(net.dim) {
+                notes.push(format!(
+                    "{}: every direction was dropped or of infinite compliance: the stiffness is zero",
+                    e.name
+                ));
+            } else if r.condition > 1e12 && r.condition.is_finite() {
                 notes.push(format!(
                     "{}: the flexibility is ill-conditioned (scaled condition number {:.3e})",
                     e.name, r.condition
@@ -537,34 +560,31 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
     }
     if zero_stiffness > 0 {
         notes.push(format!(
-            "{zero_stiffness} contacts have zero normal stiffness (Hertz law at zero overlap)"
+            "{zero_stiffness} contacts have zero normal stiffness (Hertz law at zero overlap): they carry nothing and are left out of the fabrics and the sums of every estimate"
         ));
     }
-    // Closed forms.
-    let n_c = contacts.len() as f64;
-    let radii = Radii {
-        nominal: packing.radius_stats().mean,
-        mean_half_branch: if n_c > 0.0 {
-            contacts.list.iter().map(|c| c.length() / 2.0).sum::<f64>() / n_c
-        } else {
-            0.0
+    notes.extend(soft::note(
+        &flex.report,
+        wants_piecewise || opts.estimates.best_fit,
+    ));
+    // Closed forms, each on the contact set its estimate used.
+    let radii = closed_form::ContactSetStats::of(&kept, &kn, &ks, &packing.radii).map_or(
+        Radii {
+            nominal: packing.radius_stats().mean,
+            mean_half_branch: 0.0,
+            rms_half_branch: 0.0,
         },
-        rms_half_branch: if n_c > 0.0 {
-            (contacts
-                .list
-                .iter()
-                .map(|c| c.length().powi(2) / 4.0)
-                .sum::<f64>()
-                / n_c)
-                .sqrt()
-        } else {
-            0.0
+        |st| Radii {
+            nominal: st.nominal_radius,
+            mean_half_branch: st.mean_half_branch,
+            rms_half_branch: st.rms_half_branch,
         },
-    };
+    );
     let kn_stats = Stats::of(&kn);
     let ks_stats = Stats::of(&ks);
     let uniform = kn_stats.min == kn_stats.max && ks_stats.min == ks_stats.max;
     let mut closed_forms = Vec::new();
+    let mut nonuniform = false;
     // The paper's closed forms exist for its own estimates; the network row has none.
     for e in estimates.iter().filter(|e| e.name != "network") {
         let form = if e.name == "voigt" {
@@ -572,37 +592,40 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
         } else {
             "best_fit"
         };
+        let Some(st) = e.contacts.and_then(|u| u.stats) else {
+            notes.push(format!(
+                "{}: no closed form: the estimate used no contacts (eqns 42-45 need N > 0)",
+                e.name
+            ));
+            continue;
+        };
+        nonuniform |= !st.uniform;
         let eval = |r: f64| {
-            let x = ClosedFormInput {
-                n_contacts: n_c,
-                volume: vols.total,
-                kn: kn_stats.mean,
-                ks: ks_stats.mean,
-                r,
-            };
+            let x = st.input(vols.total, r);
             if form == "voigt" {
                 closed_form::voigt(net.dim, x)
             } else {
                 closed_form::best_fit(net.dim, x)
             }
         };
-        let rms = eval(radii.rms_half_branch);
+        let rms = eval(st.rms_half_branch);
         let dev = |a: f64, b: f64| if b != 0.0 { (a - b) / b } else { 0.0 };
         closed_forms.push((
             e.name.clone(),
             ClosedFormComparison {
                 form: form.into(),
-                nominal_radius: eval(radii.nominal),
-                mean_half_branch: eval(radii.mean_half_branch),
+                nominal_radius: eval(st.nominal_radius),
+                mean_half_branch: eval(st.mean_half_branch),
                 rms_half_branch: rms,
+                contacts: st,
                 deviation_youngs: dev(e.moduli.youngs, rms.youngs),
                 deviation_poisson: e.moduli.poisson - rms.poisson,
                 deviation_bulk: dev(e.moduli.bulk, rms.bulk),
             },
         ));
     }
-    if !uniform {
-        notes.push("the contact stiffness varies between contacts: the closed forms are evaluated at the mean kn and ks".into());
+    if nonuniform {
+        notes.push("the contact stiffness varies between contacts: the closed forms are evaluated at the mean kn and ks of the contacts each estimate used".into());
     }
     let mut below_voigt = Vec::new();
     if let Some(v) = estimates.iter().find(|e| e.name == "voigt") {
@@ -619,7 +642,7 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
         }
     }
     let particle_data = kept_local.map(|local| ParticleData {
-        contacts: kept.to_vec(),
+        contacts: fnet.contacts.to_vec(),
         local,
         fluctuations,
     });

@@ -81,3 +81,76 @@ pub fn best_fit(dim: Dim, x: ClosedFormInput) -> Isotropic {
         ),
     }
 }
+
+/// The per-contact statistics of the contact set one estimate used: what its closed form is
+/// evaluated with.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ContactSetStats {
+    /// Contacts in the set.
+    pub n_contacts: usize,
+    /// Mean `kn` over the set.
+    pub kn_mean: f64,
+    /// Mean `ks` over the set.
+    pub ks_mean: f64,
+    /// Whether `kn` and `ks` are each the same on every contact of the set (the closed forms
+    /// assume so; otherwise they are evaluated at the means).
+    pub uniform: bool,
+    /// Mean radius of the particles that touch a contact of the set.
+    pub nominal_radius: f64,
+    /// Mean `|l|/2` over the set.
+    pub mean_half_branch: f64,
+    /// `sqrt(mean(|l|²/4))` over the set.
+    pub rms_half_branch: f64,
+}
+
+impl ContactSetStats {
+    /// The statistics of `contacts` with stiffnesses `kn`, `ks` (aligned) and particle radii
+    /// `radii`; `None` for an empty set, where no closed form is defined.
+    pub fn of(
+        contacts: &[crate::contact::Contact],
+        kn: &[f64],
+        ks: &[f64],
+        radii: &[f64],
+    ) -> Option<ContactSetStats> {
+        if contacts.is_empty() {
+            return None;
+        }
+        let n = contacts.len() as f64;
+        let mut touched = vec![false; radii.len()];
+        for c in contacts {
+            touched[c.a] = true;
+            touched[c.b] = true;
+        }
+        let (r_sum, r_n) = radii
+            .iter()
+            .zip(&touched)
+            .filter(|(_, t)| **t)
+            .fold((0.0, 0usize), |(s, k), (r, _)| (s + r, k + 1));
+        let same = |v: &[f64]| v.iter().all(|x| *x == v[0]);
+        Some(ContactSetStats {
+            n_contacts: contacts.len(),
+            kn_mean: kn.iter().sum::<f64>() / n,
+            ks_mean: ks.iter().sum::<f64>() / n,
+            uniform: same(kn) && same(ks),
+            nominal_radius: r_sum / r_n as f64,
+            mean_half_branch: contacts.iter().map(|c| c.length() / 2.0).sum::<f64>() / n,
+            rms_half_branch: (contacts
+                .iter()
+                .map(|c| c.length().powi(2) / 4.0)
+                .sum::<f64>()
+                / n)
+                .sqrt(),
+        })
+    }
+
+    /// The input of a closed form with radius `r`, for volume `volume`.
+    pub fn input(&self, volume: f64, r: f64) -> ClosedFormInput {
+        ClosedFormInput {
+            n_contacts: self.n_contacts as f64,
+            volume,
+            kn: self.kn_mean,
+            ks: self.ks_mean,
+            r,
+        }
+    }
+}

@@ -75,6 +75,7 @@ pub fn particle_fields(a: &Analysis, loading: Option<Mat3>) -> Result<Vec<Field>
                 LocalStatus::NoContacts => 1.0,
                 LocalStatus::Singular => 2.0,
                 LocalStatus::IllConditioned => 3.0,
+                LocalStatus::NonFinite => 4.0,
             })
             .collect(),
     ));

@@ -29,7 +29,7 @@ use crate::cell::Dim;
 use crate::contact::Contact;
 use crate::error::{Error, Result};
 use crate::estimate::best_fit::best_fit;
-use crate::estimate::fabric::{self, LocalCounts, LocalPolicy, LocalStatus};
+use crate::estimate::fabric::{self, LocalCounts, LocalPolicy};
 use crate::estimate::piecewise::{PiecewiseForm, piecewise};
 use crate::estimate::voigt::voigt;
 use crate::estimate::{Estimate, Network};
@@ -377,12 +377,7 @@ impl GroupSet {
                 *inc = false;
                 continue;
             }
-            match local.fabrics[a].status {
-                LocalStatus::Regular => counts.regular += 1,
-                LocalStatus::NoContacts => counts.no_contacts += 1,
-                LocalStatus::Singular => counts.singular += 1,
-                LocalStatus::IllConditioned => counts.ill_conditioned += 1,
-            }
+            counts.add(local.fabrics[a].status);
         }
         local.counts = counts;
         Ok(GroupEstimates {

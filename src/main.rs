@@ -142,6 +142,10 @@ struct AnalyzeFlags {
     /// Local fabric policy for the piece-wise estimate: pinv, exclude, or regularize:LAMBDA.
     #[arg(long, default_value = "pinv")]
     local_policy: String,
+    /// Contacts of near-zero stiffness in best fit and piece-wise: keep, drop:FLOOR or
+    /// clamp:FLOOR, FLOOR a fraction of the median kn (see docs/soft-contacts.md).
+    #[arg(long, default_value = "drop:1e-3")]
+    soft_contacts: String,
     /// V from the cell or from the convex hull of the particles: cell or convex-hull.
     #[arg(long, default_value = "cell")]
     volume: String,
@@ -275,6 +279,10 @@ impl AnalyzeFlags {
                     .local_policy
                     .parse()
                     .map_err(|e| Error::Invalid(format!("--local-policy: {e}")))?,
+                soft_contacts: self
+                    .soft_contacts
+                    .parse()
+                    .map_err(|e| Error::Invalid(format!("--soft-contacts: {e}")))?,
                 remove_rattlers: self.remove_rattlers,
                 rattler_min: self.rattler_min,
                 volume: choice(

@@ -320,6 +320,13 @@ pub struct SymTensor4 {
     pub vd: Mat<f64>,
 }
 
+/// The eigenvalue of a sum of unit directions `Σ û ûᵀ` at or below which an eigen-direction
+/// counts as outside their span (finite compliance). Null directions sit at rounding level
+/// (about `1e-16` per term); two unit terms at an angle `θ` span a second direction with
+/// eigenvalue `1 - cos θ ≈ θ²/2`, so this cutoff resolves terms more than about `1.4e-5` rad
+/// apart, whatever the scale of the vectors the terms were built from.
+pub const NULL_SPACE_CUTOFF: f64 = 1e-10;
+
 /// Eigenvalues below this fraction of the largest are treated as zero in inversions.
 pub const PSEUDO_INVERSE_CUTOFF: f64 = 1e-13;
 
@@ -434,7 +441,9 @@ impl SymTensor4 {
 
     /// The limit of `(self + t·inf)⁻¹` as `t → ∞`: `Z (Zᵀ self Z)⁺ Zᵀ` over the null space `Z`
     /// of `inf`. This is the stiffness of a flexibility some of whose contacts have infinite
-    /// compliance (`ks = 0`).
+    /// compliance (`ks = 0`). `inf` should be a sum of unit directions `û ûᵀ` (as the
+    /// assembly writes it): a direction counts as infinite when its eigenvalue is above
+    /// [`NULL_SPACE_CUTOFF`], an absolute level that means the same for every term scale.
     pub fn limit_inverse(&self, inf: Option<&SymTensor4>) -> (SymTensor4, InversionReport) {
         let m = self.vd.nrows();
         // Basis Z of the directions in which the compliance is finite.
@@ -444,8 +453,8 @@ impl SymTensor4 {
                 match eig {
                     Ok(e) => {
                         let vals: Vec<f64> = (0..m).map(|i| e.S()[i]).collect();
-                        let top = vals.iter().copied().fold(0.0, f64::max);
-                        let keep: Vec<usize> = (0..m).filter(|&i| vals[i] <= 1e-10 * top).collect();
+                        let keep: Vec<usize> =
+                            (0..m).filter(|&i| vals[i] <= NULL_SPACE_CUTOFF).collect();
                         let u = e.U();
                         (
                             Mat::from_fn(m, keep.len(), |r, c| u[(r, keep[c])]),

@@ -35,10 +35,26 @@ pub struct Sums {
     pub raw: Tensor4,
     /// Symmetric part (finite terms).
     pub sym: SymTensor4,
-    /// Symmetric part of the infinite terms, with unit weights.
+    /// Symmetric part of the infinite terms, each a unit direction (see
+    /// [`Acc::rank_one_infinite`]).
     pub infinite: SymTensor4,
     /// Items that produced at least one infinite term.
     pub n_infinite: usize,
+}
+
+impl Sums {
+    /// The sums with the finite parts (`raw`, `sym`) scaled by `s`; the infinite part keeps
+    /// its unit weights.
+    pub fn scaled(self, s: f64) -> Sums {
+        Sums {
+            raw: Tensor4 {
+                dim: self.raw.dim,
+                m: &self.raw.m * faer::Scale(s),
+            },
+            sym: self.sym.scaled(s),
+            ..self
+        }
+    }
 }
 
 /// Where an item's terms go: the running sums of one chunk of items. Every vector is in 3D
@@ -95,13 +111,20 @@ impl Acc {
         add_outer(&mut self.sym, w, &u);
     }
 
-    /// Add an infinite rank-one term (unit weight): it enters only the infinite
-    /// part.
+    /// Add an infinite rank-one term: it enters only the infinite part, as the unit vector
+    /// along `sym(p ⊗ q)`. Only the span of these directions matters (the limit stiffness
+    /// lives on their orthogonal complement), and normalised terms let that span be decided
+    /// with a scale-free threshold: the unnormalised `q = A^a l` of piece-wise terms varies
+    /// by many decades between particles.
     #[inline]
     pub fn rank_one_infinite(&mut self, p: [f64; 3], q: [f64; 3]) {
         let mut u = [0.0; 6];
         vd_coords(self.dim, p, q, &mut u);
-        add_outer(&mut self.inf, 1.0, &u);
+        let len = u.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if len > 0.0 && len.is_finite() {
+            u.iter_mut().for_each(|x| *x /= len);
+            add_outer(&mut self.inf, 1.0, &u);
+        }
         self.item_infinite = true;
     }
 

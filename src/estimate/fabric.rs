@@ -5,7 +5,7 @@
 use super::Network;
 use crate::cell::Dim;
 use crate::error::{Error, Result};
-use nalgebra::{Matrix3, SymmetricEigen};
+use nalgebra::{Matrix2, Matrix3, SymmetricEigen};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -17,14 +17,18 @@ pub type Mat3 = [[f64; 3]; 3];
 /// whose fabric has a condition number above [`LocalPolicy::condition_limit`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 pub enum LocalPolicy {
-    /// Pseudo-inverse (the default): the eigen-directions of `F^a` below the condition limit
-    /// are dropped, so `A^a l` is the least-norm best fit of the particle's own contacts. A
-    /// particle with one contact then sees it with `A^a l = 2V^a l / |l|²`.
+    /// Pseudo-inverse (the default): each eigen-direction of `F^a` enters `A^a` with the
+    /// filtered weight `λ / (λ² + μ²)`, `μ = λ_max / condition_limit`: `1/λ` for directions
+    /// well above `μ`, zero for null ones, continuous in between (no jump when a fabric
+    /// crosses the limit). `A^a l` is then the least-norm best fit of the particle's own
+    /// contacts; a particle with one contact sees it with `A^a l = 2V^a l / |l|²`.
     #[default]
     PseudoInverse,
-    /// Leave the particle out: its contacts count only from their other end.
+    /// Leave the particle out: its contacts count only from their other end, and its local
+    /// volume is taken out of `V` (the strain is the average over the regions that entered).
     Exclude,
-    /// Invert `F^a + λ (tr F^a / d) I` instead.
+    /// Invert `F^a + λ (tr F^a / d) I` instead, for the singular and ill-conditioned fabrics
+    /// only (regular ones are inverted as they are).
     Regularize(f64),
 }
 
@@ -75,6 +79,9 @@ pub enum LocalStatus {
     Singular,
     /// Full rank but condition number above the limit.
     IllConditioned,
+    /// A component is not finite (a non-finite branch vector or a zero local volume): left
+    /// out under every policy, and reported.
+    NonFinite,
 }
 
 /// A fabric and its inverse.
@@ -90,10 +97,11 @@ pub struct Fabric {
     pub condition: f64,
     /// What the inversion found.
     pub status: LocalStatus,
-    /// `‖A G A - A‖ / ‖A‖` (max norms) for the matrix `G` actually inverted (`F`, or `F + λ…I`
-    /// under [`LocalPolicy::Regularize`]): a Penrose identity, which an inverse and a
-    /// pseudo-inverse (directions dropped) both satisfy; zero up to rounding when the inversion
-    /// is right, of the order of `condition × 1e-16` when rounding hurts.
+    /// `‖A G A - Σ w² γ v⊗v‖ / ‖A‖` (max norms) for the matrix `G` actually inverted (`F`, or
+    /// `F + λ…I` under [`LocalPolicy::Regularize`]) with eigenpairs `(γ, v)` and the weights
+    /// `w` that `A = Σ w v⊗v` gives them: for an exact inverse the Penrose identity
+    /// `A G A = A`; zero up to rounding when the eigen-decomposition is right, of the order of
+    /// `condition × 1e-16` when rounding hurts.
     pub residual: f64,
 }
 
@@ -150,8 +158,9 @@ impl ConditionStats {
     }
 }
 
-/// `‖A G A - A‖_max / ‖A‖_max` in the leading `d × d` block.
-fn penrose_residual(d: usize, g: &Mat3, a: &Mat3) -> f64 {
+/// `‖A G A - E‖_max / ‖A‖_max` in the leading `d × d` block, `E` what `A G A` should be
+/// (`A` itself for an exact inverse or pseudo-inverse).
+fn penrose_residual(d: usize, g: &Mat3, a: &Mat3, expected: &Mat3) -> f64 {
     let mul = |x: &Mat3, y: &Mat3| {
         let mut z = [[0.0; 3]; 3];
         for i in 0..d {
@@ -166,7 +175,7 @@ fn penrose_residual(d: usize, g: &Mat3, a: &Mat3) -> f64 {
     let mut den = 0.0f64;
     for i in 0..d {
         for j in 0..d {
-            num = num.max((aga[i][j] - a[i][j]).abs());
+            num = num.max((aga[i][j] - expected[i][j]).abs());
             den = den.max(a[i][j].abs());
         }
     }
@@ -186,6 +195,9 @@ pub struct LocalFabrics {
     pub counts: LocalCounts,
     /// Condition numbers and residuals of the fabrics that enter the estimate.
     pub conditions: ConditionStats,
+    /// The volume the strain is averaged over: `V` less the local volumes of the particles
+    /// the policy excluded (see [`used_volume`]).
+    pub volume: f64,
 }
 
 /// How many local fabrics fell in each class.
@@ -199,6 +211,47 @@ pub struct LocalCounts {
     pub singular: usize,
     /// Ill-conditioned.
     pub ill_conditioned: usize,
+    /// Not finite.
+    pub non_finite: usize,
+}
+
+impl LocalCounts {
+    /// Count one fabric of class `status`.
+    pub fn add(&mut self, status: LocalStatus) {
+        match status {
+            LocalStatus::Regular => self.regular += 1,
+            LocalStatus::NoContacts => self.no_contacts += 1,
+            LocalStatus::Singular => self.singular += 1,
+            LocalStatus::IllConditioned => self.ill_conditioned += 1,
+            LocalStatus::NonFinite => self.non_finite += 1,
+        }
+    }
+}
+
+impl LocalPolicy {
+    /// Whether a fabric of class `status` enters the estimate under this policy.
+    pub fn includes(&self, status: LocalStatus) -> bool {
+        match status {
+            LocalStatus::Regular => true,
+            LocalStatus::NoContacts | LocalStatus::NonFinite => false,
+            LocalStatus::Singular | LocalStatus::IllConditioned => *self != LocalPolicy::Exclude,
+        }
+    }
+
+    /// Whether a fabric of class `status` is left out by this policy (not for want of
+    /// contacts): its region's volume is then taken out of `V` (see [`LocalFabrics::volume`]).
+    pub fn excludes(&self, status: LocalStatus) -> bool {
+        *self == LocalPolicy::Exclude
+            && matches!(status, LocalStatus::Singular | LocalStatus::IllConditioned)
+    }
+}
+
+/// The volume the piece-wise strain is averaged over: `V` less the regions the policy left
+/// out, which would otherwise count as unstrained and bias the estimate stiff. `V` itself if
+/// nothing would be left.
+pub fn used_volume(total: f64, excluded: f64) -> f64 {
+    let v = total - excluded;
+    if v > 0.0 { v } else { total }
 }
 
 pub(crate) fn outer_sum(dim: Dim, l: impl IntoIterator<Item = [f64; 3]>, scale: f64) -> Mat3 {
@@ -219,41 +272,71 @@ pub(crate) fn outer_sum(dim: Dim, l: impl IntoIterator<Item = [f64; 3]>, scale: 
     f
 }
 
+/// The `d` eigenpairs of the leading `d × d` block of `f`, ascending, vectors padded to 3D.
+/// In 2D the block is decomposed on its own: a padded 3 × 3 has an extra exact zero whose
+/// eigenvector can mix with the in-plane null direction of a singular fabric.
+fn eigenpairs(dim: Dim, f: &Mat3) -> [(f64, [f64; 3]); 3] {
+    let mut all = [(0.0, [0.0; 3]); 3];
+    match dim {
+        Dim::Three => {
+            let eig = SymmetricEigen::new(Matrix3::from_fn(|i, j| f[i][j]));
+            for (k, p) in all.iter_mut().enumerate() {
+                let v = eig.eigenvectors.column(k);
+                *p = (eig.eigenvalues[k], [v[0], v[1], v[2]]);
+            }
+        }
+        Dim::Two => {
+            let eig = SymmetricEigen::new(Matrix2::from_fn(|i, j| f[i][j]));
+            for (k, p) in all.iter_mut().take(2).enumerate() {
+                let v = eig.eigenvectors.column(k);
+                *p = (eig.eigenvalues[k], [v[0], v[1], 0.0]);
+            }
+        }
+    }
+    all[..dim.n()].sort_by(|a, b| a.0.total_cmp(&b.0));
+    all
+}
+
+/// The weight `1/λ` of an eigen-direction in the inverse, as the policy and the fabric's class
+/// set it. Under [`LocalPolicy::PseudoInverse`] it is the filter `λ / (λ² + μ²)` with
+/// `μ = top / condition_limit` for every fabric: equal to `1/λ` to `(λ/μ)⁻²` for well
+/// conditioned directions, zero for null ones, and continuous in between, so that a fabric
+/// crossing the limit does not make the estimate jump.
+fn inverse_weight(lam: f64, mu: f64, shift: f64, policy: LocalPolicy) -> f64 {
+    match policy {
+        LocalPolicy::PseudoInverse if lam > 0.0 => lam / (lam * lam + mu * mu),
+        LocalPolicy::PseudoInverse => 0.0,
+        _ if lam + shift > 0.0 => 1.0 / (lam + shift),
+        _ => 0.0,
+    }
+}
+
 /// Invert a symmetric fabric under `policy`.
 pub fn invert(dim: Dim, f: Mat3, policy: LocalPolicy) -> Fabric {
     let d = dim.n();
-    let m = Matrix3::from_fn(|i, j| if i < d && j < d { f[i][j] } else { 0.0 });
     let trace: f64 = (0..d).map(|i| f[i][i]).sum();
-    if trace == 0.0 || !trace.is_finite() {
+    let finite = f.iter().flatten().all(|x| x.is_finite());
+    if trace == 0.0 || !finite {
         return Fabric {
             f,
             a: [[0.0; 3]; 3],
             eigenvalues: [0.0; 3],
             condition: f64::INFINITY,
-            status: LocalStatus::NoContacts,
+            status: if finite {
+                LocalStatus::NoContacts
+            } else {
+                LocalStatus::NonFinite
+            },
             residual: 0.0,
         };
     }
-    let eig = SymmetricEigen::new(m);
-    // The d in-plane eigenpairs: in 2D the padded zero row adds an exact zero eigenvalue whose
-    // vector is e_z; drop it.
-    // A fixed array, not a Vec: this runs once per particle.
-    let mut all = [(0.0, [0.0; 3]); 3];
-    let mut n = 0;
-    for k in 0..3 {
-        let v = eig.eigenvectors.column(k);
-        if d == 3 || v[2].abs() < 0.5 {
-            all[n] = (eig.eigenvalues[k], [v[0], v[1], v[2]]);
-            n += 1;
-        }
-    }
-    all[..n].sort_by(|a, b| a.0.total_cmp(&b.0));
-    let pairs = &all[..n.min(d)];
+    let all = eigenpairs(dim, &f);
+    let pairs = &all[..d];
     let top = pairs.iter().map(|p| p.0).fold(0.0, f64::max);
-    let low = pairs.first().map_or(0.0, |p| p.0);
+    let low = pairs[0].0;
     let condition = if low > 0.0 { top / low } else { f64::INFINITY };
-    let cutoff = top / LocalPolicy::condition_limit();
-    let rank = pairs.iter().filter(|p| p.0 > cutoff * 1e-8).count();
+    let mu = top / LocalPolicy::condition_limit();
+    let rank = pairs.iter().filter(|p| p.0 > mu * 1e-8).count();
     let status = if rank < d {
         LocalStatus::Singular
     } else if condition > LocalPolicy::condition_limit() {
@@ -261,19 +344,29 @@ pub fn invert(dim: Dim, f: Mat3, policy: LocalPolicy) -> Fabric {
     } else {
         LocalStatus::Regular
     };
+    // Only the fabrics the policy is for are shifted; regular ones are inverted as they are.
     let shift = match policy {
-        LocalPolicy::Regularize(lambda) => lambda * trace / d as f64,
+        LocalPolicy::Regularize(lambda) if status != LocalStatus::Regular => {
+            lambda * trace / d as f64
+        }
         _ => 0.0,
     };
+    // `a = Σ w v⊗v` over the eigenpairs of `g = F + shift I`; the Penrose-type check below
+    // compares `a g a` with `Σ w² (λ + shift) v⊗v`, which is `a` itself wherever `w` is the
+    // exact inverse `1/(λ + shift)`, and stays at rounding level for the filtered weights.
     let mut a = [[0.0; 3]; 3];
+    let mut aga = [[0.0; 3]; 3];
+    let mut g = f;
+    for i in 0..d {
+        g[i][i] += shift;
+    }
     for (lam, v) in pairs {
-        let lam = lam + shift;
-        if status != LocalStatus::Regular && shift == 0.0 && lam <= cutoff {
-            continue;
-        }
+        let w = inverse_weight(*lam, mu, shift, policy);
+        let w2g = w * w * (lam + shift);
         for i in 0..d {
             for j in 0..d {
-                a[i][j] += v[i] * v[j] / lam;
+                a[i][j] += v[i] * v[j] * w;
+                aga[i][j] += v[i] * v[j] * w2g;
             }
         }
     }
@@ -281,14 +374,7 @@ pub fn invert(dim: Dim, f: Mat3, policy: LocalPolicy) -> Fabric {
     for (k, p) in pairs.iter().enumerate() {
         ev[k] = p.0;
     }
-    // The matrix inverted: the fabric, shifted under regularization.
-    let mut g = [[0.0; 3]; 3];
-    for i in 0..d {
-        for j in 0..d {
-            g[i][j] = f[i][j] + if i == j { shift } else { 0.0 };
-        }
-    }
-    let residual = penrose_residual(d, &g, &a);
+    let residual = penrose_residual(d, &g, &a, &aga);
     Fabric {
         f,
         a,
@@ -357,20 +443,16 @@ pub fn local(net: &Network, policy: LocalPolicy) -> LocalFabrics {
         })
         .collect();
     let mut counts = LocalCounts::default();
+    let mut excluded = 0.0;
     let included: Vec<bool> = fabrics
         .iter()
-        .map(|f| {
-            match f.status {
-                LocalStatus::Regular => counts.regular += 1,
-                LocalStatus::NoContacts => counts.no_contacts += 1,
-                LocalStatus::Singular => counts.singular += 1,
-                LocalStatus::IllConditioned => counts.ill_conditioned += 1,
+        .zip(net.local_volume)
+        .map(|(f, v)| {
+            counts.add(f.status);
+            if policy.excludes(f.status) {
+                excluded += v;
             }
-            match f.status {
-                LocalStatus::Regular => true,
-                LocalStatus::NoContacts => false,
-                _ => policy != LocalPolicy::Exclude,
-            }
+            policy.includes(f.status)
         })
         .collect();
     let conditions = ConditionStats::of(&fabrics, &included);
@@ -380,6 +462,7 @@ pub fn local(net: &Network, policy: LocalPolicy) -> LocalFabrics {
         included,
         counts,
         conditions,
+        volume: used_volume(net.volume, excluded),
     }
 }
 

@@ -9,6 +9,7 @@ pub mod fabric;
 pub mod kinematics;
 pub mod network;
 pub mod piecewise;
+pub mod soft;
 pub mod voigt;
 
 use crate::cell::Dim;
@@ -68,6 +69,8 @@ pub struct Estimate {
     pub defects: SymmetryDefects,
     /// Contacts whose compliance is infinite (`ks = 0` in a flexibility).
     pub infinite_compliance_contacts: usize,
+    /// Which contacts the estimate used (set by [`Estimate::with_contacts`]).
+    pub contacts: Option<soft::ContactUse>,
 }
 
 impl Estimate {
@@ -84,7 +87,14 @@ impl Estimate {
             stiffness: sym,
             inversion: None,
             infinite_compliance_contacts: 0,
+            contacts: None,
         }
+    }
+
+    /// The estimate with the record of the contacts it used.
+    pub fn with_contacts(mut self, used: soft::ContactUse) -> Estimate {
+        self.contacts = Some(used);
+        self
     }
 
     /// An estimate from a flexibility sum, inverted on the symmetric subspace (in the limit
@@ -108,6 +118,7 @@ impl Estimate {
             flexibility: Some(sym),
             inversion: Some(report),
             infinite_compliance_contacts: n_infinite,
+            contacts: None,
         }
     }
 }

@@ -4,6 +4,9 @@
 //! and the mean contact force seen from `a` is `σ A^a l` (eqn 22), so
 //! `H_ijkl = (1/(2V)) Σ_a Σ_{c∈a} S_ik (A^a l)_j (A^a l)_l`.
 //!
+//! `V` is the volume the strain is averaged over: the whole volume, less the regions of
+//! particles that [`LocalPolicy::Exclude`] leaves out (see [`fabric::used_volume`]).
+//!
 //! The energy-consistent variant uses one fabric per contact, `Ā = (A^a + A^b)/2`:
 //! `H = (1/V) Σ_c S_ik (Ā l)_j (Ā l)_l`. With equal local fabrics both equal eqn 30.
 
@@ -12,7 +15,7 @@ use super::best_fit::flexibility_terms;
 use super::fabric::{self, ConditionStats, LocalCounts, LocalFabrics, LocalPolicy, LocalStatus};
 use super::{Estimate, Network};
 use serde::{Deserialize, Serialize};
-use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU8, AtomicU64, Ordering};
 
 /// Which piece-wise form.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -32,7 +35,7 @@ pub fn piecewise(net: &Network, local: &LocalFabrics, form: PiecewiseForm) -> Es
         net.dim,
         Layout::Flexibility,
         net.contacts.len(),
-        1.0 / net.volume,
+        1.0 / local.volume,
         |c, out: &mut Acc| {
             let k = &net.contacts[c];
             match form {
@@ -88,20 +91,22 @@ pub struct LocalSummary {
 /// in the memory of the contact incidence instead of 184 bytes of fabric per particle.
 pub fn piecewise_streamed(net: &Network, policy: LocalPolicy) -> (Estimate, LocalSummary) {
     let (offsets, idx) = fabric::incidence(net.n_particles, net.contacts);
-    let classes: [AtomicUsize; 4] = Default::default();
-    // The bit patterns of non-negative floats order as integers; UNUSED marks the particles
-    // whose fabric does not enter (8 bytes a particle, for the median).
+    // Per particle: its class and, for the fabrics that enter, the bit pattern of its
+    // condition number (non-negative floats order as integers; UNUSED marks the rest), so
+    // that counts, the median and the excluded volume are summed in particle order after the
+    // parallel loop (8 + 1 bytes a particle).
     const UNUSED: u64 = u64::MAX;
     let worst = AtomicU64::new(0f64.to_bits());
     let max_residual = AtomicU64::new(0f64.to_bits());
     let conditions: Vec<AtomicU64> = (0..net.n_particles)
         .map(|_| AtomicU64::new(UNUSED))
         .collect();
+    let classes: Vec<AtomicU8> = (0..net.n_particles).map(|_| AtomicU8::new(0)).collect();
     let sums = assemble(
         net.dim,
         Layout::Flexibility,
         net.n_particles,
-        1.0 / net.volume,
+        1.0,
         |a, acc: &mut Acc| {
             let mine = &idx[offsets[a]..offsets[a + 1]];
             let f = fabric::outer_sum(
@@ -110,22 +115,11 @@ pub fn piecewise_streamed(net: &Network, policy: LocalPolicy) -> (Estimate, Loca
                 1.0 / (2.0 * net.local_volume[a]),
             );
             let fab = fabric::invert(net.dim, f, policy);
-            let class = match fab.status {
-                LocalStatus::Regular => 0,
-                LocalStatus::NoContacts => 1,
-                LocalStatus::Singular => 2,
-                LocalStatus::IllConditioned => 3,
-            };
-            classes[class].fetch_add(1, Ordering::Relaxed);
-            let included = match fab.status {
-                LocalStatus::Regular => {
-                    worst.fetch_max(fab.condition.to_bits(), Ordering::Relaxed);
-                    true
-                }
-                LocalStatus::NoContacts => false,
-                _ => policy != LocalPolicy::Exclude,
-            };
-            if included {
+            classes[a].store(status_code(fab.status), Ordering::Relaxed);
+            if fab.status == LocalStatus::Regular {
+                worst.fetch_max(fab.condition.to_bits(), Ordering::Relaxed);
+            }
+            if policy.includes(fab.status) {
                 conditions[a].store(fab.condition.to_bits(), Ordering::Relaxed);
                 max_residual.fetch_max(fab.residual.to_bits(), Ordering::Relaxed);
                 for &c in mine {
@@ -134,17 +128,20 @@ pub fn piecewise_streamed(net: &Network, policy: LocalPolicy) -> (Estimate, Loca
             }
         },
     );
-    let [regular, no_contacts, singular, ill_conditioned] =
-        classes.map(|c| c.load(Ordering::Relaxed));
+    let mut counts = LocalCounts::default();
+    let mut excluded = 0.0;
+    for (code, v) in classes.into_iter().zip(net.local_volume) {
+        let status = STATUSES[usize::from(code.into_inner())];
+        counts.add(status);
+        if policy.excludes(status) {
+            excluded += v;
+        }
+    }
+    let sums = sums.scaled(1.0 / fabric::used_volume(net.volume, excluded));
     (
         Estimate::from_flexibility("piecewise", sums),
         LocalSummary {
-            counts: LocalCounts {
-                regular,
-                no_contacts,
-                singular,
-                ill_conditioned,
-            },
+            counts,
             conditions: ConditionStats::from_conditions(
                 conditions
                     .into_iter()
@@ -157,4 +154,23 @@ pub fn piecewise_streamed(net: &Network, policy: LocalPolicy) -> (Estimate, Loca
             ),
         },
     )
+}
+
+/// The classes in the order of [`status_code`].
+const STATUSES: [LocalStatus; 5] = [
+    LocalStatus::Regular,
+    LocalStatus::NoContacts,
+    LocalStatus::Singular,
+    LocalStatus::IllConditioned,
+    LocalStatus::NonFinite,
+];
+
+fn status_code(s: LocalStatus) -> u8 {
+    match s {
+        LocalStatus::Regular => 0,
+        LocalStatus::NoContacts => 1,
+        LocalStatus::Singular => 2,
+        LocalStatus::IllConditioned => 3,
+        LocalStatus::NonFinite => 4,
+    }
 }

@@ -35,6 +35,7 @@ pub fn to_json(a: &Analysis, input: Value, law: Value) -> Value {
             "kind": e.kind,
             "components": tensor_json(&e.raw),
             "components_note": match e.kind {
+                Kind::Stiffness if e.name == "network" => "C_ijkl of the network response, row-major in (i,j,k,l), symmetric by construction",
                 Kind::Stiffness => "C_ijkl as eqn 26 defines it, row-major in (i,j,k,l), unsymmetrized",
                 Kind::Flexibility => "H_ijkl as the estimate's sum defines it, row-major in (i,j,k,l), unsymmetrized",
             },
@@ -45,6 +46,7 @@ pub fn to_json(a: &Analysis, input: Value, law: Value) -> Value {
             "symmetry_defects": e.defects,
             "inversion": e.inversion,
             "infinite_compliance_contacts": e.infinite_compliance_contacts,
+            "contacts_used": e.contacts,
             "closed_form": cf,
         });
         if let Some(h) = &e.flexibility {
@@ -172,6 +174,26 @@ pub fn table(a: &Analysis, header: &str, law: &str) -> String {
             );
         }
         let _ = writeln!(s);
+    }
+    let used: Vec<String> = a
+        .estimates
+        .iter()
+        .filter_map(|e| {
+            let u = e.contacts?;
+            let soft = match u.policy {
+                Some(p) if u.below_floor > 0 => {
+                    format!(", {} below the floor ({p})", u.below_floor)
+                }
+                _ => String::new(),
+            };
+            Some(format!(
+                "{} {} ({} with kn = 0 left out{soft})",
+                e.name, u.used, u.zero_stiffness
+            ))
+        })
+        .collect();
+    if !used.is_empty() {
+        let _ = writeln!(s, "contacts used: {}", used.join("; "));
     }
     let inversions: Vec<String> = a
         .estimates

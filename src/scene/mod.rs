@@ -445,6 +445,10 @@ pub struct Policies {
     /// Singular local fabrics: `pinv`, `exclude` or `regularize:LAMBDA`.
     #[serde(default, with = "display_fromstr")]
     pub local_fabric: LocalPolicy,
+    /// Contacts of near-zero stiffness in best fit and piece-wise: `keep`, `drop:FLOOR` or
+    /// `clamp:FLOOR` (a fraction of the median kn; see `docs/soft-contacts.md`).
+    #[serde(default, with = "display_fromstr")]
+    pub soft_contacts: crate::estimate::soft::SoftPolicy,
     /// Leave rattlers and their contacts out of every estimate.
     #[serde(default)]
     pub remove_rattlers: bool,
@@ -461,6 +465,7 @@ impl Default for Policies {
     fn default() -> Self {
         Policies {
             local_fabric: LocalPolicy::PseudoInverse,
+            soft_contacts: crate::estimate::soft::SoftPolicy::DEFAULT,
             remove_rattlers: false,
             rattler_min: None,
             volume: VolumeSpec::Cell,
@@ -618,6 +623,7 @@ impl Scene {
             walls: self.effects.walls == Walls::Affine,
             estimates: self.estimates.set(),
             local_policy: self.policies.local_fabric,
+            soft_contacts: self.policies.soft_contacts,
             volume: match self.policies.volume {
                 VolumeSpec::Cell => VolumeMethod::Cell,
                 VolumeSpec::ConvexHull => VolumeMethod::ConvexHull,
