@@ -403,6 +403,12 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
             ));
         }
         let worst = conditions.max_regular;
+        if c.non_finite > 0 {
+            notes.push(format!(
+                "{} particles have a local fabric with non-finite components (a non-finite branch vector or a zero local volume): left out of the piece-wise estimates",
+                c.non_finite
+            ));
+        }
         if c.singular + c.ill_conditioned > 0 {
             notes.push(format!(
                 "{} particles have a singular and {} an ill-conditioned local fabric (condition above {:.0e}); policy {:?} applied to them; {} have no contacts and contribute nothing",

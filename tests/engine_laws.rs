@@ -147,7 +147,10 @@ fn lammps_hertz_law_meets_the_lammps_contact_forces() {
         kt: 28571.428571428572,
     };
     let k = law.stiffness(&p, &c).unwrap();
-    assert!(p.radii.contains(&0.5) && p.radii.contains(&0.515), "both sizes");
+    assert!(
+        p.radii.contains(&0.5) && p.radii.contains(&0.515),
+        "both sizes"
+    );
     for (row, ct) in c.list.iter().enumerate() {
         // granmod's distance against the engine's `dist` column.
         assert!((ct.length() - cols[3][row]).abs() < 1e-13, "row {row}");
