@@ -245,6 +245,10 @@ fn grazing_contact_under_each_soft_contact_policy() {
 /// The lattice without the two z-contacts between particles 0 and 1 (a linear law, kn = 1,
 /// ks = 1/2): particles 0 and 1 keep only x and y contacts, `F^a = diag(1, 1, 0)` (singular).
 fn lattice_with_two_planar_particles(policy: LocalPolicy) -> Analysis {
+    planar_case(policy, "piecewise")
+}
+
+fn planar_case(policy: LocalPolicy, estimates: &str) -> Analysis {
     let list: Vec<Contact> = lattice_contacts(0.0)
         .into_iter()
         .filter(|c| !(c.l == EZ && ((c.a, c.b) == (0, 1) || (c.a, c.b) == (1, 0))))
@@ -254,7 +258,7 @@ fn lattice_with_two_planar_particles(policy: LocalPolicy) -> Analysis {
         kn: 1.0,
         ks: Tangential::Value(0.5),
     });
-    o.estimates = "piecewise".parse().unwrap();
+    o.estimates = estimates.parse().unwrap();
     o.local_policy = policy;
     analyze(&lattice(0), &contacts(8, list), &o).unwrap()
 }
@@ -278,6 +282,20 @@ fn piecewise_policies_on_two_singular_fabrics() {
     let e = get(&a, "piecewise");
     for (i, want) in [(0, 1.0), (2, 1.0), (3, 0.5), (4, 0.5), (5, 0.5)] {
         close(mandel(e, i), want, 1e-12, &format!("exclude {i}"));
+    }
+    // The same through the stored local fabrics (the energy-consistent form asks for them).
+    // That form counts each contact once with (A^a + A^b)/2, an excluded end taking the other
+    // end's I, and keeps V = 8: x and y as the lattice, H_zzzz = (6/8) hn, H_55 = (7/8) hs.
+    let a = planar_case(LocalPolicy::Exclude, "piecewise,piecewise-energy");
+    close(
+        mandel(get(&a, "piecewise"), 2),
+        1.0,
+        1e-12,
+        "exclude, stored",
+    );
+    let e = get(&a, "piecewise_energy");
+    for (i, want) in [(0, 1.0), (2, 4.0 / 3.0), (4, 1.0 / 1.75), (5, 0.5)] {
+        close(mandel(e, i), want, 1e-12, &format!("energy exclude {i}"));
     }
     // regularize:0.3 on the two singular fabrics only: shift s = 0.3 tr(F)/3 = 0.2, so
     // A^0 = A^1 = diag(1/1.2, 1/1.2, 5); the regular fabrics stay I. x (and y) contacts have

@@ -24,8 +24,9 @@ pub enum LocalPolicy {
     /// contacts; a particle with one contact sees it with `A^a l = 2V^a l / |l|²`.
     #[default]
     PseudoInverse,
-    /// Leave the particle out: its contacts count only from their other end, and its local
-    /// volume is taken out of `V` (the strain is the average over the regions that entered).
+    /// Leave the particle out: its contacts count only from their other end, and in the
+    /// paper's piece-wise form its local volume is taken out of `V` (the strain is the average
+    /// over the regions that entered).
     Exclude,
     /// Invert `F^a + λ (tr F^a / d) I` instead, for the singular and ill-conditioned fabrics
     /// only (regular ones are inverted as they are).

@@ -4,8 +4,10 @@
 //! and the mean contact force seen from `a` is `σ A^a l` (eqn 22), so
 //! `H_ijkl = (1/(2V)) Σ_a Σ_{c∈a} S_ik (A^a l)_j (A^a l)_l`.
 //!
-//! `V` is the volume the strain is averaged over: the whole volume, less the regions of
-//! particles that [`LocalPolicy::Exclude`] leaves out (see [`fabric::used_volume`]).
+//! `V` is the volume the strain is averaged over: the whole volume, less (in the paper's form)
+//! the regions of particles that [`LocalPolicy::Exclude`] leaves out (see
+//! [`fabric::used_volume`]). The energy-consistent form keeps `V`: there a contact with an
+//! excluded end still counts once, through its other end's fabric.
 //!
 //! The energy-consistent variant uses one fabric per contact, `Ā = (A^a + A^b)/2`:
 //! `H = (1/V) Σ_c S_ik (Ā l)_j (Ā l)_l`. With equal local fabrics both equal eqn 30.
@@ -35,7 +37,13 @@ pub fn piecewise(net: &Network, local: &LocalFabrics, form: PiecewiseForm) -> Es
         net.dim,
         Layout::Flexibility,
         net.contacts.len(),
-        1.0 / local.volume,
+        1.0 / match form {
+            // Paper form: an excluded particle's region has no strain of its own.
+            PiecewiseForm::Paper => local.volume,
+            // One term per contact: an excluded end takes the other end's fabric, so no
+            // region is left out.
+            PiecewiseForm::EnergyConsistent => net.volume,
+        },
         |c, out: &mut Acc| {
             let k = &net.contacts[c];
             match form {
