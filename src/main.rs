@@ -159,6 +159,10 @@ struct AnalyzeFlags {
     /// Local fabric policy for the piece-wise estimate: pinv, exclude, or regularize:LAMBDA.
     #[arg(long, default_value = "pinv")]
     local_policy: LocalPolicy,
+    /// Contacts of near-zero stiffness in best fit and piece-wise: keep, drop:FLOOR or
+    /// clamp:FLOOR, FLOOR a fraction of the median kn (see docs/soft-contacts.md).
+    #[arg(long, default_value = "drop:1e-3")]
+    soft_contacts: granmod::estimate::soft::SoftPolicy,
     /// V from the cell or from the convex hull of the particles.
     #[arg(long, value_enum, default_value_t = VolumeMethod::Cell)]
     volume: VolumeMethod,
@@ -214,6 +218,7 @@ impl AnalyzeFlags {
             network: Solver::from_kind(self.solver, self.tol, granmod::config::DEFAULT_MAX_ITER)?,
             policies: Policies {
                 local_fabric: self.local_policy,
+                soft_contacts: self.soft_contacts,
                 remove_rattlers: self.remove_rattlers,
                 rattler_min: self.rattler_min,
                 volume: self.volume,

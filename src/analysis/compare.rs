@@ -3,14 +3,14 @@
 //! far below Voigt each estimate lies.
 
 use super::{ClosedFormComparison, PreparedFrame, Radii, Record};
-use crate::closed_form::{self, ClosedFormInput};
+use crate::closed_form::{self, ContactSetStats};
 use crate::estimate::{Estimate, EstimateKind};
-use crate::packing::{Packing, Stats};
+use crate::packing::Packing;
 use crate::plan::{Plan, Stage};
 
 /// The radii over the used contacts, and the closed forms beside each of the paper's
-/// estimates. With no contact the closed forms are not defined: none is given, and a note says
-/// why.
+/// estimates, each evaluated on the contact set that estimate used (its `N`, mean `kn`, `ks`
+/// and radii). An estimate that used no contact has no closed form, and a note says why.
 pub(super) fn closed_forms(
     plan: &Plan,
     packing: &Packing,
@@ -18,71 +18,58 @@ pub(super) fn closed_forms(
     estimates: &[Estimate],
     rec: &mut Record,
 ) -> (Radii, Vec<(EstimateKind, ClosedFormComparison)>) {
-    let radii = radii(packing, frame);
+    let radii = ContactSetStats::of(&frame.contacts, &frame.kn, &frame.ks, &packing.radii).map_or(
+        Radii {
+            nominal: packing.radius_stats().mean,
+            mean_half_branch: 0.0,
+            rms_half_branch: 0.0,
+        },
+        |st| Radii {
+            nominal: st.nominal_radius,
+            mean_half_branch: st.mean_half_branch,
+            rms_half_branch: st.rms_half_branch,
+        },
+    );
     if !plan.runs(Stage::ClosedForms) {
         return (radii, Vec::new());
     }
-    let n_c = frame.contacts.len() as f64;
-    if n_c == 0.0 {
-        rec.note("closed forms not defined: no contact is left for the estimates".into());
-        rec.done(Stage::ClosedForms);
-        return (radii, Vec::new());
-    }
-    let (kn, ks) = (Stats::of(&frame.kn), Stats::of(&frame.ks));
-    if !(kn.min == kn.max && ks.min == ks.max) {
-        rec.note("the contact stiffness varies between contacts: the closed forms are evaluated at the mean kn and ks".into());
-    }
     let mut out = Vec::new();
+    let mut nonuniform = false;
     for e in estimates {
         let Some(form) = e.kind.closed_form() else {
             continue;
         };
-        let eval = |r: f64| {
-            let x = ClosedFormInput {
-                n_contacts: n_c,
-                volume: frame.volumes.total,
-                kn: kn.mean,
-                ks: ks.mean,
-                r,
-            };
-            closed_form::evaluate(form, frame.dim, x)
+        let Some(st) = e.contacts.and_then(|u| u.stats) else {
+            rec.note(format!(
+                "{}: no closed form: the estimate used no contacts (eqns 42-45 need N > 0)",
+                e.kind
+            ));
+            continue;
         };
-        let rms = eval(radii.rms_half_branch);
+        nonuniform |= !st.uniform;
+        let eval =
+            |r: f64| closed_form::evaluate(form, frame.dim, st.input(frame.volumes.total, r));
+        let rms = eval(st.rms_half_branch);
         let dev = |a: f64, b: f64| if b != 0.0 { (a - b) / b } else { 0.0 };
         out.push((
             e.kind,
             ClosedFormComparison {
                 form,
-                nominal_radius: eval(radii.nominal),
-                mean_half_branch: eval(radii.mean_half_branch),
+                nominal_radius: eval(st.nominal_radius),
+                mean_half_branch: eval(st.mean_half_branch),
                 rms_half_branch: rms,
+                contacts: st,
                 deviation_youngs: dev(e.moduli.youngs, rms.youngs),
                 deviation_poisson: e.moduli.poisson - rms.poisson,
                 deviation_bulk: dev(e.moduli.bulk, rms.bulk),
             },
         ));
     }
+    if nonuniform {
+        rec.note("the contact stiffness varies between contacts: the closed forms are evaluated at the mean kn and ks of the contacts each estimate used".into());
+    }
     rec.done(Stage::ClosedForms);
     (radii, out)
-}
-
-/// The mean particle radius, and the mean and rms half branch lengths of the used contacts
-/// (zero without contacts).
-fn radii(packing: &Packing, frame: &PreparedFrame) -> Radii {
-    let c = &frame.contacts;
-    let n_c = c.len() as f64;
-    let mean = |f: &dyn Fn(f64) -> f64| {
-        if n_c > 0.0 {
-            c.iter().map(|c| f(c.length())).sum::<f64>() / n_c
-        } else {
-            0.0
-        }
-    };
-    Radii {
-        nominal: packing.radius_stats().mean,
-        mean_half_branch: mean(&|l| l / 2.0),
-        rms_half_branch: mean(&|l| l * l / 4.0).sqrt(),
-    }
 }
 
 /// For each estimate other than Voigt, the smallest eigenvalue of `C_voigt - C_estimate` over

@@ -21,7 +21,7 @@ use crate::config::AnalysisConfig;
 use crate::contact::Contacts;
 use crate::error::Result;
 use crate::estimate::fabric::{self, Fabric};
-use crate::estimate::{Network, best_fit::best_fit, voigt::voigt};
+use crate::estimate::{Network, best_fit::best_fit, soft, voigt::voigt};
 use crate::packing::{Packing, Stats};
 use crate::plan::{Plan, Stage};
 use crate::volume::volumes;
@@ -77,22 +77,31 @@ pub fn execute(plan: &Plan, packing: &Packing, contacts: &Contacts) -> Result<An
     let mut rec = Record::new(packing.warnings.clone());
     let frame = prepare(plan, packing, contacts, &mut rec)?;
     let net = frame.view();
+    // Voigt and the network read every contact; best fit and piece-wise one selection under
+    // the soft-contact policy. Each estimate records the set it used.
+    let all_used = soft::select(&net, &packing.radii, None).report;
+    let flex = soft::select(
+        &net,
+        &packing.radii,
+        Some(plan.config.policies.soft_contacts),
+    );
+    let fnet = flex.network(&net);
     let mut estimates = Vec::new();
     if plan.runs(Stage::Voigt) {
-        estimates.push(voigt(&net));
+        estimates.push(voigt(&net).with_contacts(all_used));
         rec.done(Stage::Voigt);
     }
-    let fabric = global_fabric(plan, &net, &mut rec);
+    let fabric = global_fabric(plan, &fnet, &mut rec);
     if let (true, Some(f)) = (plan.runs(Stage::BestFit), &fabric) {
-        estimates.push(best_fit(&net, f));
+        estimates.push(best_fit(&fnet, f).with_contacts(flex.report));
         rec.done(Stage::BestFit);
     }
-    let local = piecewise_stage::run(plan, &net, &mut rec, &mut estimates);
+    let local = piecewise_stage::run(plan, &fnet, flex.report, &mut rec, &mut estimates);
     let mut fluctuations = None;
     let network = match plan.network {
         Some(np) => {
             let r = network_stage::run(plan, &np, packing, &frame, &mut rec)?;
-            estimates.push(r.estimate);
+            estimates.push(r.estimate.with_contacts(all_used));
             fluctuations = plan.particle_data.then_some(r.fluctuations);
             Some(r.report)
         }
@@ -108,12 +117,15 @@ pub fn execute(plan: &Plan, packing: &Packing, contacts: &Contacts) -> Result<An
         }
     };
     notes::on_estimates(&estimates, net.dim, &mut rec.notes);
+    let flexibilities =
+        plan.runs(Stage::BestFit) || plan.local_fabrics != crate::plan::LocalFabrics::None;
+    rec.notes.extend(soft::note(&flex.report, flexibilities));
     let (kn, ks) = (Stats::of(&frame.kn), Stats::of(&frame.ks));
     let uniform = kn.min == kn.max && ks.min == ks.max;
     let (radii, closed_forms) = compare::closed_forms(plan, packing, &frame, &estimates, &mut rec);
     let below_voigt = compare::below_voigt(&estimates);
     let particle_data = local.kept.map(|local| ParticleData {
-        contacts: frame.contacts.to_vec(),
+        contacts: fnet.contacts.to_vec(),
         local,
         fluctuations,
     });
@@ -167,7 +179,7 @@ fn prepare<'a>(
     }
     if frame.zero_stiffness > 0 {
         rec.note(format!(
-            "{} contacts have zero normal stiffness (Hertz law at zero overlap)",
+            "{} contacts have zero normal stiffness (Hertz law at zero overlap): they carry nothing and are left out of the fabrics and the sums of every estimate",
             frame.zero_stiffness
         ));
     }

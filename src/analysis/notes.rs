@@ -30,7 +30,12 @@ pub(super) fn on_estimates(estimates: &[Estimate], dim: Dim, notes: &mut Vec<Str
                 e.kind, r.residual
             ));
         }
-        if r.condition > 1e12 {
+        if r.dropped + r.infinite == crate::tensor::sym_dim(dim) {
+            notes.push(format!(
+                "{}: every direction was dropped or of infinite compliance: the stiffness is zero",
+                e.kind
+            ));
+        } else if r.condition > 1e12 && r.condition.is_finite() {
             notes.push(format!(
                 "{}: the flexibility is ill-conditioned (scaled condition number {:.3e})",
                 e.kind, r.condition

@@ -5,6 +5,7 @@
 use super::{RESIDUAL_WARNING, Record};
 use crate::estimate::fabric::{self, ConditionStats, LocalCounts, LocalFabrics, LocalPolicy};
 use crate::estimate::piecewise::{PiecewiseForm, piecewise, piecewise_streamed};
+use crate::estimate::soft::ContactUse;
 use crate::estimate::{Estimate, Network};
 use crate::plan::{self, Plan, Stage};
 
@@ -22,6 +23,7 @@ pub(super) struct LocalOutcome {
 pub(super) fn run(
     plan: &Plan,
     net: &Network,
+    used: ContactUse,
     rec: &mut Record,
     estimates: &mut Vec<Estimate>,
 ) -> LocalOutcome {
@@ -40,7 +42,7 @@ pub(super) fn run(
             rec.done(Stage::LocalFabrics);
             let (e, summary) = piecewise_streamed(net, policy);
             rec.work.local_fabrics = net.n_particles;
-            estimates.push(e);
+            estimates.push(e.with_contacts(used));
             rec.done(Stage::Piecewise);
             (summary.counts, summary.conditions, None)
         }
@@ -49,11 +51,13 @@ pub(super) fn run(
             rec.work.local_fabrics = local.fabrics.len();
             rec.done(Stage::LocalFabrics);
             if plan.runs(Stage::Piecewise) {
-                estimates.push(piecewise(net, &local, PiecewiseForm::Paper));
+                estimates.push(piecewise(net, &local, PiecewiseForm::Paper).with_contacts(used));
                 rec.done(Stage::Piecewise);
             }
             if plan.runs(Stage::PiecewiseEnergy) {
-                estimates.push(piecewise(net, &local, PiecewiseForm::EnergyConsistent));
+                estimates.push(
+                    piecewise(net, &local, PiecewiseForm::EnergyConsistent).with_contacts(used),
+                );
                 rec.done(Stage::PiecewiseEnergy);
             }
             let (counts, conditions) = (local.counts, local.conditions);
@@ -81,6 +85,12 @@ fn note_conditions(
         rec.note(format!(
             "a local fabric inversion has a relative residual of {:.3e} (above {RESIDUAL_WARNING:.0e}): its inverse is unreliable",
             conditions.max_residual
+        ));
+    }
+    if c.non_finite > 0 {
+        rec.note(format!(
+            "{} particles have a local fabric with non-finite components (a non-finite branch vector or a zero local volume): left out of the piece-wise estimates",
+            c.non_finite
         ));
     }
     if c.singular + c.ill_conditioned > 0 {

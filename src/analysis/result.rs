@@ -52,6 +52,8 @@ pub struct ClosedFormComparison {
     pub mean_half_branch: Isotropic,
     /// With `r² = mean(|l|²/4)`: for Voigt with uniform stiffness this is an identity.
     pub rms_half_branch: Isotropic,
+    /// The contact set the closed form was evaluated on: the one the estimate used.
+    pub contacts: crate::closed_form::ContactSetStats,
     /// `(computed - closed form) / closed form` for `E`, against the rms form.
     pub deviation_youngs: f64,
     /// The same for `ν` (absolute difference, `ν` may be zero).

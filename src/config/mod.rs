@@ -33,6 +33,7 @@ use crate::contact::ContactLaw;
 use crate::estimate::EstimateKind;
 use crate::estimate::fabric::LocalPolicy;
 use crate::estimate::network::Solver;
+use crate::estimate::soft::SoftPolicy;
 use crate::volume::VolumeMethod;
 use serde::{Deserialize, Serialize};
 
@@ -211,6 +212,10 @@ pub struct Policies {
     /// Singular local fabrics: `pinv`, `exclude` or `regularize:LAMBDA`.
     #[serde(default, with = "display_fromstr")]
     pub local_fabric: LocalPolicy,
+    /// Contacts of near-zero stiffness in best fit and piece-wise: `keep`, `drop:FLOOR` or
+    /// `clamp:FLOOR` (a fraction of the median kn; see `docs/soft-contacts.md`).
+    #[serde(default, with = "display_fromstr")]
+    pub soft_contacts: SoftPolicy,
     /// Leave rattlers and their contacts out of every estimate.
     #[serde(default)]
     pub remove_rattlers: bool,
@@ -227,6 +232,7 @@ impl Default for Policies {
     fn default() -> Self {
         Policies {
             local_fabric: LocalPolicy::PseudoInverse,
+            soft_contacts: SoftPolicy::DEFAULT,
             remove_rattlers: false,
             rattler_min: None,
             volume: VolumeMethod::Cell,

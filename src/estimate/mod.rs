@@ -9,6 +9,7 @@ pub mod fabric;
 pub mod kinematics;
 pub mod network;
 pub mod piecewise;
+pub mod soft;
 pub mod voigt;
 
 use crate::cell::Dim;
@@ -100,6 +101,19 @@ impl EstimateKind {
     }
 }
 
+impl std::str::FromStr for EstimateKind {
+    type Err = crate::Error;
+    /// A name as reports and scenes write it (`best_fit`) or as the command line does
+    /// (`best-fit`).
+    fn from_str(s: &str) -> crate::Result<EstimateKind> {
+        <EstimateKind as clap::ValueEnum>::from_str(s.trim(), true).map_err(|_| {
+            crate::Error::Invalid(format!(
+                "unknown estimate `{s}`: expected voigt, best-fit, piecewise, piecewise-energy, network"
+            ))
+        })
+    }
+}
+
 impl std::fmt::Display for EstimateKind {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.name())
@@ -158,6 +172,8 @@ pub struct Estimate {
     pub defects: SymmetryDefects,
     /// Contacts whose compliance is infinite (`ks = 0` in a flexibility).
     pub infinite_compliance_contacts: usize,
+    /// Which contacts the estimate used (set by [`Estimate::with_contacts`]).
+    pub contacts: Option<soft::ContactUse>,
 }
 
 impl Estimate {
@@ -174,7 +190,14 @@ impl Estimate {
             stiffness: sym,
             inversion: None,
             infinite_compliance_contacts: 0,
+            contacts: None,
         }
+    }
+
+    /// The estimate with the record of the contacts it used.
+    pub fn with_contacts(mut self, used: soft::ContactUse) -> Estimate {
+        self.contacts = Some(used);
+        self
     }
 
     /// An estimate from a flexibility sum, inverted on the symmetric subspace (in the limit
@@ -198,6 +221,7 @@ impl Estimate {
             flexibility: Some(sym),
             inversion: Some(report),
             infinite_compliance_contacts: n_infinite,
+            contacts: None,
         }
     }
 }

@@ -7,7 +7,7 @@ use crate::analysis::AnalysisResult;
 use crate::app::scene::Scene;
 use crate::app::scene::run::{FrameResult, RunResult};
 use crate::error::{Error, Result};
-use crate::estimate::Sum;
+use crate::estimate::{EstimateKind, Sum};
 use crate::plan::Stage;
 use crate::tensor::Tensor4;
 use serde_json::{Value, json};
@@ -36,6 +36,7 @@ pub fn to_json(a: &AnalysisResult, input: Value, law: Value) -> Value {
             "kind": e.sum,
             "components": tensor_json(&e.raw),
             "components_note": match e.sum {
+                Sum::Stiffness if e.kind == EstimateKind::Network => "C_ijkl of the network response, row-major in (i,j,k,l), symmetric by construction",
                 Sum::Stiffness => "C_ijkl as eqn 26 defines it, row-major in (i,j,k,l), unsymmetrized",
                 Sum::Flexibility => "H_ijkl as the estimate's sum defines it, row-major in (i,j,k,l), unsymmetrized",
             },
@@ -46,6 +47,7 @@ pub fn to_json(a: &AnalysisResult, input: Value, law: Value) -> Value {
             "symmetry_defects": e.defects,
             "inversion": e.inversion,
             "infinite_compliance_contacts": e.infinite_compliance_contacts,
+            "contacts_used": e.contacts,
             "closed_form": cf,
         });
         if let Some(h) = &e.flexibility {

@@ -11,6 +11,7 @@ pub fn table(a: &AnalysisResult, header: &str, law: &str) -> String {
     packing_lines(&mut s, a, law);
     local_lines(&mut s, a);
     estimate_rows(&mut s, a);
+    used_line(&mut s, a);
     inversion_line(&mut s, a);
     closed_form_lines(&mut s, a);
     if let Some(r) = &a.network {
@@ -113,6 +114,30 @@ fn estimate_rows(s: &mut String, a: &AnalysisResult) {
             );
         }
         let _ = writeln!(s);
+    }
+}
+
+/// The contacts each estimate used, and those it left out.
+fn used_line(s: &mut String, a: &AnalysisResult) {
+    let used: Vec<String> = a
+        .estimates
+        .iter()
+        .filter_map(|e| {
+            let u = e.contacts?;
+            let soft = match u.policy {
+                Some(p) if u.below_floor > 0 => {
+                    format!(", {} below the floor ({p})", u.below_floor)
+                }
+                _ => String::new(),
+            };
+            Some(format!(
+                "{} {} ({} with kn = 0 left out{soft})",
+                e.kind, u.used, u.zero_stiffness
+            ))
+        })
+        .collect();
+    if !used.is_empty() {
+        let _ = writeln!(s, "contacts used: {}", used.join("; "));
     }
 }
 
