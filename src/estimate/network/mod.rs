@@ -1,0 +1,243 @@
+//! The exact quasi-static response of the contact network: the particle displacements (and
+//! rotations) that minimise the elastic energy `½ Σ_c Δ·K·Δ` under an imposed mean strain, and
+//! the stiffness that follows, `C = C_voigt - (1/V) K_feᵀ K_ff⁺ K_fe`.
+//!
+//! At a contact between `a` and `b` with contact arms `ρ_a`, `ρ_b` (`ρ_a + ρ_b = |l|`):
+//! `Δ = ũ_b - ũ_a + ε·l - (ρ_a θ_a + ρ_b θ_b) × n`. In periodic cells the fluctuations `ũ` are
+//! periodic and the mean strain enters through the branch vectors. Along non-periodic axes the
+//! particles touching the box faces move affinely (their fluctuations are held at zero).
+//!
+//! Only the degrees of freedom a scene needs are built: rotations only when some contact has
+//! tangential stiffness (and the caller asks for them), `d` translations per particle otherwise.
+//! Rows that carry no stiffness at all (rattlers; spins when `ks = 0`) are removed before any
+//! solve and reported.
+//!
+//! The work is split by stage: `element` builds each contact's stiffness block, `assembly`
+//! gathers them into the global system, `direct` and `iterative` solve it, and
+//! `conditioning` estimates the condition number the direct solver reports.
+
+mod assembly;
+mod conditioning;
+mod direct;
+mod element;
+mod iterative;
+
+pub use conditioning::CONDITION_ITERATIONS;
+
+use super::Network;
+use crate::error::Result;
+use crate::tensor::SymTensor4;
+use assembly::Assembly;
+use element::Layout;
+use faer::{Accum, Mat, Par};
+use serde::{Deserialize, Serialize};
+
+/// Which linear solver.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Solver {
+    /// Sparse Cholesky with a fill-reducing ordering (faer), after removing empty rows and
+    /// fixing the translation gauge; a small reported diagonal shift only if the matrix is
+    /// still singular (floppy modes).
+    Direct,
+    /// Conjugate gradients with a block-Jacobi preconditioner (one block per particle), to a
+    /// relative residual `tol`.
+    Cg {
+        /// Relative residual.
+        tol: f64,
+        /// Iteration limit per right-hand side.
+        max_iter: usize,
+    },
+}
+
+/// What the network solve is asked to include.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct NetworkOptions {
+    /// Particle rotations (used only if some contact has `ks > 0`).
+    pub rotations: bool,
+    /// The solver.
+    pub solver: Solver,
+}
+
+impl Default for NetworkOptions {
+    fn default() -> Self {
+        NetworkOptions {
+            rotations: true,
+            solver: Solver::Direct,
+        }
+    }
+}
+
+/// What the solve did.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct NetworkReport {
+    /// Degrees of freedom per particle (`d`, or `d` + rotations).
+    pub dof_per_particle: usize,
+    /// Whether rotations were assembled.
+    pub rotations: bool,
+    /// Whether tangential springs entered.
+    pub tangential: bool,
+    /// Degrees of freedom before reduction.
+    pub dof_total: usize,
+    /// Rows removed because they carry no stiffness (rattlers, free spins).
+    pub dof_empty: usize,
+    /// Rows fixed: affine boundary particles and the translation gauge.
+    pub dof_fixed: usize,
+    /// Unknowns solved for.
+    pub dof_solved: usize,
+    /// Nonzeros of the stiffness matrix (lower triangle and diagonal).
+    pub nonzeros: usize,
+    /// The solver used.
+    pub solver: String,
+    /// Diagonal shift (relative to each diagonal entry) used by the direct solver, if any.
+    pub shift: f64,
+    /// CG iterations per right-hand side.
+    pub iterations: Vec<usize>,
+    /// True relative residual `‖K x - b‖ / ‖b‖` per right-hand side, recomputed after the solve.
+    pub residuals: Vec<f64>,
+    /// Estimated 2-norm condition number of the matrix the direct solver factored (`K`, or
+    /// `K + μ diag(K)` when the network has floppy modes): the largest eigenvalue from
+    /// [`CONDITION_ITERATIONS`] power iterations over the smallest from as many inverse
+    /// iterations with the factor. Both are Rayleigh quotients, so this is a lower bound, close
+    /// when the extreme eigenvalues are separated. `None` for the CG solver.
+    pub condition: Option<f64>,
+    /// Particles held affine at non-periodic boundaries.
+    pub boundary_particles: usize,
+    /// Whether the geometric stiffness of the contact forces was assembled.
+    pub prestress: bool,
+}
+
+/// The result of the network solve.
+#[derive(Debug, Clone)]
+pub struct NetworkResponse {
+    /// The exact stiffness, symmetric, in the volumetric-deviatoric basis.
+    pub stiffness: SymTensor4,
+    /// The Voigt stiffness from the same assembly (`K_ee / V`).
+    pub voigt: SymTensor4,
+    /// Fluctuating translations per particle for each basis strain (`[basis][particle]`).
+    pub fluctuations: Vec<Vec<[f64; 3]>>,
+    /// What was done.
+    pub report: NetworkReport,
+}
+
+/// What a solver hands back: the solution columns and how it got them.
+struct Solved {
+    x: Mat<f64>,
+    iterations: Vec<usize>,
+    shift: f64,
+    solver: String,
+    condition: Option<f64>,
+}
+
+/// The exact response of the network.
+///
+/// `prestress`, when given, holds the compressive normal force of each contact (`≥ 0`); it
+/// adds the geometric stiffness `-(f/|l|)(I - n⊗n)` on the relative displacement of the
+/// centres, which matters where shear stiffness is small (frictionless packings).
+pub fn network(
+    net: &Network,
+    radii: &[f64],
+    boundary: &[bool],
+    opts: &NetworkOptions,
+    prestress: Option<&[f64]>,
+) -> Result<NetworkResponse> {
+    let tangential = net.ks.iter().any(|k| *k > 0.0);
+    let rot = opts.rotations && tangential;
+    let lay = Layout::new(net.dim, rot);
+    let basis = element::basis_tensors(net.dim);
+    let asm = assembly::assemble(net, radii, boundary, &lay, &basis, prestress)?;
+    let solved = match opts.solver {
+        Solver::Direct => direct::solve_direct(&asm, lay.m, prestress.is_some())?,
+        Solver::Cg { tol, max_iter } => {
+            let (x, iterations) =
+                iterative::cg(&asm.kff, &asm.rhs, &asm.map, lay.per, tol, max_iter);
+            Solved {
+                x,
+                iterations,
+                shift: 0.0,
+                solver: format!("cg (block Jacobi, tol {tol:e})"),
+                condition: None,
+            }
+        }
+    };
+    let residuals = true_residuals(&asm, &solved.x, lay.m);
+    let (stiffness, voigt) = moduli(net, &asm, &solved.x, lay.m);
+    let fluctuations = fluctuations(&asm, &solved.x, &lay, net.n_particles);
+    Ok(NetworkResponse {
+        stiffness,
+        voigt,
+        fluctuations,
+        report: NetworkReport {
+            dof_per_particle: lay.per,
+            rotations: rot,
+            tangential,
+            dof_total: net.n_particles * lay.per,
+            dof_empty: asm.dof_empty,
+            dof_fixed: asm.dof_fixed,
+            dof_solved: asm.nfree,
+            nonzeros: asm.lower_nnz,
+            solver: solved.solver,
+            shift: solved.shift,
+            iterations: solved.iterations,
+            residuals,
+            condition: solved.condition,
+            boundary_particles: asm.boundary_particles,
+            prestress: prestress.is_some(),
+        },
+    })
+}
+
+/// The true relative residual `‖K x - b‖ / ‖b‖` of each column, recomputed from `K_ff`.
+fn true_residuals(asm: &Assembly, x: &Mat<f64>, m: usize) -> Vec<f64> {
+    let (nfree, rhs) = (asm.nfree, &asm.rhs);
+    let mut kx = Mat::<f64>::zeros(nfree, m);
+    faer::sparse::linalg::matmul::sparse_dense_matmul(
+        kx.as_mut(),
+        Accum::Replace,
+        asm.kff.as_ref(),
+        x.as_ref(),
+        1.0,
+        Par::Seq,
+    );
+    (0..m)
+        .map(|b| {
+            let bn: f64 = (0..nfree).map(|i| rhs[(i, b)].powi(2)).sum::<f64>().sqrt();
+            let rn: f64 = (0..nfree)
+                .map(|i| (kx[(i, b)] - rhs[(i, b)]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            if bn > 0.0 { rn / bn } else { 0.0 }
+        })
+        .collect()
+}
+
+/// `C = (K_ee - K_feᵀ x) / V`, and the Voigt `K_ee / V`.
+fn moduli(net: &Network, asm: &Assembly, x: &Mat<f64>, m: usize) -> (SymTensor4, SymTensor4) {
+    let mut c = Mat::<f64>::zeros(m, m);
+    for a in 0..m {
+        for b in 0..m {
+            let corr: f64 = (0..asm.nfree).map(|i| asm.rhs[(i, a)] * x[(i, b)]).sum();
+            c[(a, b)] = (asm.kee[(a, b)] - corr) / net.volume;
+        }
+    }
+    let voigt = SymTensor4::new(
+        net.dim,
+        Mat::from_fn(m, m, |a, b| asm.kee[(a, b)] / net.volume),
+    );
+    (SymTensor4::new(net.dim, c), voigt)
+}
+
+/// Fluctuations: x = -K_ff⁺ K_fe ε; the displacement for basis strain b is -x[:, b].
+fn fluctuations(asm: &Assembly, x: &Mat<f64>, lay: &Layout, n: usize) -> Vec<Vec<[f64; 3]>> {
+    let mut fluctuations = vec![vec![[0.0; 3]; n]; lay.m];
+    for (b, fl) in fluctuations.iter_mut().enumerate() {
+        for p in 0..n {
+            for i in 0..lay.d {
+                let g = asm.map[p * lay.per + i];
+                if g != usize::MAX {
+                    fl[p][i] = -x[(g, b)];
+                }
+            }
+        }
+    }
+    fluctuations
+}
