@@ -1,6 +1,10 @@
 //! The network solve, both solvers, on the frictionless fixture (2000 spheres) and its 2³
-//! tiling (16 000). Peak memory and larger sizes come from the example `network_scaling`
-//! (one process per size). Run: `cargo bench --bench network`.
+//! tiling (16 000); and the matrix-free CG to 1e-6 on the frictional fixture tiled to the sizes
+//! of `GRANMOD_BENCH_SIZES` (default `1e4`: 16 000 spheres; `1e5`: 128 000; `1e6`: 1 024 000).
+//! Peak memory comes from the example `network_scaling` (one process per size). Run:
+//! `cargo bench --bench network`, or `GRANMOD_BENCH_SIZES=1e5,1e6 cargo bench --bench network`.
+//! Tiled packings have the spectrum of a crystal of copies of the base cell, and the strain
+//! loads live in its periodic sector: the CG iteration count does not grow with the tiling.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use granmod::contact::law::Tangential;
@@ -9,6 +13,8 @@ use granmod::estimate::Network;
 use granmod::estimate::network::{NetworkOptions, Solver, network};
 use granmod::io::{FrameSelection, ReadOptions, read_packing};
 use std::hint::black_box;
+
+mod common;
 
 fn bench(c: &mut Criterion) {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -63,6 +69,37 @@ fn bench(c: &mut Criterion) {
                 })
             });
         }
+    }
+    for k in common::tilings() {
+        let base = common::fixture().expect("fixture");
+        let p = common::tiled(&base, k).expect("tile");
+        let contacts = detect(&p, &DetectOptions::default()).expect("detect");
+        let s = common::law().stiffness(&p, &contacts).expect("law");
+        let v = granmod::volume::volumes(&p, Default::default()).expect("volumes");
+        let net = Network {
+            dim: p.dim(),
+            volume: v.total,
+            n_particles: p.len(),
+            contacts: &contacts.list,
+            kn: &s.kn,
+            ks: &s.ks,
+            local_volume: &v.local,
+        };
+        let boundary = vec![false; p.len()];
+        let opts = NetworkOptions {
+            rotations: true,
+            solver: Solver::Cg {
+                tol: 1e-6,
+                max_iter: 100_000,
+            },
+        };
+        g.bench_with_input(
+            BenchmarkId::new("frictional_cg_1e-6", p.len()),
+            &net,
+            |b, net| {
+                b.iter(|| black_box(network(net, &p.radii, &boundary, &opts, None).expect("solve")))
+            },
+        );
     }
     g.finish();
 }

@@ -2,10 +2,11 @@
 //! process (so that the peak resident memory belongs to that run alone):
 //!
 //! ```sh
-//! cargo run --release --example network_scaling -- K direct|cg [TOL]
+//! cargo run --release --example network_scaling -- K direct|cg [TOL] [frictional]
 //! ```
 //!
-//! tiles the frictionless fixture K×K×K times (2000·K³ spheres) and prints one line.
+//! tiles the frictionless fixture (or, with `frictional`, the frictional one) K×K×K times
+//! (2000·K³ spheres) and prints one line.
 
 use granmod::contact::law::Tangential;
 use granmod::contact::{ContactLaw, DetectOptions, detect};
@@ -32,8 +33,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         },
         _ => Solver::Direct,
     };
+    let fixture = match args.get(4).map(String::as_str) {
+        Some("frictional") => "lmp_hooke_history",
+        _ => "lmp_hooke_frictionless",
+    };
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("fixtures/lmp_hooke_frictionless/packing.dump.gz");
+        .join(format!("fixtures/{fixture}/packing.dump.gz"));
     let base = read_packing(&path, FrameSelection::Last, &ReadOptions::default())?;
     let p = granmod::tile::tile(&base, [k, k, k])?;
     let c = detect(&p, &DetectOptions::default())?;

@@ -37,12 +37,19 @@ pub(super) struct Assembly {
 }
 
 /// Which particle unknowns are solved for.
-struct FreeDofs {
-    map: Vec<usize>,
-    nfree: usize,
-    dof_empty: usize,
-    dof_fixed: usize,
-    boundary_particles: usize,
+pub(super) struct FreeDofs {
+    /// Solved index per particle unknown, `usize::MAX` if removed or fixed.
+    pub map: Vec<usize>,
+    /// Number of solved unknowns.
+    pub nfree: usize,
+    /// Rows removed because they carry no stiffness.
+    pub dof_empty: usize,
+    /// Rows fixed (boundary and gauge) that carry stiffness.
+    pub dof_fixed: usize,
+    /// Particles held affine.
+    pub boundary_particles: usize,
+    /// The particle whose translations fix the gauge, if one was pinned.
+    pub gauge: Option<usize>,
 }
 
 /// Builds the elements of every contact (in parallel) and assembles them.
@@ -130,7 +137,7 @@ fn accumulate_dense(
 
 /// Fixed rows: boundary particles (all their unknowns), and one particle's translations as the
 /// gauge when no particle is held; empty rows: those whose diagonal is negligible.
-fn free_dofs(diag: &[f64], boundary: &[bool], lay: &Layout, n: usize) -> FreeDofs {
+pub(super) fn free_dofs(diag: &[f64], boundary: &[bool], lay: &Layout, n: usize) -> FreeDofs {
     let (d, per) = (lay.d, lay.per);
     let ndof = diag.len();
     let scale_diag = diag.iter().copied().fold(0.0, f64::max);
@@ -145,10 +152,12 @@ fn free_dofs(diag: &[f64], boundary: &[bool], lay: &Layout, n: usize) -> FreeDof
         }
     }
     let empty: Vec<bool> = diag.iter().map(|v| *v <= 1e-14 * scale_diag).collect();
+    let mut gauge = None;
     if boundary_particles == 0 {
         // Pin the translations of the best-connected particle.
         if let Some(p) = (0..n).max_by(|&a, &b| diag[a * per].total_cmp(&diag[b * per])) {
             if !empty[p * per] {
+                gauge = Some(p);
                 for q in 0..d {
                     fixed[p * per + q] = true;
                 }
@@ -169,6 +178,7 @@ fn free_dofs(diag: &[f64], boundary: &[bool], lay: &Layout, n: usize) -> FreeDof
         dof_empty: empty.iter().filter(|e| **e).count(),
         dof_fixed: (0..ndof).filter(|&i| fixed[i] && !empty[i]).count(),
         boundary_particles,
+        gauge,
     }
 }
 

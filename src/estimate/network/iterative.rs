@@ -1,152 +1,170 @@
-//! Preconditioned conjugate gradients on `K_ff`, one right-hand side per strain column, with a
-//! block-Jacobi preconditioner (the diagonal block of each particle, pseudo-inverted).
+//! Conjugate gradients for all strain columns in lockstep: one product with the stiffness per
+//! iteration serves every column, each column keeps its own step lengths and stops on its own
+//! residual. Every reduction is summed over fixed chunks of rows in a fixed order, so the
+//! result has the same bits for any number of threads.
+//!
+//! The matrix may be singular (the translations of a periodic cell, floppy modes): the
+//! right-hand sides lie in its range, and the translations are projected out of the residual
+//! and the preconditioned residual so that rounding cannot accumulate along them.
 
-use faer::sparse::SparseColMat;
-use faer::{Accum, Mat, Par};
 use rayon::prelude::*;
 
-/// The inverted diagonal block of each particle: its solved indices and the (pseudo-)inverse.
-type Blocks = Vec<(Vec<usize>, Mat<f64>)>;
+/// Rows per reduction chunk (fixed, so that sums do not depend on the thread count).
+const ROWS: usize = 4096;
 
-/// Preconditioned conjugate gradients for every column of `b`, in parallel over columns.
-pub(super) fn cg(
-    k: &SparseColMat<usize, f64>,
-    b: &Mat<f64>,
-    map: &[usize],
-    per: usize,
-    tol: f64,
-    max_iter: usize,
-) -> (Mat<f64>, Vec<usize>) {
-    let n = b.nrows();
-    let blocks = block_jacobi(k, map, per);
-    let precond = |r: &[f64]| -> Vec<f64> {
-        let mut z = vec![0.0; n];
-        for (idx, inv) in &blocks {
-            for (a, &ga) in idx.iter().enumerate() {
-                z[ga] = idx
-                    .iter()
-                    .enumerate()
-                    .map(|(c, &gc)| inv[(a, c)] * r[gc])
-                    .sum();
+/// Per-column sums `Σ_g a[g][b] · c[g][b]`, deterministic.
+pub(super) fn dots(a: &[f64], c: &[f64], m: usize) -> Vec<f64> {
+    let parts: Vec<Vec<f64>> = a
+        .par_chunks(ROWS * m)
+        .zip(c.par_chunks(ROWS * m))
+        .map(|(x, y)| {
+            let mut s = vec![0.0; m];
+            for (xr, yr) in x.chunks(m).zip(y.chunks(m)) {
+                for b in 0..m {
+                    s[b] += xr[b] * yr[b];
+                }
             }
-        }
-        z
-    };
-    let matvec = |x: &[f64]| -> Vec<f64> {
-        let xm = faer::MatRef::from_column_major_slice(x, n, 1);
-        let mut y = Mat::<f64>::zeros(n, 1);
-        faer::sparse::linalg::matmul::sparse_dense_matmul(
-            y.as_mut(),
-            Accum::Replace,
-            k.as_ref(),
-            xm,
-            1.0,
-            Par::Seq,
-        );
-        (0..n).map(|i| y[(i, 0)]).collect()
-    };
-    let cols: Vec<(Vec<f64>, usize)> = (0..b.ncols())
-        .into_par_iter()
-        .map(|col| {
-            let rhs: Vec<f64> = (0..n).map(|i| b[(i, col)]).collect();
-            pcg(&rhs, &matvec, &precond, tol, max_iter)
+            s
         })
         .collect();
-    let mut x = Mat::<f64>::zeros(n, b.ncols());
-    let mut its = Vec::new();
-    for (c, (v, it)) in cols.into_iter().enumerate() {
-        for i in 0..n {
-            x[(i, c)] = v[i];
+    let mut out = vec![0.0; m];
+    for s in parts {
+        for b in 0..m {
+            out[b] += s[b];
         }
-        its.push(it);
     }
-    (x, its)
+    out
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>()
+/// The null space to keep out of the iterates: `d` translation directions over the rows of
+/// `rows[i]` (one list per direction; empty when the problem has no such null space).
+pub(super) struct Translations {
+    /// Per direction, the rows (particle unknowns) it is one on.
+    pub rows: Vec<Vec<usize>>,
 }
 
-/// One preconditioned CG solve from zero: the solution and the iterations taken.
-fn pcg(
-    rhs: &[f64],
-    matvec: &impl Fn(&[f64]) -> Vec<f64>,
-    precond: &impl Fn(&[f64]) -> Vec<f64>,
+impl Translations {
+    /// Removes the component along each translation from every column of `v`.
+    pub fn project(&self, v: &mut [f64], m: usize) {
+        for rows in &self.rows {
+            if rows.is_empty() {
+                continue;
+            }
+            let mut mean = vec![0.0; m];
+            for &g in rows {
+                for b in 0..m {
+                    mean[b] += v[g * m + b];
+                }
+            }
+            for s in &mut mean {
+                *s /= rows.len() as f64;
+            }
+            for &g in rows {
+                for b in 0..m {
+                    v[g * m + b] -= mean[b];
+                }
+            }
+        }
+    }
+}
+
+/// How the lockstep solve ended.
+pub(super) struct CgOutcome {
+    /// Iterations per column.
+    pub iterations: Vec<usize>,
+}
+
+/// Solves `A x = r` from `x` (updated in place) for every column, with the residual `r`
+/// given on entry (it is overwritten). `apply(v, out)` is the product, `precond(r, z)` the
+/// preconditioner; `bnorm` the norms the tolerance is relative to.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn block_cg(
+    m: usize,
+    x: &mut [f64],
+    r: &mut [f64],
+    bnorm: &[f64],
     tol: f64,
     max_iter: usize,
-) -> (Vec<f64>, usize) {
-    let n = rhs.len();
-    let bn = dot(rhs, rhs).sqrt();
-    let mut x = vec![0.0; n];
-    if bn == 0.0 {
-        return (x, 0);
-    }
-    let mut r = rhs.to_vec();
-    let mut z = precond(&r);
-    let mut p = z.clone();
-    let mut rz = dot(&r, &z);
-    let mut it = 0;
-    while it < max_iter {
-        let ap = matvec(&p);
-        let pap = dot(&p, &ap);
-        if pap <= 0.0 {
+    apply: &dyn Fn(&[f64], &mut [f64]),
+    precond: &dyn Fn(&[f64], &mut [f64]),
+    null: &Translations,
+) -> CgOutcome {
+    let len = x.len();
+    let mut w = vec![0.0; len];
+    precond(r, &mut w);
+    null.project(&mut w, m);
+    let mut p = w.clone();
+    let mut rz = dots(r, &w, m);
+    let mut active: Vec<bool> = (0..m)
+        .map(|b| bnorm[b] > 0.0 && dots_col(r, m, b) > (tol * bnorm[b]).powi(2))
+        .collect();
+    let mut iterations = vec![0; m];
+    for _ in 0..max_iter {
+        if !active.iter().any(|a| *a) {
             break;
         }
-        let alpha = rz / pap;
-        for i in 0..n {
-            x[i] += alpha * p[i];
-            r[i] -= alpha * ap[i];
+        apply(&p, &mut w);
+        let pap = dots(&p, &w, m);
+        let alpha: Vec<f64> = (0..m)
+            .map(|b| {
+                if active[b] && pap[b] > 0.0 {
+                    rz[b] / pap[b]
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        for b in 0..m {
+            if active[b] && pap[b] <= 0.0 {
+                active[b] = false;
+            }
         }
-        it += 1;
-        if dot(&r, &r).sqrt() <= tol * bn {
-            break;
+        axpy_pair(x, r, &p, &w, &alpha, m);
+        let rr = dots(r, r, m);
+        for b in 0..m {
+            if active[b] {
+                iterations[b] += 1;
+                if rr[b].sqrt() <= tol * bnorm[b] {
+                    active[b] = false;
+                }
+            }
         }
-        z = precond(&r);
-        let rz2 = dot(&r, &z);
-        let beta = rz2 / rz;
+        precond(r, &mut w);
+        null.project(&mut w, m);
+        let rz2 = dots(r, &w, m);
+        let beta: Vec<f64> = (0..m)
+            .map(|b| if active[b] { rz2[b] / rz[b] } else { 0.0 })
+            .collect();
         rz = rz2;
-        for i in 0..n {
-            p[i] = z[i] + beta * p[i];
-        }
+        p.par_chunks_mut(m)
+            .zip(w.par_chunks(m))
+            .with_min_len(1024)
+            .for_each(|(pr, zr)| {
+                for b in 0..m {
+                    if active[b] {
+                        pr[b] = zr[b] + beta[b] * pr[b];
+                    }
+                }
+            });
     }
-    (x, it)
+    CgOutcome { iterations }
 }
 
-/// Block Jacobi: the diagonal block of each particle, inverted (pseudo-inverse by eigen).
-fn block_jacobi(k: &SparseColMat<usize, f64>, map: &[usize], per: usize) -> Blocks {
-    let mut blocks: Blocks = Vec::new();
-    let nparticles = map.len() / per.max(1);
-    let dense_k = |i: usize, j: usize| -> f64 {
-        // Column j of a CSC matrix: find row i.
-        let col = k.as_ref();
-        let rows = col.row_idx_of_col_raw(j);
-        let vals = col.val_of_col(j);
-        rows.iter().position(|r| *r == i).map_or(0.0, |p| vals[p])
-    };
-    for p in 0..nparticles {
-        let idx: Vec<usize> = (0..per)
-            .map(|q| map[p * per + q])
-            .filter(|g| *g != usize::MAX)
-            .collect();
-        if idx.is_empty() {
-            continue;
-        }
-        let blk = Mat::from_fn(idx.len(), idx.len(), |a, c| dense_k(idx[a], idx[c]));
-        let inv = match blk.self_adjoint_eigen(faer::Side::Lower) {
-            Ok(e) => {
-                let s = e.S();
-                let u = e.U();
-                let top = (0..idx.len()).map(|i| s[i].abs()).fold(0.0, f64::max);
-                Mat::from_fn(idx.len(), idx.len(), |a, c| {
-                    (0..idx.len())
-                        .filter(|&t| s[t] > 1e-12 * top)
-                        .map(|t| u[(a, t)] * u[(c, t)] / s[t])
-                        .sum()
-                })
+/// `Σ_g v[g][b]²` for one column (start-up only).
+fn dots_col(v: &[f64], m: usize, b: usize) -> f64 {
+    dots(v, v, m)[b]
+}
+
+/// `x += α p`, `r -= α w`, column by column.
+fn axpy_pair(x: &mut [f64], r: &mut [f64], p: &[f64], w: &[f64], alpha: &[f64], m: usize) {
+    x.par_chunks_mut(m)
+        .zip(r.par_chunks_mut(m))
+        .zip(p.par_chunks(m).zip(w.par_chunks(m)))
+        .with_min_len(1024)
+        .for_each(|((xr, rr), (pr, wr))| {
+            for b in 0..m {
+                xr[b] += alpha[b] * pr[b];
+                rr[b] -= alpha[b] * wr[b];
             }
-            Err(_) => Mat::identity(idx.len(), idx.len()),
-        };
-        blocks.push((idx, inv));
-    }
-    blocks
+        });
 }

@@ -12,15 +12,22 @@
 //! Rows that carry no stiffness at all (rattlers; spins when `ks = 0`) are removed before any
 //! solve and reported.
 //!
-//! The work is split by stage: `element` builds each contact's stiffness block, `assembly`
-//! gathers them into the global system, `direct` and `iterative` solve it, and
-//! `conditioning` estimates the condition number the direct solver reports.
+//! The work is split by stage: `element` builds each contact's stiffness block. The direct
+//! solver gathers them into a sparse matrix (`assembly`) and factors it (`direct`;
+//! `conditioning` estimates the condition number it reports). The CG solver stores no matrix:
+//! `matrix_free` streams the elements (`stream`) for the right-hand sides and the block-Jacobi
+//! preconditioner (`block_jacobi`), applies the stiffness over the contact list (`operator`)
+//! and runs all strain columns in lockstep (`iterative`).
 
 mod assembly;
+mod block_jacobi;
 mod conditioning;
 mod direct;
 mod element;
 mod iterative;
+mod matrix_free;
+mod operator;
+mod stream;
 
 pub use conditioning::CONDITION_ITERATIONS;
 
@@ -40,7 +47,8 @@ pub enum Solver {
     /// still singular (floppy modes).
     Direct,
     /// Conjugate gradients with a block-Jacobi preconditioner (one block per particle), to a
-    /// relative residual `tol`.
+    /// relative residual `tol`, matrix-free (nothing of the size of the matrix is stored), all
+    /// strain columns in lockstep, and checked against the true residual at the end.
     Cg {
         /// Relative residual.
         tol: f64,
@@ -84,7 +92,8 @@ pub struct NetworkReport {
     pub dof_fixed: usize,
     /// Unknowns solved for.
     pub dof_solved: usize,
-    /// Nonzeros of the stiffness matrix (lower triangle and diagonal).
+    /// Nonzeros of the stiffness matrix (lower triangle and diagonal); 0 for the matrix-free CG
+    /// solver, which stores none.
     pub nonzeros: usize,
     /// The solver used.
     pub solver: String,
@@ -144,21 +153,18 @@ pub fn network(
     let rot = opts.rotations && tangential;
     let lay = Layout::new(net.dim, rot);
     let basis = element::basis_tensors(net.dim);
+    if let Solver::Cg { tol, max_iter } = opts.solver {
+        let elems = stream::Elements {
+            net,
+            radii,
+            lay,
+            basis: &basis,
+            prestress,
+        };
+        return matrix_free::solve_cg(&elems, boundary, tol, max_iter);
+    }
     let asm = assembly::assemble(net, radii, boundary, &lay, &basis, prestress)?;
-    let solved = match opts.solver {
-        Solver::Direct => direct::solve_direct(&asm, lay.m, prestress.is_some())?,
-        Solver::Cg { tol, max_iter } => {
-            let (x, iterations) =
-                iterative::cg(&asm.kff, &asm.rhs, &asm.map, lay.per, tol, max_iter);
-            Solved {
-                x,
-                iterations,
-                shift: 0.0,
-                solver: format!("cg (block Jacobi, tol {tol:e})"),
-                condition: None,
-            }
-        }
-    };
+    let solved = direct::solve_direct(&asm, lay.m, prestress.is_some())?;
     let residuals = true_residuals(&asm, &solved.x, lay.m);
     let (stiffness, voigt) = moduli(net, &asm, &solved.x, lay.m);
     let fluctuations = fluctuations(&asm, &solved.x, &lay, net.n_particles);
@@ -241,3 +247,6 @@ fn fluctuations(asm: &Assembly, x: &Mat<f64>, lay: &Layout, n: usize) -> Vec<Vec
     }
     fluctuations
 }
+
+#[cfg(test)]
+mod tests;

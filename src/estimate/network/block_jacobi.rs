@@ -1,0 +1,66 @@
+//! The block-Jacobi preconditioner of the matrix-free solve: each particle's diagonal block,
+//! restricted to its solved unknowns and pseudo-inverted by its eigen-decomposition (a
+//! particle with a floppy direction of its own has a singular block).
+
+use faer::Mat;
+use rayon::prelude::*;
+
+/// The inverted diagonal blocks, `per × per` each, zero on rows that are not solved.
+pub(super) struct BlockJacobi {
+    per: usize,
+    m: usize,
+    inv: Vec<f64>,
+}
+
+impl BlockJacobi {
+    /// Inverts `blocks` (as [`super::stream::Setup::blocks`]) on the rows where `free` holds.
+    pub fn new(blocks: &[f64], free: &[bool], per: usize, m: usize) -> Self {
+        let mut inv = vec![0.0; blocks.len()];
+        inv.par_chunks_mut(per * per)
+            .zip(blocks.par_chunks(per * per))
+            .enumerate()
+            .for_each(|(p, (out, blk))| {
+                let idx: Vec<usize> = (0..per).filter(|&q| free[p * per + q]).collect();
+                if idx.is_empty() {
+                    return;
+                }
+                let k = idx.len();
+                let a = Mat::from_fn(k, k, |i, j| blk[idx[i] * per + idx[j]]);
+                let pinv = match a.self_adjoint_eigen(faer::Side::Lower) {
+                    Ok(e) => {
+                        let (s, u) = (e.S(), e.U());
+                        let top = (0..k).map(|i| s[i].abs()).fold(0.0, f64::max);
+                        Mat::from_fn(k, k, |i, j| {
+                            (0..k)
+                                .filter(|&t| s[t] > 1e-12 * top)
+                                .map(|t| u[(i, t)] * u[(j, t)] / s[t])
+                                .sum()
+                        })
+                    }
+                    Err(_) => Mat::identity(k, k),
+                };
+                for (i, &qi) in idx.iter().enumerate() {
+                    for (j, &qj) in idx.iter().enumerate() {
+                        out[qi * per + qj] = pinv[(i, j)];
+                    }
+                }
+            });
+        BlockJacobi { per, m, inv }
+    }
+
+    /// `z = M⁻¹ r`, every column.
+    pub fn apply(&self, r: &[f64], z: &mut [f64]) {
+        let (per, m) = (self.per, self.m);
+        z.par_chunks_mut(per * m)
+            .zip(r.par_chunks(per * m))
+            .zip(self.inv.par_chunks(per * per))
+            .with_min_len(256)
+            .for_each(|((zp, rp), inv)| {
+                for q in 0..per {
+                    for b in 0..m {
+                        zp[q * m + b] = (0..per).map(|s| inv[q * per + s] * rp[s * m + b]).sum();
+                    }
+                }
+            });
+    }
+}

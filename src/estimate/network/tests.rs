@@ -1,0 +1,185 @@
+//! Checks of the matrix-free solver against the assembled matrix and across thread counts.
+
+use super::super::Network;
+use super::assembly::assemble;
+use super::element::{Layout, basis_tensors};
+use super::operator::ContactOperator;
+use super::{NetworkOptions, Solver, network};
+use crate::cell::Dim;
+use crate::contact::Contact;
+
+/// A deterministic pseudo-random stream in [0, 1).
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// A random network: `n` particles, each touching particles 1, 7 and 49 further on
+/// (cyclically: a well-connected graph, not a chain) along random directions, with random radii and spring constants. Not a packing, but its stiffness has the
+/// structure of one (and a translation null space, as a periodic cell has).
+struct Random {
+    dim: Dim,
+    contacts: Vec<Contact>,
+    radii: Vec<f64>,
+    kn: Vec<f64>,
+    ks: Vec<f64>,
+    forces: Vec<f64>,
+    local: Vec<f64>,
+}
+
+impl Random {
+    fn new(dim: Dim, n: usize, seed: u64) -> Random {
+        let mut g = Lcg(seed);
+        let radii: Vec<f64> = (0..n).map(|_| 0.5 + 0.5 * g.next()).collect();
+        let mut contacts = Vec::new();
+        for a in 0..n {
+            for step in [1, 7, 49] {
+                let b = (a + step) % n;
+                let mut dir = [g.next() - 0.5, g.next() - 0.5, g.next() - 0.5];
+                if dim == Dim::Two {
+                    dir[2] = 0.0;
+                }
+                let s = dir.iter().map(|v| v * v).sum::<f64>().sqrt();
+                let len = 0.99 * (radii[a] + radii[b]);
+                contacts.push(Contact {
+                    a,
+                    b,
+                    l: [len * dir[0] / s, len * dir[1] / s, len * dir[2] / s],
+                    overlap: 0.01 * (radii[a] + radii[b]),
+                    image: [0; 3],
+                });
+            }
+        }
+        let nc = contacts.len();
+        Random {
+            dim,
+            kn: (0..nc).map(|_| 1.0 + g.next()).collect(),
+            ks: (0..nc).map(|_| 0.2 + 0.5 * g.next()).collect(),
+            forces: (0..nc).map(|_| 0.01 * g.next()).collect(),
+            local: vec![1.0; n],
+            contacts,
+            radii,
+        }
+    }
+
+    fn net(&self) -> Network<'_> {
+        Network {
+            dim: self.dim,
+            volume: self.radii.len() as f64 * 4.0,
+            n_particles: self.radii.len(),
+            contacts: &self.contacts,
+            kn: &self.kn,
+            ks: &self.ks,
+            local_volume: &self.local,
+        }
+    }
+}
+
+/// The matrix-free product equals the product with the matrix assembled from the elements, in
+/// 2D and 3D, with and without rotations and prestress.
+#[test]
+fn the_operator_is_the_assembled_matrix() {
+    for (dim, rot, pre) in [
+        (Dim::Three, true, false),
+        (Dim::Three, true, true),
+        (Dim::Three, false, true),
+        (Dim::Two, true, true),
+        (Dim::Two, false, false),
+    ] {
+        let rnd = Random::new(dim, 60, 7);
+        let net = rnd.net();
+        let lay = Layout::new(dim, rot);
+        let basis = basis_tensors(dim);
+        let prestress = pre.then_some(rnd.forces.as_slice());
+        let boundary = vec![false; 60];
+        let asm = assemble(&net, &rnd.radii, &boundary, &lay, &basis, prestress).expect("assemble");
+        let op = ContactOperator::new(&net, &rnd.radii, &lay, prestress).expect("operator");
+        let m = lay.m;
+        let free: Vec<bool> = asm.map.iter().map(|g| *g != usize::MAX).collect();
+        let mut g = Lcg(3);
+        let x: Vec<f64> = (0..free.len() * m)
+            .map(|i| if free[i / m] { g.next() - 0.5 } else { 0.0 })
+            .collect();
+        let mut y = vec![0.0; x.len()];
+        op.apply(&x, &mut y, &free);
+        let xm = faer::Mat::from_fn(asm.nfree, m, |i, b| {
+            let gi = asm.map.iter().position(|v| *v == i).expect("row");
+            x[gi * m + b]
+        });
+        let kx = asm.kff.as_ref() * &xm;
+        let scale = kx.norm_max();
+        for (gi, &fi) in asm.map.iter().enumerate() {
+            for b in 0..m {
+                let want = if fi == usize::MAX { 0.0 } else { kx[(fi, b)] };
+                let got = y[gi * m + b];
+                assert!(
+                    (got - want).abs() <= 1e-13 * scale,
+                    "{dim:?} rot {rot} prestress {pre}: row {gi} column {b}: {got} vs {want}"
+                );
+            }
+        }
+    }
+}
+
+/// One and two threads give the same bits, and CG meets the direct solve.
+#[test]
+fn cg_has_the_same_bits_on_one_and_two_threads_and_meets_the_direct_solve() {
+    let rnd = Random::new(Dim::Three, 1000, 11);
+    let net = rnd.net();
+    let boundary = vec![false; 1000];
+    let run = |threads: usize, solver: Solver| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("pool");
+        pool.install(|| {
+            let opts = NetworkOptions {
+                rotations: true,
+                solver,
+            };
+            network(&net, &rnd.radii, &boundary, &opts, None).expect("solve")
+        })
+    };
+    let cg = Solver::Cg {
+        tol: 1e-10,
+        max_iter: 100_000,
+    };
+    let (one, two) = (run(1, cg), run(2, cg));
+    assert_eq!(one.report.iterations, two.report.iterations);
+    for a in 0..6 {
+        for b in 0..6 {
+            let (x, y) = (one.stiffness.vd[(a, b)], two.stiffness.vd[(a, b)]);
+            assert_eq!(x.to_bits(), y.to_bits(), "C[{a}][{b}]: {x} vs {y}");
+        }
+    }
+    assert!(one.fluctuations == two.fluctuations);
+    assert!(
+        one.report.residuals.iter().all(|r| *r <= 1e-10),
+        "{:?}",
+        one.report
+    );
+    let direct = run(2, Solver::Direct);
+    let scale = direct.stiffness.vd.norm_max();
+    for a in 0..6 {
+        for b in 0..6 {
+            let (x, y) = (one.stiffness.vd[(a, b)], direct.stiffness.vd[(a, b)]);
+            assert!((x - y).abs() <= 1e-8 * scale, "C[{a}][{b}]: {x} vs {y}");
+        }
+    }
+    let worst = (0..6)
+        .flat_map(|b| (0..1000).map(move |p| (b, p)))
+        .map(|(b, p)| {
+            (0..3)
+                .map(|i| (one.fluctuations[b][p][i] - direct.fluctuations[b][p][i]).abs())
+                .fold(0.0, f64::max)
+        })
+        .fold(0.0, f64::max);
+    assert!(worst <= 1e-6, "fluctuations differ by {worst}");
+}
