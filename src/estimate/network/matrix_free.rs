@@ -62,19 +62,7 @@ pub(super) fn solve_cg(
         if let Some(pg) = dofs.gauge {
             shift_gauge(&mut x, pg, &null, &lay);
         }
-        // The true residual, into r: K x - b.
-        apply(&x, &mut r);
-        let corr = elems.subtract_rhs(&mut r, &x, &free);
-        let rn = dots(&r, &r, m);
-        let residuals: Vec<f64> = (0..m)
-            .map(|b| {
-                if bnorm[b] > 0.0 {
-                    rn[b].sqrt() / bnorm[b]
-                } else {
-                    0.0
-                }
-            })
-            .collect();
+        let (corr, residuals) = true_residual(elems, &apply, &x, &mut r, &free, &bnorm);
         if restarts == RESTARTS || residuals.iter().all(|e| *e <= tol) || left == 0 {
             break (corr, residuals);
         }
@@ -90,7 +78,71 @@ pub(super) fn solve_cg(
         net.dim,
         Mat::from_fn(m, m, |a, b| setup.kee[(a, b)] / net.volume),
     );
-    let fluctuations = (0..m)
+    Ok(NetworkResponse {
+        stiffness: SymTensor4::new(net.dim, c),
+        voigt,
+        fluctuations: fluctuations(&x, &lay, n),
+        report: NetworkReport {
+            dof_per_particle: per,
+            rotations: lay.r > 0,
+            tangential: net.ks.iter().any(|k| *k > 0.0),
+            dof_total: n * per,
+            dof_empty: dofs.dof_empty,
+            dof_fixed: dofs.dof_fixed,
+            dof_solved: dofs.nfree,
+            nonzeros: 0,
+            solver: solver_name(m, tol, restarts),
+            shift: 0.0,
+            iterations,
+            residuals,
+            condition: None,
+            boundary_particles: dofs.boundary_particles,
+            prestress: elems.prestress.is_some(),
+        },
+    })
+}
+
+/// The true relative residual `‖K x - b‖ / ‖b‖` of each column (with `K x - b` left in `r`),
+/// and `K_feᵀ x`.
+fn true_residual(
+    elems: &Elements,
+    apply: &dyn Fn(&[f64], &mut [f64]),
+    x: &[f64],
+    r: &mut [f64],
+    free: &[bool],
+    bnorm: &[f64],
+) -> (Vec<f64>, Vec<f64>) {
+    let m = bnorm.len();
+    apply(x, r);
+    let corr = elems.subtract_rhs(r, x, free);
+    let rn = dots(r, r, m);
+    let residuals = (0..m)
+        .map(|b| {
+            if bnorm[b] > 0.0 {
+                rn[b].sqrt() / bnorm[b]
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    (corr, residuals)
+}
+
+fn solver_name(m: usize, tol: f64, restarts: usize) -> String {
+    format!(
+        "cg (matrix-free, block Jacobi, {m} strain columns in lockstep, tol {tol:e}{})",
+        if restarts > 0 {
+            format!(", {restarts} restarts from the true residual")
+        } else {
+            String::new()
+        }
+    )
+}
+
+/// The fluctuating translations per basis strain: `-x`.
+fn fluctuations(x: &[f64], lay: &Layout, n: usize) -> Vec<Vec<[f64; 3]>> {
+    let (per, m) = (lay.per, lay.m);
+    (0..m)
         .map(|b| {
             (0..n)
                 .map(|p| {
@@ -102,36 +154,7 @@ pub(super) fn solve_cg(
                 })
                 .collect()
         })
-        .collect();
-    Ok(NetworkResponse {
-        stiffness: SymTensor4::new(net.dim, c),
-        voigt,
-        fluctuations,
-        report: NetworkReport {
-            dof_per_particle: per,
-            rotations: lay.r > 0,
-            tangential: net.ks.iter().any(|k| *k > 0.0),
-            dof_total: n * per,
-            dof_empty: dofs.dof_empty,
-            dof_fixed: dofs.dof_fixed,
-            dof_solved: dofs.nfree,
-            nonzeros: 0,
-            solver: format!(
-                "cg (matrix-free, block Jacobi, {m} strain columns in lockstep, tol {tol:e}{})",
-                if restarts > 0 {
-                    format!(", {restarts} restarts from the true residual")
-                } else {
-                    String::new()
-                }
-            ),
-            shift: 0.0,
-            iterations,
-            residuals,
-            condition: None,
-            boundary_particles: dofs.boundary_particles,
-            prestress: elems.prestress.is_some(),
-        },
-    })
+        .collect()
 }
 
 /// The rows solved for: those the direct solver keeps, plus the gauge particle's translations
