@@ -119,6 +119,19 @@ pub enum ParseErrorKind {
         /// What the TOML reader said.
         message: String,
     },
+    /// A binary dump whose endian word is not 1: written on a machine of the other byte order
+    /// (or not a LAMMPS binary dump).
+    WrongEndian {
+        /// The endian word as read.
+        found: i32,
+    },
+    /// A per-rank file set (`%`) with a rank's file missing.
+    MissingRank {
+        /// The file that should hold the rank.
+        missing: PathBuf,
+        /// The number of rank files found.
+        found: usize,
+    },
     /// Anything else, with a sentence saying what.
     Other(String),
 }
@@ -183,6 +196,17 @@ impl fmt::Display for ParseErrorKind {
             ),
             UnknownId { id } => write!(f, "particle id {id} is not in the packing"),
             Scene { message } => write!(f, "scene: {message}"),
+            WrongEndian { found } => write!(
+                f,
+                "the endian word of this binary dump is {found:#010x}, not 1: it was written on \
+                 a machine of the other byte order; convert it there with LAMMPS's binary2txt"
+            ),
+            MissingRank { missing, found } => write!(
+                f,
+                "per-rank file set: {} is missing ({found} rank files found; LAMMPS writes one \
+                 per rank, numbered from 0)",
+                missing.display()
+            ),
             Other(s) => f.write_str(s),
         }
     }

@@ -26,7 +26,9 @@ struct Cli {
 /// How to pick and read a frame; shared by every command that reads a dump.
 #[derive(clap::Args)]
 struct Input {
-    /// A LAMMPS or LIGGGHTS text dump (`dump atom` / `dump custom`), plain or .gz.
+    /// A LAMMPS or LIGGGHTS dump: text (plain, .gz, .zst), LAMMPS binary (.bin), LIGGGHTS
+    /// VTK (.vtk, .vtu, .vtp), or a file set: `run.%.dump` (one file per MPI rank) or
+    /// `run.*.dump` (one file per frame; quote it from the shell).
     file: PathBuf,
     /// Which frame: first, last, or a 0-based index.
     #[arg(long, default_value = "last")]
@@ -37,12 +39,23 @@ struct Input {
     /// Radius for dumps that carry none (`dump atom`).
     #[arg(long)]
     radius: Option<f64>,
+    /// Column names of a binary dump from before LAMMPS 2021 (e.g. id,type,x,y,z,radius).
+    #[arg(long)]
+    columns: Option<String>,
+    /// The box of a VTK dump, "xlo xhi ylo yhi zlo zhi [xy xz yz] [pp pp pp]" (else its
+    /// `_boundingBox` file, taken as periodic).
+    #[arg(long = "box", value_name = "BOUNDS")]
+    box_bounds: Option<String>,
 }
 
 impl Input {
     fn read(&self) -> Result<(usize, granmod::Packing), Error> {
         let sel: FrameSelection = self.frame.parse()?;
-        DumpReader::open(&self.file)?.read_one(sel, &self.options()?)
+        let src = granmod::io::SourceOptions::from_flags(
+            self.columns.as_deref(),
+            self.box_bounds.as_deref(),
+        )?;
+        DumpReader::open_with(&self.file, &src)?.read_one(sel, &self.options()?)
     }
 
     fn options(&self) -> Result<ReadOptions, Error> {
@@ -85,6 +98,8 @@ impl Network {
             contacts: self.contacts_from.clone(),
             contact_columns: self.contact_columns.clone(),
             contact_tol: self.contact_tol,
+            columns: input.columns.clone(),
+            box_bounds: input.box_bounds.clone(),
         })
     }
 

@@ -10,7 +10,6 @@ use granmod::contact::{DetectOptions, detect};
 use granmod::fields::particle_fields;
 use granmod::io::{FrameSelection, ReadOptions, read_packing};
 use granmod::scene::Loading;
-use vtkio::model::{Attribute, DataSet, IOBuffer};
 
 fn kept(ratio: f64) -> AnalysisOptions {
     let mut o = common::linear_options(ratio, common::paper_estimates(true));
@@ -127,37 +126,38 @@ fn vtu_and_dump_read_back() {
         assert_eq!(col.values, f.values, "{}", f.name);
     }
 
-    // The VTU, read by vtkio: the points and every field, value for value.
+    // The VTU, read with a plain XML parser: the points and every field, value for value.
     let vtu = dir.path().join("particles.vtu");
     granmod::report::particles::write_vtu(&vtu, &p, &fields).unwrap();
-    let text = std::fs::read(&vtu).unwrap();
-    let back = vtkio::Vtk::parse_xml(std::io::BufReader::new(&text[..])).unwrap();
-    let DataSet::UnstructuredGrid { pieces, .. } = back.data else {
-        panic!("not an unstructured grid")
-    };
-    let piece = match &pieces[0] {
-        vtkio::model::Piece::Inline(p) => p.as_ref().clone(),
-        _ => panic!("piece not inline"),
-    };
-    let pts = match piece.points {
-        IOBuffer::F64(v) => v,
-        other => panic!("points {other:?}"),
+    let text = std::fs::read_to_string(&vtu).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let piece = doc.descendants().find(|n| n.has_tag_name("Piece")).unwrap();
+    assert_eq!(piece.attribute("NumberOfPoints"), Some(p.len().to_string().as_str()));
+    let array = |parent: &str, name: &str| -> Vec<f64> {
+        let node = doc
+            .descendants()
+            .filter(|n| n.has_tag_name(parent))
+            .flat_map(|n| n.children())
+            .find(|n| n.has_tag_name("DataArray") && n.attribute("Name") == Some(name))
+            .unwrap_or_else(|| panic!("{parent}/{name} missing"));
+        assert_eq!(node.attribute("format"), Some("ascii"));
+        node.text()
+            .unwrap_or("")
+            .split_ascii_whitespace()
+            .map(|t| t.parse::<f64>().unwrap())
+            .collect()
     };
     let flat: Vec<f64> = p.positions.iter().flat_map(|x| x.iter().copied()).collect();
-    assert_eq!(pts, flat);
+    assert_eq!(array("Points", "Points"), flat);
+    let ids: Vec<f64> = p.ids.iter().map(|&i| i as f64).collect();
+    assert_eq!(array("PointData", "id"), ids);
+    assert_eq!(array("PointData", "radius"), p.radii);
+    let n = p.len() as f64;
+    let conn = array("Cells", "connectivity");
+    assert_eq!(conn, (0..p.len()).map(|i| i as f64).collect::<Vec<_>>());
+    assert_eq!(array("Cells", "offsets").last().copied(), Some(n));
+    assert!(array("Cells", "types").iter().all(|&t| t == 1.0), "vertex cells");
     for f in &fields {
-        let arr = piece
-            .data
-            .point
-            .iter()
-            .find_map(|at| match at {
-                Attribute::DataArray(d) if d.name == f.name => Some(d.data.clone()),
-                _ => None,
-            })
-            .unwrap_or_else(|| panic!("{} missing", f.name));
-        let IOBuffer::F64(v) = arr else {
-            panic!("{} not f64", f.name)
-        };
-        assert_eq!(v, f.values, "{}", f.name);
+        assert_eq!(array("PointData", &f.name), f.values, "{}", f.name);
     }
 }

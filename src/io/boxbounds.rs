@@ -163,9 +163,31 @@ impl BoxBounds {
         Ok(b)
     }
 
+    /// For a general triclinic box (`abc origin`), the rotation that takes it into LAMMPS's
+    /// restricted form (see [`general_rotation`]); `None` for the other forms.
+    pub fn rotation(&self) -> Option<[[f64; 3]; 3]> {
+        match &self.shape {
+            BoxShape::General { edges, .. } => general_rotation(edges),
+            _ => None,
+        }
+    }
+
+    /// Turn a position given in a general triclinic box's own frame into the restricted
+    /// frame, `origin + R (x - origin)`, as LAMMPS's `general_to_restricted_coords` does.
+    pub fn to_restricted(&self, r: &[[f64; 3]; 3], x: [f64; 3]) -> [f64; 3] {
+        let o = match &self.shape {
+            BoxShape::General { origin, .. } => *origin,
+            _ => [0.0; 3],
+        };
+        let d = rotate(r, [x[0] - o[0], x[1] - o[1], x[2] - o[2]]);
+        [o[0] + d[0], o[1] + d[1], o[2] + d[2]]
+    }
+
     /// The real cell. For the restricted triclinic form this undoes LAMMPS's bounding box:
     /// `xlo = xlo_bound - min(0, xy, xz, xy+xz)`, `xhi = xhi_bound - max(0, xy, xz, xy+xz)`,
-    /// `ylo = ylo_bound - min(0, yz)`, `yhi = yhi_bound - max(0, yz)`.
+    /// `ylo = ylo_bound - min(0, yz)`, `yhi = yhi_bound - max(0, yz)`. A general triclinic
+    /// box is rotated into the restricted form (a along x, b in the xy plane, the origin kept);
+    /// its particles must be rotated with [`BoxBounds::to_restricted`].
     pub fn to_cell(&self, dim: Dim) -> std::result::Result<Cell, ParseErrorKind> {
         let (origin, edges) = match &self.shape {
             BoxShape::Orthogonal { lo, hi } => (
@@ -196,7 +218,12 @@ impl BoxBounds {
                     ],
                 )
             }
-            BoxShape::General { edges, origin } => (*origin, *edges),
+            BoxShape::General { edges, origin } => {
+                let r = general_rotation(edges).ok_or_else(|| ParseErrorKind::DegenerateBox {
+                    why: "the general triclinic edges a, b, c are not right-handed (a × b · c <= 0), which LAMMPS does not allow".into(),
+                })?;
+                (*origin, edges.map(|e| rotate(&r, e)))
+            }
         };
         let cell = Cell {
             origin,
@@ -215,5 +242,64 @@ impl BoxBounds {
             });
         }
         Ok(cell)
+    }
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn unit(a: [f64; 3]) -> Option<[f64; 3]> {
+    let n = dot(a, a).sqrt();
+    (n > 0.0 && n.is_finite()).then(|| a.map(|x| x / n))
+}
+
+/// `R v`, with `R` given by its rows.
+pub fn rotate(r: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
+    [dot(r[0], v), dot(r[1], v), dot(r[2], v)]
+}
+
+/// The rotation (rows) that takes general triclinic edges `a, b, c` into LAMMPS's restricted
+/// form: its rows are `â`, `(a × b)^ × â` and `(a × b)^`, so `R a = (|a|, 0, 0)` and `R b` lies
+/// in the xy plane with a positive y. `None` when the edges are degenerate or left-handed.
+pub fn general_rotation(edges: &[[f64; 3]; 3]) -> Option<[[f64; 3]; 3]> {
+    let [a, b, c] = *edges;
+    let x = unit(a)?;
+    let z = unit(cross(a, b))?;
+    let y = cross(z, x);
+    (dot(cross(a, b), c) > 0.0).then_some([x, y, z])
+}
+
+/// Rotate the vector columns of a general triclinic dump (`vx vy vz`, `fx fy fz`, `omegax
+/// omegay omegaz`, ...: any three fields named `Px Py Pz`) into the restricted frame, as LAMMPS
+/// rotates velocities, forces and the like with the box.
+pub fn rotate_vector_fields(r: &[[f64; 3]; 3], fields: &mut [crate::packing::Field]) {
+    let find = |fields: &[crate::packing::Field], name: &str| fields.iter().position(|f| f.name == name);
+    let stems: Vec<String> = fields
+        .iter()
+        .filter_map(|f| f.name.strip_suffix('x').map(str::to_string))
+        .collect();
+    for stem in stems {
+        let (Some(ix), Some(iy), Some(iz)) = (
+            find(fields, &format!("{stem}x")),
+            find(fields, &format!("{stem}y")),
+            find(fields, &format!("{stem}z")),
+        ) else {
+            continue;
+        };
+        for i in 0..fields[ix].values.len() {
+            let v = rotate(r, [fields[ix].values[i], fields[iy].values[i], fields[iz].values[i]]);
+            fields[ix].values[i] = v[0];
+            fields[iy].values[i] = v[1];
+            fields[iz].values[i] = v[2];
+        }
     }
 }

@@ -4,6 +4,7 @@
 
 use super::frame::{self, RawFrame, Section};
 use super::lines::LineReader;
+use super::source::{self, FrameSource, SourceOptions};
 use crate::cell::{CellGeometry, Dim};
 use crate::error::{Error, ParseErrorKind, Result};
 use crate::packing::{Field, Packing};
@@ -241,6 +242,8 @@ pub fn to_packing(raw: &RawFrame, opts: &ReadOptions, file: &Path) -> Result<Pac
         }
     };
     let periodic = geom.periodic();
+    // A general triclinic box (`abc origin`) is read in LAMMPS's restricted frame.
+    let rotation = bounds.rotation();
     for i in 0..n {
         let line = h.data_line + i;
         let id = match id_col {
@@ -293,6 +296,8 @@ pub fn to_packing(raw: &RawFrame, opts: &ReadOptions, file: &Path) -> Result<Pac
         ];
         if scaled {
             x = geom.to_cartesian(x);
+        } else if let Some(r) = &rotation {
+            x = bounds.to_restricted(r, x);
         }
         // Non-periodic axes: the particle must be inside the box (with room for %g rounding).
         let s = geom.to_fractional(x);
@@ -335,7 +340,7 @@ pub fn to_packing(raw: &RawFrame, opts: &ReadOptions, file: &Path) -> Result<Pac
             out.push(im);
         }
     }
-    let fields = h
+    let mut fields: Vec<Field> = h
         .columns
         .iter()
         .enumerate()
@@ -345,6 +350,9 @@ pub fn to_packing(raw: &RawFrame, opts: &ReadOptions, file: &Path) -> Result<Pac
             values: raw.column_values(k),
         })
         .collect();
+    if let Some(r) = &rotation {
+        super::boxbounds::rotate_vector_fields(r, &mut fields);
+    }
     let mut warnings = Vec::new();
     if let Some(d) = h.row_digits {
         if d <= 8 {
@@ -373,17 +381,46 @@ pub struct DumpReader {
     block: Vec<u8>,
     index: usize,
     previous_count: Option<usize>,
+    /// The reader of a format other than text (binary, VTK, a file set), where it is one.
+    alt: Option<Box<dyn FrameSource>>,
 }
 
 impl DumpReader {
-    /// Open a dump (plain or gzip).
+    /// Open a dump in any format granmod reads: text (plain, gzip, zstd), LAMMPS binary,
+    /// LIGGGHTS VTK, or a `%` / `*` file set (see [`source::detect`]).
     pub fn open(path: &Path) -> Result<DumpReader> {
+        DumpReader::open_with(path, &SourceOptions::default())
+    }
+
+    /// [`DumpReader::open`] with what some formats need beyond the file (the columns of an
+    /// old binary dump, the box of a VTK file).
+    pub fn open_with(path: &Path, opts: &SourceOptions) -> Result<DumpReader> {
+        let format = source::detect(path)?;
+        if let Some(alt) = source::open(path, format, opts)? {
+            return Ok(DumpReader {
+                lines: LineReader::new(Box::new(std::io::empty()), path),
+                block: Vec::new(),
+                index: 0,
+                previous_count: None,
+                alt: Some(alt),
+            });
+        }
         Ok(DumpReader {
             lines: LineReader::open(path)?,
             block: Vec::new(),
             index: 0,
             previous_count: None,
+            alt: None,
         })
+    }
+
+    /// Convert a frame of this reader, with the warnings its format carries.
+    fn packing_of(&self, raw: &RawFrame, opts: &ReadOptions) -> Result<Packing> {
+        let mut p = to_packing(raw, opts, self.path())?;
+        if let Some(alt) = &self.alt {
+            p.warnings.extend(alt.warnings());
+        }
+        Ok(p)
     }
 
     /// Read a dump (plain or gzip) from any source, such as bytes in memory; `name` stands
@@ -397,12 +434,16 @@ impl DumpReader {
             block: Vec::new(),
             index: 0,
             previous_count: None,
+            alt: None,
         })
     }
 
     /// The file being read.
     pub fn path(&self) -> &Path {
-        self.lines.path()
+        match &self.alt {
+            Some(a) => a.path(),
+            None => self.lines.path(),
+        }
     }
 
     /// The 0-based index the next frame will have.
@@ -412,6 +453,11 @@ impl DumpReader {
 
     /// Read and parse the next frame, or `None` at the end.
     pub fn next_raw(&mut self) -> Result<Option<RawFrame>> {
+        if let Some(alt) = self.alt.as_mut() {
+            let f = alt.next_raw()?;
+            self.index += usize::from(f.is_some());
+            return Ok(f);
+        }
         let f = frame::read_frame(&mut self.lines, self.previous_count, &mut self.block)?;
         if let Some(f) = &f {
             self.previous_count = Some(f.header.count);
@@ -422,6 +468,11 @@ impl DumpReader {
 
     /// Skip the next frame without parsing its numbers; `false` at the end.
     pub fn skip(&mut self) -> Result<bool> {
+        if let Some(alt) = self.alt.as_mut() {
+            let more = alt.skip()?;
+            self.index += usize::from(more);
+            return Ok(more);
+        }
         let Some(h) = frame::read_header(&mut self.lines, self.previous_count)? else {
             return Ok(false);
         };
@@ -442,6 +493,20 @@ impl DumpReader {
 
     /// Read the frame that `sel` names (the first one it names for `All` and `Every`).
     pub fn read_one(mut self, sel: FrameSelection, opts: &ReadOptions) -> Result<(usize, Packing)> {
+        if sel == FrameSelection::Last
+            && let Some(alt) = self.alt.as_mut()
+        {
+            let Some((k, raw)) = alt.read_last()? else {
+                return Err(self.lines.error_at(
+                    0,
+                    ParseErrorKind::NoSuchFrame {
+                        requested: "last".into(),
+                        available: 0,
+                    },
+                ));
+            };
+            return Ok((k, self.packing_of(&raw, opts)?));
+        }
         if sel == FrameSelection::Last {
             // Keep only the newest frame's raw text; parse it once at the end.
             let mut last: Option<(frame::FrameHeader, Vec<u8>)> = None;
@@ -473,14 +538,14 @@ impl DumpReader {
             let raw = RawFrame { header: h, data };
             return Ok((self.index - 1, to_packing(&raw, opts, self.lines.path())?));
         }
-        let path = self.lines.path().to_path_buf();
+        let path = self.path().to_path_buf();
         loop {
             let index = self.index;
             if sel.wants(index) {
                 let raw = self.next_raw()?;
                 self.block = Vec::new(); // the parsed frame's text
                 return match raw {
-                    Some(raw) => Ok((index, to_packing(&raw, opts, &path)?)),
+                    Some(raw) => Ok((index, self.packing_of(&raw, opts)?)),
                     None => break,
                 };
             }
@@ -523,9 +588,7 @@ impl Iterator for Packings {
             let index = reader.index;
             if sel.wants(index) {
                 break match reader.next_raw() {
-                    Ok(Some(raw)) => {
-                        Some(to_packing(&raw, &self.opts, reader.path()).map(|p| (index, p)))
-                    }
+                    Ok(Some(raw)) => Some(reader.packing_of(&raw, &self.opts).map(|p| (index, p))),
                     Ok(None) => None,
                     Err(e) => Some(Err(e)),
                 };
@@ -546,4 +609,23 @@ impl Iterator for Packings {
 /// Read one frame of a dump file into a packing.
 pub fn read_packing(path: &Path, sel: FrameSelection, opts: &ReadOptions) -> Result<Packing> {
     DumpReader::open(path)?.read_one(sel, opts).map(|(_, p)| p)
+}
+
+/// A text dump is itself a frame source, so that file sets can hold text members.
+impl FrameSource for DumpReader {
+    fn path(&self) -> &Path {
+        DumpReader::path(self)
+    }
+
+    fn next_raw(&mut self) -> Result<Option<RawFrame>> {
+        DumpReader::next_raw(self)
+    }
+
+    fn skip(&mut self) -> Result<bool> {
+        DumpReader::skip(self)
+    }
+
+    fn warnings(&self) -> Vec<String> {
+        self.alt.as_ref().map_or_else(Vec::new, |a| a.warnings())
+    }
 }

@@ -1,5 +1,6 @@
-//! Reading text inputs line by line, with the line numbers that error messages need, from plain
-//! or gzip-compressed files (detected by their magic bytes, concatenated members included).
+//! Reading text inputs line by line, with the line numbers that error messages need, from plain,
+//! gzip- or zstd-compressed files (detected by their magic bytes, concatenated members and
+//! frames included).
 
 use crate::error::{Error, ParseErrorKind, Result};
 use flate2::read::MultiGzDecoder;
@@ -16,8 +17,11 @@ pub fn open_maybe_gz(path: &Path) -> Result<Box<dyn BufRead + Send>> {
     maybe_gz(BufReader::with_capacity(1 << 20, file), path)
 }
 
-/// Wrap an already open source, decompressing it transparently if it starts with the gzip
-/// magic bytes; `path` names it in errors.
+/// The first bytes of every zstd frame (LAMMPS `dump custom/zstd`).
+const ZSTD_MAGIC: [u8; 4] = [0x28, 0xb5, 0x2f, 0xfd];
+
+/// Wrap an already open source, decompressing it transparently if it starts with the gzip or
+/// the zstd magic bytes; `path` names it in errors.
 pub fn maybe_gz(
     mut source: impl BufRead + Send + 'static,
     path: &Path,
@@ -31,6 +35,13 @@ pub fn maybe_gz(
             1 << 20,
             MultiGzDecoder::new(source),
         )))
+    } else if head.starts_with(&ZSTD_MAGIC) {
+        // The streaming decoder reads every frame of a file, as restarted runs append them.
+        let dec = zstd::stream::read::Decoder::with_buffer(source).map_err(|source| Error::Io {
+            file: path.to_path_buf(),
+            source,
+        })?;
+        Ok(Box::new(BufReader::with_capacity(1 << 20, dec)))
     } else {
         Ok(Box::new(source))
     }

@@ -1,5 +1,6 @@
 //! Contact lists from `dump local`: LAMMPS `compute property/local patom1 patom2` with
-//! `compute pair/local`, or LIGGGHTS `compute pair/gran/local`. Their columns are only named
+//! `compute pair/local`, or LIGGGHTS `compute pair/gran/local` (also as the VTK file of
+//! `dump local/gran/vtk`, whose arrays are named). Their columns are only named
 //! `c_ID[N]`, so a [`LocalMap`] says which column holds what; the entries are then mapped to
 //! particle indices of a [`Packing`].
 
@@ -229,6 +230,24 @@ pub fn read_contacts(
     index: Option<usize>,
     layout: &LocalLayout,
 ) -> Result<ContactList> {
+    use super::source::DumpFormat;
+    if matches!(
+        super::source::detect(path)?,
+        DumpFormat::LegacyVtk | DumpFormat::XmlVtk
+    ) {
+        // `dump local/gran/vtk`: one frame per file.
+        if index.is_some_and(|k| k > 0) {
+            return Err(Error::Parse {
+                file: path.to_path_buf(),
+                line: 0,
+                kind: ParseErrorKind::NoSuchFrame {
+                    requested: index.map_or("last".into(), |k| k.to_string()),
+                    available: 1,
+                },
+            });
+        }
+        return to_contacts(&super::vtk::contacts_frame(path)?, layout, path);
+    }
     read_contacts_from(LineReader::open(path)?, index, layout)
 }
 

@@ -1,64 +1,50 @@
 //! Per-particle fields written for visual inspection: a VTK XML unstructured grid of vertex
-//! cells for ParaView (through vtkio), and a LAMMPS dump with the fields as extra columns for
+//! cells for ParaView (granmod's own small writer, `io::vtu`), and a LAMMPS dump with the fields as extra columns for
 //! OVITO (which reads it like any other dump).
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::fields::Field;
+use crate::io::vtu::{ArrayValues, PointArray};
 use crate::packing::Packing;
 use std::path::Path;
-use vtkio::model::{
-    Attribute, Attributes, ByteOrder, CellType, Cells, DataSet, IOBuffer, UnstructuredGridPiece,
-    Version, VertexNumbers, Vtk,
-};
 
-/// The packing as a VTU: one vertex cell per particle at its centre, point data `id`, `type`,
-/// `radius` and each field.
-pub fn vtu(p: &Packing, fields: &[Field]) -> Vtk {
-    let n = p.len();
-    let points: Vec<f64> = p.positions.iter().flat_map(|x| x.iter().copied()).collect();
-    let mut point = vec![
-        Attribute::scalars("id", 1)
-            .with_data(IOBuffer::F64(p.ids.iter().map(|&i| i as f64).collect())),
-        Attribute::scalars("type", 1).with_data(IOBuffer::F64(
-            p.types.iter().map(|&t| f64::from(t)).collect(),
-        )),
-        Attribute::scalars("radius", 1).with_data(IOBuffer::F64(p.radii.clone())),
+/// The packing as VTU text: one vertex cell per particle at its centre, point data `id`,
+/// `type`, `radius` and each field.
+pub fn vtu(p: &Packing, fields: &[Field]) -> Result<String> {
+    let mut arrays = vec![
+        PointArray {
+            name: "id",
+            ncomp: 1,
+            values: ArrayValues::I64(&p.ids),
+        },
+        PointArray {
+            name: "type",
+            ncomp: 1,
+            values: ArrayValues::I32(&p.types),
+        },
+        PointArray {
+            name: "radius",
+            ncomp: 1,
+            values: ArrayValues::F64(&p.radii),
+        },
     ];
     for f in fields {
-        point
-            .push(Attribute::scalars(f.name.clone(), 1).with_data(IOBuffer::F64(f.values.clone())));
+        arrays.push(PointArray {
+            name: &f.name,
+            ncomp: 1,
+            values: ArrayValues::F64(&f.values),
+        });
     }
-    Vtk {
-        version: Version::new((1, 0)),
-        title: format!("granmod particles, timestep {}", p.timestep),
-        byte_order: ByteOrder::LittleEndian,
-        file_path: None,
-        data: DataSet::inline(UnstructuredGridPiece {
-            points: IOBuffer::F64(points),
-            cells: Cells {
-                cell_verts: VertexNumbers::XML {
-                    connectivity: (0..n as u64).collect(),
-                    offsets: (1..=n as u64).collect(),
-                },
-                types: vec![CellType::Vertex; n],
-            },
-            data: Attributes {
-                point,
-                cell: Vec::new(),
-            },
-        }),
-    }
+    crate::io::vtu::vtu_text(
+        &p.positions,
+        &arrays,
+        &format!("granmod particles, timestep {}", p.timestep),
+    )
 }
 
-/// Write [`vtu`] to a file.
+/// Write [`vtu`] to a file (through a temporary file renamed into place).
 pub fn write_vtu(path: &Path, p: &Packing, fields: &[Field]) -> Result<()> {
-    let file = std::fs::File::create(path).map_err(|source| Error::Io {
-        file: path.to_path_buf(),
-        source,
-    })?;
-    vtu(p, fields)
-        .write_xml(std::io::BufWriter::new(file))
-        .map_err(|e| Error::Invalid(format!("{}: writing VTU: {e}", path.display())))
+    crate::io::vtu::write_atomically(path, &vtu(p, fields)?)
 }
 
 /// Write the packing as a LAMMPS dump with the fields as extra columns (`.gz` to compress).

@@ -94,6 +94,12 @@ pub struct InputSpec {
     /// Pairs with `|l| <= r_a + r_b + contact_tol` are contacts (length units).
     #[serde(default)]
     pub contact_tol: f64,
+    /// Column names of a binary dump from before LAMMPS 2021, e.g. `id,type,x,y,z,radius`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub columns: Option<String>,
+    /// The box of a VTK dump, `xlo xhi ylo yhi zlo zhi [xy xz yz] [pp pp pp]`.
+    #[serde(default, rename = "box", skip_serializing_if = "Option::is_none")]
+    pub box_bounds: Option<String>,
 }
 
 fn default_frames() -> FrameSelection {

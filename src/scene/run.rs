@@ -82,7 +82,7 @@ impl Scene {
             f if f.is_series() => crate::io::FrameSelection::First,
             f => f,
         };
-        let (_, p) = DumpReader::open(&self.input.dump)?.read_one(first, &self.read_options()?)?;
+        let (_, p) = open_dump(&self.input)?.read_one(first, &self.read_options()?)?;
         Ok(shape_of(&p))
     }
 
@@ -90,6 +90,15 @@ impl Scene {
     pub fn plan(&self) -> Result<Plan> {
         Ok(Plan::new(self, &self.data_shape()?))
     }
+}
+
+/// Open the scene's dump with the options some formats need (`columns`, `box`).
+fn open_dump(input: &super::InputSpec) -> Result<DumpReader> {
+    let src = crate::io::SourceOptions::from_flags(
+        input.columns.as_deref(),
+        input.box_bounds.as_deref(),
+    )?;
+    DumpReader::open_with(&input.dump, &src)
 }
 
 fn shape_of(p: &Packing) -> DataShape {
@@ -114,7 +123,7 @@ pub struct RunOptions {
 pub fn run(scene: &Scene, ro: RunOptions) -> Result<RunResult> {
     let read = scene.read_options()?;
     let opts = scene.analysis_options()?;
-    let reader = DumpReader::open(&scene.input.dump)?;
+    let reader = open_dump(&scene.input)?;
     let sel = scene.input.frames;
     let keep_records = scene.output.json.is_some() || scene.output.format == super::Format::Json;
     let threads = rayon::current_num_threads().max(1);
