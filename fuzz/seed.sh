@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 root=..
-mkdir -p corpus/dump corpus/contacts corpus/scene
+mkdir -p corpus/dump corpus/contacts corpus/scene corpus/binary corpus/vtk corpus/zstd
 
 # slice FILE ROWS OUT: the first frame's header with its count set to ROWS, then ROWS rows.
 slice() {
@@ -44,5 +44,17 @@ for f in "$root"/tests/bad_inputs/* "$root"/tests/odd_inputs/* "$root"/tests/fuz
     esac
 done
 cp "$root"/examples/scenes/*.toml corpus/scene/
+# binary: the first frame of the engine's binary dump cut short, and the bad inputs; zstd: a
+# compressed slice; vtk: the first lines of LIGGGHTS's files after their header (the target
+# adds the header back), the first byte picking legacy (even) or XML (odd).
+head -c 4000 "$root"/fixtures/lmp_formats/packing.bin >corpus/binary/packing-head.bin
+cp "$root"/tests/bad_inputs/*.bin corpus/binary/
+zstd -q -c corpus/dump/lmp_hooke_history-packing.dump >corpus/zstd/slice.dump.zst 2>/dev/null || true
+for f in "$root"/fixtures/liggghts_vtk/*.vtk; do
+    { printf '0'; head -n 40 "$f" | tail -n +5; } >"corpus/vtk/$(basename "$f").legacy"
+done
+for f in "$root"/fixtures/liggghts_vtk/*.vt[ur]; do
+    { printf '1'; head -n 40 "$f" | tail -n +2; } >"corpus/vtk/$(basename "$f").xml"
+done
 echo "corpus/scene: $(ls corpus/scene | wc -l) files"
 echo "corpus/dump: $(ls corpus/dump | wc -l) files, corpus/contacts: $(ls corpus/contacts | wc -l) files"

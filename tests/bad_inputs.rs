@@ -291,3 +291,58 @@ fn truncated_gzip() {
         "{e}"
     );
 }
+
+/// The first error of opening `name` (with `%` a file set) and reading all its frames; it
+/// must name the file.
+fn any_error(name: &str) -> granmod::Error {
+    let p = path(name);
+    let e = match granmod::io::DumpReader::open(&p) {
+        Err(e) => e,
+        Ok(r) => r
+            .packings(FrameSelection::All, ReadOptions::default())
+            .find_map(|r| r.err())
+            .unwrap_or_else(|| panic!("{name}: read without an error")),
+    };
+    let stem = name.split(['%', '.']).next().unwrap();
+    assert!(e.to_string().contains(stem), "error does not name the file: {e}");
+    e
+}
+
+#[test]
+fn truncated_binary_frame() {
+    // The first 400 bytes of the binary fixture: the frame ends inside its first chunk.
+    let e = any_error("truncated_frame.bin");
+    assert!(matches!(e.parse_kind(), Some(K::Truncated { .. })), "{e}");
+    assert!(e.to_string().contains("at byte"), "{e}");
+}
+
+#[test]
+fn binary_with_the_wrong_endian_flag() {
+    // The endian word of the binary fixture byte-swapped, as a big-endian machine writes it.
+    let e = any_error("wrong_endian.bin");
+    assert!(
+        matches!(e.parse_kind(), Some(K::WrongEndian { found: 0x0100_0000 })),
+        "{e}"
+    );
+}
+
+#[test]
+fn per_rank_set_with_a_missing_rank() {
+    // missing_rank.0.dump and missing_rank.2.dump: rank 1 is missing.
+    let e = any_error("missing_rank.%.dump");
+    match e.parse_kind() {
+        Some(K::MissingRank { missing, found: 2 }) => {
+            assert!(missing.ends_with("missing_rank.1.dump"), "{e}")
+        }
+        _ => panic!("unexpected error kind: {e}"),
+    }
+}
+
+#[test]
+fn vtk_file_without_points() {
+    let e = any_error("no_points.vtk");
+    assert!(
+        matches!(e.parse_kind(), Some(K::MissingColumn { needed }) if needed.contains("POINTS")),
+        "{e}"
+    );
+}

@@ -289,9 +289,10 @@ fn liggghts_text() -> Packing {
 fn legacy_vtk_matches_the_text_dump_to_six_digits() {
     let (_, got) = one(&fx("liggghts_vtk/packing.vtk"), FrameSelection::Last);
     let want = liggghts_text();
-    // `%g`: 6 significant digits, so half a unit of the 6th digit of the largest coordinate.
+    // Two roundings: to a float32 (half an ulp), then to 6 significant digits (`%g`, half a
+    // unit of the 6th digit), both at the largest coordinate.
     let xmax = 12.21f64;
-    let eps = 0.5 * 10f64.powi(xmax.log10().floor() as i32 - 5);
+    let eps = xmax * f64::from(f32::EPSILON) / 2.0 + 0.5 * 10f64.powi(xmax.log10().floor() as i32 - 5);
     assert_close_vtk("packing.vtk", &got, &want, eps);
 }
 
@@ -490,8 +491,7 @@ fn the_cli_reads_every_format() {
                 "1e5",
                 "--ks-ratio",
                 "0.4",
-                "--format",
-                "csv",
+                "-q",
             ])
             .arg(&path)
             .output()
@@ -505,4 +505,55 @@ fn the_cli_reads_every_format() {
         let rows = stdout.lines().filter(|l| !l.trim().is_empty()).count();
         assert_eq!(rows, frames + 1, "analyze {f}: {stdout}");
     }
+}
+
+/// granmod's VTU read by the VTK library (what ParaView runs on) and its per-particle dump
+/// read by OVITO, every value compared with what was written (`tests/external/
+/// check_vtu_ovito.py`). Needs Python with `vtk` and `ovito`:
+///
+/// ```text
+/// python3 -m venv /tmp/venv-vtk && /tmp/venv-vtk/bin/pip install vtk ovito
+/// GRANMOD_PYTHON=/tmp/venv-vtk/bin/python cargo test --test formats -- --ignored external
+/// ```
+#[test]
+#[ignore = "needs Python with vtk and ovito: see the doc comment"]
+fn external_readers_read_every_value() {
+    let (_, p) = one(&fx("lmp_hooke_history/packing.dump.gz"), FrameSelection::Last);
+    let c = detect(&p, &DetectOptions::default()).unwrap();
+    let mut o = common::linear_options(2.0 / 7.0, common::paper_estimates(true));
+    o.keep_particle_data = true;
+    let a = analyze(&p, &c, &o).unwrap();
+    let strain = granmod::scene::Loading::Uniaxial.strain(2);
+    let fields = granmod::fields::particle_fields(&a, Some(strain)).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let (vtu, dump, json) = (
+        dir.path().join("particles.vtu"),
+        dir.path().join("particles.dump"),
+        dir.path().join("expected.json"),
+    );
+    granmod::report::particles::write_vtu(&vtu, &p, &fields).unwrap();
+    granmod::report::particles::write_dump(&dump, &p, &fields).unwrap();
+    let expected = serde_json::json!({
+        "ids": p.ids,
+        "types": p.types,
+        "positions": p.positions,
+        "radii": p.radii,
+        "fields": fields
+            .iter()
+            .map(|f| (f.name.clone(), serde_json::json!(f.values)))
+            .collect::<serde_json::Map<_, _>>(),
+    });
+    std::fs::write(&json, expected.to_string()).unwrap();
+    let python = std::env::var("GRANMOD_PYTHON").unwrap_or_else(|_| "python3".into());
+    let out = std::process::Command::new(python)
+        .arg(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/external/check_vtu_ovito.py"))
+        .args([&vtu, &dump, &json])
+        .output()
+        .unwrap();
+    let (so, se) = (
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr),
+    );
+    assert!(out.status.success(), "{so}\n{se}");
+    println!("{so}");
 }

@@ -222,7 +222,8 @@ impl BinaryReader {
         };
         let timestep = self.count(timestep, "TIMESTEP", i64::MAX as u64)? as u64;
         let natoms = self.i64("the number of atoms")?;
-        let natoms = self.count(natoms, "NUMBER OF ATOMS", self.len / 8)?;
+        // (A count larger than the file can hold is found, as truncation, at its chunks.)
+        let natoms = self.count(natoms, "NUMBER OF ATOMS", 1 << 40)?;
         let triclinic = self.i32("the triclinic flag")?;
         let bounds = self.read_box(triclinic != 0)?;
         let size_one = self.i32("the number of values per atom")?;
@@ -424,7 +425,8 @@ impl FrameSource for BinaryReader {
         let Some(h) = self.read_head()? else {
             return Ok(None);
         };
-        let mut data = Vec::with_capacity(h.natoms * h.size_one);
+        let room = (self.len.saturating_sub(self.pos) / 8) as usize;
+        let mut data = Vec::with_capacity((h.natoms * h.size_one).min(room));
         self.chunks(&h, Some(&mut data))?;
         self.frame(h, data).map(Some)
     }

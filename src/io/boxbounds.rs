@@ -222,7 +222,9 @@ impl BoxBounds {
                 let r = general_rotation(edges).ok_or_else(|| ParseErrorKind::DegenerateBox {
                     why: "the general triclinic edges a, b, c are not right-handed (a × b · c <= 0), which LAMMPS does not allow".into(),
                 })?;
-                (*origin, edges.map(|e| rotate(&r, e)))
+                // As LAMMPS: exact zeros above the diagonal, not rounding residues of R·a, R·b.
+                let [a, b, c] = edges.map(|e| rotate(&r, e));
+                (*origin, [[a[0], 0.0, 0.0], [b[0], b[1], 0.0], c])
             }
         };
         let cell = Cell {

@@ -423,12 +423,33 @@ impl DumpReader {
         Ok(p)
     }
 
-    /// Read a dump (plain or gzip) from any source, such as bytes in memory; `name` stands
-    /// for the file in error messages.
+    /// Read a dump from any source, such as bytes in memory; `name` stands for the file in
+    /// error messages. Text (plain, gzip, zstd), binary and VTK dumps are told apart as by
+    /// [`DumpReader::open`] (binary and VTK sources are read into memory whole).
     pub fn from_reader(
-        source: impl std::io::BufRead + Send + 'static,
+        mut source: impl std::io::BufRead + Send + 'static,
         name: &Path,
     ) -> Result<DumpReader> {
+        let io = |source| Error::Io {
+            file: name.to_path_buf(),
+            source,
+        };
+        let head = source.fill_buf().map_err(io)?;
+        let head = head[..head.len().min(64)].to_vec();
+        if !matches!(source::format_of(&head, name), source::DumpFormat::Text) {
+            // Binary and VTK readers need the whole file (to seek, to parse XML).
+            let mut bytes = Vec::new();
+            source.read_to_end(&mut bytes).map_err(io)?;
+            if let Some(alt) = source::from_memory(bytes, name)? {
+                return Ok(DumpReader {
+                    lines: LineReader::new(Box::new(std::io::empty()), name),
+                    block: Vec::new(),
+                    index: 0,
+                    previous_count: None,
+                    alt: Some(alt),
+                });
+            }
+        }
         Ok(DumpReader {
             lines: LineReader::new(super::lines::maybe_gz(source, name)?, name),
             block: Vec::new(),

@@ -70,7 +70,7 @@ impl LocalLayout {
         match self {
             LocalLayout::Auto => {
                 let mut roles = Vec::new();
-                for name in ["id1", "id2", "dist", "overlap", "fx", "fy", "fz"] {
+                for name in ["id1", "id2", "dist", "overlap", "delta", "fx", "fy", "fz"] {
                     if let (Some(c), Some(role)) = (find(name), LocalRole::from_name(name)) {
                         roles.push((role, c));
                     }
@@ -235,20 +235,25 @@ pub fn read_contacts(
         super::source::detect(path)?,
         DumpFormat::LegacyVtk | DumpFormat::XmlVtk
     ) {
-        // `dump local/gran/vtk`: one frame per file.
-        if index.is_some_and(|k| k > 0) {
-            return Err(Error::Parse {
-                file: path.to_path_buf(),
-                line: 0,
-                kind: ParseErrorKind::NoSuchFrame {
-                    requested: index.map_or("last".into(), |k| k.to_string()),
-                    available: 1,
-                },
-            });
-        }
+        check_vtk_index(index, path)?;
         return to_contacts(&super::vtk::contacts_frame(path)?, layout, path);
     }
     read_contacts_from(LineReader::open(path)?, index, layout)
+}
+
+/// `dump local/gran/vtk` writes one frame per file.
+fn check_vtk_index(index: Option<usize>, path: &Path) -> Result<()> {
+    if index.is_some_and(|k| k > 0) {
+        return Err(Error::Parse {
+            file: path.to_path_buf(),
+            line: 0,
+            kind: ParseErrorKind::NoSuchFrame {
+                requested: index.map_or("last".into(), |k| k.to_string()),
+                available: 1,
+            },
+        });
+    }
+    Ok(())
 }
 
 /// [`read_contacts`] from any source, such as bytes in memory: `source` is plain or gzip and
@@ -259,6 +264,25 @@ pub fn read_contacts_from_reader(
     index: Option<usize>,
     layout: &LocalLayout,
 ) -> Result<ContactList> {
+    let mut source = source;
+    let head = source.fill_buf().map_err(|e| Error::Io {
+        file: name.to_path_buf(),
+        source: e,
+    })?;
+    let head = head[..head.len().min(64)].to_vec();
+    use super::source::DumpFormat;
+    if matches!(
+        super::source::format_of(&head, name),
+        DumpFormat::LegacyVtk | DumpFormat::XmlVtk
+    ) {
+        let mut bytes = Vec::new();
+        source.read_to_end(&mut bytes).map_err(|e| Error::Io {
+            file: name.to_path_buf(),
+            source: e,
+        })?;
+        check_vtk_index(index, name)?;
+        return to_contacts(&super::vtk::contacts_frame_from_bytes(&bytes, name)?, layout, name);
+    }
     let lines = LineReader::new(super::lines::maybe_gz(source, name)?, name);
     read_contacts_from(lines, index, layout)
 }

@@ -210,8 +210,26 @@ pub fn open(
         DumpFormat::Text => None,
         DumpFormat::Binary => Some(Box::new(super::binary::BinaryReader::open(path, opts)?)),
         DumpFormat::LegacyVtk | DumpFormat::XmlVtk => {
-            Some(Box::new(super::vtk::VtkReader::open(path, format, opts)?))
+            Some(Box::new(super::vtk::VtkReader::open(path, opts)?))
         }
         DumpFormat::FileSet => Some(Box::new(super::fileset::FileSet::open(path, opts)?)),
+    })
+}
+
+/// Open a non-text source from the whole file in memory (`bytes`), with `name` for messages;
+/// `None` for text. File sets are named by patterns and have no in-memory form.
+pub fn from_memory(bytes: Vec<u8>, name: &Path) -> Result<Option<Box<dyn FrameSource>>> {
+    let opts = SourceOptions::default();
+    let head = &bytes[..bytes.len().min(64)];
+    Ok(match format_of(head, name) {
+        DumpFormat::Binary => Some(Box::new(super::binary::BinaryReader::new(
+            Box::new(std::io::Cursor::new(bytes)),
+            name,
+            &opts,
+        )?)),
+        DumpFormat::LegacyVtk | DumpFormat::XmlVtk => Some(Box::new(
+            super::vtk::VtkReader::from_bytes(&bytes, name, &opts)?,
+        )),
+        DumpFormat::Text | DumpFormat::FileSet => None,
     })
 }

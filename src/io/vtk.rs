@@ -46,14 +46,22 @@ pub struct VtkData {
 
 /// Read a VTK file, legacy or XML by its first bytes.
 pub fn read_vtk(path: &Path) -> Result<VtkData> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+    parse_vtk(&read_bytes(path)?, path)
+}
+
+fn read_bytes(path: &Path) -> Result<Vec<u8>> {
+    std::fs::read(path).map_err(|source| Error::Io {
         file: path.to_path_buf(),
         source,
-    })?;
+    })
+}
+
+/// Parse the bytes of a VTK file, legacy or XML by its first bytes; `path` names it.
+pub fn parse_vtk(bytes: &[u8], path: &Path) -> Result<VtkData> {
     let head = &bytes[..bytes.len().min(64)];
     match super::source::format_of(head, path) {
-        DumpFormat::LegacyVtk => super::vtk_legacy::parse(&bytes, path),
-        DumpFormat::XmlVtk => super::vtk_xml::parse(&bytes, path),
+        DumpFormat::LegacyVtk => super::vtk_legacy::parse(bytes, path),
+        DumpFormat::XmlVtk => super::vtk_xml::parse(bytes, path),
         _ => Err(Error::Parse {
             file: path.to_path_buf(),
             line: 1,
@@ -119,7 +127,12 @@ fn header(columns: Vec<String>, count: usize, section: Section, b: Option<BoxBou
 /// A `dump local/gran/vtk` file as a contact-list frame: one row per line cell, the columns
 /// the cell arrays (`id1 id2 fx fy fz delta ...`).
 pub fn contacts_frame(path: &Path) -> Result<RawFrame> {
-    let v = read_vtk(path)?;
+    contacts_frame_from_bytes(&read_bytes(path)?, path)
+}
+
+/// [`contacts_frame`] from the bytes of the file; `path` names it.
+pub fn contacts_frame_from_bytes(bytes: &[u8], path: &Path) -> Result<RawFrame> {
+    let v = parse_vtk(bytes, path)?;
     let arrays: Vec<DataArray> = v
         .cell_data
         .into_iter()
@@ -151,8 +164,13 @@ pub struct VtkReader {
 
 impl VtkReader {
     /// Read the particle file `path` and find its box.
-    pub fn open(path: &Path, _format: DumpFormat, opts: &SourceOptions) -> Result<VtkReader> {
-        let v = read_vtk(path)?;
+    pub fn open(path: &Path, opts: &SourceOptions) -> Result<VtkReader> {
+        VtkReader::from_bytes(&read_bytes(path)?, path, opts)
+    }
+
+    /// Read a VTK particle file from its bytes; `path` names it (and locates its box file).
+    pub fn from_bytes(bytes: &[u8], path: &Path, opts: &SourceOptions) -> Result<VtkReader> {
+        let v = parse_vtk(bytes, path)?;
         let n = v.points.len();
         if n == 0 {
             return Err(Error::Parse {
