@@ -12,16 +12,21 @@ import sys
 import numpy as np
 
 
-def same(what, got, want):
+def same(what, got, want, ulps=0):
+    """Equal (`ulps` = 0: granmod writes the shortest form that reads back exactly), or within
+    `ulps` units in the last place for a reader whose float parsing is not correctly rounded.
+    Returns how many values differ at all."""
     got = np.asarray(got, dtype=float)
     want = np.asarray(want, dtype=float)
     if got.shape != want.shape:
         sys.exit(f"{what}: shape {got.shape} != {want.shape}")
-    # Written in the shortest form that reads back exactly: equal, not close.
-    bad = ~((got == want) | (np.isnan(got) & np.isnan(want)))
+    nan = np.isnan(got) & np.isnan(want)
+    off = ~((got == want) | nan)
+    bad = off & ~(np.abs(got - want) <= ulps * np.spacing(np.abs(want)))
     if bad.any():
         k = int(np.argmax(bad.ravel()))
         sys.exit(f"{what}: value {k} is {got.ravel()[k]!r}, expected {want.ravel()[k]!r}")
+    return int(off.sum())
 
 
 def check_vtu(path, exp):
@@ -52,24 +57,48 @@ def check_vtu(path, exp):
     print(f"vtk {vtk.vtkVersion.GetVTKVersion()}: {path}: {n} points, {3 + len(exp['fields'])} arrays equal")
 
 
+def dump_columns(path):
+    """The columns of a one-frame LAMMPS dump, parsed with Python's correctly rounded float()."""
+    with open(path) as f:
+        lines = f.read().splitlines()
+    k = next(i for i, l in enumerate(lines) if l.startswith("ITEM: ATOMS"))
+    names = lines[k].split()[2:]
+    rows = [[float(t) for t in l.split()] for l in lines[k + 1:] if l.strip()]
+    return {n: np.array([r[j] for r in rows]) for j, n in enumerate(names)}
+
+
 def check_dump(path, exp):
     import ovito
     from ovito.io import import_file
 
+    # The text itself: every value exact.
+    cols = dump_columns(path)
+    same("dump text id", cols["id"], exp["ids"])
+    same("dump text position", np.stack([cols["x"], cols["y"], cols["z"]], axis=1), exp["positions"])
+    same("dump text radius", cols["radius"], exp["radii"])
+    for name, values in exp["fields"].items():
+        same(f"dump text {name}", cols[name], values)
+    # OVITO: its float parser is not correctly rounded (seen: 1 ulp off on some values), so
+    # floats within 1 ulp; integers exact.
     data = import_file(path).compute()
     p = data.particles
     n = len(exp["ids"])
     if p.count != n:
         sys.exit(f"{path}: OVITO reads {p.count} particles, expected {n}")
-    same("dump id", p["Particle Identifier"], exp["ids"])
-    same("dump type", p["Particle Type"], exp["types"])
-    same("dump position", p["Position"], exp["positions"])
-    same("dump radius", p["Radius"], exp["radii"])
+    same("ovito id", p["Particle Identifier"], exp["ids"])
+    same("ovito type", p["Particle Type"], exp["types"])
+    off = same("ovito position", p["Position"], exp["positions"], ulps=1)
+    off += same("ovito radius", p["Radius"], exp["radii"], ulps=1)
+    total = 4 * n
     for name, values in exp["fields"].items():
-        if name not in p:
+        # OVITO maps some column names to its standard properties (`coordination`).
+        prop = next((q for q in (name, name.capitalize()) if q in p), None)
+        if prop is None:
             sys.exit(f"{path}: OVITO has no property {name} (has {list(p.keys())})")
-        same(f"dump {name}", p[name], values)
-    print(f"ovito {ovito.version_string}: {path}: {n} particles, {4 + len(exp['fields'])} properties equal")
+        off += same(f"ovito {name}", p[prop], values, ulps=1)
+        total += n
+    print(f"ovito {ovito.version_string}: {path}: {n} particles, {4 + len(exp['fields'])} properties; "
+          f"{off} of {total} float values 1 ulp off (OVITO's parser), the rest equal; the text exact")
 
 
 def main():
