@@ -304,7 +304,10 @@ fn any_error(name: &str) -> granmod::Error {
             .unwrap_or_else(|| panic!("{name}: read without an error")),
     };
     let stem = name.split(['%', '.']).next().unwrap();
-    assert!(e.to_string().contains(stem), "error does not name the file: {e}");
+    assert!(
+        e.to_string().contains(stem),
+        "error does not name the file: {e}"
+    );
     e
 }
 

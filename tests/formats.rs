@@ -153,7 +153,12 @@ fn walk(bytes: &[u8], mut f: impl FnMut(&[u8], &[u8], &[u8], &[u8])) {
         for _ in 0..nchunk {
             q += 4 + 8 * i32_at(q) as usize;
         }
-        f(&bytes[p..m_end], &bytes[m_end..h_end], &bytes[h_end..s_end], &bytes[s_end..q]);
+        f(
+            &bytes[p..m_end],
+            &bytes[m_end..h_end],
+            &bytes[h_end..s_end],
+            &bytes[s_end..q],
+        );
         p = q;
     }
 }
@@ -190,7 +195,10 @@ fn old_layout_binary_needs_and_takes_the_column_names() {
         .read_one(FrameSelection::First, &ReadOptions::default())
         .unwrap_err();
     let msg = e.to_string();
-    assert!(msg.contains("old.bin") && msg.contains("--columns"), "{msg}");
+    assert!(
+        msg.contains("old.bin") && msg.contains("--columns"),
+        "{msg}"
+    );
     let src = SourceOptions::from_flags(Some("id,type,x,y,z,radius"), None).unwrap();
     let got = all_frames(&path, &src);
     let want = text_frames();
@@ -209,7 +217,10 @@ fn old_layout_binary_needs_and_takes_the_column_names() {
 
 #[test]
 fn zstd_dump_matches_the_text_dump() {
-    let got = all_frames(&fx("lmp_formats/packing.dump.zst"), &SourceOptions::default());
+    let got = all_frames(
+        &fx("lmp_formats/packing.dump.zst"),
+        &SourceOptions::default(),
+    );
     let want = text_frames();
     assert_eq!(got.len(), 3);
     for ((_, g), (_, w)) in got.iter().zip(&want) {
@@ -257,7 +268,11 @@ fn assert_close_vtk(what: &str, got: &Packing, want: &Packing, eps: f64) {
     for (a, b) in g.iter().zip(&w) {
         assert_eq!((a.0, a.2, a.3), (b.0, b.2, b.3), "{what}");
         for k in 0..3 {
-            assert!((a.1[k] - b.1[k]).abs() <= eps, "{what}: id {} axis {k}", a.0);
+            assert!(
+                (a.1[k] - b.1[k]).abs() <= eps,
+                "{what}: id {} axis {k}",
+                a.0
+            );
         }
     }
     // Each branch vector moves by at most 2·sqrt(3)·eps; a Voigt term ~ kn l⊗l/|l|² ·|l|²
@@ -265,7 +280,11 @@ fn assert_close_vtk(what: &str, got: &Packing, want: &Packing, eps: f64) {
     // appear or vanish, each worth at most the largest term.
     let dl = 2.0 * 3f64.sqrt() * eps;
     let c = detect(want, &DetectOptions::default()).unwrap();
-    let lmin = c.list.iter().map(|k| k.length()).fold(f64::INFINITY, f64::min);
+    let lmin = c
+        .list
+        .iter()
+        .map(|k| k.length())
+        .fold(f64::INFINITY, f64::min);
     let marginal = c.list.iter().filter(|k| k.overlap < dl).count()
         + detect(want, &DetectOptions { tolerance: dl })
             .unwrap()
@@ -292,7 +311,8 @@ fn legacy_vtk_matches_the_text_dump_to_six_digits() {
     // Two roundings: to a float32 (half an ulp), then to 6 significant digits (`%g`, half a
     // unit of the 6th digit), both at the largest coordinate.
     let xmax = 12.21f64;
-    let eps = xmax * f64::from(f32::EPSILON) / 2.0 + 0.5 * 10f64.powi(xmax.log10().floor() as i32 - 5);
+    let eps =
+        xmax * f64::from(f32::EPSILON) / 2.0 + 0.5 * 10f64.powi(xmax.log10().floor() as i32 - 5);
     assert_close_vtk("packing.vtk", &got, &want, eps);
 }
 
@@ -358,9 +378,21 @@ fn rotation(u: [f64; 3], angle: f64) -> [[f64; 3]; 3] {
     let (s, c) = angle.sin_cos();
     let [x, y, z] = u;
     [
-        [c + x * x * (1.0 - c), x * y * (1.0 - c) - z * s, x * z * (1.0 - c) + y * s],
-        [y * x * (1.0 - c) + z * s, c + y * y * (1.0 - c), y * z * (1.0 - c) - x * s],
-        [z * x * (1.0 - c) - y * s, z * y * (1.0 - c) + x * s, c + z * z * (1.0 - c)],
+        [
+            c + x * x * (1.0 - c),
+            x * y * (1.0 - c) - z * s,
+            x * z * (1.0 - c) + y * s,
+        ],
+        [
+            y * x * (1.0 - c) + z * s,
+            c + y * y * (1.0 - c),
+            y * z * (1.0 - c) - x * s,
+        ],
+        [
+            z * x * (1.0 - c) - y * s,
+            z * y * (1.0 - c) + x * s,
+            c + z * z * (1.0 - c),
+        ],
     ]
 }
 
@@ -432,7 +464,10 @@ fn general_triclinic_box_is_rotated_into_the_restricted_form() {
         }
     }
     let vx = &g.fields.iter().find(|f| f.name == "vx").unwrap().values;
-    assert!(vx.iter().all(|v| (v - 1.0).abs() < 1e-12), "velocities rotate too");
+    assert!(
+        vx.iter().all(|v| (v - 1.0).abs() < 1e-12),
+        "velocities rotate too"
+    );
     let d = max_rel(&voigt(&g, 0.0), &voigt(&p, 0.0));
     assert!(d < 1e-10, "Voigt tensors differ by {d:e}");
 }
@@ -518,7 +553,10 @@ fn the_cli_reads_every_format() {
 #[test]
 #[ignore = "needs Python with vtk and ovito: see the doc comment"]
 fn external_readers_read_every_value() {
-    let (_, p) = one(&fx("lmp_hooke_history/packing.dump.gz"), FrameSelection::Last);
+    let (_, p) = one(
+        &fx("lmp_hooke_history/packing.dump.gz"),
+        FrameSelection::Last,
+    );
     let c = detect(&p, &DetectOptions::default()).unwrap();
     let mut o = common::linear_options(2.0 / 7.0, common::paper_estimates(true));
     o.keep_particle_data = true;

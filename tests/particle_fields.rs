@@ -132,7 +132,10 @@ fn vtu_and_dump_read_back() {
     let text = std::fs::read_to_string(&vtu).unwrap();
     let doc = roxmltree::Document::parse(&text).unwrap();
     let piece = doc.descendants().find(|n| n.has_tag_name("Piece")).unwrap();
-    assert_eq!(piece.attribute("NumberOfPoints"), Some(p.len().to_string().as_str()));
+    assert_eq!(
+        piece.attribute("NumberOfPoints"),
+        Some(p.len().to_string().as_str())
+    );
     let array = |parent: &str, name: &str| -> Vec<f64> {
         let node = doc
             .descendants()
@@ -156,7 +159,10 @@ fn vtu_and_dump_read_back() {
     let conn = array("Cells", "connectivity");
     assert_eq!(conn, (0..p.len()).map(|i| i as f64).collect::<Vec<_>>());
     assert_eq!(array("Cells", "offsets").last().copied(), Some(n));
-    assert!(array("Cells", "types").iter().all(|&t| t == 1.0), "vertex cells");
+    assert!(
+        array("Cells", "types").iter().all(|&t| t == 1.0),
+        "vertex cells"
+    );
     for f in &fields {
         assert_eq!(array("PointData", &f.name), f.values, "{}", f.name);
     }

@@ -10,7 +10,11 @@ use std::path::Path;
 
 fuzz_target!(|data: &[u8]| {
     // Every frame (reading and skipping), and the last one (seeking back to it).
-    for sel in [FrameSelection::All, FrameSelection::Every(2), FrameSelection::Last] {
+    for sel in [
+        FrameSelection::All,
+        FrameSelection::Every(2),
+        FrameSelection::Last,
+    ] {
         let Ok(reader) = DumpReader::from_reader(Cursor::new(data.to_vec()), Path::new("fuzz.bin"))
         else {
             continue;

@@ -2,7 +2,9 @@
 //! after a VTK header must give a packing, a contact list or an error, never a panic.
 #![no_main]
 
-use granmod::io::{DumpReader, FrameSelection, LocalLayout, ReadOptions, read_contacts_from_reader};
+use granmod::io::{
+    DumpReader, FrameSelection, LocalLayout, ReadOptions, read_contacts_from_reader,
+};
 use libfuzzer_sys::fuzz_target;
 use std::io::Cursor;
 use std::path::Path;

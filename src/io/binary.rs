@@ -311,7 +311,10 @@ impl BinaryReader {
 
     fn columns_of(&self, stored: Option<String>, size_one: usize) -> Result<Vec<String>> {
         let (cols, from): (Vec<String>, _) = match (stored, &self.columns) {
-            (Some(s), _) => (s.split_whitespace().map(str::to_string).collect(), "the file"),
+            (Some(s), _) => (
+                s.split_whitespace().map(str::to_string).collect(),
+                "the file",
+            ),
             (None, Some(c)) => (c.clone(), "--columns"),
             (None, None) => {
                 return Err(self.err(ParseErrorKind::MissingColumn {

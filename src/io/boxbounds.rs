@@ -284,7 +284,8 @@ pub fn general_rotation(edges: &[[f64; 3]; 3]) -> Option<[[f64; 3]; 3]> {
 /// omegay omegaz`, ...: any three fields named `Px Py Pz`) into the restricted frame, as LAMMPS
 /// rotates velocities, forces and the like with the box.
 pub fn rotate_vector_fields(r: &[[f64; 3]; 3], fields: &mut [crate::packing::Field]) {
-    let find = |fields: &[crate::packing::Field], name: &str| fields.iter().position(|f| f.name == name);
+    let find =
+        |fields: &[crate::packing::Field], name: &str| fields.iter().position(|f| f.name == name);
     let stems: Vec<String> = fields
         .iter()
         .filter_map(|f| f.name.strip_suffix('x').map(str::to_string))
@@ -298,7 +299,14 @@ pub fn rotate_vector_fields(r: &[[f64; 3]; 3], fields: &mut [crate::packing::Fie
             continue;
         };
         for i in 0..fields[ix].values.len() {
-            let v = rotate(r, [fields[ix].values[i], fields[iy].values[i], fields[iz].values[i]]);
+            let v = rotate(
+                r,
+                [
+                    fields[ix].values[i],
+                    fields[iy].values[i],
+                    fields[iz].values[i],
+                ],
+            );
             fields[ix].values[i] = v[0];
             fields[iy].values[i] = v[1];
             fields[iz].values[i] = v[2];

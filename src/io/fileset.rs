@@ -134,7 +134,10 @@ impl FileSet {
     fn check_ranks(&self) -> Result<()> {
         for (k, (rank, _)) in self.files.iter().enumerate() {
             if *rank != k as u64 {
-                let name = self.pattern.to_string_lossy().replacen('%', &k.to_string(), 1);
+                let name = self
+                    .pattern
+                    .to_string_lossy()
+                    .replacen('%', &k.to_string(), 1);
                 return Err(Error::Parse {
                     file: self.pattern.clone(),
                     line: 0,
@@ -203,7 +206,10 @@ impl FileSet {
             let h = &f.header;
             let m = &merged.header;
             let why = if h.timestep != m.timestep {
-                Some(format!("timestep {} where rank 0 has {}", h.timestep, m.timestep))
+                Some(format!(
+                    "timestep {} where rank 0 has {}",
+                    h.timestep, m.timestep
+                ))
             } else if h.columns != m.columns {
                 Some(format!(
                     "columns `{}` where rank 0 has `{}`",

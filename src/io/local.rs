@@ -281,7 +281,11 @@ pub fn read_contacts_from_reader(
             source: e,
         })?;
         check_vtk_index(index, name)?;
-        return to_contacts(&super::vtk::contacts_frame_from_bytes(&bytes, name)?, layout, name);
+        return to_contacts(
+            &super::vtk::contacts_frame_from_bytes(&bytes, name)?,
+            layout,
+            name,
+        );
     }
     let lines = LineReader::new(super::lines::maybe_gz(source, name)?, name);
     read_contacts_from(lines, index, layout)

@@ -91,10 +91,7 @@ pub fn parse_box(s: &str) -> Result<BoxBounds> {
         .split(|c: char| c == ',' || c.is_ascii_whitespace())
         .filter(|w| !w.is_empty())
         .collect();
-    let nums: Vec<f64> = words
-        .iter()
-        .map_while(|w| w.parse::<f64>().ok())
-        .collect();
+    let nums: Vec<f64> = words.iter().map_while(|w| w.parse::<f64>().ok()).collect();
     let flags = &words[nums.len()..];
     if nums.iter().any(|v| !v.is_finite()) {
         return Err(bad("a bound is not finite"));
@@ -120,8 +117,16 @@ pub fn parse_box(s: &str) -> Result<BoxBounds> {
         9 => {
             let [xy, xz, yz] = [nums[6], nums[7], nums[8]];
             BoxShape::Triclinic {
-                lo_bound: [lo[0] + 0f64.min(xy).min(xz).min(xy + xz), lo[1] + 0f64.min(yz), lo[2]],
-                hi_bound: [hi[0] + 0f64.max(xy).max(xz).max(xy + xz), hi[1] + 0f64.max(yz), hi[2]],
+                lo_bound: [
+                    lo[0] + 0f64.min(xy).min(xz).min(xy + xz),
+                    lo[1] + 0f64.min(yz),
+                    lo[2],
+                ],
+                hi_bound: [
+                    hi[0] + 0f64.max(xy).max(xz).max(xy + xz),
+                    hi[1] + 0f64.max(yz),
+                    hi[2],
+                ],
                 tilt: [xy, xz, yz],
             }
         }

@@ -79,8 +79,15 @@ fn column_names(a: &DataArray) -> Vec<String> {
     match a.ncomp {
         1 => vec![a.name.clone()],
         3 => {
-            let stem = if a.name == "force" { "f" } else { a.name.as_str() };
-            ["x", "y", "z"].iter().map(|c| format!("{stem}{c}")).collect()
+            let stem = if a.name == "force" {
+                "f"
+            } else {
+                a.name.as_str()
+            };
+            ["x", "y", "z"]
+                .iter()
+                .map(|c| format!("{stem}{c}"))
+                .collect()
         }
         n => (1..=n).map(|k| format!("{}[{k}]", a.name)).collect(),
     }
@@ -109,7 +116,12 @@ fn table(
     (columns, data)
 }
 
-fn header(columns: Vec<String>, count: usize, section: Section, b: Option<BoxBounds>) -> FrameHeader {
+fn header(
+    columns: Vec<String>,
+    count: usize,
+    section: Section,
+    b: Option<BoxBounds>,
+) -> FrameHeader {
     FrameHeader {
         timestep: 0,
         time: None,
@@ -198,7 +210,9 @@ impl VtkReader {
         let arrays: Vec<DataArray> = v
             .point_data
             .into_iter()
-            .filter(|a| a.values.len() == a.ncomp * n && !["x", "y", "z"].contains(&a.name.as_str()))
+            .filter(|a| {
+                a.values.len() == a.ncomp * n && !["x", "y", "z"].contains(&a.name.as_str())
+            })
             .collect();
         let pts = &v.points;
         let (columns, data) = table(n, &["x", "y", "z"], &|i, k| pts[i][k], &arrays);

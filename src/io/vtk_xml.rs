@@ -48,10 +48,15 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<VtkData> {
 }
 
 fn read_piece(doc: &Document, piece: Node, path: &Path, out: &mut VtkData) -> Result<()> {
-    let ncells: usize = ["NumberOfCells", "NumberOfVerts", "NumberOfLines", "NumberOfPolys"]
-        .iter()
-        .filter_map(|a| piece.attribute(*a).and_then(|v| v.parse::<usize>().ok()))
-        .sum();
+    let ncells: usize = [
+        "NumberOfCells",
+        "NumberOfVerts",
+        "NumberOfLines",
+        "NumberOfPolys",
+    ]
+    .iter()
+    .filter_map(|a| piece.attribute(*a).and_then(|v| v.parse::<usize>().ok()))
+    .sum();
     out.ncells += ncells;
     for child in piece.children().filter(Node::is_element) {
         match child.tag_name().name() {
