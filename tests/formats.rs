@@ -239,7 +239,7 @@ fn per_rank_file_set_merges_into_the_text_frame() {
     // Each rank file alone holds only part of the particles.
     let (_, r0) = one(&fx("lmp_formats/rank.0.dump"), FrameSelection::First);
     let (_, r1) = one(&fx("lmp_formats/rank.1.dump"), FrameSelection::First);
-    assert!(r0.len() > 0 && r1.len() > 0);
+    assert!(!r0.is_empty() && !r1.is_empty());
     assert_eq!(r0.len() + r1.len(), want[0].1.len());
 }
 

@@ -48,7 +48,7 @@ pub struct BinaryReader {
     starts: Vec<u64>,
 }
 
-/// A frame's header as stored, with where its chunks start.
+/// A frame's header as stored.
 struct Head {
     timestep: u64,
     time: Option<f64>,

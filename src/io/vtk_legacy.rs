@@ -26,7 +26,7 @@ impl<'a> Tokens<'a> {
     }
 
     /// The next token, or `None` at the end of the file.
-    fn next(&mut self) -> Option<&'a str> {
+    fn token(&mut self) -> Option<&'a str> {
         while self.line < self.lines.len() {
             let rest = &self.lines[self.line][self.col..];
             let trimmed = rest.trim_start();
@@ -46,7 +46,7 @@ impl<'a> Tokens<'a> {
     }
 
     fn want(&mut self, what: &str) -> Result<&'a str> {
-        self.next().ok_or_else(|| {
+        self.token().ok_or_else(|| {
             self.err(ParseErrorKind::Truncated {
                 expected: what.into(),
             })
@@ -116,7 +116,7 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<VtkData> {
     t.line = 3;
     let mut out = VtkData::default();
     let mut target_points = true;
-    while let Some(key) = t.next() {
+    while let Some(key) = t.token() {
         section(&mut t, key, &mut out, &mut target_points)?;
     }
     Ok(out)
@@ -212,7 +212,7 @@ fn section(t: &mut Tokens, key: &str, out: &mut VtkData, on_points: &mut bool) -
 /// Read a cell block (5.x `OFFSETS` + `CONNECTIVITY`, or the older flat list); the cell count.
 fn cells(t: &mut Tokens, n: usize, size: usize) -> Result<usize> {
     let save = (t.line, t.col);
-    if t.next() == Some("OFFSETS") {
+    if t.token() == Some("OFFSETS") {
         t.want("the offsets' data type")?;
         t.numbers(n, "OFFSETS")?;
         let c = t.want("CONNECTIVITY")?;
