@@ -1,5 +1,6 @@
 //! Contact lists from `dump local`: LAMMPS `compute property/local patom1 patom2` with
-//! `compute pair/local`, or LIGGGHTS `compute pair/gran/local`. Their columns are only named
+//! `compute pair/local`, or LIGGGHTS `compute pair/gran/local` (also as the VTK file of
+//! `dump local/gran/vtk`, whose arrays are named). Their columns are only named
 //! `c_ID[N]`, so a [`LocalMap`] says which column holds what; the entries are then mapped to
 //! particle indices of a [`Packing`].
 
@@ -69,7 +70,7 @@ impl LocalLayout {
         match self {
             LocalLayout::Auto => {
                 let mut roles = Vec::new();
-                for name in ["id1", "id2", "dist", "overlap", "fx", "fy", "fz"] {
+                for name in ["id1", "id2", "dist", "overlap", "delta", "fx", "fy", "fz"] {
                     if let (Some(c), Some(role)) = (find(name), LocalRole::from_name(name)) {
                         roles.push((role, c));
                     }
@@ -229,7 +230,30 @@ pub fn read_contacts(
     index: Option<usize>,
     layout: &LocalLayout,
 ) -> Result<ContactList> {
+    use super::source::DumpFormat;
+    if matches!(
+        super::source::detect(path)?,
+        DumpFormat::LegacyVtk | DumpFormat::XmlVtk
+    ) {
+        check_vtk_index(index, path)?;
+        return to_contacts(&super::vtk::contacts_frame(path)?, layout, path);
+    }
     read_contacts_from(LineReader::open(path)?, index, layout)
+}
+
+/// `dump local/gran/vtk` writes one frame per file.
+fn check_vtk_index(index: Option<usize>, path: &Path) -> Result<()> {
+    if index.is_some_and(|k| k > 0) {
+        return Err(Error::Parse {
+            file: path.to_path_buf(),
+            line: 0,
+            kind: ParseErrorKind::NoSuchFrame {
+                requested: index.map_or("last".into(), |k| k.to_string()),
+                available: 1,
+            },
+        });
+    }
+    Ok(())
 }
 
 /// [`read_contacts`] from any source, such as bytes in memory: `source` is plain or gzip and
@@ -240,6 +264,29 @@ pub fn read_contacts_from_reader(
     index: Option<usize>,
     layout: &LocalLayout,
 ) -> Result<ContactList> {
+    let mut source = source;
+    let head = source.fill_buf().map_err(|e| Error::Io {
+        file: name.to_path_buf(),
+        source: e,
+    })?;
+    let head = head[..head.len().min(64)].to_vec();
+    use super::source::DumpFormat;
+    if matches!(
+        super::source::format_of(&head, name),
+        DumpFormat::LegacyVtk | DumpFormat::XmlVtk
+    ) {
+        let mut bytes = Vec::new();
+        source.read_to_end(&mut bytes).map_err(|e| Error::Io {
+            file: name.to_path_buf(),
+            source: e,
+        })?;
+        check_vtk_index(index, name)?;
+        return to_contacts(
+            &super::vtk::contacts_frame_from_bytes(&bytes, name)?,
+            layout,
+            name,
+        );
+    }
     let lines = LineReader::new(super::lines::maybe_gz(source, name)?, name);
     read_contacts_from(lines, index, layout)
 }

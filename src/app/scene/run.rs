@@ -74,7 +74,7 @@ impl Scene {
             f if f.is_series() => crate::io::FrameSelection::First,
             f => f,
         };
-        let (_, p) = DumpReader::open(&self.input.dump)?.read_one(first, &self.read_options()?)?;
+        let (_, p) = open_dump(&self.input)?.read_one(first, &self.read_options()?)?;
         Ok(DataShape::of(&p))
     }
 
@@ -98,7 +98,7 @@ pub struct RunOptions {
 pub fn run(scene: &Scene, ro: RunOptions) -> Result<RunResult> {
     scene.validate()?;
     let read = scene.read_options()?;
-    let reader = DumpReader::open(&scene.input.dump)?;
+    let reader = open_dump(&scene.input)?;
     let sel = scene.input.frames;
     let keep_records = scene.output.json.is_some() || scene.output.format == super::Format::Json;
     let threads = rayon::current_num_threads().max(1);
@@ -245,8 +245,17 @@ impl InputSpec {
             default_radius: self.radius,
             keep_other_columns: true,
         };
-        DumpReader::open(&self.dump)?.read_one(self.frames, &read)
+        open_dump(self)?.read_one(self.frames, &read)
     }
+}
+
+/// Open the input's dump with the options some formats need (`columns`, `box`).
+fn open_dump(input: &InputSpec) -> Result<DumpReader> {
+    let src = crate::io::SourceOptions::from_flags(
+        input.columns.as_deref(),
+        input.box_bounds.as_deref(),
+    )?;
+    DumpReader::open_with(&input.dump, &src)
 }
 
 fn dim_of(d: Option<u8>) -> Result<Option<Dim>> {
