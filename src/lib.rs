@@ -44,6 +44,7 @@ pub mod cost;
 pub mod error;
 pub mod estimate;
 pub mod fields;
+pub mod generate;
 pub mod groups;
 pub mod io;
 pub mod packing;

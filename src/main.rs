@@ -485,6 +485,9 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Make a jammed isotropic random packing (FIRE, harmonic, periodic cell) and write it as a
+    /// dump with its protocol in OUT.json.
+    Generate(Box<granmod::generate::cli::GenerateArgs>),
     /// Recompute the paper's Figs 1-6 (2D and 3D) as SVG charts and CSV tables in OUT.
     Paper {
         /// Output folder (created).
@@ -609,6 +612,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             write::write_file(&out, |w| write::write_dump(w, &t, &[]))?;
             eprintln!("wrote {} particles to {}", t.len(), out.display());
         }
+        Command::Generate(args) => emit(&granmod::generate::cli::run(&args)?),
         Command::Paper {
             out,
             groups,

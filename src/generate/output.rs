@@ -1,0 +1,60 @@
+//! Writing a generated packing: a LAMMPS `dump custom` text frame (`id type x y z radius`,
+//! floats in shortest round-trip form, so granmod, LAMMPS `read_dump` and OVITO read back the
+//! exact values) and the protocol as a sidecar `<out>.json` (a LAMMPS dump has no comment
+//! syntax, so the record cannot go into the dump itself). Each file is written to a temporary
+//! name in the same folder and renamed into place: a failed run leaves no half-written output.
+
+use super::Generated;
+use crate::error::{Error, Result};
+use crate::io::write;
+use std::path::{Path, PathBuf};
+
+/// The sidecar of `out`: `<out>.json`.
+pub fn sidecar(out: &Path) -> PathBuf {
+    let mut s = out.as_os_str().to_owned();
+    s.push(".json");
+    PathBuf::from(s)
+}
+
+/// A temporary name beside `path` that keeps a `.gz` ending (the writer compresses by name).
+fn temporary(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let gz = if name.ends_with(".gz") { ".gz" } else { "" };
+    path.with_file_name(format!(".{name}.partial-{}{gz}", std::process::id()))
+}
+
+/// Write with `body` to a temporary file, then rename it to `path`.
+fn atomically(
+    path: &Path,
+    body: impl FnOnce(&mut write::Output) -> std::io::Result<()>,
+) -> Result<()> {
+    let tmp = temporary(path);
+    if let Err(e) = write::write_file(&tmp, body) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e);
+    }
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        Error::Io {
+            file: path.to_path_buf(),
+            source: e,
+        }
+    })
+}
+
+/// Write the dump to `out` (gzipped if it ends in `.gz`) and the protocol to `<out>.json`;
+/// returns the paths written.
+pub fn write_outputs(g: &Generated, out: &Path) -> Result<Vec<PathBuf>> {
+    let json = serde_json::to_string_pretty(&g.protocol)
+        .map_err(|e| Error::Invalid(format!("protocol as JSON: {e}")))?;
+    atomically(out, |w| write::write_dump(w, &g.packing, &[]))?;
+    let side = sidecar(out);
+    atomically(&side, |w| {
+        std::io::Write::write_all(w, json.as_bytes())?;
+        std::io::Write::write_all(w, b"\n")
+    })?;
+    Ok(vec![out.to_path_buf(), side])
+}
