@@ -159,6 +159,9 @@ pub(crate) fn minimise(sys: &mut System, opts: &GenerateOptions) -> Result<Run> 
             m.fb = (t.virial - d * sys.volume() * p_raw) / c;
         }
         let done = converged(&t, pressure, opts);
+        if std::env::var_os("GRANMOD_TRACE").is_some() && steps % 1000 == 0 {
+            eprintln!("step {steps} p {pressure:.4e} res {:.3e} contacts {} edge {} dt {}", residual(&t), t.contacts, sys.edge, m.dt);
+        }
         if done || steps >= opts.max_steps {
             return Ok(Run {
                 pressure,

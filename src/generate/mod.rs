@@ -199,7 +199,7 @@ pub fn generate(opts: &GenerateOptions) -> Result<Generated> {
     let clock = std::time::Instant::now();
     let radii = opts.sizes.radii(opts.n)?;
     let mut sys = start::random(opts, &radii)?;
-    let run = fire::minimise(&mut sys, opts)?;
+    let run = minimise_in_stages(&mut sys, opts)?;
     let packing = sys.packing(opts.sizes.types(opts.n));
     let contacts = contacts_of(&sys, &packing)?;
     let coordination = Coordination::new(&contacts, RattlerCriterion::default_for(opts.dim, false));
@@ -234,6 +234,54 @@ pub fn generate(opts: &GenerateOptions) -> Result<Generated> {
         contacts,
         protocol,
     })
+}
+
+/// Pressure of the first stage: jamming happens here, where it is quick.
+const FIRST_STAGE_PRESSURE: f64 = 1e-2;
+/// Tolerance of the intermediate stages (the last stage uses the user's).
+const STAGE_TOL: f64 = 1e-3;
+
+/// The minimisations of a run. At a pressure target below [`FIRST_STAGE_PRESSURE`] the packing
+/// is first jammed at that pressure and then decompressed a decade at a time: compressing a
+/// loose start straight to a low pressure leaves the cell creeping at `P ≈ p` for 10^5 steps
+/// while the unjammed structure slowly compacts, where one decade of decompression of a
+/// jammed packing converges in a few thousand.
+fn stages(opts: &GenerateOptions) -> Vec<GenerateOptions> {
+    let Target::Pressure(p) = opts.target else {
+        return vec![opts.clone()];
+    };
+    let mut out = Vec::new();
+    let mut q = FIRST_STAGE_PRESSURE;
+    while q > 10.0 * p * (1.0 + 1e-9) {
+        out.push(GenerateOptions {
+            target: Target::Pressure(q),
+            force_tol: opts.force_tol.max(STAGE_TOL),
+            pressure_tol: opts.pressure_tol.max(STAGE_TOL),
+            ..opts.clone()
+        });
+        q /= 10.0;
+    }
+    out.push(opts.clone());
+    out
+}
+
+fn minimise_in_stages(sys: &mut forces::System, opts: &GenerateOptions) -> Result<fire::Run> {
+    let (mut steps, mut rebuilds) = (0, 0);
+    let mut last = None;
+    for stage in stages(opts) {
+        let stage = GenerateOptions {
+            max_steps: opts.max_steps.saturating_sub(steps),
+            ..stage
+        };
+        let run = fire::minimise(sys, &stage)?;
+        steps += run.steps;
+        rebuilds += run.rebuilds;
+        last = Some(run);
+    }
+    let mut run = last.ok_or_else(|| Error::Invalid("no minimisation stage".into()))?;
+    run.steps = steps;
+    run.rebuilds = rebuilds;
+    Ok(run)
 }
 
 /// The contacts in granmod's format, from the generator's neighbour list: no second search.

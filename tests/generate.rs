@@ -1,0 +1,285 @@
+//! The jamming generator (`granmod::generate`), checked against properties it does not compute
+//! itself: the dump reads back bit for bit and a fresh kd-tree search finds exactly its
+//! contacts; the pressure and the force balance recomputed from those contacts meet the
+//! target; results do not depend on the thread count; jammed packings are at least isostatic;
+//! the coordination excess and `G/B` scale as `p^{1/2}` (O'Hern et al. 2003); and a packing
+//! made at the pressure of the LAMMPS frictionless fixture matches it in `z`, `phi` and `G/B`.
+
+use granmod::cell::Dim;
+use granmod::contact::{Contacts, Coordination, DetectOptions, RattlerCriterion, detect};
+use granmod::generate::{GenerateOptions, Generated, Sizes, Target, generate};
+use granmod::io::{FrameSelection, ReadOptions, read_packing};
+use granmod::packing::Packing;
+use std::path::PathBuf;
+use std::process::Command;
+
+fn run(n: usize, dim: Dim, target: Target, seed: u64) -> Generated {
+    let mut o = GenerateOptions::new(n, dim, target);
+    o.seed = seed;
+    if dim == Dim::Two {
+        o.sizes = Sizes::Bidisperse;
+    }
+    let g = generate(&o).expect("generates");
+    assert!(g.protocol.converged, "not converged: {:?}", g.protocol);
+    g
+}
+
+/// Pressure `Σ δ |l| / (d V)` (kn = 1) reduced by `d̄^{d-2}`, and the largest net force over
+/// the mean contact force, both from a contact list alone.
+fn pressure_and_balance(p: &Packing, c: &Contacts, d_mean: f64) -> (f64, f64) {
+    let d = p.dim().n();
+    let mut net = vec![[0.0f64; 3]; p.len()];
+    let (mut virial, mut fsum) = (0.0, 0.0);
+    for k in &c.list {
+        let len = k.length();
+        let n = k.n();
+        virial += k.overlap * len;
+        fsum += k.overlap;
+        for a in 0..3 {
+            net[k.a][a] -= k.overlap * n[a];
+            net[k.b][a] += k.overlap * n[a];
+        }
+    }
+    let pressure = virial / (d as f64 * p.cell.volume()) * d_mean.powi(d as i32 - 2);
+    let max = net
+        .iter()
+        .map(|f| (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt())
+        .fold(0.0, f64::max);
+    (pressure, max / (fsum / c.len() as f64))
+}
+
+fn temp_dir() -> tempfile::TempDir {
+    tempfile::tempdir().expect("a temporary folder")
+}
+
+#[test]
+fn dump_reads_back_exactly_and_a_fresh_search_finds_the_same_contacts() {
+    let g = run(300, Dim::Three, Target::Pressure(1e-3), 7);
+    let dir = temp_dir();
+    let out = dir.path().join("jammed.dump");
+    granmod::generate::output::write_outputs(&g, &out).expect("writes");
+    let names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names.len(), 2, "only the dump and its record: {names:?}");
+    let p = read_packing(&out, FrameSelection::Last, &ReadOptions::default()).expect("reads");
+    assert_eq!(p.positions, g.packing.positions);
+    assert_eq!(p.radii, g.packing.radii);
+    assert_eq!(p.cell, g.packing.cell);
+    let c = detect(&p, &DetectOptions::default()).expect("search");
+    assert_eq!(c.len(), g.contacts.len());
+    for (a, b) in c.list.iter().zip(&g.contacts.list) {
+        assert_eq!((a.a, a.b, a.image), (b.a, b.b, b.image));
+        assert!((a.overlap - b.overlap).abs() < 1e-13);
+    }
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("jammed.dump.json")).unwrap())
+            .expect("JSON");
+    assert_eq!(record["converged"], true);
+    assert_eq!(record["options"]["seed"], 7);
+    assert_eq!(record["contacts"], c.len());
+}
+
+#[test]
+fn pressure_and_force_balance_recomputed_from_the_contacts_meet_the_target() {
+    for (dim, p) in [(Dim::Three, 1e-2), (Dim::Three, 1e-4), (Dim::Two, 1e-3)] {
+        let g = run(256, dim, Target::Pressure(p), 3);
+        let c = detect(&g.packing, &DetectOptions::default()).unwrap();
+        let (pressure, balance) = pressure_and_balance(&g.packing, &c, g.protocol.mean_diameter);
+        assert!((pressure / p - 1.0).abs() < 2e-6, "{dim:?}: p {pressure} vs {p}");
+        assert!(balance < 1.01e-6, "{dim:?}: residual {balance}");
+    }
+}
+
+#[test]
+fn the_result_does_not_depend_on_the_thread_count() {
+    let at = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| run(400, Dim::Three, Target::Pressure(1e-3), 11).packing)
+    };
+    let one = at(1);
+    assert_eq!(one.positions, at(3).positions);
+    assert_eq!(one.cell, at(2).cell);
+    let other = run(400, Dim::Three, Target::Pressure(1e-3), 12).packing;
+    assert_ne!(one.positions, other.positions);
+}
+
+/// Isostaticity (Maxwell counting in a periodic cell): a jammed frictionless packing has at
+/// least `d (N' - 1) + 1` contacts among its `N'` non-rattlers.
+fn assert_isostatic_or_more(g: &Generated) {
+    let d = g.packing.dim().n();
+    let z = Coordination::new(&g.contacts, RattlerCriterion::Iterative(d + 1));
+    let n = g.packing.len() - z.rattlers;
+    assert!(
+        z.contacts_without_rattlers > d * (n - 1),
+        "{} contacts among {n} non-rattlers",
+        z.contacts_without_rattlers
+    );
+}
+
+#[test]
+fn fraction_targets_below_and_above_jamming() {
+    let below = run(300, Dim::Three, Target::Fraction(0.55), 5);
+    assert_eq!(below.contacts.len(), 0, "a fluid at phi = 0.55 relaxes to no overlap");
+    let above = run(300, Dim::Three, Target::Fraction(0.70), 5);
+    assert!((above.packing.volume_fraction() - 0.70).abs() < 1e-12);
+    assert!(above.protocol.pressure > 1e-3);
+    assert_isostatic_or_more(&above);
+}
+
+#[test]
+fn jammed_packings_are_isostatic_or_more_in_2d_and_3d() {
+    for (dim, p) in [(Dim::Three, 1e-3), (Dim::Two, 1e-4)] {
+        let g = run(300, dim, Target::Pressure(p), 2);
+        assert_isostatic_or_more(&g);
+    }
+}
+
+/// Least-squares slope of `ln y` against `ln x`.
+fn slope(x: &[f64], y: &[f64]) -> f64 {
+    let lx: Vec<f64> = x.iter().map(|v| v.ln()).collect();
+    let ly: Vec<f64> = y.iter().map(|v| v.ln()).collect();
+    let n = lx.len() as f64;
+    let (mx, my) = (lx.iter().sum::<f64>() / n, ly.iter().sum::<f64>() / n);
+    let sxy: f64 = lx.iter().zip(&ly).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sxx: f64 = lx.iter().map(|a| (a - mx) * (a - mx)).sum();
+    sxy / sxx
+}
+
+/// Seed means of `z - z_iso` (rattlers out, `z_iso = 2d(1 - 1/N')` for `N'` non-rattlers) and
+/// of the network's `G/B` at each pressure.
+fn scaling(n: usize, pressures: &[f64], seeds: u64) -> (Vec<f64>, Vec<f64>) {
+    let (mut dz, mut gb) = (Vec::new(), Vec::new());
+    for &p in pressures {
+        let (mut s_dz, mut s_gb) = (0.0, 0.0);
+        for seed in 1..=seeds {
+            let g = run(n, Dim::Three, Target::Pressure(p), seed);
+            let z = Coordination::new(&g.contacts, RattlerCriterion::Iterative(4));
+            let nn = (g.packing.len() - z.rattlers) as f64;
+            s_dz += z.mean_without_rattlers - 6.0 * (1.0 - 1.0 / nn);
+            let a = granmod::generate::analyze::analyze_generated(&g, 1.0, true).unwrap();
+            let net = a.estimates.iter().find(|e| e.name == "network").unwrap();
+            s_gb += net.moduli.shear / net.moduli.bulk;
+        }
+        dz.push(s_dz / seeds as f64);
+        gb.push(s_gb / seeds as f64);
+    }
+    (dz, gb)
+}
+
+/// `z - z_iso` and `G/B` against `p` from 1e-4 to 1e-2 on 3D monodisperse packings of 256
+/// spheres (3 seeds): both slopes 0.5 ± 0.05 (O'Hern, Silbert, Liu & Nagel 2003).
+#[test]
+fn coordination_excess_and_shear_to_bulk_ratio_scale_as_root_pressure() {
+    let p = [1e-4, 1e-3, 1e-2];
+    let (dz, gb) = scaling(256, &p, 3);
+    let (sz, sg) = (slope(&p, &dz), slope(&p, &gb));
+    eprintln!("p {p:?}\nz - z_iso {dz:?} slope {sz}\nG/B {gb:?} slope {sg}");
+    assert!((sz - 0.5).abs() < 0.05, "z - z_iso slope {sz}: {dz:?}");
+    assert!((sg - 0.5).abs() < 0.05, "G/B slope {sg}: {gb:?}");
+}
+
+/// The full range of the issue, 1e-5 to 1e-2, at N = 1000 with 4 seeds. Run:
+/// `cargo test --release --test generate -- --ignored scaling_over_three_decades`.
+#[test]
+#[ignore]
+fn scaling_over_three_decades() {
+    let p = [1e-5, 1e-4, 1e-3, 1e-2];
+    let (dz, gb) = scaling(1000, &p, 4);
+    let (sz, sg) = (slope(&p, &dz), slope(&p, &gb));
+    eprintln!("p {p:?}\nz - z_iso {dz:?} slope {sz}\nG/B {gb:?} slope {sg}");
+    assert!((sz - 0.5).abs() < 0.05, "z - z_iso slope {sz}");
+    assert!((sg - 0.5).abs() < 0.05, "G/B slope {sg}");
+}
+
+fn fixture() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/lmp_hooke_frictionless")
+}
+
+/// A `variable NAME equal NUMBER` setting of the fixture's deck.
+fn deck_value(name: &str) -> f64 {
+    let deck = std::fs::read_to_string(fixture().join("in.lmp")).unwrap();
+    deck.lines()
+        .filter_map(|l| {
+            let w: Vec<&str> = l.split_whitespace().collect();
+            (w.len() == 4 && w[0] == "variable" && w[1] == name && w[2] == "equal")
+                .then(|| w[3].parse::<f64>().ok())
+                .flatten()
+        })
+        .next()
+        .unwrap_or_else(|| panic!("the deck sets {name}"))
+}
+
+/// Packings generated at the pressure of the LAMMPS frictionless fixture (2000 monodisperse
+/// spheres; its pressure recomputed here from its contacts and the deck's kn) match it: mean
+/// coordination within 0.1, packing fraction within 0.005, network G/B within 10% (the mean of
+/// 4 seeds). Run: `cargo test --release --test generate -- --ignored matches_the_lammps`.
+#[test]
+#[ignore]
+fn matches_the_lammps_frictionless_fixture_at_its_pressure() {
+    let fx = read_packing(
+        &fixture().join("packing.dump.gz"),
+        FrameSelection::Last,
+        &ReadOptions::default(),
+    )
+    .unwrap();
+    let (kn, dia) = (deck_value("kn"), deck_value("dia"));
+    let c = detect(&fx, &DetectOptions::default()).unwrap();
+    let (p_fx, _) = pressure_and_balance(&fx, &c, 1.0);
+    // The overlap sum gives P / kn; the reduced pressure is P d / kn.
+    let p = p_fx * dia;
+    let opts = granmod::generate::analyze::options(kn, fx.len(), true).unwrap();
+    let a = granmod::analysis::analyze(&fx, &c, &opts).unwrap();
+    let ratio = |a: &granmod::analysis::Analysis| {
+        let e = a.estimates.iter().find(|e| e.name == "network").unwrap();
+        e.moduli.shear / e.moduli.bulk
+    };
+    let (z_fx, phi_fx, gb_fx) = (a.coordination.mean, fx.volume_fraction(), ratio(&a));
+    let seeds = 4;
+    let (mut z, mut phi, mut gb) = (0.0, 0.0, 0.0);
+    for seed in 1..=seeds {
+        let g = run(fx.len(), Dim::Three, Target::Pressure(p), seed);
+        let a = granmod::generate::analyze::analyze_generated(&g, 1.0, true).unwrap();
+        eprintln!(
+            "seed {seed}: z {} phi {} G/B {}",
+            a.coordination.mean,
+            g.packing.volume_fraction(),
+            ratio(&a)
+        );
+        z += a.coordination.mean / seeds as f64;
+        phi += g.packing.volume_fraction() / seeds as f64;
+        gb += ratio(&a) / seeds as f64;
+    }
+    eprintln!("fixture p {p}: z {z_fx} phi {phi_fx} G/B {gb_fx}; generated: z {z} phi {phi} G/B {gb}");
+    assert!((z - z_fx).abs() < 0.1);
+    assert!((phi - phi_fx).abs() < 0.005);
+    assert!((gb / gb_fx - 1.0).abs() < 0.1);
+}
+
+#[test]
+fn cli_writes_the_dump_and_record_and_refuses_bad_targets() {
+    let dir = temp_dir();
+    let out = dir.path().join("g.dump.gz");
+    let o = Command::new(env!("CARGO_BIN_EXE_granmod"))
+        .args(["generate", "-n", "200", "--target", "p=1e-2", "--then-analyze", "-o"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("network"), "{text}");
+    let p = read_packing(&out, FrameSelection::Last, &ReadOptions::default()).unwrap();
+    assert_eq!(p.len(), 200);
+    let bad = Command::new(env!("CARGO_BIN_EXE_granmod"))
+        .args(["generate", "-n", "200", "--target", "p=-1", "-o"])
+        .arg(dir.path().join("bad.dump"))
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("pressure must lie in"));
+    assert!(!dir.path().join("bad.dump").exists());
+}
