@@ -1,5 +1,6 @@
-//! FIRE minimisation (Bitzek, Koskinen, Gähler, Moseler & Gumbsch, PRL 97, 170201, 2006; the semi-implicit Euler form and the half-step back-off of Guénolé et al.,
-//! Comput. Mater. Sci. 175, 2020) of the harmonic energy, or at a pressure target of the
+//! FIRE minimisation (Bitzek, Koskinen, Gähler, Moseler & Gumbsch, PRL 97, 170201, 2006; with
+//! the semi-implicit Euler form and the half-step back-off of Guénolé et al., Comput. Mater.
+//! Sci. 175, 2020) of the harmonic energy, or at a pressure target of the
 //! enthalpy `U + p V` with the cell's log-size `ε = ln L` as one more degree of freedom.
 //!
 //! The cell coordinate is `q = c ε` with `c = √N d̄`: its generalised force `-∂H/∂ε / c =
@@ -159,9 +160,6 @@ pub(crate) fn minimise(sys: &mut System, opts: &GenerateOptions) -> Result<Run> 
             m.fb = (t.virial - d * sys.volume() * p_raw) / c;
         }
         let done = converged(&t, pressure, opts);
-        if std::env::var_os("GRANMOD_TRACE").is_some() && steps % 1000 == 0 {
-            eprintln!("step {steps} p {pressure:.4e} res {:.3e} contacts {} edge {} dt {}", residual(&t), t.contacts, sys.edge, m.dt);
-        }
         if done || steps >= opts.max_steps {
             return Ok(Run {
                 pressure,

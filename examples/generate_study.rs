@@ -1,0 +1,163 @@
+//! Studies on generated packings (3D, monodisperse, FIRE, harmonic), written as CSV + SVG
+//! into `docs/figures/` and printed as Markdown tables:
+//!
+//! ```sh
+//! # z - z_iso and the network's G/B against p (N spheres, several seeds)
+//! cargo run --example generate_study -- scaling 1000 4 1e-5,1e-4,1e-3,1e-2
+//! # best fit against eqn 44 and the fabric anisotropy against N at p = 1e-3 (ks/kn = 0.5)
+//! cargo run --example generate_study -- sizes 1000,10000,100000
+//! ```
+
+use granmod::Dim;
+use granmod::analysis::{AnalysisOptions, analyze};
+use granmod::contact::law::Tangential;
+use granmod::contact::{ContactLaw, Coordination, RattlerCriterion};
+use granmod::generate::{GenerateOptions, Generated, Target, generate};
+use granmod::plot::{Chart, Legend, Series, Style};
+use std::path::Path;
+
+type Res<T> = Result<T, Box<dyn std::error::Error>>;
+
+fn jammed(n: usize, p: f64, seed: u64) -> Res<Generated> {
+    let mut o = GenerateOptions::new(n, Dim::Three, Target::Pressure(p));
+    o.seed = seed;
+    let g = generate(&o)?;
+    if !g.protocol.converged {
+        return Err(format!("N {n} p {p} seed {seed}: not converged").into());
+    }
+    Ok(g)
+}
+
+/// Comma-separated numbers (`1e5` is accepted for a count too).
+fn list(s: &str) -> Res<Vec<f64>> {
+    s.split(',')
+        .map(|v| {
+            v.trim()
+                .parse::<f64>()
+                .map_err(|_| format!("`{v}` is not a number").into())
+        })
+        .collect()
+}
+
+fn write(name: &str, chart: &Chart) -> Res<()> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/figures");
+    granmod::plot::write_svg(&dir.join(format!("{name}.svg")), chart)?;
+    granmod::plot::write_csv(&dir.join(format!("{name}.csv")), chart)?;
+    eprintln!("wrote docs/figures/{name}.svg and .csv");
+    Ok(())
+}
+
+fn scaling(n: usize, seeds: u64, pressures: &[f64]) -> Res<()> {
+    println!("| p | z − z_iso | G/B (network) | φ | steps | seconds |\n|---|---|---|---|---|---|");
+    let (mut dz, mut gb) = (Vec::new(), Vec::new());
+    for &p in pressures {
+        let (mut s_dz, mut s_gb, mut phi, mut steps, mut secs) = (0.0, 0.0, 0.0, 0, 0.0);
+        for seed in 1..=seeds {
+            let g = jammed(n, p, seed)?;
+            let z = Coordination::new(&g.contacts, RattlerCriterion::Iterative(4));
+            s_dz += (z.mean_without_rattlers - 6.0) / seeds as f64;
+            let a = granmod::generate::analyze::analyze_generated(&g, 1.0, true)?;
+            let net = a
+                .estimates
+                .iter()
+                .find(|e| e.name == "network")
+                .ok_or("no network")?;
+            s_gb += net.moduli.shear / net.moduli.bulk / seeds as f64;
+            phi += g.packing.volume_fraction() / seeds as f64;
+            steps += g.protocol.steps;
+            secs += g.protocol.seconds;
+        }
+        println!(
+            "| {p:e} | {s_dz:.4} | {s_gb:.4} | {phi:.4} | {} | {secs:.1} |",
+            steps / seeds as usize
+        );
+        dz.push((p, s_dz));
+        gb.push((p, s_gb));
+    }
+    let guide: Vec<(f64, f64)> = pressures
+        .iter()
+        .map(|&p| {
+            (
+                p,
+                gb[gb.len() - 1].1 * (p / pressures[pressures.len() - 1]).sqrt(),
+            )
+        })
+        .collect();
+    let chart = Chart {
+        title: format!("Generated packings, N = {n}, {seeds} seeds"),
+        x_label: "p d / kn".into(),
+        y_label: "z - z_iso, G/B".into(),
+        x_log: true,
+        y_log: true,
+        series: vec![
+            Series::new("z - z_iso", dz, Style::Markers),
+            Series::new("G/B (network)", gb, Style::Markers),
+            Series::new("p^(1/2)", guide, Style::Line),
+        ],
+        legend: Legend::LowerRight,
+    };
+    write("generate_scaling", &chart)
+}
+
+fn sizes(ns: &[usize]) -> Res<()> {
+    println!(
+        "| N | best fit E vs eqn 44 | best fit B vs eqn 44 | fabric anisotropy | seconds |\n|---|---|---|---|---|"
+    );
+    let (mut de, mut an) = (Vec::new(), Vec::new());
+    for &n in ns {
+        let g = jammed(n, 1e-3, 1)?;
+        let mut opts = AnalysisOptions::new(ContactLaw::Linear {
+            kn: 1.0,
+            ks: Tangential::Ratio(0.5),
+        });
+        opts.estimates = "voigt,best-fit".parse()?;
+        let a = analyze(&g.packing, &g.contacts, &opts)?;
+        let cf = &a
+            .closed_forms
+            .iter()
+            .find(|(k, _)| k == "best_fit")
+            .ok_or("no best fit")?
+            .1;
+        let f = a.fabric.as_ref().ok_or("no fabric")?;
+        let tr: f64 = f.eigenvalues.iter().sum::<f64>() / 3.0;
+        let aniso = f
+            .eigenvalues
+            .iter()
+            .map(|v| (v - tr).abs())
+            .fold(0.0, f64::max)
+            / tr;
+        println!(
+            "| {n} | {:+.3e} | {:+.3e} | {aniso:.3e} | {:.1} |",
+            cf.deviation_youngs, cf.deviation_bulk, g.protocol.seconds
+        );
+        de.push((n as f64, cf.deviation_youngs.abs().max(1e-16)));
+        an.push((n as f64, aniso));
+    }
+    let chart = Chart {
+        title: "Generated packings at p = 1e-3: best fit against eqn 44, fabric anisotropy".into(),
+        x_label: "N".into(),
+        y_label: "relative deviation".into(),
+        x_log: true,
+        y_log: true,
+        series: vec![
+            Series::new("|E_best-fit / E_eqn44 - 1|", de, Style::Markers),
+            Series::new("fabric anisotropy", an, Style::Markers),
+        ],
+        legend: Legend::LowerRight,
+    };
+    write("generate_sizes", &chart)
+}
+
+fn main() -> Res<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match args.first().map(String::as_str) {
+        Some("scaling") if args.len() == 4 => {
+            scaling(args[1].parse()?, args[2].parse()?, &list(&args[3])?)
+        }
+        Some("sizes") if args.len() == 2 => {
+            let ns: Vec<usize> = list(&args[1])?.iter().map(|&n| n as usize).collect();
+            sizes(&ns)
+        }
+        _ => Err("usage: generate_study scaling N SEEDS P1,P2,... | sizes N1,N2,...".into()),
+    }
+}
