@@ -55,7 +55,9 @@ fn scaling(n: usize, seeds: u64, pressures: &[f64]) -> Res<()> {
         for seed in 1..=seeds {
             let g = jammed(n, p, seed)?;
             let z = Coordination::new(&g.contacts, RattlerCriterion::Iterative(4));
-            s_dz += (z.mean_without_rattlers - 6.0) / seeds as f64;
+            // The Maxwell count of a periodic cell with N' non-rattlers, as in tests/generate.rs.
+            let nn = (g.packing.len() - z.rattlers) as f64;
+            s_dz += (z.mean_without_rattlers - 6.0 * (1.0 - 1.0 / nn)) / seeds as f64;
             let a = granmod::generate::analyze::analyze_generated(&g, 1.0, true)?;
             let net = a
                 .estimates

@@ -330,3 +330,39 @@ fn cli_writes_the_dump_and_record_and_refuses_bad_targets() {
     assert!(String::from_utf8_lossy(&bad.stderr).contains("pressure must lie in"));
     assert!(!dir.path().join("bad.dump").exists());
 }
+
+/// LAMMPS (`read_dump`, then `pair_style gran/hooke` with kn = 1 and `run 0`) reads a generated
+/// dump and its pressure equals the generator's to 1e-9. Needs `lmp` (Debian `lammps`) on the
+/// PATH. Run: `cargo test --test generate -- --ignored lammps_reads`.
+#[test]
+#[ignore]
+fn lammps_reads_the_dump_and_finds_the_same_pressure() {
+    let g = run(500, Dim::Three, Target::Pressure(1e-3), 4);
+    let dir = temp_dir();
+    granmod::generate::output::write_outputs(&g, &dir.path().join("g.dump")).unwrap();
+    let l = g.protocol.cell_edge;
+    let deck = format!(
+        "units lj\natom_style sphere\nboundary p p p\nnewton off\ncomm_modify vel yes\n\
+         region box block 0 {l} 0 {l} 0 {l}\ncreate_box 1 box\n\
+         read_dump g.dump 0 x y z box yes add keep\nset type 1 diameter 1.0\n\
+         set type 1 density 1.0\npair_style gran/hooke 1.0 0.0 0.0 0.0 0.0 0\npair_coeff * *\n\
+         neighbor 0.3 bin\nthermo_style custom step atoms press\n\
+         thermo_modify format float %.15g\nrun 0\n"
+    );
+    std::fs::write(dir.path().join("in.read"), deck).unwrap();
+    let o = Command::new("lmp")
+        .args(["-in", "in.read", "-log", "none"])
+        .current_dir(dir.path())
+        .output()
+        .expect("lmp runs");
+    let text = String::from_utf8_lossy(&o.stdout);
+    let row = text
+        .lines()
+        .skip_while(|l| !l.trim_start().starts_with("Step"))
+        .nth(1)
+        .unwrap_or_else(|| panic!("no thermo row in\n{text}"));
+    let w: Vec<&str> = row.split_whitespace().collect();
+    assert_eq!(w[1], "500");
+    let p: f64 = w[2].parse().unwrap();
+    assert!((p / g.protocol.pressure - 1.0).abs() < 1e-9, "{p} vs {}", g.protocol.pressure);
+}
