@@ -134,20 +134,25 @@ fn sizes(ns: &[usize]) -> Res<()> {
         );
         de.push((n as f64, cf.deviation_youngs.abs().max(1e-16)));
         an.push((n as f64, aniso));
+        // Written after every size, so a long run leaves the chart of the sizes done so far.
+        write("generate_sizes", &sizes_chart(&de, &an))?;
     }
-    let chart = Chart {
+    Ok(())
+}
+
+fn sizes_chart(de: &[(f64, f64)], an: &[(f64, f64)]) -> Chart {
+    Chart {
         title: "Generated packings at p = 1e-3: best fit against eqn 44, fabric anisotropy".into(),
         x_label: "N".into(),
         y_label: "relative deviation".into(),
         x_log: true,
         y_log: true,
         series: vec![
-            Series::new("|E_best-fit / E_eqn44 - 1|", de, Style::Markers),
-            Series::new("fabric anisotropy", an, Style::Markers),
+            Series::new("|E_best-fit / E_eqn44 - 1|", de.to_vec(), Style::Markers),
+            Series::new("fabric anisotropy", an.to_vec(), Style::Markers),
         ],
         legend: Legend::LowerRight,
-    };
-    write("generate_sizes", &chart)
+    }
 }
 
 fn main() -> Res<()> {

@@ -364,5 +364,9 @@ fn lammps_reads_the_dump_and_finds_the_same_pressure() {
     let w: Vec<&str> = row.split_whitespace().collect();
     assert_eq!(w[1], "500");
     let p: f64 = w[2].parse().unwrap();
-    assert!((p / g.protocol.pressure - 1.0).abs() < 1e-9, "{p} vs {}", g.protocol.pressure);
+    assert!(
+        (p / g.protocol.pressure - 1.0).abs() < 1e-9,
+        "{p} vs {}",
+        g.protocol.pressure
+    );
 }
