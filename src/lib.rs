@@ -51,6 +51,7 @@ pub mod contact;
 pub mod error;
 pub mod estimate;
 pub mod fields;
+pub mod generate;
 pub mod groups;
 pub mod io;
 pub mod packing;
