@@ -6,7 +6,7 @@ use crate::closed_form::{self, ClosedFormInput};
 use crate::contact::{ContactLaw, Contacts, Coordination, RattlerCriterion, Stiffness};
 use crate::error::{Error, Result};
 use crate::estimate::fabric::{self, Fabric, LocalCounts, LocalPolicy};
-use crate::estimate::network::{NetworkOptions, NetworkReport, network};
+use crate::estimate::network::{MomentArms, NetworkOptions, NetworkReport, network_prestressed};
 use crate::estimate::piecewise::{PiecewiseForm, piecewise, piecewise_streamed};
 use crate::estimate::{Estimate, Network, best_fit::best_fit, voigt::voigt};
 use crate::packing::{Packing, Stats};
@@ -105,11 +105,14 @@ pub struct AnalysisOptions {
     /// Add the geometric stiffness of the contact forces to the network response: from
     /// `contact_forces` when given, else from the overlaps and the law.
     pub prestress: bool,
-    /// The engine's force on each contact (aligned with the contact list), e.g. from a
-    /// `dump local`: its normal part is the prestress.
+    /// The engine's force on `b` from `a` for each contact (aligned with the contact list),
+    /// e.g. from a `dump local`: its normal and tangential parts are the prestress.
     pub contact_forces: Option<Vec<[f64; 3]>>,
     /// Tangential springs; `false` sets every `ks` to zero (a frictionless analysis).
     pub tangential: bool,
+    /// The contact arms of the network row's rotations (with `prestress`, their change acts on
+    /// the tangential forces): follow the engine that made the packing.
+    pub moment_arms: MomentArms,
     /// Along non-periodic axes, particles touching the box faces move with the mean strain in
     /// the network response (affine walls); `false` leaves the faces free.
     pub walls: bool,
@@ -132,6 +135,7 @@ impl AnalysisOptions {
             prestress: false,
             contact_forces: None,
             tangential: true,
+            moment_arms: MomentArms::Proportional,
             walls: true,
             keep_particle_data: false,
         }
@@ -425,45 +429,29 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
             vec![false; packing.len()]
         };
         work.wall_particles = boundary.iter().filter(|b| **b).count();
-        let forces: Option<Vec<f64>> = if !opts.prestress {
-            None
-        } else if let (Some(f), false) = (&opts.contact_forces, opts.remove_rattlers) {
-            if f.len() != contacts.len() {
-                return Err(Error::Invalid(format!(
-                    "{} contact forces for {} contacts: the force list must align with the contacts",
-                    f.len(),
-                    contacts.len()
-                )));
-            }
-            notes.push(
-                "network: prestress from the engine's contact forces (their normal part)".into(),
-            );
-            Some(
-                kept.iter()
-                    .zip(f)
-                    .map(|(c, f)| {
-                        let n = c.n();
-                        (f[0] * n[0] + f[1] * n[1] + f[2] * n[2]).abs()
-                    })
-                    .collect(),
-            )
+        let prestress = if opts.prestress {
+            let engine = match (&opts.contact_forces, opts.remove_rattlers) {
+                (Some(_), true) => {
+                    notes.push("network: the engine's contact forces were dropped with the rattlers' contacts (they align with the full list); prestress from the law instead".into());
+                    None
+                }
+                (f, _) => f.as_deref(),
+            };
+            Some(crate::prestress::prestress_input(
+                &opts.law,
+                &kept,
+                &kn,
+                engine,
+                opts.moment_arms,
+                &mut notes,
+            )?)
         } else {
-            notes.push("network: prestress from the overlaps and the contact law".into());
-            Some(
-                kept.iter()
-                    .zip(&kn)
-                    .map(|(c, k)| opts.law.normal_force(*k, c.overlap))
-                    .collect(),
-            )
+            None
         };
-        work.prestress_terms = forces.as_ref().map_or(0, Vec::len);
-        let r = network(
-            &net,
-            &packing.radii,
-            &boundary,
-            &opts.network,
-            forces.as_deref(),
-        )?;
+        work.prestress_terms = prestress.as_ref().map_or(0, |p| p.normal.len());
+        let view = prestress.as_ref().map(|p| p.view());
+        let r = network_prestressed(&net, &packing.radii, &boundary, &opts.network, view.as_ref())?;
+        notes.extend(crate::prestress::prestress_notes(&r.report, &packing.ids));
         work.network_dofs = r.report.dof_total;
         work.network_dof_per_particle = r.report.dof_per_particle;
         let raw = r.stiffness.to_tensor4();

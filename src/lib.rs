@@ -47,6 +47,7 @@ pub mod fields;
 pub mod groups;
 pub mod io;
 pub mod packing;
+pub mod prestress;
 pub mod paper;
 pub mod plot;
 pub mod progress;

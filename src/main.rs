@@ -123,9 +123,15 @@ struct AnalyzeFlags {
     /// Leave out the tangential springs (ks = 0 on every contact).
     #[arg(long)]
     no_tangential: bool,
-    /// Add the geometric stiffness of the contact forces (from the overlaps) to the network row.
+    /// Add the force-dependent terms of the engine's incremental stiffness to the network row:
+    /// the normal force's geometric term, and with the engine's tangential forces (a contact
+    /// dump with force columns) their geometric terms and the Hertz history term.
     #[arg(long)]
     prestress: bool,
+    /// Contact arms of the rotations: proportional (|l| split by the radii), liggghts
+    /// (R - δ/2) or lammps (the full radii).
+    #[arg(long, value_enum, default_value = "proportional")]
+    moment_arms: granmod::estimate::network::MomentArms,
     /// Periodic axes, overriding the box: one letter per axis, p (periodic) or f, e.g. ppf.
     #[arg(long, value_name = "FLAGS")]
     periodic: Option<String>,
@@ -253,6 +259,7 @@ impl AnalyzeFlags {
                 },
                 tangential: !self.no_tangential,
                 prestress: self.prestress,
+                moment_arms: self.moment_arms,
                 periodic: self.periodic.as_deref().map(periodic_flags).transpose()?,
                 walls: choice(
                     "walls",

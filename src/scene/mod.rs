@@ -282,6 +282,9 @@ pub struct Effects {
     /// the contact dump's force columns).
     #[serde(default)]
     pub prestress: bool,
+    /// The contact arms of the rotations (`proportional`, `liggghts`: R - δ/2, `lammps`: R).
+    #[serde(default)]
+    pub moment_arms: crate::estimate::network::MomentArms,
     /// Periodic axes; absent = the box's own flags.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub periodic: Option<[bool; 3]>,
@@ -300,6 +303,7 @@ impl Default for Effects {
             rotations: Switch::Auto,
             tangential: true,
             prestress: false,
+            moment_arms: crate::estimate::network::MomentArms::Proportional,
             periodic: None,
             walls: Walls::Affine,
         }
@@ -629,6 +633,7 @@ impl Scene {
                 solver: self.network.solver()?,
             },
             prestress: self.effects.prestress,
+            moment_arms: self.effects.moment_arms,
             contact_forces: None,
             keep_particle_data: self.output.particle_fields(),
         })

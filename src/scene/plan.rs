@@ -255,7 +255,7 @@ impl Plan {
                         "translations only: no tangential springs, so rotations do no work"
                     },
                     if n.prestress {
-                        "; prestress (geometric stiffness)"
+                        "; prestress: the incremental stiffness of the contact law, (a) the normal force's geometric term, and with the engine's tangential forces (b) their geometric terms and (c) the Hertz history term, (d) the scene's moment arms; the tangent of the contact virial's rate; negative modes named"
                     } else {
                         ""
                     },

@@ -275,8 +275,18 @@ pub fn contacts_of(input: &InputSpec, frame: Option<usize>, p: &Packing) -> Resu
             let list = read_contacts(path, frame, &layout)?;
             let pairs = list.indices(p, path)?;
             let c = from_list(p, &pairs)?;
+            // The engines write the force on the entry's first particle; the contact's `b`
+            // is the larger index, so the force on b is minus that when the first is `a`.
             let forces = match (&list.force, &c.source) {
-                (Some(f), Some(src)) => Some(src.iter().map(|&k| f[k]).collect()),
+                (Some(f), Some(src)) => Some(
+                    src.iter()
+                        .zip(&c.list)
+                        .map(|(&k, ct)| {
+                            let s = if pairs[k].0 == ct.a { -1.0 } else { 1.0 };
+                            f[k].map(|v| s * v)
+                        })
+                        .collect(),
+                ),
                 _ => None,
             };
             Ok(FrameContacts {

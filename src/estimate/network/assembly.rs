@@ -18,6 +18,9 @@ pub(super) struct Assembly {
     pub trip: Vec<Triplet<usize, usize, f64>>,
     /// The right-hand sides: the rows of `K_fe` of the solved unknowns, `nfree × m`.
     pub rhs: Mat<f64>,
+    /// With prestress: the stress rows `∂(Vσ)/∂q` of the solved unknowns, transposed
+    /// (`nfree × m`); without, they are `rhs`.
+    pub lhs: Option<Mat<f64>>,
     /// `K_ee`, `m × m`.
     pub kee: Mat<f64>,
     /// The diagonal of the full stiffness, per particle unknown.
@@ -52,7 +55,7 @@ pub(super) fn assemble(
     boundary: &[bool],
     lay: &Layout,
     basis: &[[[f64; 3]; 3]],
-    prestress: Option<&[f64]>,
+    prestress: Option<&super::Prestress>,
 ) -> Result<Assembly> {
     let elems: Vec<ContactElement> = (0..net.contacts.len())
         .into_par_iter()
@@ -74,10 +77,12 @@ pub(super) fn assemble(
         }
     }
     let lower_nnz = trip.iter().filter(|t| t.row >= t.col).count();
+    let lhs = stress_rows(net, lay, &elems, &free.map, free.nfree);
     Ok(Assembly {
         kff,
         trip,
         rhs,
+        lhs,
         kee,
         diag,
         map: free.map,
@@ -110,9 +115,14 @@ fn accumulate_dense(
     for (c, e) in elems.iter().enumerate() {
         for p in 0..nloc {
             let gp = gdof(net, lay.per, c, p);
-            for q in 0..nloc {
-                if gdof(net, lay.per, c, q) == gp {
-                    diag[gp] += e.ke[p * nloc + q];
+            match &e.spring_diagonal {
+                Some(sd) => diag[gp] += sd[p],
+                None => {
+                    for q in 0..nloc {
+                        if gdof(net, lay.per, c, q) == gp {
+                            diag[gp] += e.ke[p * nloc + q];
+                        }
+                    }
                 }
             }
             for b in 0..m {
@@ -200,6 +210,34 @@ fn sparse_triplets(
         }
     }
     trip
+}
+
+/// The stress rows of the solved unknowns (transposed, `nfree × m`), when the elements carry
+/// their own (prestress makes them differ from `K_fe`).
+fn stress_rows(
+    net: &Network,
+    lay: &Layout,
+    elems: &[ContactElement],
+    map: &[usize],
+    nfree: usize,
+) -> Option<Mat<f64>> {
+    if elems.iter().all(|e| e.stress_q.is_none()) {
+        return None;
+    }
+    let (m, nloc) = (lay.m, lay.nloc());
+    let mut lhs = Mat::<f64>::zeros(nfree, m);
+    for (c, e) in elems.iter().enumerate() {
+        let Some(sq) = &e.stress_q else { continue };
+        for q in 0..nloc {
+            let g = map[gdof(net, lay.per, c, q)];
+            if g != usize::MAX {
+                for a in 0..m {
+                    lhs[(g, a)] += sq[a * nloc + q];
+                }
+            }
+        }
+    }
+    Some(lhs)
 }
 
 impl Assembly {

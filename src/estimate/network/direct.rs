@@ -1,18 +1,93 @@
 //! The direct solve: sparse Cholesky of `K_ff` (faer, fill-reducing ordering); when the network
 //! has floppy modes, of `K_ff + μ diag(K)` with iterative refinement against `K_ff` itself.
+//! When `K_ff` is not symmetric (tangential terms of the prestress) or not positive
+//! semi-definite (the normal-force term under compression), faer's sparse LU with partial
+//! pivoting, shifted and refined the same way: `K u = f` has its answer whether or not `K` is
+//! definite, as long as the load does not excite a zero mode.
 
 use super::Solved;
 use super::assembly::Assembly;
+use super::modes::UnstableModes;
 use super::conditioning::condition_estimate;
 use crate::error::{Error, Result};
 use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::Llt;
+use faer::sparse::linalg::solvers::{Llt, Lu};
 use faer::sparse::{SparseColMat, Triplet};
 use faer::{Accum, Mat, Par};
 
-/// Solves `K_ff x = rhs` for every column. `prestress` only shapes the error message when the
-/// matrix turns out not to be positive semi-definite.
-pub(super) fn solve_direct(asm: &Assembly, m: usize, prestress: bool) -> Result<Solved> {
+/// Solves `K_ff x = rhs` for every column: Cholesky when `symmetric` and it succeeds (possibly
+/// shifted and refined), else LU. `unstable` only shapes the error message when no solve
+/// converges.
+pub(super) fn solve_direct(
+    asm: &Assembly,
+    m: usize,
+    symmetric: bool,
+    unstable: Option<&UnstableModes>,
+) -> Result<Solved> {
+    if !symmetric {
+        return solve_lu(asm, m, "the stiffness is not symmetric", unstable);
+    }
+    match solve_cholesky(asm, m) {
+        Ok(s) => Ok(s),
+        Err(_) => solve_lu(
+            asm,
+            m,
+            "Cholesky failed: the stiffness is not positive semi-definite",
+            unstable,
+        ),
+    }
+}
+
+/// The shifts tried for the LU factor of `K + μ diag(K)` (0 first).
+const LU_SHIFTS: [f64; 4] = [0.0, 1e-12, 1e-10, 1e-8];
+
+/// LU of `K_ff + μ diag(K)` with refinement against `K_ff`, for the smallest shift of
+/// [`LU_SHIFTS`] whose refinement converges.
+fn solve_lu(
+    asm: &Assembly,
+    m: usize,
+    why: &str,
+    unstable: Option<&UnstableModes>,
+) -> Result<Solved> {
+    let mut last = f64::INFINITY;
+    for mu in LU_SHIFTS {
+        let Ok(lu) = lu_factor(asm, mu) else { continue };
+        match refine_with(asm, m, |r| lu.solve(r)) {
+            Ok((x, steps)) => {
+                return Ok(Solved {
+                    x,
+                    iterations: vec![steps],
+                    shift: mu,
+                    solver: format!(
+                        "direct (sparse LU with partial pivoting of K + {mu:e} diag(K), {steps} refinement steps against K: {why})"
+                    ),
+                    condition: None,
+                });
+            }
+            Err(worst) => last = last.min(worst),
+        }
+    }
+    Err(not_solvable(last, unstable))
+}
+
+/// The LU factor of `K_ff + shift · diag(K)` from both triangles.
+fn lu_factor(asm: &Assembly, shift: f64) -> Result<Lu<usize, f64>> {
+    let mut t = asm.trip.clone();
+    if shift > 0.0 {
+        for g in 0..asm.map.len() {
+            if asm.map[g] != usize::MAX {
+                t.push(Triplet::new(asm.map[g], asm.map[g], shift * asm.diag[g]));
+            }
+        }
+    }
+    let a = SparseColMat::<usize, f64>::try_new_from_triplets(asm.nfree, asm.nfree, &t)
+        .map_err(|e| Error::Invalid(format!("network stiffness assembly failed: {e:?}")))?;
+    a.sp_lu()
+        .map_err(|e| Error::Invalid(format!("sparse LU failed: {e:?}")))
+}
+
+/// The symmetric path: Cholesky, shifted and refined when the network has floppy modes.
+fn solve_cholesky(asm: &Assembly, m: usize) -> Result<Solved> {
     let lower: Vec<Triplet<usize, usize, f64>> = asm
         .trip
         .iter()
@@ -45,7 +120,8 @@ pub(super) fn solve_direct(asm: &Assembly, m: usize, prestress: bool) -> Result<
                     Err(_) => mu *= 100.0,
                 }
             };
-            let (x, steps) = refine(asm, &llt, m, prestress)?;
+            let (x, steps) = refine_with(asm, m, |r| llt.solve(r))
+                .map_err(|worst| not_solvable(worst, None))?;
             let condition =
                 condition_estimate(asm.nfree, |x| asm.apply_shifted(x, mu), |x| llt.solve(x));
             Ok(Solved {
@@ -81,16 +157,15 @@ fn factor(
         .map_err(|e| Error::Invalid(format!("sparse Cholesky failed: {e:?}")))
 }
 
-/// Iterative refinement of the shifted factor's solution against `K_ff`: the solution and the
-/// number of steps.
-fn refine(
+/// Iterative refinement of a shifted factor's solution against `K_ff`: the solution and the
+/// number of steps, or the worst relative residual reached when it does not converge.
+fn refine_with(
     asm: &Assembly,
-    llt: &Llt<usize, f64>,
     m: usize,
-    prestress: bool,
-) -> Result<(Mat<f64>, usize)> {
+    solve: impl Fn(&Mat<f64>) -> Mat<f64>,
+) -> std::result::Result<(Mat<f64>, usize), f64> {
     let rhs = &asm.rhs;
-    let mut x = llt.solve(rhs);
+    let mut x = solve(rhs);
     let mut steps = 0;
     let mut previous = f64::INFINITY;
     for _ in 0..200 {
@@ -114,27 +189,40 @@ fn refine(
             })
             .fold(0.0, f64::max);
         if worst < 1e-13 {
-            break;
+            return Ok((x, steps));
         }
         if !worst.is_finite() || worst > 1e3 * previous.min(1.0) {
-            // Refinement diverges only if K is not positive semi-definite: an unstable
-            // equilibrium, not a numerical accident.
-            return Err(not_semi_definite(worst, prestress));
+            return Err(previous.min(worst));
+        }
+        if steps > 20 && worst > 0.5 * previous {
+            // Stagnation: a consistent system converges geometrically.
+            return if worst < 1e-9 {
+                Ok((x, steps))
+            } else {
+                Err(worst)
+            };
         }
         previous = previous.min(worst);
-        x += llt.solve(&res);
+        x += solve(&res);
         steps += 1;
     }
     Ok((x, steps))
 }
 
-fn not_semi_definite(worst: f64, prestress: bool) -> Error {
+/// The error when no factorization's refinement converges: the load excites a zero or
+/// negative mode of the stiffness (named when known).
+fn not_solvable(worst: f64, unstable: Option<&UnstableModes>) -> Error {
+    let modes = unstable.map_or(String::new(), |u| {
+        format!(
+            "; the stiffness has {}{} negative modes, the most negative {:.3e} of the median contact stiffness, the worst carried 90% by {} particles ({})",
+            u.count,
+            if u.count == u.searched { " or more" } else { "" },
+            u.lowest_relative,
+            u.particles_90.len(),
+            if u.rolling { "a rolling mode" } else { "not a rolling mode" }
+        )
+    });
     Error::Invalid(format!(
-        "the network stiffness is not positive semi-definite: some mechanism of the network has negative stiffness (the refinement of the solve diverged at relative residual {worst:.2e}){}",
-        if prestress {
-            "; with the geometric stiffness of the prestress, rolling or hinge mechanisms that friction alone holds become unstable under compression: run without --prestress"
-        } else {
-            ""
-        }
+        "the network's quasi-static response does not exist for this load: no factorization of the stiffness (Cholesky, LU, shifted up to 1e-8 of its diagonal) gives a solution whose refinement converges (best relative residual {worst:.2e}): the imposed strain excites a mode with zero or negative stiffness{modes}"
     ))
 }

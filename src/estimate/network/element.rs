@@ -8,6 +8,8 @@
 //! scale s, and at s = 1e-9 they fell below the empty-row threshold).
 
 use super::super::Network;
+use super::incremental::{self, ContactState};
+use super::Prestress;
 use crate::cell::Dim;
 use crate::tensor::{sym_dim, vd_coords};
 
@@ -56,6 +58,12 @@ pub(super) struct ContactElement {
     pub kfe: Vec<f64>,
     /// `(E l)ᵀ K (E l)`, `m × m`, row-major.
     pub kee: [f64; 36],
+    /// With prestress: the stress rows `∂(V σ)/∂q`, `m × nloc` row-major (without it they are
+    /// `kfeᵀ`).
+    pub stress_q: Option<Vec<f64>>,
+    /// With prestress: the diagonal of the spring part alone, `nloc` (the empty-row test looks
+    /// at the stiffness before the force-dependent terms).
+    pub spring_diagonal: Option<Vec<f64>>,
 }
 
 /// The orthonormal basis tensors of symmetric strain, in Cartesian components.
@@ -86,15 +94,81 @@ fn cross_matrix(n: [f64; 3]) -> [[f64; 3]; 3] {
     [[0.0, -n[2], n[1]], [n[2], 0.0, -n[0]], [-n[1], n[0], 0.0]]
 }
 
-/// The element of contact `c`. `prestress`, when given, holds the compressive normal force of
-/// each contact and adds its geometric stiffness (see [`add_geometric_stiffness`]).
+/// The element of contact `c`. With `prestress`, the engine's incremental stiffness with the
+/// terms it switches on ([`incremental`]); without, the symmetric spring element.
 pub(super) fn contact_element(
     net: &Network,
     c: usize,
     radii: &[f64],
     lay: &Layout,
     basis: &[[[f64; 3]; 3]],
-    prestress: Option<&[f64]>,
+    prestress: Option<&Prestress>,
+) -> ContactElement {
+    match prestress {
+        Some(p) => prestressed_element(net, c, radii, lay, basis, p),
+        None => spring_element(net, c, radii, lay, basis),
+    }
+}
+
+/// The element with the force-dependent terms of `p` (see [`incremental::element`]).
+fn prestressed_element(
+    net: &Network,
+    c: usize,
+    radii: &[f64],
+    lay: &Layout,
+    basis: &[[[f64; 3]; 3]],
+    p: &Prestress,
+) -> ContactElement {
+    let k = &net.contacts[c];
+    let n = k.n();
+    // The tangential force on b, cleaned of any normal part the engine's rounding left.
+    let tangential = p.tangential.map_or([0.0; 3], |t| {
+        let t = t[c];
+        let tn = t[0] * n[0] + t[1] * n[1] + t[2] * n[2];
+        [t[0] - tn * n[0], t[1] - tn * n[1], t[2] - tn * n[2]]
+    });
+    let state = ContactState {
+        n,
+        len: k.length(),
+        overlap: k.overlap,
+        radii: [radii[k.a], radii[k.b]],
+        kn: net.kn[c],
+        ks: net.ks[c],
+        normal_force: p.normal[c],
+        tangential_force: tangential,
+        ks_log_slope: if k.overlap > 0.0 {
+            0.5 / k.overlap
+        } else {
+            0.0
+        },
+    };
+    let e = incremental::element(
+        net.dim,
+        lay.r > 0,
+        &state,
+        &p.terms,
+        k.l,
+        basis,
+        p.rate,
+    );
+    let mut kee = [0.0; 36];
+    kee[..e.stress_strain.len()].copy_from_slice(&e.stress_strain);
+    ContactElement {
+        ke: e.k,
+        kfe: e.k_strain,
+        kee,
+        stress_q: Some(e.stress_q),
+        spring_diagonal: Some(e.spring_diagonal),
+    }
+}
+
+/// The symmetric spring element `Gᵀ K G` and its strain couplings.
+fn spring_element(
+    net: &Network,
+    c: usize,
+    radii: &[f64],
+    lay: &Layout,
+    basis: &[[[f64; 3]; 3]],
 ) -> ContactElement {
     let (d, m, nloc) = (lay.d, lay.m, lay.nloc());
     let k = &net.contacts[c];
@@ -142,11 +216,13 @@ pub(super) fn contact_element(
                 .sum();
         }
     }
-    let mut elem = ContactElement { ke, kfe, kee };
-    if let Some(f) = prestress {
-        add_geometric_stiffness(&mut elem, lay, nn, -f[c].max(0.0) / len, &el);
+    ContactElement {
+        ke,
+        kfe,
+        kee,
+        stress_q: None,
+        spring_diagonal: None,
     }
-    elem
 }
 
 /// The contact spring `kn n⊗n + ks (I - n⊗n)` (`d × d` used).
@@ -186,47 +262,4 @@ fn kinematic_matrix(lay: &Layout, nn: [f64; 3], ta: f64, tb: f64) -> Vec<f64> {
         }
     }
     g
-}
-
-/// Adds the geometric stiffness `kg (I - n⊗n)` (`kg = -f/|l|`) on `Δ_c = u_b - u_a + ε l`
-/// (no rotation terms); `el` holds `E l` per basis strain.
-fn add_geometric_stiffness(
-    elem: &mut ContactElement,
-    lay: &Layout,
-    nn: [f64; 3],
-    kg: f64,
-    el: &[[f64; 3]; 6],
-) {
-    if kg == 0.0 {
-        return;
-    }
-    let (d, m, per, nloc) = (lay.d, lay.m, lay.per, lay.nloc());
-    let mut pm = [[0.0; 3]; 3];
-    for i in 0..d {
-        for j in 0..d {
-            pm[i][j] = kg * (f64::from(u8::from(i == j)) - nn[i] * nn[j]);
-        }
-    }
-    // Translation blocks: ±pm between (a, a), (a, b), (b, a), (b, b).
-    for (sa, oa) in [(-1.0, 0), (1.0, per)] {
-        for (sb, ob) in [(-1.0, 0), (1.0, per)] {
-            for i in 0..d {
-                for j in 0..d {
-                    elem.ke[(oa + i) * nloc + ob + j] += sa * sb * pm[i][j];
-                }
-            }
-        }
-        for b in 0..m {
-            for i in 0..d {
-                elem.kfe[(oa + i) * m + b] += sa * (0..d).map(|j| pm[i][j] * el[b][j]).sum::<f64>();
-            }
-        }
-    }
-    for a in 0..m {
-        for b in 0..m {
-            elem.kee[a * m + b] += (0..d)
-                .map(|i| el[a][i] * (0..d).map(|j| pm[i][j] * el[b][j]).sum::<f64>())
-                .sum::<f64>();
-        }
-    }
 }

@@ -20,9 +20,13 @@ mod assembly;
 mod conditioning;
 mod direct;
 mod element;
+pub mod incremental;
 mod iterative;
+mod modes;
 
 pub use conditioning::CONDITION_ITERATIONS;
+pub use incremental::{IncrementalTerms, MomentArms, StressRate};
+pub use modes::UnstableModes;
 
 use super::Network;
 use crate::error::Result;
@@ -104,6 +108,36 @@ pub struct NetworkReport {
     pub boundary_particles: usize,
     /// Whether the geometric stiffness of the contact forces was assembled.
     pub prestress: bool,
+    /// The force-dependent terms assembled (with prestress).
+    pub terms: Option<IncrementalTerms>,
+    /// Which stress rate the tangent belongs to (with prestress).
+    pub stress_rate: Option<StressRate>,
+    /// Whether the assembled stiffness is symmetric.
+    pub symmetric: bool,
+    /// The negative modes of the stiffness's symmetric part, when it has any.
+    pub unstable: Option<UnstableModes>,
+}
+
+/// The contact forces of a prestressed network and the terms of the incremental stiffness
+/// they enter (see [`incremental`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Prestress<'a> {
+    /// Normal force per contact, compressive positive; a tensile (cohesive) force keeps its
+    /// negative sign.
+    pub normal: &'a [f64],
+    /// Tangential force on `b` per contact, where the engine wrote it.
+    pub tangential: Option<&'a [[f64; 3]]>,
+    /// The terms assembled.
+    pub terms: IncrementalTerms,
+    /// The stress the tangent is the rate of.
+    pub rate: StressRate,
+}
+
+impl Prestress<'_> {
+    /// Whether the stiffness these forces and terms give is non-symmetric.
+    pub fn non_symmetric(&self) -> bool {
+        self.tangential.is_some() && self.terms.non_symmetric()
+    }
 }
 
 /// The result of the network solve.
@@ -130,9 +164,10 @@ struct Solved {
 
 /// The exact response of the network.
 ///
-/// `prestress`, when given, holds the compressive normal force of each contact (`≥ 0`); it
+/// `prestress`, when given, holds the normal force of each contact (compressive positive); it
 /// adds the geometric stiffness `-(f/|l|)(I - n⊗n)` on the relative displacement of the
-/// centres, which matters where shear stiffness is small (frictionless packings).
+/// centres, which matters where shear stiffness is small (frictionless packings). For the
+/// tangential terms see [`network_prestressed`].
 pub fn network(
     net: &Network,
     radii: &[f64],
@@ -140,13 +175,40 @@ pub fn network(
     opts: &NetworkOptions,
     prestress: Option<&[f64]>,
 ) -> Result<NetworkResponse> {
+    let p = prestress.map(|normal| Prestress {
+        normal,
+        tangential: None,
+        terms: IncrementalTerms {
+            normal_geometric: true,
+            ..IncrementalTerms::default()
+        },
+        rate: StressRate::ForceSum,
+    });
+    network_prestressed(net, radii, boundary, opts, p.as_ref())
+}
+
+/// The exact response of the network with the incremental stiffness of the engine's contact
+/// law (`prestress`: the contact forces and the terms they enter). Negative modes of the
+/// stiffness do not stop the solve: they are named in [`NetworkReport::unstable`].
+pub fn network_prestressed(
+    net: &Network,
+    radii: &[f64],
+    boundary: &[bool],
+    opts: &NetworkOptions,
+    prestress: Option<&Prestress>,
+) -> Result<NetworkResponse> {
     let tangential = net.ks.iter().any(|k| *k > 0.0);
     let rot = opts.rotations && tangential;
     let lay = Layout::new(net.dim, rot);
     let basis = element::basis_tensors(net.dim);
     let asm = assembly::assemble(net, radii, boundary, &lay, &basis, prestress)?;
+    let symmetric = !prestress.is_some_and(|p| p.non_symmetric());
+    let unstable = match prestress {
+        Some(_) => modes::unstable_modes(&asm, &lay, net.n_particles, median_kn(net)),
+        None => None,
+    };
     let solved = match opts.solver {
-        Solver::Direct => direct::solve_direct(&asm, lay.m, prestress.is_some())?,
+        Solver::Direct => direct::solve_direct(&asm, lay.m, symmetric, unstable.as_ref())?,
         Solver::Cg { tol, max_iter } => {
             let (x, iterations) =
                 iterative::cg(&asm.kff, &asm.rhs, &asm.map, lay.per, tol, max_iter);
@@ -182,8 +244,22 @@ pub fn network(
             condition: solved.condition,
             boundary_particles: asm.boundary_particles,
             prestress: prestress.is_some(),
+            terms: prestress.map(|p| p.terms),
+            stress_rate: prestress.map(|p| p.rate),
+            symmetric,
+            unstable,
         },
     })
+}
+
+/// The median normal stiffness of the contacts that have one: the scale of the eigenvalues.
+fn median_kn(net: &Network) -> f64 {
+    let mut k: Vec<f64> = net.kn.iter().copied().filter(|k| *k > 0.0).collect();
+    if k.is_empty() {
+        return 0.0;
+    }
+    k.sort_by(f64::total_cmp);
+    k[k.len() / 2]
 }
 
 /// The true relative residual `‖K x - b‖ / ‖b‖` of each column, recomputed from `K_ff`.
@@ -210,12 +286,13 @@ fn true_residuals(asm: &Assembly, x: &Mat<f64>, m: usize) -> Vec<f64> {
         .collect()
 }
 
-/// `C = (K_ee - K_feᵀ x) / V`, and the Voigt `K_ee / V`.
+/// `C = (K_ee - S_q x) / V` (`S_q = K_feᵀ` without prestress), and the Voigt `K_ee / V`.
 fn moduli(net: &Network, asm: &Assembly, x: &Mat<f64>, m: usize) -> (SymTensor4, SymTensor4) {
     let mut c = Mat::<f64>::zeros(m, m);
+    let rows = asm.lhs.as_ref().unwrap_or(&asm.rhs);
     for a in 0..m {
         for b in 0..m {
-            let corr: f64 = (0..asm.nfree).map(|i| asm.rhs[(i, a)] * x[(i, b)]).sum();
+            let corr: f64 = (0..asm.nfree).map(|i| rows[(i, a)] * x[(i, b)]).sum();
             c[(a, b)] = (asm.kee[(a, b)] - corr) / net.volume;
         }
     }

@@ -1,0 +1,231 @@
+//! Unstable modes of a prestressed network, named: the negative eigenvalues of the symmetric
+//! part of the stiffness `(K + Kᵀ)/2` (the second-order work `dqᵀ K dq` is negative along
+//! them), found by subspace inverse iteration on the factor of `K_s + μ s I` with the smallest
+//! `μ` of a ladder for which Cholesky succeeds (`s` the median diagonal entry), so that the
+//! most negative eigenvalues are the ones iterated to. The report says how many were found
+//! among the block searched, the most negative relative to the typical contact stiffness, and
+//! where the worst one lives.
+
+use super::assembly::Assembly;
+use super::element::Layout;
+use faer::linalg::solvers::Solve;
+use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use faer::sparse::{SparseColMat, Triplet};
+use faer::{Accum, Mat, Par};
+use serde::Serialize;
+
+/// Eigenvectors iterated at once.
+pub const MODE_BLOCK: usize = 6;
+/// Inverse iterations.
+pub const MODE_ITERATIONS: usize = 30;
+/// Ladder of relative shifts `μ` tried for the factorization of `K_s + μ s I`.
+const LADDER: [f64; 8] = [1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2];
+
+/// The negative modes of the symmetric part of the stiffness.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct UnstableModes {
+    /// Negative eigenvalues among the [`MODE_BLOCK`] lowest (equal to the block: there may
+    /// be more).
+    pub count: usize,
+    /// The block searched.
+    pub searched: usize,
+    /// The most negative eigenvalue over the median contact normal stiffness.
+    pub lowest_relative: f64,
+    /// Particles (indices into the packing) carrying 90% of the worst mode's squared
+    /// amplitude, largest first.
+    pub particles_90: Vec<usize>,
+    /// The share of the worst mode's squared amplitude in rotations (arc lengths).
+    pub rotational_share: f64,
+    /// Whether the worst mode is a rolling one (rotations carry more than half of it).
+    pub rolling: bool,
+    /// The worst mode per particle: translation and arc-length rotation (zero where not
+    /// solved), normalised to unit length.
+    pub mode: Vec<[f64; 6]>,
+}
+
+/// `K_s = (K + Kᵀ)/2`, lower triangle, with `shift` added to the diagonal.
+fn symmetric_part(asm: &Assembly, shift: f64) -> Vec<Triplet<usize, usize, f64>> {
+    let mut t: Vec<Triplet<usize, usize, f64>> = asm
+        .trip
+        .iter()
+        .map(|e| Triplet::new(e.row.max(e.col), e.row.min(e.col), 0.5 * e.val))
+        .collect();
+    if shift != 0.0 {
+        t.extend((0..asm.nfree).map(|i| Triplet::new(i, i, shift)));
+    }
+    t
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Finds the unstable modes, or `None` when `K_s` is positive definite (Cholesky succeeds
+/// without shift) or the search fails. `kn_typical` scales the eigenvalue.
+pub(super) fn unstable_modes(
+    asm: &Assembly,
+    lay: &Layout,
+    n_particles: usize,
+    kn_typical: f64,
+) -> Option<UnstableModes> {
+    let n = asm.nfree;
+    if n == 0 || kn_typical <= 0.0 {
+        return None;
+    }
+    let build = |shift: f64| {
+        SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &symmetric_part(asm, shift)).ok()
+    };
+    let plain = build(0.0)?;
+    let symbolic = SymbolicLlt::try_new(plain.symbolic(), faer::Side::Lower).ok()?;
+    if Llt::try_new_with_symbolic(symbolic.clone(), plain.as_ref(), faer::Side::Lower).is_ok() {
+        return None;
+    }
+    let s = median(
+        (0..asm.map.len())
+            .filter(|&g| asm.map[g] != usize::MAX)
+            .map(|g| asm.diag[g])
+            .collect(),
+    );
+    let (mu, llt) = LADDER.iter().find_map(|&mu| {
+        let a = build(mu * s)?;
+        Llt::try_new_with_symbolic(symbolic.clone(), a.as_ref(), faer::Side::Lower)
+            .ok()
+            .map(|l| (mu, l))
+    })?;
+    let _ = mu;
+    let (lambda, vecs) = subspace_iteration(&plain, &llt, n)?;
+    let tol = 1e-9 * kn_typical;
+    let count = lambda.iter().filter(|l| **l < -tol).count();
+    if count == 0 {
+        return None;
+    }
+    let worst = vecs.col(0);
+    let mut mode = vec![[0.0; 6]; n_particles];
+    let mut weight = vec![0.0; n_particles];
+    let (mut rot, mut total) = (0.0, 0.0);
+    for p in 0..n_particles {
+        for q in 0..lay.per {
+            let g = asm.map[p * lay.per + q];
+            if g == usize::MAX {
+                continue;
+            }
+            let v = worst[g];
+            let slot = if q < lay.d {
+                q
+            } else if lay.d == 2 {
+                5
+            } else {
+                q
+            };
+            mode[p][slot] = v;
+            weight[p] += v * v;
+            total += v * v;
+            if q >= lay.d {
+                rot += v * v;
+            }
+        }
+    }
+    let mut order: Vec<usize> = (0..n_particles).collect();
+    order.sort_by(|&a, &b| weight[b].total_cmp(&weight[a]));
+    let mut acc = 0.0;
+    let mut particles_90 = Vec::new();
+    for p in order {
+        if acc >= 0.9 * total {
+            break;
+        }
+        acc += weight[p];
+        particles_90.push(p);
+    }
+    let rotational_share = if total > 0.0 { rot / total } else { 0.0 };
+    Some(UnstableModes {
+        count,
+        searched: MODE_BLOCK.min(n),
+        lowest_relative: lambda[0] / kn_typical,
+        particles_90,
+        rotational_share,
+        rolling: rotational_share > 0.5,
+        mode,
+    })
+}
+
+/// Orthonormalises the columns of `w` in place (modified Gram-Schmidt).
+fn orthonormalize(w: &mut Mat<f64>) {
+    for j in 0..w.ncols() {
+        for i in 0..j {
+            let d: f64 = (0..w.nrows()).map(|r| w[(r, i)] * w[(r, j)]).sum();
+            for r in 0..w.nrows() {
+                let v = w[(r, i)];
+                w[(r, j)] -= d * v;
+            }
+        }
+        let nrm = w.col(j).norm_l2();
+        if nrm > 0.0 {
+            for r in 0..w.nrows() {
+                w[(r, j)] /= nrm;
+            }
+        }
+    }
+}
+
+/// The lowest eigenvalues of `K_s` (ascending) and their Ritz vectors, by subspace iteration
+/// with the shifted factor.
+fn subspace_iteration(
+    ks_lower: &SparseColMat<usize, f64>,
+    llt: &Llt<usize, f64>,
+    n: usize,
+) -> Option<(Vec<f64>, Mat<f64>)> {
+    let b = MODE_BLOCK.min(n);
+    let mut w = Mat::from_fn(n, b, |i, j| {
+        1.0 + (((i + 1) * (7919 + 104_729 * j)) % 997) as f64 / 997.0
+    });
+    orthonormalize(&mut w);
+    for _ in 0..MODE_ITERATIONS {
+        w = llt.solve(&w);
+        orthonormalize(&mut w);
+    }
+    // K_s w from its lower triangle: L w + Lᵀ w - diag w.
+    let apply = |x: &Mat<f64>| {
+        let mut y = Mat::<f64>::zeros(n, x.ncols());
+        let a = ks_lower.as_ref();
+        faer::sparse::linalg::matmul::sparse_dense_matmul(
+            y.as_mut(),
+            Accum::Replace,
+            a,
+            x.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        faer::sparse::linalg::matmul::sparse_dense_matmul(
+            y.as_mut(),
+            Accum::Add,
+            a.transpose(),
+            x.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        for j in 0..n {
+            let rows = a.row_idx_of_col_raw(j);
+            let vals = a.val_of_col(j);
+            for (r, v) in rows.iter().zip(vals) {
+                if *r == j {
+                    for c in 0..x.ncols() {
+                        y[(j, c)] -= v * x[(j, c)];
+                    }
+                }
+            }
+        }
+        y
+    };
+    let kw = apply(&w);
+    let small = Mat::from_fn(b, b, |i, j| {
+        (0..n).map(|r| w[(r, i)] * kw[(r, j)]).sum::<f64>()
+    });
+    let eig = small.self_adjoint_eigen(faer::Side::Lower).ok()?;
+    let lambda: Vec<f64> = (0..b).map(|i| eig.S()[i]).collect();
+    let vecs = &w * eig.U();
+    Some((lambda, vecs))
+}

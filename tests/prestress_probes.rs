@@ -1,0 +1,211 @@
+//! The network row with the engines' incremental stiffness (`--prestress`: the normal and
+//! tangential forces of the contact dump, their geometric terms, the Hertz history term, the
+//! engine's moment arms) against the engines' own strain probes:
+//! - `fixtures/lmp_strain_probe` (LAMMPS, fixture (a)): with the terms the network row meets
+//!   the probe at least as well as without them;
+//! - `fixtures/liggghts_strain_probe` (LIGGGHTS Hertz-Mindlin, fixture (d), the three normal
+//!   modes): every probe within 1.5% of the Voigt modulus of its strain, and not without the
+//!   Hertz terms' help at the bulk modulus (the 2.1% miss).
+//!
+//! Both probes are compared in their `virial_over_V0` variant, the rate of the contact virial
+//! over the reference volume: what the network row's tangent is with prestress on.
+
+use granmod::analysis::{Analysis, AnalysisOptions, EstimateSet, analyze};
+use granmod::contact::law::{Material, Tangential};
+use granmod::contact::{ContactLaw, Contacts, from_list};
+use granmod::estimate::network::MomentArms;
+use granmod::io::{FrameSelection, LocalLayout, ReadOptions, read_contacts, read_packing};
+use granmod::packing::Packing;
+use std::path::{Path, PathBuf};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures")
+}
+
+/// The packing, the engine's contact list and the engine's force on `b` from `a` per contact:
+/// the sum of the column groups `groups` (1-based first columns of x, y, z triples), which the
+/// engines write as the force on the entry's first particle.
+fn frame(fixture: &str, ids: &str, groups: &[usize]) -> (Packing, Contacts, Vec<[f64; 3]>) {
+    let dir = root().join(fixture);
+    let p = read_packing(
+        &dir.join("packing.dump.gz"),
+        FrameSelection::Last,
+        &ReadOptions::default(),
+    )
+    .unwrap();
+    let path = dir.join("contacts.dump.gz");
+    let list = read_contacts(&path, None, &LocalLayout::Spec(ids.into())).unwrap();
+    let pairs = list.indices(&p, &path).unwrap();
+    let c = from_list(&p, &pairs).unwrap();
+    let src = c.source.clone().unwrap();
+    let forces = src
+        .iter()
+        .zip(&c.list)
+        .map(|(&k, ct)| {
+            let mut f = [0.0; 3];
+            for g in groups {
+                for (x, v) in f.iter_mut().enumerate() {
+                    *v += list.columns[g - 1 + x].values[k];
+                }
+            }
+            let s = if pairs[k].0 == ct.a { -1.0 } else { 1.0 };
+            f.map(|v| s * v)
+        })
+        .collect();
+    (p, c, forces)
+}
+
+fn voigt_and_network() -> EstimateSet {
+    EstimateSet {
+        voigt: true,
+        best_fit: false,
+        piecewise: false,
+        piecewise_energy: false,
+        network: Some(true),
+    }
+}
+
+/// The probe's convention `C[I][J] = dσ_I/dε_J` (tensor strains) from a Mandel 6×6.
+fn probe_convention(a: &Analysis, name: &str) -> [[f64; 6]; 6] {
+    let e = a.estimates.iter().find(|e| e.name == name).unwrap();
+    let m = e.stiffness.mandel();
+    let w = [1.0, 1.0, 1.0, 2f64.sqrt(), 2f64.sqrt(), 2f64.sqrt()];
+    let mut c = [[0.0; 6]; 6];
+    for i in 0..6 {
+        for j in 0..6 {
+            c[i][j] = m[(i, j)] * w[j] / w[i];
+        }
+    }
+    c
+}
+
+fn moduli_json(fixture: &str) -> serde_json::Value {
+    serde_json::from_str(
+        &std::fs::read_to_string(root().join(fixture).join("moduli.json")).unwrap(),
+    )
+    .unwrap()
+}
+
+/// Worst entry over the largest Voigt entry, and (B, G) differences over the Voigt moduli.
+fn lammps_misses(a: &Analysis, c_dem: &[Vec<f64>], b_dem: f64, g_dem: f64) -> (f64, f64, f64) {
+    let (c, v) = (
+        probe_convention(a, "network"),
+        probe_convention(a, "voigt"),
+    );
+    let vmax = v.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+    let mut worst: f64 = 0.0;
+    for i in 0..6 {
+        for j in 0..6 {
+            worst = worst.max((c[i][j] - c_dem[i][j]).abs() / vmax);
+        }
+    }
+    let get = |n: &str| a.estimates.iter().find(|e| e.name == n).unwrap().moduli;
+    let (net, vo) = (get("network"), get("voigt"));
+    (
+        worst,
+        (net.bulk - b_dem).abs() / vo.bulk,
+        (net.shear - g_dem).abs() / vo.shear,
+    )
+}
+
+#[test]
+fn lammps_probe_is_met_at_least_as_well_with_the_prestress_terms() {
+    let json = moduli_json("lmp_strain_probe");
+    let probe = &json["variants"]["virial_over_V0"];
+    let c_dem: Vec<Vec<f64>> = serde_json::from_value(probe["C"].clone()).unwrap();
+    let (b_dem, g_dem) = (probe["B"].as_f64().unwrap(), probe["G"].as_f64().unwrap());
+    // LAMMPS pair/local: the normal force in columns 5-7, the tangential in 8-10.
+    let (p, c, forces) = frame("lmp_hooke_history", "id1=2,id2=3", &[5, 8]);
+    let law = ContactLaw::Linear {
+        kn: 1e5,
+        ks: Tangential::Ratio(28571.428571428572 / 1e5),
+    };
+    let plain = AnalysisOptions {
+        estimates: voigt_and_network(),
+        ..AnalysisOptions::new(law.clone())
+    };
+    let with = AnalysisOptions {
+        prestress: true,
+        contact_forces: Some(forces),
+        moment_arms: MomentArms::Lammps,
+        ..plain.clone()
+    };
+    let a0 = analyze(&p, &c, &plain).unwrap();
+    let a1 = analyze(&p, &c, &with).unwrap();
+    let m0 = lammps_misses(&a0, &c_dem, b_dem, g_dem);
+    let m1 = lammps_misses(&a1, &c_dem, b_dem, g_dem);
+    println!("without: worst entry {:.3e}, B {:.3e}, G {:.3e} (of Voigt)", m0.0, m0.1, m0.2);
+    println!("with:    worst entry {:.3e}, B {:.3e}, G {:.3e} (of Voigt)", m1.0, m1.1, m1.2);
+    for n in &a1.notes {
+        println!("note: {n}");
+    }
+    let r = a1.network.as_ref().unwrap();
+    assert!(r.prestress && !r.symmetric, "{r:?}");
+    assert!(m1.0 <= m0.0, "worst entry {} with vs {} without", m1.0, m0.0);
+    assert!(m1.1.max(m1.2) <= m0.1.max(m0.2), "moduli {m1:?} with vs {m0:?} without");
+    assert!(m1.0 < 0.02 && m1.1 < 0.015 && m1.2 < 0.015, "{m1:?}");
+}
+
+/// Per probe (column J of the normal strains): the largest miss of its six stresses over the
+/// Voigt modulus of that strain, `C_V[J][J]`.
+fn liggghts_misses(a: &Analysis, c_dem: &[Vec<f64>]) -> [f64; 3] {
+    let (c, v) = (
+        probe_convention(a, "network"),
+        probe_convention(a, "voigt"),
+    );
+    let mut out = [0.0; 3];
+    for (j, o) in out.iter_mut().enumerate() {
+        *o = (0..6)
+            .map(|i| (c[i][j] - c_dem[i][j]).abs() / v[j][j])
+            .fold(0.0, f64::max);
+    }
+    out
+}
+
+fn liggghts(arms: MomentArms, prestress: bool) -> Analysis {
+    // LIGGGHTS pair/gran/local: ids in columns 7 and 8, the total force on i in 10-12.
+    let (p, c, forces) = frame("liggghts_hertz", "id1=7,id2=8", &[10]);
+    let law = ContactLaw::HertzMindlin {
+        materials: vec![Material {
+            youngs_modulus: 1e7,
+            poisson_ratio: 0.3,
+        }],
+    };
+    let o = AnalysisOptions {
+        estimates: voigt_and_network(),
+        prestress,
+        contact_forces: Some(forces),
+        moment_arms: arms,
+        ..AnalysisOptions::new(law)
+    };
+    analyze(&p, &c, &o).unwrap()
+}
+
+#[test]
+fn liggghts_probes_within_1p5_percent_of_voigt_with_the_hertz_terms() {
+    let json = moduli_json("liggghts_strain_probe");
+    assert_eq!(json["strain_amplitude"].as_f64(), Some(1e-5));
+    let probe = &json["variants"]["virial_over_V0"];
+    let c_dem: Vec<Vec<f64>> = serde_json::from_value(probe["C"].clone()).unwrap();
+    let with = liggghts(MomentArms::Liggghts, true);
+    let without = liggghts(MomentArms::Proportional, false);
+    let (m1, m0) = (liggghts_misses(&with, &c_dem), liggghts_misses(&without, &c_dem));
+    println!("per probe xx yy zz, of Voigt: with {m1:?}, without {m0:?}");
+    for n in &with.notes {
+        println!("note: {n}");
+    }
+    for (j, m) in m1.iter().enumerate() {
+        assert!(*m < 0.015, "probe {j}: {m:e} of the Voigt modulus");
+    }
+    // The engine's bulk modulus, 6 x 3 block: B = (sum of the normal block)/9.
+    let b_dem = probe["B"].as_f64().unwrap();
+    let bulk = |a: &Analysis, n: &str| a.estimates.iter().find(|e| e.name == n).unwrap().moduli.bulk;
+    let bv = bulk(&with, "voigt");
+    let (d1, d0) = (
+        (bulk(&with, "network") - b_dem) / bv,
+        (bulk(&without, "network") - b_dem) / bv,
+    );
+    println!("B: with {d1:+.3e}, without {d0:+.3e} of Voigt");
+    assert!(d1.abs() < 0.005 && d1.abs() < d0.abs(), "{d1} vs {d0}");
+    let _ = Path::new(".");
+}
