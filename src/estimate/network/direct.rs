@@ -178,11 +178,15 @@ fn refine_with(
             -1.0,
             Par::Seq,
         );
+        // NaN (a singular factor) must count as the worst residual, not vanish in a max.
         let worst = (0..m)
             .map(|b| {
                 let bn = rhs.col(b).norm_l2();
-                if bn > 0.0 {
-                    res.col(b).norm_l2() / bn
+                let r = res.col(b).norm_l2();
+                if r.is_nan() {
+                    f64::INFINITY
+                } else if bn > 0.0 {
+                    r / bn
                 } else {
                     0.0
                 }

@@ -48,7 +48,10 @@ fn symmetric_part(asm: &Assembly, shift: f64) -> Vec<Triplet<usize, usize, f64>>
     let mut t: Vec<Triplet<usize, usize, f64>> = asm
         .trip
         .iter()
-        .map(|e| Triplet::new(e.row.max(e.col), e.row.min(e.col), 0.5 * e.val))
+        .map(|e| {
+            let v = if e.row == e.col { e.val } else { 0.5 * e.val };
+            Triplet::new(e.row.max(e.col), e.row.min(e.col), v)
+        })
         .collect();
     if shift != 0.0 {
         t.extend((0..asm.nfree).map(|i| Triplet::new(i, i, shift)));
@@ -90,13 +93,10 @@ pub(super) fn unstable_modes(
             .map(|g| asm.diag[g])
             .collect(),
     );
-    let (mu, llt) = LADDER.iter().find_map(|&mu| {
+    let llt = LADDER.iter().find_map(|&mu| {
         let a = build(mu * s)?;
-        Llt::try_new_with_symbolic(symbolic.clone(), a.as_ref(), faer::Side::Lower)
-            .ok()
-            .map(|l| (mu, l))
+        Llt::try_new_with_symbolic(symbolic.clone(), a.as_ref(), faer::Side::Lower).ok()
     })?;
-    let _ = mu;
     let (lambda, vecs) = subspace_iteration(&plain, &llt, n)?;
     let tol = 1e-9 * kn_typical;
     let count = lambda.iter().filter(|l| **l < -tol).count();
@@ -225,7 +225,10 @@ fn subspace_iteration(
         (0..n).map(|r| w[(r, i)] * kw[(r, j)]).sum::<f64>()
     });
     let eig = small.self_adjoint_eigen(faer::Side::Lower).ok()?;
-    let lambda: Vec<f64> = (0..b).map(|i| eig.S()[i]).collect();
-    let vecs = &w * eig.U();
-    Some((lambda, vecs))
+    let mut order: Vec<usize> = (0..b).collect();
+    order.sort_by(|&i, &j| eig.S()[i].total_cmp(&eig.S()[j]));
+    let lambda: Vec<f64> = order.iter().map(|&i| eig.S()[i]).collect();
+    let u = eig.U();
+    let sorted = Mat::from_fn(b, b, |r, c| u[(r, order[c])]);
+    Some((lambda, &w * sorted))
 }
