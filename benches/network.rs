@@ -1,6 +1,13 @@
 //! The network solve, both solvers, on the frictionless fixture (2000 spheres) and its 2³
 //! tiling (16 000). Peak memory and larger sizes come from the example `network_scaling`
 //! (one process per size). Run: `cargo bench --bench network`.
+//!
+//! `prestress/*`: the cost of the incremental stiffness's terms on the LIGGGHTS Hertz fixture
+//! (2000 spheres) and its 2³ tiling (16 000), direct solver: `none` (no prestress: Cholesky),
+//! `normal` (term (a) only), `all` (a)-(d) with tangential forces (non-symmetric: LU) and the
+//! unstable-mode search. The tiled packing has no engine history, so its tangential forces
+//! are synthetic (0.2 f_n along the tangent nearest x): the work does not depend on their
+//! values. Run: `cargo bench --bench network -- prestress`.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use granmod::contact::law::Tangential;
@@ -67,5 +74,101 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+fn bench_prestress(c: &mut Criterion) {
+    use granmod::contact::law::Material;
+    use granmod::estimate::network::{
+        IncrementalTerms, MomentArms, Prestress, StressRate, network_prestressed,
+    };
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures/liggghts_hertz/packing.dump.gz");
+    let base = read_packing(&path, FrameSelection::Last, &ReadOptions::default()).expect("fixture");
+    let mut g = c.benchmark_group("prestress");
+    g.sample_size(10);
+    for k in [1usize, 2] {
+        let p = granmod::tile::tile(&base, [k, k, k]).expect("tile");
+        let contacts = detect(&p, &DetectOptions::default()).expect("detect");
+        let law = ContactLaw::HertzMindlin {
+            materials: vec![Material {
+                youngs_modulus: 1e7,
+                poisson_ratio: 0.3,
+            }],
+        };
+        let s = law.stiffness(&p, &contacts).expect("law");
+        let v = granmod::volume::volumes(&p, Default::default()).expect("volumes");
+        let net = Network {
+            dim: p.dim(),
+            volume: v.total,
+            n_particles: p.len(),
+            contacts: &contacts.list,
+            kn: &s.kn,
+            ks: &s.ks,
+            local_volume: &v.local,
+        };
+        let normal: Vec<f64> = contacts
+            .list
+            .iter()
+            .zip(&s.kn)
+            .map(|(c, k)| law.normal_force(*k, c.overlap))
+            .collect();
+        let tangential: Vec<[f64; 3]> = contacts
+            .list
+            .iter()
+            .zip(&normal)
+            .map(|(c, f)| {
+                let n = c.n();
+                let t = [1.0 - n[0] * n[0], -n[0] * n[1], -n[0] * n[2]];
+                let tl = (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt().max(1e-12);
+                t.map(|x| 0.2 * f * x / tl)
+            })
+            .collect();
+        let boundary = vec![false; p.len()];
+        let opts = NetworkOptions {
+            rotations: true,
+            solver: Solver::Direct,
+        };
+        let all = IncrementalTerms {
+            normal_geometric: true,
+            tangential_geometric: true,
+            hertz_history: true,
+            arms: MomentArms::Liggghts,
+        };
+        let normal_only = IncrementalTerms {
+            normal_geometric: true,
+            ..IncrementalTerms::default()
+        };
+        for (name, pre) in [
+            ("none", None),
+            (
+                "normal",
+                Some(Prestress {
+                    normal: &normal,
+                    tangential: None,
+                    terms: normal_only,
+                    rate: StressRate::Virial,
+                }),
+            ),
+            (
+                "all",
+                Some(Prestress {
+                    normal: &normal,
+                    tangential: Some(&tangential),
+                    terms: all,
+                    rate: StressRate::Virial,
+                }),
+            ),
+        ] {
+            g.bench_with_input(BenchmarkId::new(name, p.len()), &net, |b, net| {
+                b.iter(|| {
+                    black_box(
+                        network_prestressed(net, &p.radii, &boundary, &opts, pre.as_ref())
+                            .expect("solve"),
+                    )
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench, bench_prestress);
 criterion_main!(benches);

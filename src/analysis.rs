@@ -450,7 +450,13 @@ pub fn analyze(packing: &Packing, contacts: &Contacts, opts: &AnalysisOptions) -
         };
         work.prestress_terms = prestress.as_ref().map_or(0, |p| p.normal.len());
         let view = prestress.as_ref().map(|p| p.view());
-        let r = network_prestressed(&net, &packing.radii, &boundary, &opts.network, view.as_ref())?;
+        let r = network_prestressed(
+            &net,
+            &packing.radii,
+            &boundary,
+            &opts.network,
+            view.as_ref(),
+        )?;
         notes.extend(crate::prestress::prestress_notes(&r.report, &packing.ids));
         work.network_dofs = r.report.dof_total;
         work.network_dof_per_particle = r.report.dof_per_particle;

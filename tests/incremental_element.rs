@@ -126,12 +126,7 @@ fn generalized(cfg: &Config, q: &[f64], eps: &[[f64; 3]; 3]) -> Vec<f64> {
     for pr in &cfg.pairs {
         let ids = [pr.a, pr.b];
         let du = ids.map(|p| add([q[6 * p], q[6 * p + 1], q[6 * p + 2]], aff(p)));
-        let dth = ids.map(|p| {
-            scale(
-                1.0 / cfg.rad[p],
-                [q[6 * p + 3], q[6 * p + 4], q[6 * p + 5]],
-            )
-        });
+        let dth = ids.map(|p| scale(1.0 / cfg.rad[p], [q[6 * p + 3], q[6 * p + 4], q[6 * p + 5]]));
         let (f, _) = engine_step(
             [cfg.x[pr.a], cfg.x[pr.b]],
             [cfg.rad[pr.a], cfg.rad[pr.b]],
@@ -161,12 +156,7 @@ fn virial(cfg: &Config, q: &[f64], eps: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
     for pr in &cfg.pairs {
         let ids = [pr.a, pr.b];
         let du = ids.map(|p| add([q[6 * p], q[6 * p + 1], q[6 * p + 2]], aff(p)));
-        let dth = ids.map(|p| {
-            scale(
-                1.0 / cfg.rad[p],
-                [q[6 * p + 3], q[6 * p + 4], q[6 * p + 5]],
-            )
-        });
+        let dth = ids.map(|p| scale(1.0 / cfg.rad[p], [q[6 * p + 3], q[6 * p + 4], q[6 * p + 5]]));
         let (f, _) = engine_step(
             [cfg.x[pr.a], cfg.x[pr.b]],
             [cfg.rad[pr.a], cfg.rad[pr.b]],
@@ -251,7 +241,13 @@ fn assemble(
         let (s, l) = state(cfg, pr);
         let e = element(Dim::Three, true, &s, terms, l, &b, StressRate::Virial);
         assert_eq!(e.nloc, 12);
-        let g = |q: usize| if q < 6 { 6 * pr.a + q } else { 6 * pr.b + q - 6 };
+        let g = |q: usize| {
+            if q < 6 {
+                6 * pr.a + q
+            } else {
+                6 * pr.b + q - 6
+            }
+        };
         for p in 0..12 {
             for q in 0..12 {
                 k[g(p)][g(q)] += e.k[p * 12 + q];
@@ -275,10 +271,7 @@ fn assemble(
 fn mismatch(cfg: &Config, terms: &IncrementalTerms) -> f64 {
     let nd = 6 * cfg.x.len();
     let (k, ke, sq, se) = assemble(cfg, terms);
-    let scale_k = k
-        .iter()
-        .flatten()
-        .fold(0.0f64, |m, v| m.max(v.abs()));
+    let scale_k = k.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
     let h = 1e-7;
     let zero = [[0.0; 3]; 3];
     let mut worst: f64 = 0.0;
@@ -436,7 +429,10 @@ fn check_each_term(cfg: &Config, arms: MomentArms, hertz: bool) {
     } else {
         MomentArms::Lammps
     };
-    off.push(("(d) the engine's arms", IncrementalTerms { arms: other, ..all }));
+    off.push((
+        "(d) the engine's arms",
+        IncrementalTerms { arms: other, ..all },
+    ));
     for (name, t) in off {
         let e = mismatch(cfg, &t);
         assert!(

@@ -88,10 +88,7 @@ fn moduli_json(fixture: &str) -> serde_json::Value {
 
 /// Worst entry over the largest Voigt entry, and (B, G) differences over the Voigt moduli.
 fn lammps_misses(a: &Analysis, c_dem: &[Vec<f64>], b_dem: f64, g_dem: f64) -> (f64, f64, f64) {
-    let (c, v) = (
-        probe_convention(a, "network"),
-        probe_convention(a, "voigt"),
-    );
+    let (c, v) = (probe_convention(a, "network"), probe_convention(a, "voigt"));
     let vmax = v.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
     let mut worst: f64 = 0.0;
     for i in 0..6 {
@@ -134,25 +131,36 @@ fn lammps_probe_is_met_at_least_as_well_with_the_prestress_terms() {
     let a1 = analyze(&p, &c, &with).unwrap();
     let m0 = lammps_misses(&a0, &c_dem, b_dem, g_dem);
     let m1 = lammps_misses(&a1, &c_dem, b_dem, g_dem);
-    println!("without: worst entry {:.3e}, B {:.3e}, G {:.3e} (of Voigt)", m0.0, m0.1, m0.2);
-    println!("with:    worst entry {:.3e}, B {:.3e}, G {:.3e} (of Voigt)", m1.0, m1.1, m1.2);
+    println!(
+        "without: worst entry {:.3e}, B {:.3e}, G {:.3e} (of Voigt)",
+        m0.0, m0.1, m0.2
+    );
+    println!(
+        "with:    worst entry {:.3e}, B {:.3e}, G {:.3e} (of Voigt)",
+        m1.0, m1.1, m1.2
+    );
     for n in &a1.notes {
         println!("note: {n}");
     }
     let r = a1.network.as_ref().unwrap();
     assert!(r.prestress && !r.symmetric, "{r:?}");
-    assert!(m1.0 <= m0.0, "worst entry {} with vs {} without", m1.0, m0.0);
-    assert!(m1.1.max(m1.2) <= m0.1.max(m0.2), "moduli {m1:?} with vs {m0:?} without");
+    assert!(
+        m1.0 <= m0.0,
+        "worst entry {} with vs {} without",
+        m1.0,
+        m0.0
+    );
+    assert!(
+        m1.1.max(m1.2) <= m0.1.max(m0.2),
+        "moduli {m1:?} with vs {m0:?} without"
+    );
     assert!(m1.0 < 0.02 && m1.1 < 0.015 && m1.2 < 0.015, "{m1:?}");
 }
 
 /// Per probe (column J of the normal strains): the largest miss of its six stresses over the
 /// Voigt modulus of that strain, `C_V[J][J]`.
 fn liggghts_misses(a: &Analysis, c_dem: &[Vec<f64>]) -> [f64; 3] {
-    let (c, v) = (
-        probe_convention(a, "network"),
-        probe_convention(a, "voigt"),
-    );
+    let (c, v) = (probe_convention(a, "network"), probe_convention(a, "voigt"));
     let mut out = [0.0; 3];
     for (j, o) in out.iter_mut().enumerate() {
         *o = (0..6)
@@ -189,7 +197,10 @@ fn liggghts_probes_within_1p5_percent_of_voigt_with_the_hertz_terms() {
     let c_dem: Vec<Vec<f64>> = serde_json::from_value(probe["C"].clone()).unwrap();
     let with = liggghts(MomentArms::Liggghts, true);
     let without = liggghts(MomentArms::Proportional, false);
-    let (m1, m0) = (liggghts_misses(&with, &c_dem), liggghts_misses(&without, &c_dem));
+    let (m1, m0) = (
+        liggghts_misses(&with, &c_dem),
+        liggghts_misses(&without, &c_dem),
+    );
     println!("per probe xx yy zz, of Voigt: with {m1:?}, without {m0:?}");
     for n in &with.notes {
         println!("note: {n}");
@@ -199,7 +210,14 @@ fn liggghts_probes_within_1p5_percent_of_voigt_with_the_hertz_terms() {
     }
     // The engine's bulk modulus, 6 x 3 block: B = (sum of the normal block)/9.
     let b_dem = probe["B"].as_f64().unwrap();
-    let bulk = |a: &Analysis, n: &str| a.estimates.iter().find(|e| e.name == n).unwrap().moduli.bulk;
+    let bulk = |a: &Analysis, n: &str| {
+        a.estimates
+            .iter()
+            .find(|e| e.name == n)
+            .unwrap()
+            .moduli
+            .bulk
+    };
     let bv = bulk(&with, "voigt");
     let (d1, d0) = (
         (bulk(&with, "network") - b_dem) / bv,

@@ -7,8 +7,8 @@
 
 use super::Solved;
 use super::assembly::Assembly;
-use super::modes::UnstableModes;
 use super::conditioning::condition_estimate;
+use super::modes::UnstableModes;
 use crate::error::{Error, Result};
 use faer::linalg::solvers::Solve;
 use faer::sparse::linalg::solvers::{Llt, Lu};
@@ -120,8 +120,8 @@ fn solve_cholesky(asm: &Assembly, m: usize) -> Result<Solved> {
                     Err(_) => mu *= 100.0,
                 }
             };
-            let (x, steps) = refine_with(asm, m, |r| llt.solve(r))
-                .map_err(|worst| not_solvable(worst, None))?;
+            let (x, steps) =
+                refine_with(asm, m, |r| llt.solve(r)).map_err(|worst| not_solvable(worst, None))?;
             let condition =
                 condition_estimate(asm.nfree, |x| asm.apply_shifted(x, mu), |x| llt.solve(x));
             Ok(Solved {

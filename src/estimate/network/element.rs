@@ -8,8 +8,8 @@
 //! scale s, and at s = 1e-9 they fell below the empty-row threshold).
 
 use super::super::Network;
-use super::incremental::{self, ContactState};
 use super::Prestress;
+use super::incremental::{self, ContactState};
 use crate::cell::Dim;
 use crate::tensor::{sym_dim, vd_coords};
 
@@ -142,15 +142,7 @@ fn prestressed_element(
             0.0
         },
     };
-    let e = incremental::element(
-        net.dim,
-        lay.r > 0,
-        &state,
-        &p.terms,
-        k.l,
-        basis,
-        p.rate,
-    );
+    let e = incremental::element(net.dim, lay.r > 0, &state, &p.terms, k.l, basis, p.rate);
     let mut kee = [0.0; 36];
     kee[..e.stress_strain.len()].copy_from_slice(&e.stress_strain);
     ContactElement {

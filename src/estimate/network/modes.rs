@@ -232,3 +232,83 @@ fn subspace_iteration(
     let sorted = Mat::from_fn(b, b, |r, c| u[(r, order[c])]);
     Some((lambda, &w * sorted))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cell::Dim;
+
+    /// An assembly of `K` (dense, symmetric) on two particles' 12 unknowns, all solved.
+    fn assembly(k: &Mat<f64>) -> Assembly {
+        let n = k.nrows();
+        let mut trip = Vec::new();
+        for i in 0..n {
+            for j in 0..n {
+                if k[(i, j)] != 0.0 {
+                    trip.push(Triplet::new(i, j, k[(i, j)]));
+                }
+            }
+        }
+        let kff = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &trip).unwrap();
+        Assembly {
+            kff,
+            trip,
+            rhs: Mat::zeros(n, 6),
+            lhs: None,
+            kee: Mat::zeros(6, 6),
+            diag: (0..n).map(|i| k[(i, i)].abs()).collect(),
+            map: (0..n).collect(),
+            nfree: n,
+            dof_empty: 0,
+            dof_fixed: 0,
+            boundary_particles: 0,
+            lower_nnz: 0,
+        }
+    }
+
+    #[test]
+    fn the_negative_modes_of_a_known_matrix() {
+        // Diagonal 1e5 with two negative entries on particle 0's rotations, coupled weakly:
+        // the reference spectrum is faer's dense symmetric eigensolver on the same matrix.
+        let n = 12;
+        let k = Mat::from_fn(n, n, |i, j| {
+            if i == j {
+                match i {
+                    3 => -40.0,
+                    4 => -15.0,
+                    _ => 1e5 * (1.0 + 0.1 * i as f64),
+                }
+            } else {
+                let (a, b) = (i.min(j), i.max(j));
+                ((a * 31 + b * 17) % 7) as f64 - 3.0
+            }
+        });
+        let eig = k.self_adjoint_eigen(faer::Side::Lower).unwrap();
+        let mut lam: Vec<f64> = (0..n).map(|i| eig.S()[i]).collect();
+        lam.sort_by(f64::total_cmp);
+        assert!(lam[0] < 0.0 && lam[1] < 0.0 && lam[2] > 0.0, "{lam:?}");
+        let asm = assembly(&k);
+        let lay = Layout::new(Dim::Three, true);
+        let u = unstable_modes(&asm, &lay, 2, 1e5).expect("negative modes");
+        assert_eq!(u.count, 2);
+        assert!(
+            (u.lowest_relative - lam[0] / 1e5).abs() < 1e-9 * lam[0].abs() / 1e5 + 1e-14,
+            "{} vs {}",
+            u.lowest_relative,
+            lam[0] / 1e5
+        );
+        // Particle 0's rotation 3 carries the worst mode: a rolling mode of one particle.
+        assert_eq!(u.particles_90, vec![0]);
+        assert!(u.rolling && u.rotational_share > 0.99);
+        let norm: f64 = u.mode.iter().flatten().map(|v| v * v).sum();
+        assert!((norm - 1.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_positive_definite_matrix_has_none() {
+        let n = 12;
+        let k = Mat::from_fn(n, n, |i, j| if i == j { 1e5 } else { 1.0 });
+        let lay = Layout::new(Dim::Three, true);
+        assert!(unstable_modes(&assembly(&k), &lay, 2, 1e5).is_none());
+    }
+}
