@@ -150,8 +150,8 @@ fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 }
 
 fn axpy(y: &mut [f64; 3], a: f64, x: [f64; 3]) {
-    for k in 0..3 {
-        y[k] += a * x[k];
+    for (yk, xk) in y.iter_mut().zip(x) {
+        *yk += a * xk;
     }
 }
 
@@ -167,9 +167,8 @@ pub fn force_increment(
 ) -> ForceIncrement {
     let n = s.n;
     let mut dl = dl_affine;
-    for k in 0..3 {
-        dl[k] += du[1][k] - du[0][k];
-    }
+    axpy(&mut dl, 1.0, du[1]);
+    axpy(&mut dl, -1.0, du[0]);
     let ndl = dot(n, dl);
     let mut pdl = dl;
     axpy(&mut pdl, -ndl, n);
@@ -206,12 +205,9 @@ pub fn force_increment(
         }
     }
     let nt = cross(n, t);
-    let mut torque = [[0.0; 3]; 2];
-    for x in 0..2 {
-        for k in 0..3 {
-            torque[x][k] = -rho[x] * (ndt[k] + lever[k]) - drho[x] * ndl * nt[k];
-        }
-    }
+    let torque: [[f64; 3]; 2] = std::array::from_fn(|x| {
+        std::array::from_fn(|k| -rho[x] * (ndt[k] + lever[k]) - drho[x] * ndl * nt[k])
+    });
     ForceIncrement {
         force_b,
         torque_a: torque[0],
@@ -346,8 +342,8 @@ pub fn element(
     let mut stress_strain = vec![0.0; m * m];
     for (b, e) in basis.iter().enumerate() {
         let mut el = [0.0; 3];
-        for i in 0..d {
-            el[i] = (0..d).map(|j| e[i][j] * l[j]).sum();
+        for (i, v) in el.iter_mut().enumerate().take(d) {
+            *v = (0..d).map(|j| e[i][j] * l[j]).sum();
         }
         let inc = force_increment(s, terms, [[0.0; 3]; 2], [[0.0; 3]; 2], el);
         for (p, v) in generalized(&inc).into_iter().enumerate() {
