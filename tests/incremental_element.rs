@@ -14,6 +14,8 @@ use granmod::estimate::network::incremental::{
 };
 
 type V3 = [f64; 3];
+/// A dense matrix, row by row.
+type Dense = Vec<Vec<f64>>;
 
 fn sub(a: V3, b: V3) -> V3 {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
@@ -227,10 +229,7 @@ fn basis() -> Vec<[[f64; 3]; 3]> {
 
 /// Global matrices from the elements: `K` (6 np × 6 np), `K_ε` (6 np × 6), stress rows
 /// (6 × 6 np) and `∂(σV)/∂ε` (6 × 6).
-fn assemble(
-    cfg: &Config,
-    terms: &IncrementalTerms,
-) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<Vec<f64>>) {
+fn assemble(cfg: &Config, terms: &IncrementalTerms) -> (Dense, Dense, Dense, Dense) {
     let nd = 6 * cfg.x.len();
     let b = basis();
     let mut k = vec![vec![0.0; nd]; nd];
