@@ -198,14 +198,6 @@ fn refine_with(
         if !worst.is_finite() || worst > 1e3 * previous.min(1.0) {
             return Err(previous.min(worst));
         }
-        if steps > 20 && worst > 0.5 * previous {
-            // Stagnation: a consistent system converges geometrically.
-            return if worst < 1e-9 {
-                Ok((x, steps))
-            } else {
-                Err(worst)
-            };
-        }
         previous = previous.min(worst);
         x += solve(&res);
         steps += 1;

@@ -209,6 +209,11 @@ pub fn network_prestressed(
     };
     let solved = match opts.solver {
         Solver::Direct => direct::solve_direct(&asm, lay.m, symmetric, unstable.as_ref())?,
+        Solver::Cg { .. } if !symmetric => {
+            return Err(crate::error::Error::Invalid(
+                "the prestressed stiffness with tangential forces is not symmetric: conjugate gradients do not apply, use the direct solver".into(),
+            ));
+        }
         Solver::Cg { tol, max_iter } => {
             let (x, iterations) =
                 iterative::cg(&asm.kff, &asm.rhs, &asm.map, lay.per, tol, max_iter);
