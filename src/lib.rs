@@ -56,6 +56,7 @@ pub mod groups;
 pub mod io;
 pub mod packing;
 pub mod plan;
+pub mod prestress;
 pub mod tensor;
 pub mod tile;
 pub mod volume;

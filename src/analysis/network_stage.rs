@@ -3,8 +3,8 @@
 //! directions, residuals and conditioning.
 
 use super::{PreparedFrame, Record};
-use crate::error::{Error, Result};
-use crate::estimate::network::{NetworkOptions, NetworkReport, network};
+use crate::error::Result;
+use crate::estimate::network::{NetworkOptions, NetworkReport, network_prestressed};
 use crate::estimate::{Estimate, EstimateKind};
 use crate::packing::Packing;
 use crate::plan::{NetworkPlan, Plan, Stage};
@@ -33,18 +33,28 @@ pub(super) fn run(
         vec![false; packing.len()]
     };
     rec.work.wall_particles = boundary.iter().filter(|b| **b).count();
-    let forces = if np.prestress {
-        Some(prestress_forces(plan, frame, rec)?)
+    let prestress = if np.prestress {
+        Some(crate::prestress::prestress_input(
+            &plan.config.law,
+            &frame.contacts,
+            &frame.kn,
+            frame.forces.as_deref(),
+            plan.config.effects.moment_arms,
+            &mut rec.notes,
+        )?)
     } else {
         None
     };
-    rec.work.prestress_terms = forces.as_ref().map_or(0, Vec::len);
+    rec.work.prestress_terms = prestress.as_ref().map_or(0, |p| p.normal.len());
+    let view = prestress.as_ref().map(|p| p.view());
     let opts = NetworkOptions {
         rotations: np.rotations,
         solver: np.solver,
     };
     let net = frame.view();
-    let r = network(&net, &packing.radii, &boundary, &opts, forces.as_deref())?;
+    let r = network_prestressed(&net, &packing.radii, &boundary, &opts, view.as_ref())?;
+    rec.notes
+        .extend(crate::prestress::prestress_notes(&r.report, &packing.ids));
     rec.work.network_dofs = r.report.dof_total;
     rec.work.network_dof_per_particle = r.report.dof_per_particle;
     note_floppy(&r.stiffness, &r.voigt, net.dim, rec);
@@ -57,43 +67,6 @@ pub(super) fn run(
         report: r.report,
         fluctuations: r.fluctuations,
     })
-}
-
-/// The compressive normal force of each used contact: the engine's (its normal part) when
-/// the contact dump had force columns, else from the overlaps and the law.
-fn prestress_forces(plan: &Plan, frame: &PreparedFrame, rec: &mut Record) -> Result<Vec<f64>> {
-    match &frame.forces {
-        Some(f) => {
-            if f.len() != frame.contacts.len() {
-                return Err(Error::Invalid(format!(
-                    "{} contact forces for {} contacts: the force list must align with the contacts",
-                    f.len(),
-                    frame.contacts.len()
-                )));
-            }
-            rec.note(
-                "network: prestress from the engine's contact forces (their normal part)".into(),
-            );
-            Ok(frame
-                .contacts
-                .iter()
-                .zip(f)
-                .map(|(c, f)| {
-                    let n = c.n();
-                    (f[0] * n[0] + f[1] * n[1] + f[2] * n[2]).abs()
-                })
-                .collect())
-        }
-        None => {
-            rec.note("network: prestress from the overlaps and the contact law".into());
-            Ok(frame
-                .contacts
-                .iter()
-                .zip(&frame.kn)
-                .map(|(c, k)| plan.config.law.normal_force(*k, c.overlap))
-                .collect())
-        }
-    }
 }
 
 fn note_floppy(

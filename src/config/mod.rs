@@ -120,6 +120,10 @@ pub struct Effects {
     /// The boundary along non-periodic axes.
     #[serde(default)]
     pub walls: Walls,
+    /// The contact arms of the rotations (`proportional`, `liggghts`: R - δ/2, `lammps`: R);
+    /// with prestress their change acts on the tangential forces.
+    #[serde(default)]
+    pub moment_arms: crate::estimate::network::MomentArms,
 }
 
 pub(crate) fn direct_solver() -> Solver {
@@ -138,6 +142,7 @@ impl Default for Effects {
             prestress: false,
             periodic: None,
             walls: Walls::Affine,
+            moment_arms: crate::estimate::network::MomentArms::Proportional,
         }
     }
 }

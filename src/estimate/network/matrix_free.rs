@@ -45,7 +45,7 @@ pub(super) fn solve_cg(
     let bnorm: Vec<f64> = dots(&r, &r, m).iter().map(|s| s.sqrt()).collect();
     let jacobi = BlockJacobi::new(&setup.blocks, &free, per, m);
     drop(setup.blocks);
-    let op = ContactOperator::new(net, elems.radii, &lay, elems.prestress)?;
+    let op = ContactOperator::new(net, elems.radii, &lay, elems.prestress.map(|p| p.normal))?;
     let apply = |v: &[f64], out: &mut [f64]| op.apply(v, out, &free);
     let precond = |v: &[f64], out: &mut [f64]| jacobi.apply(v, out);
     let mut x = vec![0.0; r.len()];
@@ -98,6 +98,10 @@ pub(super) fn solve_cg(
             condition: None,
             boundary_particles: dofs.boundary_particles,
             prestress: elems.prestress.is_some(),
+            terms: elems.prestress.map(|p| p.terms),
+            stress_rate: elems.prestress.map(|p| p.rate),
+            symmetric: true,
+            unstable: None,
         },
     })
 }

@@ -33,8 +33,8 @@ pub(super) struct Elements<'a> {
     pub lay: Layout,
     /// The strain basis.
     pub basis: &'a [[[f64; 3]; 3]],
-    /// The prestress, if any.
-    pub prestress: Option<&'a [f64]>,
+    /// The prestress, if any (the matrix-free path takes the normal force's geometric term).
+    pub prestress: Option<&'a super::Prestress<'a>>,
 }
 
 impl Elements<'_> {

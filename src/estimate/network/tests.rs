@@ -98,8 +98,18 @@ fn the_operator_is_the_assembled_matrix() {
         let lay = Layout::new(dim, rot);
         let basis = basis_tensors(dim);
         let prestress = pre.then_some(rnd.forces.as_slice());
+        let p = prestress.map(|normal| super::Prestress {
+            normal,
+            tangential: None,
+            terms: super::IncrementalTerms {
+                normal_geometric: true,
+                ..Default::default()
+            },
+            rate: super::StressRate::ForceSum,
+        });
         let boundary = vec![false; 60];
-        let asm = assemble(&net, &rnd.radii, &boundary, &lay, &basis, prestress).expect("assemble");
+        let asm =
+            assemble(&net, &rnd.radii, &boundary, &lay, &basis, p.as_ref()).expect("assemble");
         let op = ContactOperator::new(&net, &rnd.radii, &lay, prestress).expect("operator");
         let m = lay.m;
         let free: Vec<bool> = asm.map.iter().map(|g| *g != usize::MAX).collect();
