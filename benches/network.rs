@@ -72,17 +72,9 @@ fn bench(c: &mut Criterion) {
         let base = common::fixture().expect("fixture");
         let p = common::tiled(&base, k).expect("tile");
         let contacts = detect(&p, &DetectOptions::default()).expect("detect");
-        let s = common::law().stiffness(&p, &contacts).expect("law");
-        let v = granmod::volume::volumes(&p, Default::default()).expect("volumes");
-        let net = Network {
-            dim: p.dim(),
-            volume: v.total,
-            n_particles: p.len(),
-            contacts: &contacts.list,
-            kn: &s.kn,
-            ks: &s.ks,
-            local_volume: &v.local,
-        };
+        let plan = granmod::Plan::for_packing(&granmod::AnalysisConfig::new(common::law()), &p);
+        let frame = granmod::PreparedFrame::new(&plan, &p, &contacts).expect("prepared frame");
+        let net = frame.view();
         let boundary = vec![false; p.len()];
         let opts = NetworkOptions {
             rotations: true,
@@ -121,16 +113,13 @@ fn bench_prestress(c: &mut Criterion) {
                 poisson_ratio: 0.3,
             }],
         };
-        let s = law.stiffness(&p, &contacts).expect("law");
-        let v = granmod::volume::volumes(&p, Default::default()).expect("volumes");
-        let net = Network {
-            dim: p.dim(),
-            volume: v.total,
-            n_particles: p.len(),
-            contacts: &contacts.list,
-            kn: &s.kn,
-            ks: &s.ks,
-            local_volume: &v.local,
+        let plan = granmod::Plan::for_packing(&granmod::AnalysisConfig::new(law.clone()), &p);
+        let frame = granmod::PreparedFrame::new(&plan, &p, &contacts).expect("prepared frame");
+        let net = frame.view();
+        let s = granmod::contact::Stiffness {
+            kn: frame.kn.clone(),
+            ks: frame.ks.clone(),
+            zero_stiffness: frame.zero_stiffness,
         };
         let normal: Vec<f64> = contacts
             .list
