@@ -22,7 +22,7 @@
 //! for any thread count, and a larger set extends a smaller one with the same seed.
 //!
 //! The estimates reuse the packing code: [`GroupSet::contacts`] lists every group's contacts
-//! as a [`Network`] (centres and neighbours as particles), and [`GroupSet::estimates`] calls
+//! as a [`FrameView`] (centres and neighbours as particles), and [`GroupSet::estimates`] calls
 //! the Voigt, best-fit and piece-wise assembly on it with only the centres' regions fitted.
 
 use crate::analysis::PreparedFrame;
@@ -33,7 +33,7 @@ use crate::estimate::best_fit::best_fit;
 use crate::estimate::fabric::{self, LocalCounts, LocalPolicy};
 use crate::estimate::piecewise::{PiecewiseForm, piecewise};
 use crate::estimate::voigt::voigt;
-use crate::estimate::{Estimate, Network};
+use crate::estimate::{Estimate, FrameView};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
@@ -365,7 +365,7 @@ impl GroupSet {
             vec![ks; m],
         );
         let net = frame.view();
-        let pairs = Network {
+        let pairs = FrameView {
             volume: 2.0 * self.volume(),
             ..net
         };

@@ -191,7 +191,7 @@ fn direct_and_cg_agree_on_a_fixture_with_rattlers_and_with_ks_zero() {
         let lv = granmod::volume::volumes(&p, Default::default())
             .unwrap()
             .local;
-        let net = granmod::estimate::Network {
+        let net = granmod::estimate::FrameView {
             dim: p.dim(),
             volume: p.cell.volume(),
             n_particles: p.len(),

@@ -7,7 +7,7 @@ mod common;
 use granmod::cell::{Cell, Dim};
 use granmod::contact::{DetectOptions, detect};
 use granmod::estimate::network::{NetworkOptions, Solver, network};
-use granmod::estimate::{Network, voigt::voigt};
+use granmod::estimate::{FrameView, voigt::voigt};
 use granmod::packing::Packing;
 use granmod::tensor::SymTensor4;
 
@@ -38,8 +38,8 @@ impl Case {
             lv,
         }
     }
-    fn net(&self) -> Network<'_> {
-        Network {
+    fn net(&self) -> FrameView<'_> {
+        FrameView {
             dim: self.p.dim(),
             volume: self.p.cell.volume(),
             n_particles: self.p.len(),

@@ -156,7 +156,7 @@ fn random_groups_touch_without_overlap_and_are_isotropic() {
             let contacts = s.contacts();
             let k = vec![1.0; contacts.len()];
             let lv = vec![s.local_volume(); s.centres().len()];
-            let net = granmod::estimate::Network {
+            let net = granmod::estimate::FrameView {
                 dim,
                 volume: 2.0 * s.volume(),
                 n_particles: lv.len(),

@@ -18,7 +18,7 @@ use granmod::contact::{Contact, ContactLaw, Contacts};
 use granmod::estimate::fabric::{self, LocalPolicy, LocalStatus, invert};
 use granmod::estimate::piecewise::{PiecewiseForm, piecewise};
 use granmod::estimate::soft::SoftPolicy;
-use granmod::estimate::{Estimate, Network};
+use granmod::estimate::{Estimate, FrameView};
 use granmod::packing::Packing;
 use granmod::{EstimateKind, Switch};
 
@@ -395,7 +395,7 @@ fn infinite_compliance_decided_on_unit_directions() {
     let mut local_volume = vec![1.0; 8];
     local_volume[6] = 1e-7;
     local_volume[7] = 1e-7;
-    let net = Network {
+    let net = FrameView {
         dim: Dim::Three,
         volume: 8.0,
         n_particles: p.len(),

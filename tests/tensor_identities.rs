@@ -8,7 +8,9 @@ mod common;
 use granmod::cell::Dim;
 use granmod::closed_form::{self, ClosedFormInput};
 use granmod::contact::{Contact, DetectOptions, detect};
-use granmod::estimate::{Network, best_fit::best_fit, fabric, kinematics, piecewise, voigt::voigt};
+use granmod::estimate::{
+    FrameView, best_fit::best_fit, fabric, kinematics, piecewise, voigt::voigt,
+};
 use granmod::packing::Packing;
 use granmod::tensor::Isotropic;
 
@@ -91,7 +93,7 @@ fn check_closed_forms(dim: Dim, normals: &[[f64; 3]]) {
         let (kn, ks) = (2.5e5, 2.5e5 * ratio);
         let knv = vec![kn; contacts.len()];
         let ksv = vec![ks; contacts.len()];
-        let net = Network {
+        let net = FrameView {
             dim,
             volume,
             n_particles: contacts.len() + 1,
@@ -142,8 +144,8 @@ fn network_of<'a>(
     kn: &'a [f64],
     ks: &'a [f64],
     lv: &'a [f64],
-) -> Network<'a> {
-    Network {
+) -> FrameView<'a> {
+    FrameView {
         dim: p.dim(),
         volume: p.cell.volume(),
         n_particles: p.len(),

@@ -15,7 +15,7 @@ use granmod::contact::{
 };
 use granmod::estimate::fabric::{self, LocalPolicy};
 use granmod::estimate::piecewise::{PiecewiseForm, piecewise, piecewise_streamed};
-use granmod::estimate::{Estimate, Network, best_fit::best_fit, voigt::voigt};
+use granmod::estimate::{Estimate, FrameView, best_fit::best_fit, voigt::voigt};
 use granmod::io::{FrameSelection, ReadOptions, read_packing};
 use granmod::volume::{VolumeMethod, Volumes, volumes};
 use granmod::{AnalysisConfig, EstimateKind, Packing, Plan, PreparedFrame, Result};
@@ -141,22 +141,22 @@ pub fn coordination(p: &Packing, c: &Contacts, s: &Stiffness) -> Coordination {
 }
 
 /// Stage: Voigt.
-pub fn stage_voigt(net: &Network) -> Estimate {
+pub fn stage_voigt(net: &FrameView) -> Estimate {
     voigt(net)
 }
 
 /// Stage: global fabric and best fit.
-pub fn stage_best_fit(net: &Network) -> Result<Estimate> {
+pub fn stage_best_fit(net: &FrameView) -> Result<Estimate> {
     Ok(best_fit(net, &fabric::global(net)?))
 }
 
 /// Stage: local fabrics and piece-wise (paper form), as `analyze` runs it.
-pub fn stage_piecewise(net: &Network) -> Estimate {
+pub fn stage_piecewise(net: &FrameView) -> Estimate {
     piecewise_streamed(net, LocalPolicy::PseudoInverse).0
 }
 
 /// The piece-wise estimate from stored local fabrics (the energy-consistent form needs them).
-pub fn stage_piecewise_stored(net: &Network) -> Estimate {
+pub fn stage_piecewise_stored(net: &FrameView) -> Estimate {
     let local = fabric::local(net, LocalPolicy::PseudoInverse);
     piecewise(net, &local, PiecewiseForm::Paper)
 }

@@ -21,7 +21,7 @@ use crate::config::AnalysisConfig;
 use crate::contact::Contacts;
 use crate::error::Result;
 use crate::estimate::fabric::{self, Fabric};
-use crate::estimate::{Network, best_fit::best_fit, soft, voigt::voigt};
+use crate::estimate::{FrameView, best_fit::best_fit, soft, voigt::voigt};
 use crate::packing::{Packing, Stats};
 use crate::plan::{Plan, Stage};
 use crate::volume::volumes;
@@ -189,7 +189,7 @@ fn prepare<'a>(
 
 /// The global fabric: always built (the report gives its anisotropy); a failure matters only
 /// when best fit needs it.
-fn global_fabric(plan: &Plan, net: &Network, rec: &mut Record) -> Option<Fabric> {
+fn global_fabric(plan: &Plan, net: &FrameView, rec: &mut Record) -> Option<Fabric> {
     let needed = plan.runs(Stage::BestFit);
     if net.contacts.is_empty() && !needed {
         rec.done(Stage::GlobalFabric);

@@ -6,7 +6,7 @@ use super::{RESIDUAL_WARNING, Record};
 use crate::estimate::fabric::{self, ConditionStats, LocalCounts, LocalFabrics, LocalPolicy};
 use crate::estimate::piecewise::{PiecewiseForm, piecewise, piecewise_streamed};
 use crate::estimate::soft::ContactUse;
-use crate::estimate::{Estimate, Network};
+use crate::estimate::{Estimate, FrameView};
 use crate::plan::{self, Plan, Stage};
 
 /// What the local-fabric stage leaves for the result.
@@ -22,7 +22,7 @@ pub(super) struct LocalOutcome {
 /// Build the local fabrics and the piece-wise estimates the plan names.
 pub(super) fn run(
     plan: &Plan,
-    net: &Network,
+    net: &FrameView,
     used: ContactUse,
     rec: &mut Record,
     estimates: &mut Vec<Estimate>,

@@ -7,7 +7,7 @@
 use crate::cell::Dim;
 use crate::contact::{Contact, Contacts, Coordination, RattlerCriterion, Stiffness};
 use crate::error::Result;
-use crate::estimate::Network;
+use crate::estimate::FrameView;
 use crate::packing::Packing;
 use crate::plan::Plan;
 use crate::volume::{VolumeMethod, Volumes, volumes};
@@ -208,8 +208,8 @@ impl<'a> PreparedFrame<'a> {
     }
 
     /// The contact network as the estimates read it.
-    pub fn view(&self) -> Network<'_> {
-        Network {
+    pub fn view(&self) -> FrameView<'_> {
+        FrameView {
             dim: self.dim,
             volume: self.volumes.total,
             n_particles: self.n_particles,

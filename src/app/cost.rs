@@ -11,7 +11,7 @@ use crate::error::Result;
 use crate::estimate::fabric::{self, LocalPolicy};
 use crate::estimate::network::{NetworkOptions, Solver, network};
 use crate::estimate::piecewise::{PiecewiseForm, piecewise};
-use crate::estimate::{Network, best_fit::best_fit, voigt::voigt};
+use crate::estimate::{FrameView, best_fit::best_fit, voigt::voigt};
 use crate::packing::Packing;
 use crate::plan::Plan;
 use crate::tensor::Isotropic;
@@ -172,7 +172,7 @@ pub fn cost(p: &Packing, contacts: &Contacts, opts: &CostOptions) -> Result<Vec<
                 sub.included[a] = true;
                 v_s += frame.volumes.local[a];
             }
-            let sub_net = Network { volume: v_s, ..net };
+            let sub_net = FrameView { volume: v_s, ..net };
             let moduli = piecewise(&sub_net, &sub, PiecewiseForm::Paper).moduli;
             push(
                 format!("piecewise {m} groups"),

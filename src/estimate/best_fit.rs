@@ -5,14 +5,14 @@
 
 use super::assemble::{Acc, Layout, assemble, split_ok};
 use super::fabric::{Fabric, Mat3, apply};
-use super::{Estimate, EstimateKind, Network, tangents};
+use super::{Estimate, EstimateKind, FrameView, tangents};
 
 /// Add the flexibility terms of one contact seen through the fabric inverse `a`, with weight
 /// factor `share` (1 for a whole contact, 1/2 for one end of it): `S ⊗ g ⊗ g` with
 /// `S = hn n⊗n + hs (I - n⊗n)`, as one rank-one and one frame term when `hn` and `hs` are
 /// close ([`split_ok`]), else as a normal and `d - 1` tangential terms. An infinite compliance
 /// (`kn = 0` or `ks = 0`) goes to the infinite part with unit weight.
-pub(crate) fn flexibility_terms(net: &Network, c: usize, a: &Mat3, share: f64, acc: &mut Acc) {
+pub(crate) fn flexibility_terms(net: &FrameView, c: usize, a: &Mat3, share: f64, acc: &mut Acc) {
     let k = &net.contacts[c];
     let n = k.n();
     let g = apply(a, k.l);
@@ -42,7 +42,7 @@ pub(crate) fn flexibility_terms(net: &Network, c: usize, a: &Mat3, share: f64, a
 }
 
 /// The best-fit estimate from the global fabric.
-pub fn best_fit(net: &Network, fabric: &Fabric) -> Estimate {
+pub fn best_fit(net: &FrameView, fabric: &Fabric) -> Estimate {
     let sums = assemble(
         net.dim,
         Layout::Flexibility,

@@ -2,7 +2,7 @@
 //! local fabric of each particle `F^a = (1/(2V^a)) Σ_{c∈a} l⊗l` with `A^a` (eqn 16), under a
 //! named policy for particles whose local fabric is singular or ill-conditioned.
 
-use super::Network;
+use super::FrameView;
 use crate::cell::Dim;
 use crate::error::{Error, Result};
 use nalgebra::{Matrix2, Matrix3, SymmetricEigen};
@@ -388,7 +388,7 @@ pub fn invert(dim: Dim, f: Mat3, policy: LocalPolicy) -> Fabric {
 
 /// The global fabric `F = (1/V) Σ_c l⊗l` and its inverse. An error if the contacts do not
 /// span the space (no best-fit estimate exists then).
-pub fn global(net: &Network) -> Result<Fabric> {
+pub fn global(net: &FrameView) -> Result<Fabric> {
     let fab = invert(
         net.dim,
         outer_sum(net.dim, net.contacts.iter().map(|c| c.l), 1.0 / net.volume),
@@ -431,7 +431,7 @@ pub fn incidence(
 }
 
 /// The local fabric of every particle, eqn 16.
-pub fn local(net: &Network, policy: LocalPolicy) -> LocalFabrics {
+pub fn local(net: &FrameView, policy: LocalPolicy) -> LocalFabrics {
     let (offsets, idx) = incidence(net.n_particles, net.contacts);
     let fabrics: Vec<Fabric> = (0..net.n_particles)
         .into_par_iter()

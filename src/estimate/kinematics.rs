@@ -2,12 +2,12 @@
 //! the average strain from contact displacements (best fit, eqn 9; piece-wise, eqn 21) and the
 //! mean-field contact forces under a given stress (eqns 13 and 22).
 
-use super::Network;
+use super::FrameView;
 use super::fabric::{LocalFabrics, Mat3, apply};
 
 /// Best-fit average displacement gradient (eqn 9): `ε_ij = (1/V) Σ_c Δ_i (A l)_j`, with `Δ`
 /// the displacement of `b` relative to `a` at each contact. Its symmetric part is the strain.
-pub fn average_strain(net: &Network, a: &Mat3, delta: &[[f64; 3]]) -> Mat3 {
+pub fn average_strain(net: &FrameView, a: &Mat3, delta: &[[f64; 3]]) -> Mat3 {
     let mut e = [[0.0; 3]; 3];
     for (c, dl) in net.contacts.iter().zip(delta) {
         let g = apply(a, c.l);
@@ -22,7 +22,7 @@ pub fn average_strain(net: &Network, a: &Mat3, delta: &[[f64; 3]]) -> Mat3 {
 
 /// Piece-wise average displacement gradient (eqn 21): the volume average of the particles'
 /// own best fits, `ε = (1/(2V)) Σ_a Σ_{c∈a} Δ ⊗ A^a l` (excluded particles left out).
-pub fn average_strain_piecewise(net: &Network, local: &LocalFabrics, delta: &[[f64; 3]]) -> Mat3 {
+pub fn average_strain_piecewise(net: &FrameView, local: &LocalFabrics, delta: &[[f64; 3]]) -> Mat3 {
     let mut e = [[0.0; 3]; 3];
     for (c, dl) in net.contacts.iter().zip(delta) {
         for p in [c.a, c.b] {
@@ -43,7 +43,7 @@ pub fn average_strain_piecewise(net: &Network, local: &LocalFabrics, delta: &[[f
 
 /// Mean-field contact forces for a stress (eqn 13): `f = σ · A · l`, the force `b` exerts on
 /// `a` in the tension-positive sense.
-pub fn mean_field_forces(net: &Network, a: &Mat3, sigma: &Mat3) -> Vec<[f64; 3]> {
+pub fn mean_field_forces(net: &FrameView, a: &Mat3, sigma: &Mat3) -> Vec<[f64; 3]> {
     net.contacts
         .iter()
         .map(|c| apply(sigma, apply(a, c.l)))
@@ -52,7 +52,7 @@ pub fn mean_field_forces(net: &Network, a: &Mat3, sigma: &Mat3) -> Vec<[f64; 3]>
 
 /// Mean-field contact forces seen from each end's own region (eqn 22): `(σ A^a l, σ A^b l)`.
 pub fn mean_field_forces_local(
-    net: &Network,
+    net: &FrameView,
     local: &LocalFabrics,
     sigma: &Mat3,
 ) -> Vec<([f64; 3], [f64; 3])> {

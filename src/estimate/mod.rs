@@ -17,9 +17,10 @@ use crate::contact::Contact;
 use crate::tensor::{InversionReport, Isotropic, SymTensor4, SymmetryDefects, Tensor4};
 use serde::{Deserialize, Serialize};
 
-/// The contact network as the estimates see it: geometry, stiffness and volumes.
+/// A prepared frame as the estimates read it ([`crate::analysis::PreparedFrame::view`]): the
+/// contact network's geometry, stiffness and volumes.
 #[derive(Debug, Clone, Copy)]
-pub struct Network<'a> {
+pub struct FrameView<'a> {
     /// 2D or 3D.
     pub dim: Dim,
     /// Assembly volume `V` (area in 2D).

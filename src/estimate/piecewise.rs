@@ -15,7 +15,7 @@
 use super::assemble::{Acc, Layout, assemble};
 use super::best_fit::flexibility_terms;
 use super::fabric::{self, ConditionStats, LocalCounts, LocalFabrics, LocalPolicy, LocalStatus};
-use super::{Estimate, EstimateKind, Network};
+use super::{Estimate, EstimateKind, FrameView};
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicU8, AtomicU64, Ordering};
 
@@ -30,7 +30,7 @@ pub enum PiecewiseForm {
 }
 
 /// The piece-wise estimate.
-pub fn piecewise(net: &Network, local: &LocalFabrics, form: PiecewiseForm) -> Estimate {
+pub fn piecewise(net: &FrameView, local: &LocalFabrics, form: PiecewiseForm) -> Estimate {
     let fab = &local.fabrics;
     let inc = &local.included;
     let sums = assemble(
@@ -97,7 +97,7 @@ pub struct LocalSummary {
 /// and each particle's fabric is built, inverted and used at once. The same estimate as
 /// [`piecewise`] with [`fabric::local`] (to rounding: the terms are added in another order),
 /// in the memory of the contact incidence instead of 184 bytes of fabric per particle.
-pub fn piecewise_streamed(net: &Network, policy: LocalPolicy) -> (Estimate, LocalSummary) {
+pub fn piecewise_streamed(net: &FrameView, policy: LocalPolicy) -> (Estimate, LocalSummary) {
     let (offsets, idx) = fabric::incidence(net.n_particles, net.contacts);
     // Per particle: its class and, for the fabrics that enter, the bit pattern of its
     // condition number (non-negative floats order as integers; UNUSED marks the rest), so

@@ -9,7 +9,7 @@
 //!
 //! The Voigt sum (a stiffness sum) needs neither rule: a soft contact adds little there.
 
-use super::Network;
+use super::FrameView;
 use crate::closed_form::ContactSetStats;
 use crate::contact::Contact;
 use crate::error::{Error, Result};
@@ -121,8 +121,8 @@ pub struct Selected<'a> {
 
 impl Selected<'_> {
     /// The network the estimate sees: `base` with the selected contacts.
-    pub fn network<'b>(&'b self, base: &Network<'b>) -> Network<'b> {
-        Network {
+    pub fn network<'b>(&'b self, base: &FrameView<'b>) -> FrameView<'b> {
+        FrameView {
             contacts: &self.contacts,
             kn: &self.kn,
             ks: &self.ks,
@@ -144,7 +144,7 @@ pub fn positive_median(v: &[f64]) -> f64 {
 
 /// The contacts of `net` that the flexibility estimates use under `policy` (see the module
 /// docs); `None` applies only the `kn = 0` rule, as the Voigt estimate reports it.
-pub fn select<'a>(net: &Network<'a>, radii: &[f64], policy: Option<SoftPolicy>) -> Selected<'a> {
+pub fn select<'a>(net: &FrameView<'a>, radii: &[f64], policy: Option<SoftPolicy>) -> Selected<'a> {
     let median = positive_median(net.kn);
     let floor = policy.and_then(|p| p.floor()).map_or(0.0, |f| f * median);
     let below = |k: f64| k > 0.0 && k < floor;

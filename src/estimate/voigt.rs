@@ -3,11 +3,11 @@
 //! this is an upper bound on the stiffness of the network.
 
 use super::assemble::{Layout, assemble, split_ok};
-use super::{Estimate, EstimateKind, Network, tangents};
+use super::{Estimate, EstimateKind, FrameView, tangents};
 
 /// The Voigt estimate. Per contact `l ⊗ K ⊗ l` with `K = (kn - ks) n⊗n + ks I`: one rank-one
 /// term and one frame term (three rank-one terms when `kn` and `ks` are far apart).
-pub fn voigt(net: &Network) -> Estimate {
+pub fn voigt(net: &FrameView) -> Estimate {
     let sums = assemble(
         net.dim,
         Layout::Stiffness,

@@ -3,7 +3,7 @@
 //! particle unknowns to solved unknowns, the sparse `K_ff`, the right-hand sides `K_fe` and
 //! the affine `K_ee`.
 
-use super::super::Network;
+use super::super::FrameView;
 use super::element::{ContactElement, Layout, contact_element};
 use crate::error::{Error, Result};
 use faer::sparse::{SparseColMat, Triplet};
@@ -57,7 +57,7 @@ pub(super) struct FreeDofs {
 
 /// Builds the elements of every contact (in parallel) and assembles them.
 pub(super) fn assemble(
-    net: &Network,
+    net: &FrameView,
     radii: &[f64],
     boundary: &[bool],
     lay: &Layout,
@@ -102,7 +102,7 @@ pub(super) fn assemble(
 }
 
 /// Global unknown of local index `q` of contact `c`.
-fn gdof(net: &Network, per: usize, c: usize, q: usize) -> usize {
+fn gdof(net: &FrameView, per: usize, c: usize, q: usize) -> usize {
     let k = &net.contacts[c];
     let p = if q < per { k.a } else { k.b };
     p * per + q % per
@@ -110,7 +110,7 @@ fn gdof(net: &Network, per: usize, c: usize, q: usize) -> usize {
 
 /// The diagonal, `K_fe` (dense, `ndof × m`) and `K_ee`.
 fn accumulate_dense(
-    net: &Network,
+    net: &FrameView,
     lay: &Layout,
     elems: &[ContactElement],
     ndof: usize,
@@ -194,7 +194,7 @@ pub(super) fn free_dofs(diag: &[f64], boundary: &[bool], lay: &Layout, n: usize)
 
 /// The nonzero triplets of `K_ff` on the solved unknowns, both triangles.
 fn sparse_triplets(
-    net: &Network,
+    net: &FrameView,
     lay: &Layout,
     elems: &[ContactElement],
     map: &[usize],
@@ -225,7 +225,7 @@ fn sparse_triplets(
 /// The stress rows of the solved unknowns (transposed, `nfree × m`), when the elements carry
 /// their own (prestress makes them differ from `K_fe`).
 fn stress_rows(
-    net: &Network,
+    net: &FrameView,
     lay: &Layout,
     elems: &[ContactElement],
     map: &[usize],

@@ -7,7 +7,7 @@
 //! length scale (an angle unknown makes rotational rows s² smaller than translational ones at
 //! scale s, and at s = 1e-9 they fell below the empty-row threshold).
 
-use super::super::Network;
+use super::super::FrameView;
 use super::Prestress;
 use super::incremental::{self, ContactState};
 use crate::cell::Dim;
@@ -97,7 +97,7 @@ fn cross_matrix(n: [f64; 3]) -> [[f64; 3]; 3] {
 /// The element of contact `c`. With `prestress`, the engine's incremental stiffness with the
 /// terms it switches on ([`incremental`]); without, the symmetric spring element.
 pub(super) fn contact_element(
-    net: &Network,
+    net: &FrameView,
     c: usize,
     radii: &[f64],
     lay: &Layout,
@@ -112,7 +112,7 @@ pub(super) fn contact_element(
 
 /// The element with the force-dependent terms of `p` (see [`incremental::element`]).
 fn prestressed_element(
-    net: &Network,
+    net: &FrameView,
     c: usize,
     radii: &[f64],
     lay: &Layout,
@@ -156,7 +156,7 @@ fn prestressed_element(
 
 /// The symmetric spring element `Gᵀ K G` and its strain couplings.
 fn spring_element(
-    net: &Network,
+    net: &FrameView,
     c: usize,
     radii: &[f64],
     lay: &Layout,

@@ -35,7 +35,7 @@ pub use conditioning::CONDITION_ITERATIONS;
 pub use incremental::{IncrementalTerms, MomentArms, StressRate};
 pub use modes::UnstableModes;
 
-use super::Network;
+use super::FrameView;
 use crate::error::Result;
 use crate::tensor::SymTensor4;
 use assembly::Assembly;
@@ -178,7 +178,7 @@ struct Solved {
 /// centres, which matters where shear stiffness is small (frictionless packings). For the
 /// tangential terms see [`network_prestressed`].
 pub fn network(
-    net: &Network,
+    net: &FrameView,
     radii: &[f64],
     boundary: &[bool],
     opts: &NetworkOptions,
@@ -200,7 +200,7 @@ pub fn network(
 /// law (`prestress`: the contact forces and the terms they enter). Negative modes of the
 /// stiffness do not stop the solve: they are named in [`NetworkReport::unstable`].
 pub fn network_prestressed(
-    net: &Network,
+    net: &FrameView,
     radii: &[f64],
     boundary: &[bool],
     opts: &NetworkOptions,
@@ -279,7 +279,7 @@ pub fn network_prestressed(
 }
 
 /// The median normal stiffness of the contacts that have one: the scale of the eigenvalues.
-fn median_kn(net: &Network) -> f64 {
+fn median_kn(net: &FrameView) -> f64 {
     let mut k: Vec<f64> = net.kn.iter().copied().filter(|k| *k > 0.0).collect();
     if k.is_empty() {
         return 0.0;
@@ -313,7 +313,7 @@ fn true_residuals(asm: &Assembly, x: &Mat<f64>, m: usize) -> Vec<f64> {
 }
 
 /// `C = (K_ee - S_q x) / V` (`S_q = K_feᵀ` without prestress), and the Voigt `K_ee / V`.
-fn moduli(net: &Network, asm: &Assembly, x: &Mat<f64>, m: usize) -> (SymTensor4, SymTensor4) {
+fn moduli(net: &FrameView, asm: &Assembly, x: &Mat<f64>, m: usize) -> (SymTensor4, SymTensor4) {
     let mut c = Mat::<f64>::zeros(m, m);
     let rows = asm.lhs.as_ref().unwrap_or(&asm.rhs);
     for a in 0..m {

@@ -8,7 +8,7 @@
 //! stiffness of the prestress on the translations), written out; a unit test checks the two
 //! against each other.
 
-use super::super::Network;
+use super::super::FrameView;
 use super::element::Layout;
 use crate::error::{Error, Result};
 use rayon::prelude::*;
@@ -41,7 +41,7 @@ pub(super) struct ContactOperator {
 impl ContactOperator {
     /// The operator of `net`. `prestress` as in [`super::network`].
     pub fn new(
-        net: &Network,
+        net: &FrameView,
         radii: &[f64],
         lay: &Layout,
         prestress: Option<&[f64]>,

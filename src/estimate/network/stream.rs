@@ -2,7 +2,7 @@
 //! parallel, then visited in contact order (so sums have the same bits for any number of
 //! threads), and dropped. Nothing of size "contacts × element" is ever held.
 
-use super::super::Network;
+use super::super::FrameView;
 use super::element::{ContactElement, Layout, contact_element};
 use faer::Mat;
 use rayon::prelude::*;
@@ -26,7 +26,7 @@ pub(super) struct Setup {
 /// The element inputs that do not change from contact to contact.
 pub(super) struct Elements<'a> {
     /// The network.
-    pub net: &'a Network<'a>,
+    pub net: &'a FrameView<'a>,
     /// Particle radii.
     pub radii: &'a [f64],
     /// The unknowns.

@@ -1,6 +1,6 @@
 //! Checks of the matrix-free solver against the assembled matrix and across thread counts.
 
-use super::super::Network;
+use super::super::FrameView;
 use super::assembly::assemble;
 use super::element::{Layout, basis_tensors};
 use super::operator::ContactOperator;
@@ -69,8 +69,8 @@ impl Random {
         }
     }
 
-    fn net(&self) -> Network<'_> {
-        Network {
+    fn net(&self) -> FrameView<'_> {
+        FrameView {
             dim: self.dim,
             volume: self.radii.len() as f64 * 4.0,
             n_particles: self.radii.len(),
