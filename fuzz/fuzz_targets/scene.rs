@@ -4,7 +4,7 @@
 #![no_main]
 
 use granmod::Dim;
-use granmod::app::scene::plan::{DataShape, Plan};
+use granmod::plan::DataShape;
 use granmod::app::scene::Scene;
 use libfuzzer_sys::fuzz_target;
 use std::path::Path;
@@ -26,10 +26,10 @@ fuzz_target!(|data: &[u8]| {
     let printed = scene.to_toml().expect("a parsed scene prints");
     let again = Scene::from_toml(&printed, Path::new("printed.toml")).expect("printed scene parses");
     assert_eq!(printed, again.to_toml().expect("prints twice"));
-    let _ = scene.analysis_options();
+    let _ = scene.validate();
     for dim in [Dim::Two, Dim::Three] {
         for periodic in [[true; 3], [false; 3]] {
-            let _ = Plan::new(&scene, &DataShape { dim, periodic, particles: 1000 }).to_string();
+            let _ = scene.plan_for(&DataShape { dim, periodic, particles: 1000 }).to_string();
         }
     }
 });
