@@ -89,6 +89,16 @@ fn every_inversion_and_the_network_solve_report_condition_and_residual() {
     let p = common::random_packing(9, 400, Dim::Three, [l; 3], (0.55, 0.7));
     let a = run(&p);
     let t = table(&a, "test", "linear");
+    // The estimate rows are columns: each name padded to the header's 17 characters, so
+    // every row's moduli start under the header's.
+    for e in &a.estimates {
+        let row = t
+            .lines()
+            .find(|l| l.starts_with(&format!("{} ", e.kind.name())))
+            .unwrap();
+        assert_eq!(row[..17].trim_end(), e.kind.name(), "{t}");
+        assert!(row[17..].starts_with(' '), "{t}");
+    }
     let j = to_json(&a, json!(null), json!(null));
     for e in &a.estimates {
         let Some(r) = e.inversion else {

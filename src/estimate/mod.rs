@@ -117,7 +117,8 @@ impl std::str::FromStr for EstimateKind {
 
 impl std::fmt::Display for EstimateKind {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
+        // `pad`, not `write_str`: the report's table aligns the names with `{:<17}`.
+        f.pad(self.name())
     }
 }
 
@@ -133,7 +134,7 @@ pub enum ClosedForm {
 
 impl std::fmt::Display for ClosedForm {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
+        f.pad(match self {
             ClosedForm::Voigt => "voigt",
             ClosedForm::BestFit => "best_fit",
         })
