@@ -34,6 +34,7 @@ use crate::estimate::fabric::{self, LocalCounts, LocalPolicy};
 use crate::estimate::piecewise::{PiecewiseForm, piecewise};
 use crate::estimate::voigt::voigt;
 use crate::estimate::{Estimate, FrameView};
+use crate::vec3::dot;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
@@ -201,10 +202,6 @@ fn icosahedron() -> [[f64; 3]; 12] {
 fn normalize(v: [f64; 3]) -> [f64; 3] {
     let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
     [v[0] / n, v[1] / n, v[2] / n]
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 fn gaussian3(rng: &mut ChaCha8Rng) -> [f64; 3] {

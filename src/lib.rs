@@ -59,6 +59,7 @@ pub mod plan;
 pub mod prestress;
 pub mod tensor;
 pub mod tile;
+mod vec3;
 pub mod volume;
 
 pub use analysis::{AnalysisResult, PreparedFrame, analyze, execute};

@@ -16,6 +16,7 @@
 use crate::cell::{CellGeometry, Dim};
 use crate::error::{Error, Result};
 use crate::packing::Packing;
+use crate::vec3::norm;
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -113,10 +114,6 @@ impl Contacts {
 pub struct DetectOptions {
     /// Pairs with `|l| <= r_a + r_b + tolerance` are contacts (length units; default 0).
     pub tolerance: f64,
-}
-
-fn norm(v: [f64; 3]) -> f64 {
-    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
 
 /// A point in a search tree: a particle or one of its periodic images.

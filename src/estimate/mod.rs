@@ -15,6 +15,7 @@ pub mod voigt;
 use crate::cell::Dim;
 use crate::contact::Contact;
 use crate::tensor::{InversionReport, Isotropic, SymTensor4, SymmetryDefects, Tensor4};
+pub(crate) use crate::vec3::{cross, norm};
 use serde::{Deserialize, Serialize};
 
 /// A prepared frame as the estimates read it ([`crate::analysis::PreparedFrame::view`]): the
@@ -247,16 +248,4 @@ pub(crate) fn tangents(dim: Dim, n: [f64; 3]) -> ([f64; 3], Option<[f64; 3]>) {
             (t1, Some(cross(n, t1)))
         }
     }
-}
-
-pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-pub(crate) fn norm(a: [f64; 3]) -> f64 {
-    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
 }

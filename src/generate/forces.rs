@@ -46,10 +46,7 @@ impl Totals {
     }
 }
 
-#[inline]
-pub(crate) fn norm(d: [f64; 3]) -> f64 {
-    (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
-}
+pub(crate) use crate::vec3::norm;
 
 impl System {
     pub fn new(dim: Dim, edge: f64, x: Vec<[f64; 3]>, radii: Vec<f64>, skin: f64) -> Result<Self> {

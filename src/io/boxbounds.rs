@@ -6,6 +6,7 @@ use super::frame::shorten;
 use super::lines::LineReader;
 use crate::cell::{Boundary, Cell, Dim};
 use crate::error::{ParseErrorKind, Result};
+use crate::vec3::{cross, dot};
 
 /// The box as a dump states it.
 #[derive(Debug, Clone, PartialEq)]
@@ -245,18 +246,6 @@ impl BoxBounds {
         }
         Ok(cell)
     }
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
 }
 
 fn unit(a: [f64; 3]) -> Option<[f64; 3]> {

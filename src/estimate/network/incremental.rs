@@ -18,6 +18,7 @@
 //! (their generalised forces `τ/R`), so every entry of `K` is a stiffness.
 
 use crate::cell::Dim;
+use crate::vec3::{cross, dot};
 use serde::{Deserialize, Serialize};
 
 /// Whose contact arms (the lever of the tangential force and of the rotations).
@@ -135,18 +136,6 @@ pub struct ForceIncrement {
     pub torque_b: [f64; 3],
     /// The change of the branch vector `dl`.
     pub dl: [f64; 3],
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
 }
 
 fn axpy(y: &mut [f64; 3], a: f64, x: [f64; 3]) {

@@ -11,6 +11,7 @@
 use super::super::FrameView;
 use super::element::Layout;
 use crate::error::{Error, Result};
+use crate::vec3::cross;
 use rayon::prelude::*;
 
 /// What a product needs of one contact.
@@ -168,12 +169,4 @@ impl ContactOperator {
             }
         }
     }
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
 }
