@@ -219,11 +219,6 @@ impl<'a> PreparedFrame<'a> {
             local_volume: &self.volumes.local,
         }
     }
-
-    /// Whether some used contact has a tangential spring.
-    pub fn frictional(&self) -> bool {
-        self.ks.iter().any(|k| *k > 0.0)
-    }
 }
 
 /// Each contact's stiffness under the plan's law; `ks = 0` when the plan leaves tangential

@@ -197,17 +197,6 @@ impl Estimates {
             },
         }
     }
-
-    /// Whether an estimate is asked for (`auto` counts as asked: the plan decides).
-    pub fn asks(&self, kind: EstimateKind) -> bool {
-        match kind {
-            EstimateKind::Voigt => self.voigt,
-            EstimateKind::BestFit => self.best_fit,
-            EstimateKind::Piecewise => self.piecewise,
-            EstimateKind::PiecewiseEnergy => self.piecewise_energy,
-            EstimateKind::Network => self.network != Switch::Off,
-        }
-    }
 }
 
 /// What to do in the hard cases.

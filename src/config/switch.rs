@@ -18,36 +18,6 @@ pub enum Switch {
     Off,
 }
 
-impl Switch {
-    /// `Some(true)` / `Some(false)` when set, `None` for `auto`.
-    pub fn as_option(self) -> Option<bool> {
-        match self {
-            Switch::Auto => None,
-            Switch::On => Some(true),
-            Switch::Off => Some(false),
-        }
-    }
-
-    /// From `Some(b)` or `None` (auto).
-    pub fn from_option(b: Option<bool>) -> Switch {
-        match b {
-            None => Switch::Auto,
-            Some(true) => Switch::On,
-            Some(false) => Switch::Off,
-        }
-    }
-
-    /// The value, with `auto` resolved to `auto_value`.
-    pub fn resolve(self, auto_value: bool) -> bool {
-        self.as_option().unwrap_or(auto_value)
-    }
-
-    /// Whether this is `auto`.
-    pub fn is_auto(&self) -> bool {
-        *self == Switch::Auto
-    }
-}
-
 impl Serialize for Switch {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         match self {
