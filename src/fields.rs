@@ -1,7 +1,8 @@
 //! Per-particle fields of an analysed frame, for looking at a packing particle by particle:
 //! coordination, the rattler flag, the local volume `V^a`, the local fabric's eigenvalues and
 //! status, and the local strain under a chosen loading (the best fit of each particle's own
-//! contact displacements in the exact network response, eqn 21 read particle by particle).
+//! contact displacements in the exact network response, eqn 21 read particle by particle),
+//! and, when a prestressed stiffness has negative modes, the worst of them particle by particle.
 
 use crate::analysis::AnalysisResult;
 use crate::cell::Dim;
@@ -71,6 +72,7 @@ pub fn particle_fields(a: &AnalysisResult, loading: Option<Mat3>) -> Result<Vec<
             })
             .collect(),
     ));
+    out.extend(unstable_mode_fields(a, d));
     if let Some(eps) = loading {
         let fluct = data.fluctuations.as_ref().ok_or_else(|| {
             Error::Invalid(
@@ -90,6 +92,38 @@ pub fn particle_fields(a: &AnalysisResult, loading: Option<Mat3>) -> Result<Vec<
     }
     debug_assert!(out.iter().all(|f| f.values.len() == n));
     Ok(out)
+}
+
+/// The worst unstable mode of a prestressed network (translation and arc-length rotation of
+/// each particle, the mode normalised to unit length) and its squared amplitude per particle,
+/// so that a viewer colours where the mode lives; nothing when the stiffness had no negative
+/// mode. 2D packings have one rotation (about z).
+fn unstable_mode_fields(a: &AnalysisResult, d: usize) -> Vec<Field> {
+    let Some(u) = a.network.as_ref().and_then(|r| r.unstable.as_ref()) else {
+        return Vec::new();
+    };
+    if u.mode.len() != a.particles {
+        return Vec::new();
+    }
+    let rotations: &[usize] = if d == 2 { &[5] } else { &[3, 4, 5] };
+    let names = ["ux", "uy", "uz", "rx", "ry", "rz"];
+    let mut out: Vec<Field> = (0..d)
+        .chain(rotations.iter().copied())
+        .map(|k| {
+            field(
+                &format!("unstable_mode_{}", names[k]),
+                u.mode.iter().map(|m| m[k]).collect(),
+            )
+        })
+        .collect();
+    out.push(field(
+        "unstable_mode_amplitude",
+        u.mode
+            .iter()
+            .map(|m| m.iter().map(|v| v * v).sum())
+            .collect(),
+    ));
+    out
 }
 
 /// The symmetric local strain of every particle under the mean strain `eps`:

@@ -54,7 +54,9 @@ struct ContactFlags {
     /// Take contacts from this `dump local` instead of searching (the same frame's timestep).
     #[arg(long, value_name = "FILE")]
     contacts_from: Option<PathBuf>,
-    /// Columns of the contact dump: e.g. `id1=1,id2=2,dist=3` (1-based numbers or names).
+    /// Columns of the contact dump: e.g. `id1=1,id2=2,dist=3` (1-based numbers or names);
+    /// `fx,fy,fz` the force, `ftx,fty,ftz` a second part added to it (LAMMPS `pair/local fx
+    /// fy fz p1 p2 p3` of a granular pair style: `fx=5,fy=6,fz=7,ftx=8,fty=9,ftz=10`).
     #[arg(long, value_name = "SPEC")]
     contact_columns: Option<String>,
     /// Pairs with |l| <= r_a + r_b + TOL are contacts (length units).

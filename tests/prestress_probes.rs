@@ -227,3 +227,60 @@ fn liggghts_probes_within_1p5_percent_of_voigt_with_the_hertz_terms() {
     assert!(d1.abs() < 0.005 && d1.abs() < d0.abs(), "{d1} vs {d0}");
     let _ = Path::new(".");
 }
+
+/// From the command line, LAMMPS's granular contact dump gives the whole contact force: its
+/// normal part `fx fy fz` (columns 5-7) and its tangential part `p1 p2 p3` (columns 8-10) named
+/// with `--contact-columns ...,ftx=8,fty=9,ftz=10`. The network tensor the CLI prints is the one
+/// the library gives on the same forces summed here column by column, and the run's notes say
+/// that the tangential terms were assembled.
+#[test]
+fn the_cli_takes_the_tangential_force_columns_of_a_lammps_contact_dump() {
+    let dir = root().join("lmp_hooke_history");
+    let ks = 28571.428571428572;
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_granmod"))
+        .args(["analyze", "packing.dump.gz", "--kn", "1e5", "--ks"])
+        .arg(ks.to_string())
+        .args([
+            "--estimates",
+            "voigt,network",
+            "--prestress",
+            "--moment-arms",
+            "lammps",
+        ])
+        .args(["--contacts-from", "contacts.dump.gz", "--contact-columns"])
+        .arg("id1=2,id2=3,fx=5,fy=6,fz=7,ftx=8,fty=9,ftz=10")
+        .arg("--json")
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let notes = v["notes"].to_string();
+    assert!(notes.contains("normal and tangential parts"), "{notes}");
+    let cli: Vec<f64> =
+        serde_json::from_value(v["estimates"]["network"]["components"].clone()).unwrap();
+
+    let (p, mut c, forces) = frame("lmp_hooke_history", "id1=2,id2=3", &[5, 8]);
+    c.forces = Some(forces);
+    let mut config = AnalysisConfig {
+        estimates: voigt_and_network(),
+        ..AnalysisConfig::new(ContactLaw::Linear {
+            kn: 1e5,
+            ks: Tangential::Value(ks),
+        })
+    };
+    config.effects.prestress = true;
+    config.effects.moment_arms = MomentArms::Lammps;
+    let lib = analyze(&p, &c, &config).unwrap();
+    let e = lib.estimate(granmod::EstimateKind::Network).unwrap();
+    let scale = e.moduli.bulk;
+    let raw = e.raw.components();
+    assert_eq!(cli.len(), raw.len());
+    for (k, (a, b)) in cli.iter().zip(&raw).enumerate() {
+        assert!((a - b).abs() <= 1e-9 * scale, "component {k}: {a} vs {b}");
+    }
+}

@@ -27,6 +27,14 @@ pub enum LocalRole {
     Fy,
     /// See [`LocalRole::Fx`].
     Fz,
+    /// A second force group, added to the first: LAMMPS `compute pair/local fx fy fz` gives
+    /// only the normal part of a granular contact force, and its `p1 p2 p3` the tangential
+    /// part, so the whole force is the sum of the two triples.
+    Ftx,
+    /// See [`LocalRole::Ftx`].
+    Fty,
+    /// See [`LocalRole::Ftx`].
+    Ftz,
 }
 
 impl LocalRole {
@@ -39,6 +47,9 @@ impl LocalRole {
             "fx" => LocalRole::Fx,
             "fy" => LocalRole::Fy,
             "fz" => LocalRole::Fz,
+            "ftx" => LocalRole::Ftx,
+            "fty" => LocalRole::Fty,
+            "ftz" => LocalRole::Ftz,
             _ => return None,
         })
     }
@@ -70,7 +81,9 @@ impl LocalLayout {
         match self {
             LocalLayout::Auto => {
                 let mut roles = Vec::new();
-                for name in ["id1", "id2", "dist", "overlap", "delta", "fx", "fy", "fz"] {
+                for name in [
+                    "id1", "id2", "dist", "overlap", "delta", "fx", "fy", "fz", "ftx", "fty", "ftz",
+                ] {
                     if let (Some(c), Some(role)) = (find(name), LocalRole::from_name(name)) {
                         roles.push((role, c));
                     }
@@ -95,7 +108,7 @@ impl LocalLayout {
                 for part in spec.split(',').map(str::trim).filter(|p| !p.is_empty()) {
                     let bad = || {
                         ParseErrorKind::Other(format!(
-                            "contact column spec `{part}`: expected role=column with role one of id1, id2, dist, overlap, fx, fy, fz and column a 1-based number or a name of the ENTRIES line ({})",
+                            "contact column spec `{part}`: expected role=column with role one of id1, id2, dist, overlap, fx, fy, fz, ftx, fty, ftz (a second force triple added to the first, as LAMMPS pair/local's p1 p2 p3 hold the tangential part) and column a 1-based number or a name of the ENTRIES line ({})",
                             columns.join(" ")
                         ))
                     };
@@ -193,18 +206,38 @@ fn to_contacts(raw: &RawFrame, layout: &LocalLayout, file: &Path) -> Result<Cont
         pairs.push((a as u64, b as u64));
     }
     let take = |role| map.get(role).map(|c| raw.column_values(c));
-    let force = match (
-        map.get(LocalRole::Fx),
-        map.get(LocalRole::Fy),
-        map.get(LocalRole::Fz),
-    ) {
-        (Some(x), Some(y), z) => Some(
-            (0..h.count)
-                .map(|i| [raw.at(i, x), raw.at(i, y), z.map_or(0.0, |z| raw.at(i, z))])
-                .collect(),
-        ),
+    let triple = |roles: [LocalRole; 3]| match roles.map(|r| map.get(r)) {
+        [Some(x), Some(y), z] => Some((x, y, z)),
         _ => None,
     };
+    let value = |i, (x, y, z): (usize, usize, Option<usize>)| {
+        [raw.at(i, x), raw.at(i, y), z.map_or(0.0, |z| raw.at(i, z))]
+    };
+    let normal = triple([LocalRole::Fx, LocalRole::Fy, LocalRole::Fz]);
+    let tangential = triple([LocalRole::Ftx, LocalRole::Fty, LocalRole::Ftz]);
+    if tangential.is_some() && normal.is_none() {
+        return Err(err(
+            h.data_line.saturating_sub(1),
+            ParseErrorKind::MissingColumn {
+                needed: "fx and fy beside ftx, fty (the second force triple adds to the first)"
+                    .into(),
+            },
+        ));
+    }
+    let force = normal.map(|n| {
+        (0..h.count)
+            .map(|i| {
+                let f = value(i, n);
+                match tangential {
+                    Some(t) => {
+                        let g = value(i, t);
+                        [f[0] + g[0], f[1] + g[1], f[2] + g[2]]
+                    }
+                    None => f,
+                }
+            })
+            .collect()
+    });
     Ok(ContactList {
         timestep: h.timestep,
         pairs,

@@ -210,11 +210,16 @@ fn particle_fields(plan: &Plan, io: &Io) -> String {
         return "no vtu or particles output asked for".into();
     }
     format!(
-        "coordination, rattler flag, local volume, local fabric eigenvalues{}",
+        "coordination, rattler flag, local volume, local fabric eigenvalues{}{}",
         match (io.local_strain, plan.network.is_some()) {
             (true, true) => ", local strain under the scene's loading",
             (true, false) => " (no local strain: it needs the network response)",
             _ => "",
+        },
+        if plan.network.as_ref().is_some_and(|n| n.prestress) {
+            ", the worst unstable mode where the prestressed stiffness has one"
+        } else {
+            ""
         }
     )
 }

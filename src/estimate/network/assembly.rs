@@ -35,6 +35,8 @@ pub(super) struct Assembly {
     pub dof_fixed: usize,
     /// Particles held affine.
     pub boundary_particles: usize,
+    /// The particle whose translations fix the gauge, if one was pinned.
+    pub gauge: Option<usize>,
     /// Nonzeros of the lower triangle and diagonal of `kff`.
     pub lower_nnz: usize,
 }
@@ -97,6 +99,7 @@ pub(super) fn assemble(
         dof_empty: free.dof_empty,
         dof_fixed: free.dof_fixed,
         boundary_particles: free.boundary_particles,
+        gauge: free.gauge,
         lower_nnz,
     })
 }

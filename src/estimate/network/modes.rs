@@ -2,7 +2,8 @@
 //! part of the stiffness `(K + Kᵀ)/2` (the second-order work `dqᵀ K dq` is negative along
 //! them), found by subspace inverse iteration on the factor of `K_s + μ s I` with the smallest
 //! `μ` of a ladder for which Cholesky succeeds (`s` the median diagonal entry), so that the
-//! most negative eigenvalues are the ones iterated to. The report says how many were found
+//! most negative eigenvalues are the ones iterated to, and measured in a length that does not
+//! depend on which particle pins the translations (see [`Metric`]). The report says how many were found
 //! among the block searched, the most negative relative to the typical contact stiffness, and
 //! where the worst one lives.
 
@@ -67,6 +68,126 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// The length the modes are measured in. Pinning one particle's translations (the gauge) does
+/// not change the energy of a displacement (a rigid translation costs nothing) but does change
+/// its length: the pinned representative `x` of a mode is longer than the shortest one,
+/// `x - t̄`, `t̄` the mean translation over the particles. The eigenvalues of `K_s x = λ M x`
+/// with `xᵀ M x = |x - t̄|²` are therefore those of the unpinned stiffness on displacements
+/// without a mean translation, whichever particle was pinned; without a gauge `M = I`.
+struct Metric {
+    /// Per direction: the solved translation rows and `1/N`, `N` counting the pinned particle.
+    sets: Vec<(Vec<usize>, f64)>,
+}
+
+impl Metric {
+    fn new(asm: &Assembly, lay: &Layout, n_particles: usize) -> Metric {
+        if asm.gauge.is_none() {
+            return Metric { sets: Vec::new() };
+        }
+        let sets = (0..lay.d)
+            .map(|q| {
+                let rows: Vec<usize> = (0..n_particles)
+                    .map(|p| asm.map[p * lay.per + q])
+                    .filter(|&g| g != usize::MAX)
+                    .collect();
+                let w = 1.0 / (rows.len() + 1) as f64;
+                (rows, w)
+            })
+            .collect();
+        Metric { sets }
+    }
+
+    /// The mean translation `t̄` of a displacement, per direction.
+    fn means(&self, x: faer::ColRef<'_, f64>) -> Vec<f64> {
+        self.sets
+            .iter()
+            .map(|(rows, w)| w * rows.iter().map(|&g| x[g]).sum::<f64>())
+            .collect()
+    }
+
+    fn dot(&self, a: faer::ColRef<'_, f64>, b: faer::ColRef<'_, f64>) -> f64 {
+        let plain: f64 = (0..a.nrows()).map(|r| a[r] * b[r]).sum();
+        let (ta, tb) = (self.means(a), self.means(b));
+        let mean: f64 = self
+            .sets
+            .iter()
+            .zip(ta.iter().zip(&tb))
+            .map(|((_, w), (x, y))| x * y / w)
+            .sum();
+        plain - mean
+    }
+
+    /// `M w`.
+    fn apply(&self, w: &Mat<f64>) -> Mat<f64> {
+        let mut out = w.clone();
+        for c in 0..w.ncols() {
+            let t = self.means(w.col(c));
+            for ((rows, _), t) in self.sets.iter().zip(t) {
+                for &g in rows {
+                    out[(g, c)] -= t;
+                }
+            }
+        }
+        out
+    }
+
+    /// `U` with `M = I - U Uᵀ`: one column per direction, `√(1/N)` on its translation rows.
+    fn low_rank(&self, n: usize) -> Mat<f64> {
+        let mut u = Mat::<f64>::zeros(n, self.sets.len());
+        for (q, (rows, w)) in self.sets.iter().enumerate() {
+            for &g in rows {
+                u[(g, q)] = w.sqrt();
+            }
+        }
+        u
+    }
+}
+
+/// `(K_s + σ M)⁻¹` from the factor of `K_s + σ I` and the rank-`d` correction
+/// `M = I - U Uᵀ` (Woodbury), or `None` when `K_s + σ M` is not positive definite.
+struct ShiftedInverse {
+    llt: Llt<usize, f64>,
+    /// `σ (K_s + σ I)⁻¹ U`.
+    z: Mat<f64>,
+    /// `I - σ Uᵀ (K_s + σ I)⁻¹ U`, factored.
+    capacitance: Option<faer::linalg::solvers::Llt<f64>>,
+    u: Mat<f64>,
+}
+
+impl ShiftedInverse {
+    fn new(llt: Llt<usize, f64>, metric: &Metric, n: usize, sigma: f64) -> Option<Self> {
+        let u = metric.low_rank(n);
+        if u.ncols() == 0 {
+            return Some(ShiftedInverse {
+                llt,
+                z: u.clone(),
+                capacitance: None,
+                u,
+            });
+        }
+        let z = llt.solve(&u) * faer::Scale(sigma);
+        let c = Mat::<f64>::identity(u.ncols(), u.ncols()) - u.transpose() * &z;
+        let capacitance = Some(c.llt(faer::Side::Lower).ok()?);
+        Some(ShiftedInverse {
+            llt,
+            z,
+            capacitance,
+            u,
+        })
+    }
+
+    fn solve(&self, w: &Mat<f64>) -> Mat<f64> {
+        let y = self.llt.solve(w);
+        match &self.capacitance {
+            None => y,
+            Some(c) => {
+                let coef = c.solve(self.u.transpose() * &y);
+                y + &self.z * coef
+            }
+        }
+    }
+}
+
 /// Finds the unstable modes, or `None` when `K_s` is positive definite (Cholesky succeeds
 /// without shift) or the search fails. `kn_typical` scales the eigenvalue.
 pub(super) fn unstable_modes(
@@ -93,43 +214,71 @@ pub(super) fn unstable_modes(
             .map(|g| asm.diag[g])
             .collect(),
     );
-    let llt = LADDER.iter().find_map(|&mu| {
+    let metric = Metric::new(asm, lay, n_particles);
+    let inverse = LADDER.iter().find_map(|&mu| {
         let a = build(mu * s)?;
-        Llt::try_new_with_symbolic(symbolic.clone(), a.as_ref(), faer::Side::Lower).ok()
+        let llt =
+            Llt::try_new_with_symbolic(symbolic.clone(), a.as_ref(), faer::Side::Lower).ok()?;
+        ShiftedInverse::new(llt, &metric, n, mu * s)
     })?;
-    let (lambda, vecs) = subspace_iteration(&plain, &llt, n)?;
+    let (lambda, vecs) = subspace_iteration(&plain, &inverse, &metric, n)?;
     let tol = 1e-9 * kn_typical;
     let count = lambda.iter().filter(|l| **l < -tol).count();
     if count == 0 {
         return None;
     }
-    let worst = vecs.col(0);
+    let mode = particle_mode(asm, lay, &metric, vecs.col(0), n_particles);
+    Some(describe(
+        mode,
+        lay,
+        count,
+        MODE_BLOCK.min(n),
+        lambda[0] / kn_typical,
+    ))
+}
+
+/// The mode per particle (translation, arc-length rotation in slots 3-5, 2D rotation in 5),
+/// with the mean translation taken out, so the pinned particle shows its own motion.
+fn particle_mode(
+    asm: &Assembly,
+    lay: &Layout,
+    metric: &Metric,
+    x: faer::ColRef<'_, f64>,
+    n_particles: usize,
+) -> Vec<[f64; 6]> {
+    let t = metric.means(x);
     let mut mode = vec![[0.0; 6]; n_particles];
-    let mut weight = vec![0.0; n_particles];
-    let (mut rot, mut total) = (0.0, 0.0);
-    for p in 0..n_particles {
+    for (p, m) in mode.iter_mut().enumerate() {
         for q in 0..lay.per {
             let g = asm.map[p * lay.per + q];
-            if g == usize::MAX {
-                continue;
-            }
-            let v = worst[g];
-            let slot = if q < lay.d {
-                q
-            } else if lay.d == 2 {
-                5
-            } else {
-                q
+            let slot = if q < lay.d || lay.d == 3 { q } else { 5 };
+            let shift = if q < lay.d { t.get(q).copied() } else { None };
+            m[slot] = match (g, shift) {
+                (usize::MAX, Some(tq)) if asm.gauge == Some(p) => -tq,
+                (usize::MAX, _) => 0.0,
+                (g, Some(tq)) => x[g] - tq,
+                (g, None) => x[g],
             };
-            mode[p][slot] = v;
-            weight[p] += v * v;
-            total += v * v;
-            if q >= lay.d {
-                rot += v * v;
-            }
         }
     }
-    let mut order: Vec<usize> = (0..n_particles).collect();
+    mode
+}
+
+/// Where the worst mode lives: the particles carrying 90% of it, its rotational share.
+fn describe(
+    mode: Vec<[f64; 6]>,
+    lay: &Layout,
+    count: usize,
+    searched: usize,
+    lowest_relative: f64,
+) -> UnstableModes {
+    let weight: Vec<f64> = mode.iter().map(|m| m.iter().map(|v| v * v).sum()).collect();
+    let total: f64 = weight.iter().sum();
+    let rot: f64 = mode
+        .iter()
+        .map(|m| m[lay.d.min(3)..].iter().map(|v| v * v).sum::<f64>())
+        .sum();
+    let mut order: Vec<usize> = (0..mode.len()).collect();
     order.sort_by(|&a, &b| weight[b].total_cmp(&weight[a]));
     let mut acc = 0.0;
     let mut particles_90 = Vec::new();
@@ -141,28 +290,28 @@ pub(super) fn unstable_modes(
         particles_90.push(p);
     }
     let rotational_share = if total > 0.0 { rot / total } else { 0.0 };
-    Some(UnstableModes {
+    UnstableModes {
         count,
-        searched: MODE_BLOCK.min(n),
-        lowest_relative: lambda[0] / kn_typical,
+        searched,
+        lowest_relative,
         particles_90,
         rotational_share,
         rolling: rotational_share > 0.5,
         mode,
-    })
+    }
 }
 
-/// Orthonormalises the columns of `w` in place (modified Gram-Schmidt).
-fn orthonormalize(w: &mut Mat<f64>) {
+/// Orthonormalises the columns of `w` in place in the metric `M` (modified Gram-Schmidt).
+fn orthonormalize(w: &mut Mat<f64>, metric: &Metric) {
     for j in 0..w.ncols() {
         for i in 0..j {
-            let d: f64 = (0..w.nrows()).map(|r| w[(r, i)] * w[(r, j)]).sum();
+            let d = metric.dot(w.col(i), w.col(j));
             for r in 0..w.nrows() {
                 let v = w[(r, i)];
                 w[(r, j)] -= d * v;
             }
         }
-        let nrm = w.col(j).norm_l2();
+        let nrm = metric.dot(w.col(j), w.col(j)).max(0.0).sqrt();
         if nrm > 0.0 {
             for r in 0..w.nrows() {
                 w[(r, j)] /= nrm;
@@ -171,56 +320,59 @@ fn orthonormalize(w: &mut Mat<f64>) {
     }
 }
 
-/// The lowest eigenvalues of `K_s` (ascending) and their Ritz vectors, by subspace iteration
-/// with the shifted factor.
+/// `K_s x` from its lower triangle: `L x + Lᵀ x - diag x`.
+fn apply_symmetric(ks_lower: &SparseColMat<usize, f64>, x: &Mat<f64>) -> Mat<f64> {
+    let n = x.nrows();
+    let mut y = Mat::<f64>::zeros(n, x.ncols());
+    let a = ks_lower.as_ref();
+    faer::sparse::linalg::matmul::sparse_dense_matmul(
+        y.as_mut(),
+        Accum::Replace,
+        a,
+        x.as_ref(),
+        1.0,
+        Par::Seq,
+    );
+    faer::sparse::linalg::matmul::sparse_dense_matmul(
+        y.as_mut(),
+        Accum::Add,
+        a.transpose(),
+        x.as_ref(),
+        1.0,
+        Par::Seq,
+    );
+    for j in 0..n {
+        let rows = a.row_idx_of_col_raw(j);
+        let vals = a.val_of_col(j);
+        for (r, v) in rows.iter().zip(vals) {
+            if *r == j {
+                for c in 0..x.ncols() {
+                    y[(j, c)] -= v * x[(j, c)];
+                }
+            }
+        }
+    }
+    y
+}
+
+/// The lowest eigenvalues of `K_s x = λ M x` (ascending) and their Ritz vectors
+/// (`M`-orthonormal), by subspace iteration with the shifted inverse.
 fn subspace_iteration(
     ks_lower: &SparseColMat<usize, f64>,
-    llt: &Llt<usize, f64>,
+    inverse: &ShiftedInverse,
+    metric: &Metric,
     n: usize,
 ) -> Option<(Vec<f64>, Mat<f64>)> {
     let b = MODE_BLOCK.min(n);
     let mut w = Mat::from_fn(n, b, |i, j| {
         1.0 + (((i + 1) * (7919 + 104_729 * j)) % 997) as f64 / 997.0
     });
-    orthonormalize(&mut w);
+    orthonormalize(&mut w, metric);
     for _ in 0..MODE_ITERATIONS {
-        w = llt.solve(&w);
-        orthonormalize(&mut w);
+        w = inverse.solve(&metric.apply(&w));
+        orthonormalize(&mut w, metric);
     }
-    // K_s w from its lower triangle: L w + Lᵀ w - diag w.
-    let apply = |x: &Mat<f64>| {
-        let mut y = Mat::<f64>::zeros(n, x.ncols());
-        let a = ks_lower.as_ref();
-        faer::sparse::linalg::matmul::sparse_dense_matmul(
-            y.as_mut(),
-            Accum::Replace,
-            a,
-            x.as_ref(),
-            1.0,
-            Par::Seq,
-        );
-        faer::sparse::linalg::matmul::sparse_dense_matmul(
-            y.as_mut(),
-            Accum::Add,
-            a.transpose(),
-            x.as_ref(),
-            1.0,
-            Par::Seq,
-        );
-        for j in 0..n {
-            let rows = a.row_idx_of_col_raw(j);
-            let vals = a.val_of_col(j);
-            for (r, v) in rows.iter().zip(vals) {
-                if *r == j {
-                    for c in 0..x.ncols() {
-                        y[(j, c)] -= v * x[(j, c)];
-                    }
-                }
-            }
-        }
-        y
-    };
-    let kw = apply(&w);
+    let kw = apply_symmetric(ks_lower, &w);
     let small = Mat::from_fn(b, b, |i, j| {
         (0..n).map(|r| w[(r, i)] * kw[(r, j)]).sum::<f64>()
     });
@@ -262,6 +414,7 @@ mod tests {
             dof_empty: 0,
             dof_fixed: 0,
             boundary_particles: 0,
+            gauge: None,
             lower_nnz: 0,
         }
     }
