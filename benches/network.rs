@@ -7,11 +7,10 @@
 //! loads live in its periodic sector: the CG iteration count does not grow with the tiling.
 //!
 //! `prestress/*`: the cost of the incremental stiffness's terms on the LIGGGHTS Hertz fixture
-//! (2000 spheres) and its 2³ tiling (16 000), direct solver: `none` (no prestress: Cholesky),
-//! `normal` (term (a) only), `all` (a)-(d) with tangential forces (non-symmetric: LU) and the
-//! unstable-mode search. The tiled packing has no engine history, so its tangential forces
-//! are synthetic (0.2 f_n along the tangent nearest x): the work does not depend on their
-//! values. Run: `cargo bench --bench network -- prestress`.
+//! (2000 spheres; its 2³ tiling, 16 000, with `GRANMOD_BENCH_SIZES=1e4`), direct solver:
+//! `none` (no prestress: Cholesky), `normal` (term (a) only), `all` (a)-(d) with tangential
+//! forces (non-symmetric: LU) and the unstable-mode search (`common/prestress.rs`). Run:
+//! `cargo bench --bench network -- prestress`.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use granmod::contact::law::Tangential;
@@ -95,86 +94,27 @@ fn bench(c: &mut Criterion) {
 }
 
 fn bench_prestress(c: &mut Criterion) {
-    use granmod::contact::law::Material;
-    use granmod::estimate::network::{
-        IncrementalTerms, MomentArms, Prestress, StressRate, network_prestressed,
-    };
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("fixtures/liggghts_hertz/packing.dump.gz");
-    let base = read_packing(&path, FrameSelection::Last, &ReadOptions::default()).expect("fixture");
+    use common::prestress::{Variant, forces, hertz_law, hertz_packing, prestress};
+    use granmod::estimate::network::network_prestressed;
     let mut g = c.benchmark_group("prestress");
     g.sample_size(10);
-    for k in [1usize, 2] {
-        let p = granmod::tile::tile(&base, [k, k, k]).expect("tile");
+    g.sampling_mode(criterion::SamplingMode::Flat);
+    for k in prestress_tilings() {
+        let p = hertz_packing(k).expect("fixture");
         let contacts = detect(&p, &DetectOptions::default()).expect("detect");
-        let law = ContactLaw::HertzMindlin {
-            materials: vec![Material {
-                youngs_modulus: 1e7,
-                poisson_ratio: 0.3,
-            }],
-        };
+        let law = hertz_law();
         let plan = granmod::Plan::for_packing(&granmod::AnalysisConfig::new(law.clone()), &p);
         let frame = granmod::PreparedFrame::new(&plan, &p, &contacts).expect("prepared frame");
         let net = frame.view();
-        let s = granmod::contact::Stiffness {
-            kn: frame.kn.clone(),
-            ks: frame.ks.clone(),
-            zero_stiffness: frame.zero_stiffness,
-        };
-        let normal: Vec<f64> = contacts
-            .list
-            .iter()
-            .zip(&s.kn)
-            .map(|(c, k)| law.normal_force(*k, c.overlap))
-            .collect();
-        let tangential: Vec<[f64; 3]> = contacts
-            .list
-            .iter()
-            .zip(&normal)
-            .map(|(c, f)| {
-                let n = c.n();
-                let t = [1.0 - n[0] * n[0], -n[0] * n[1], -n[0] * n[2]];
-                let tl = (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt().max(1e-12);
-                t.map(|x| 0.2 * f * x / tl)
-            })
-            .collect();
+        let (normal, tangential) = forces(&contacts, &frame.kn, &law);
         let boundary = vec![false; p.len()];
         let opts = NetworkOptions {
             rotations: true,
             solver: Solver::Direct,
         };
-        let all = IncrementalTerms {
-            normal_geometric: true,
-            tangential_geometric: true,
-            hertz_history: true,
-            arms: MomentArms::Liggghts,
-        };
-        let normal_only = IncrementalTerms {
-            normal_geometric: true,
-            ..IncrementalTerms::default()
-        };
-        for (name, pre) in [
-            ("none", None),
-            (
-                "normal",
-                Some(Prestress {
-                    normal: &normal,
-                    tangential: None,
-                    terms: normal_only,
-                    rate: StressRate::Virial,
-                }),
-            ),
-            (
-                "all",
-                Some(Prestress {
-                    normal: &normal,
-                    tangential: Some(&tangential),
-                    terms: all,
-                    rate: StressRate::Virial,
-                }),
-            ),
-        ] {
-            g.bench_with_input(BenchmarkId::new(name, p.len()), &net, |b, net| {
+        for variant in Variant::ALL {
+            let pre = prestress(variant, &normal, &tangential);
+            g.bench_with_input(BenchmarkId::new(variant.name(), p.len()), &net, |b, net| {
                 b.iter(|| {
                     black_box(
                         network_prestressed(net, &p.radii, &boundary, &opts, pre.as_ref())
@@ -185,6 +125,16 @@ fn bench_prestress(c: &mut Criterion) {
         }
     }
     g.finish();
+}
+
+/// The fixture alone by default; its 2³ tiling (16 000 spheres, tens of seconds a solve) with
+/// `GRANMOD_BENCH_SIZES` naming `1e4`. `examples/prestress_cost.rs` times one solve of each.
+fn prestress_tilings() -> Vec<usize> {
+    let mut k = vec![1];
+    if std::env::var("GRANMOD_BENCH_SIZES").is_ok_and(|s| s.contains("1e4")) {
+        k.push(2);
+    }
+    k
 }
 
 criterion_group!(benches, bench, bench_prestress);

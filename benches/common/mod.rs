@@ -9,6 +9,8 @@
 
 #![allow(dead_code)] // each bench uses a part
 
+pub mod prestress;
+
 use granmod::contact::law::Tangential;
 use granmod::contact::{
     ContactLaw, Contacts, Coordination, DetectOptions, RattlerCriterion, Stiffness, detect,

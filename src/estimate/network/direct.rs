@@ -16,8 +16,8 @@ use faer::sparse::{SparseColMat, Triplet};
 use faer::{Accum, Mat, Par};
 
 /// Solves `K_ff x = rhs` for every column: Cholesky when `symmetric` and it succeeds (possibly
-/// shifted and refined), else LU. `unstable` only shapes the error message when no solve
-/// converges.
+/// shifted and refined), else LU; LU straight away when the search found negative modes
+/// (`unstable`), which also shapes the error message when no solve converges.
 pub(super) fn solve_direct(
     asm: &Assembly,
     m: usize,
@@ -26,6 +26,11 @@ pub(super) fn solve_direct(
 ) -> Result<Solved> {
     if !symmetric {
         return solve_lu(asm, m, "the stiffness is not symmetric", unstable);
+    }
+    if unstable.is_some() {
+        // Negative modes were found: every shifted Cholesky of the ladder below would fail or
+        // not refine (each costs a factorization), so go to the factor made for it.
+        return solve_lu(asm, m, "the stiffness has negative modes", unstable);
     }
     match solve_cholesky(asm, m) {
         Ok(s) => Ok(s),
