@@ -61,6 +61,7 @@ pub mod tensor;
 pub mod tile;
 mod vec3;
 pub mod volume;
+pub mod wall;
 
 pub use analysis::{AnalysisResult, PreparedFrame, analyze, execute};
 pub use cell::{Cell, Dim};

@@ -163,9 +163,18 @@ struct AnalyzeFlags {
     /// Periodic axes, overriding the box: one letter per axis, p (periodic) or f, e.g. ppf.
     #[arg(long, value_name = "FLAGS")]
     periodic: Option<PeriodicFlags>,
-    /// Boundary of non-periodic axes in the network row.
-    #[arg(long, value_enum, default_value_t = Walls::Affine)]
+    /// Boundary of non-periodic axes in the network row (auto: walls as bodies when the box's
+    /// own flags leave one axis of a 3D box non-periodic, or a wall file is given).
+    #[arg(long, value_enum, default_value_t = Walls::Auto)]
     walls: Walls,
+    /// The wall planes as a TOML file of [[walls]] entries (point, normal, optional kn, kt,
+    /// moves), instead of the box's non-periodic faces.
+    #[arg(long, value_name = "FILE")]
+    wall_file: Option<PathBuf>,
+    /// Accept --periodic making periodic an axis the box has non-periodic (f/s/m): contacts
+    /// across that axis then join the two walls' layers.
+    #[arg(long)]
+    force_periodic: bool,
     /// Leave rattlers (and their contacts) out of every estimate.
     #[arg(long)]
     remove_rattlers: bool,
@@ -240,6 +249,11 @@ impl AnalyzeFlags {
                 remove_rattlers: self.remove_rattlers,
                 rattler_min: self.rattler_min,
                 volume: self.volume,
+                force_periodic: self.force_periodic,
+            },
+            walls: match &self.wall_file {
+                Some(f) => granmod::wall::file::read_wall_file(f)?,
+                None => Vec::new(),
             },
         };
         let output = Outputs {

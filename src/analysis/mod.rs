@@ -98,7 +98,19 @@ pub fn execute(plan: &Plan, packing: &Packing, contacts: &Contacts) -> Result<An
     }
     let local = piecewise_stage::run(plan, &fnet, flex.report, &mut rec, &mut estimates);
     let mut fluctuations = None;
+    let mut walls = None;
     let network = match plan.network {
+        Some(np) if np.bodies.is_some() => {
+            walls = Some(crate::wall::stage::run(
+                plan,
+                &np,
+                packing,
+                &frame,
+                &mut rec.notes,
+            )?);
+            rec.done(Stage::Network);
+            None
+        }
         Some(np) => {
             let r = network_stage::run(plan, &np, packing, &frame, &mut rec)?;
             estimates.push(r.estimate.with_contacts(all_used));
@@ -144,6 +156,7 @@ pub fn execute(plan: &Plan, packing: &Packing, contacts: &Contacts) -> Result<An
         local_policy: plan.config.policies.local_fabric,
         estimates,
         network,
+        walls,
         closed_forms,
         radii,
         uniform_stiffness: uniform,

@@ -105,6 +105,9 @@ pub struct AnalysisResult {
     pub estimates: Vec<Estimate>,
     /// What the network solve did, when it ran.
     pub network: Option<NetworkReport>,
+    /// With walls as bodies: the walls, their contacts, the moduli they impose and the rest
+    /// stress (the network row then has no periodic tensor).
+    pub walls: Option<crate::wall::stage::WallAnalysis>,
     /// Closed forms beside each of the paper's estimates.
     pub closed_forms: Vec<(EstimateKind, ClosedFormComparison)>,
     /// Radii used by the closed forms.

@@ -56,12 +56,15 @@ pub struct AnalysisConfig {
     /// What to do in the hard cases.
     #[serde(default)]
     pub policies: Policies,
+    /// The wall planes (`[[walls]]`); none = the box's non-periodic faces.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub walls: Vec<crate::wall::WallSpec>,
 }
 
 impl AnalysisConfig {
     /// The defaults for a law: Voigt, best fit, piece-wise and (for packings up to
     /// [`crate::plan::NETWORK_AUTO_LIMIT`] particles) the network response, no prestress,
-    /// rattlers kept, affine walls, the direct solver.
+    /// rattlers kept, walls decided by the plan, the direct solver.
     pub fn new(law: ContactLaw) -> AnalysisConfig {
         AnalysisConfig {
             law,
@@ -69,6 +72,7 @@ impl AnalysisConfig {
             estimates: Estimates::default(),
             network: Solver::Direct,
             policies: Policies::default(),
+            walls: Vec::new(),
         }
     }
 
@@ -91,11 +95,18 @@ impl AnalysisConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum Walls {
-    /// Particles touching a face of the box move with the mean strain (rigid, affine walls).
+    /// The plan decides: `bodies` when walls are present (the scene declares `[[walls]]`, or
+    /// the box's own flags leave exactly one axis of a 3D box non-periodic), `affine`
+    /// otherwise.
     #[default]
+    Auto,
+    /// Particles touching a face of the box move with the mean strain (rigid, affine walls).
     Affine,
     /// No walls: the faces are free surfaces (a slab's in-plane response).
     Free,
+    /// Walls as rigid bodies ([`crate::wall`]): sphere–wall springs to planes, one of which
+    /// moves; every particle translates and rotates, and the walls' moduli are reported.
+    Bodies,
 }
 
 /// The effects the computation includes. Each enters only when asked for (or, for `auto`,
@@ -141,7 +152,7 @@ impl Default for Effects {
             tangential: true,
             prestress: false,
             periodic: None,
-            walls: Walls::Affine,
+            walls: Walls::Auto,
             moment_arms: crate::estimate::network::MomentArms::Proportional,
         }
     }
@@ -220,6 +231,9 @@ pub struct Policies {
     /// How `V` is measured.
     #[serde(default)]
     pub volume: VolumeMethod,
+    /// Accept `periodic` making periodic an axis the box has non-periodic.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub force_periodic: bool,
 }
 
 impl Default for Policies {
@@ -230,6 +244,7 @@ impl Default for Policies {
             remove_rattlers: false,
             rattler_min: None,
             volume: VolumeMethod::Cell,
+            force_periodic: false,
         }
     }
 }

@@ -189,10 +189,12 @@ fn network(plan: &Plan, data: &DataShape) -> String {
             } else {
                 ""
             },
-            if n.walls {
-                "; particles on the faces of non-periodic axes held on affine walls"
-            } else {
-                ""
+            match &n.bodies {
+                Some(b) => crate::wall::explain::bodies(b, &plan.config),
+                None if n.walls => {
+                    "; particles on the faces of non-periodic axes held on affine walls".into()
+                }
+                None => String::new(),
             },
             n.solver
         ),

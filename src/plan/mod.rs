@@ -197,8 +197,43 @@ pub struct NetworkPlan {
     pub prestress: bool,
     /// Whether particles on the faces of non-periodic axes are held on affine walls.
     pub walls: bool,
+    /// Walls as rigid bodies, when the plan chose them (then `walls` is false).
+    pub bodies: Option<WallBodies>,
     /// The solver.
     pub solver: Solver,
+}
+
+/// Why and where the walls are bodies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct WallBodies {
+    /// The non-periodic axis whose box faces are the walls (`None` when the scene declares
+    /// them).
+    pub box_axis: Option<usize>,
+    /// Walls the scene declares (`[[walls]]`, or a wall file).
+    pub declared: usize,
+    /// Whether the configuration asked for bodies (`walls = "bodies"`) rather than the plan
+    /// choosing them.
+    pub asked: bool,
+}
+
+/// Walls as bodies when asked for, or (for `auto`) when walls are present: declared ones, or
+/// exactly one axis of a 3D box that the box's own flags and the plan both leave open.
+fn wall_bodies(
+    config: &AnalysisConfig,
+    data: &DataShape,
+    periodic: [bool; 3],
+) -> Option<WallBodies> {
+    let open: Vec<usize> = (0..data.dim.n())
+        .filter(|k| !periodic[*k] && !data.periodic[*k])
+        .collect();
+    let box_axis = (open.len() == 1 && config.walls.is_empty()).then(|| open[0]);
+    let present = data.dim == Dim::Three && (!config.walls.is_empty() || box_axis.is_some());
+    let asked = config.effects.walls == Walls::Bodies;
+    (asked || (config.effects.walls == Walls::Auto && present)).then_some(WallBodies {
+        box_axis,
+        declared: config.walls.len(),
+        asked,
+    })
 }
 
 /// The plan of a run: the configuration it carries out, every stage with whether it runs and
@@ -249,6 +284,9 @@ impl Plan {
             Switch::Auto => data.particles <= NETWORK_AUTO_LIMIT,
         };
         let rotations = tangential && config.effects.rotations != Switch::Off;
+        let bodies = wall_bodies(config, data, periodic);
+        let affine =
+            matches!(config.effects.walls, Walls::Affine | Walls::Auto) && bodies.is_none();
         let network = run_network.then(|| NetworkPlan {
             dof_per_particle: d + match (rotations, data.dim) {
                 (false, _) => 0,
@@ -257,7 +295,8 @@ impl Plan {
             },
             rotations,
             prestress: config.effects.prestress,
-            walls: config.effects.walls == Walls::Affine && periodic[..d].iter().any(|p| !*p),
+            walls: affine && periodic[..d].iter().any(|p| !*p),
+            bodies,
             solver: config.network,
         });
         let mut plan = Plan {

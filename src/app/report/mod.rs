@@ -8,3 +8,4 @@ pub mod plots;
 pub mod record;
 pub mod series;
 pub mod table;
+pub mod walls;

@@ -83,6 +83,7 @@ pub fn to_json(a: &AnalysisResult, input: Value, law: Value) -> Value {
         "fabric": a.fabric,
         "local_fabrics": { "policy": a.local_policy, "counts": a.local, "conditions": a.local_conditions },
         "network": a.network,
+        "walls": a.walls,
         "estimates": Value::Object(estimates),
         "notes": a.notes,
         "below_voigt_min_eigenvalue": a.below_voigt.iter().map(|(k, v)| (k.name().to_string(), json!(v))).collect::<serde_json::Map<_, _>>(),

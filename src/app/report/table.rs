@@ -17,6 +17,9 @@ pub fn table(a: &AnalysisResult, header: &str, law: &str) -> String {
     if let Some(r) = &a.network {
         network_line(&mut s, r);
     }
+    if let Some(w) = &a.walls {
+        s.push_str(&super::walls::lines(w));
+    }
     for n in &a.notes {
         let _ = writeln!(s, "note: {n}");
     }

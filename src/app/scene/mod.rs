@@ -68,6 +68,8 @@ struct SceneFile {
     network: crate::estimate::network::Solver,
     #[serde(default)]
     policies: crate::config::Policies,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    walls: Vec<crate::wall::WallSpec>,
     #[serde(default)]
     output: Outputs,
 }
@@ -82,6 +84,7 @@ impl From<SceneFile> for Scene {
                 estimates: f.estimates,
                 network: f.network,
                 policies: f.policies,
+                walls: f.walls,
             },
             output: f.output,
         }
@@ -98,6 +101,7 @@ impl From<Scene> for SceneFile {
             estimates: c.estimates,
             network: c.network,
             policies: c.policies,
+            walls: c.walls,
             output: s.output,
         }
     }

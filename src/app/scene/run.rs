@@ -141,6 +141,11 @@ pub fn run(scene: &Scene, ro: RunOptions) -> Result<RunResult> {
                 }
                 made
             });
+            crate::wall::checks::forced_periodic(
+                &p.cell,
+                plan.periodic,
+                plan.config.policies.force_periodic,
+            )?;
             set_periodic(&mut p, plan.periodic);
             batch.push((index, p));
         }

@@ -30,6 +30,7 @@ mod matrix_free;
 mod modes;
 mod operator;
 mod stream;
+pub mod walled;
 
 pub use conditioning::CONDITION_ITERATIONS;
 pub use incremental::{IncrementalTerms, MomentArms, StressRate};

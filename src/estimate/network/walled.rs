@@ -1,0 +1,457 @@
+//! The network held between rigid walls: every particle translates and rotates, the pair
+//! contacts are the elements of [`super::element`], and each sphere–wall contact is a spring
+//! (`kn`, `kt`, moment arm `R`) from the sphere's contact point to a rigid plane. One wall
+//! moves; the response to a unit displacement of it along each axis gives the wall's force
+//! change, and from it the moduli the walls impose (see [`crate::wall::moduli`]).
+//!
+//! At a wall contact with inward normal `n` (from the wall to the centre) the contact point
+//! sits at `-R n` from the centre, so its displacement is `u + n × φ` with the arc-length
+//! spin `φ = R θ`, and the spring stretches by `Δ = u + n × φ - d` for a wall displaced by
+//! `d`. Its energy `½ Δ·K Δ`, `K = kn n⊗n + kt (I - n⊗n)`, gives the `6 × 6` block `Gᵀ K G`
+//! and the load `Gᵀ K d`. A flat wall adds no geometric (prestress) stiffness: its normal
+//! does not turn when the sphere moves, and the force passes through the centre.
+
+use super::super::FrameView;
+use super::Prestress;
+use super::assembly::Assembly;
+use super::element::{Layout, contact_element};
+use crate::error::{Error, Result};
+use faer::Mat;
+use faer::sparse::{SparseColMat, Triplet};
+use serde::Serialize;
+
+/// One wall spring as the solve takes it.
+#[derive(Debug, Clone, Copy)]
+pub struct WallSpring {
+    /// The particle.
+    pub particle: usize,
+    /// Unit normal from the wall to the centre.
+    pub normal: [f64; 3],
+    /// Normal stiffness.
+    pub kn: f64,
+    /// Tangential stiffness.
+    pub kt: f64,
+    /// Whether the spring's wall is the one that moves.
+    pub moving: bool,
+}
+
+/// What the walled solve hands back.
+#[derive(Debug, Clone)]
+pub struct WalledResponse {
+    /// The force change of the moving wall on the particles per unit wall displacement:
+    /// `force[j][i]` = `ΔF_i` for a unit displacement along axis `j`.
+    pub force: [[f64; 3]; 3],
+    /// The change of the pair contacts' force sum `Σ f ⊗ l` per unit wall displacement along
+    /// axis `j` (`pair_virial[j][i][k]`).
+    pub pair_virial: [[[f64; 3]; 3]; 3],
+    /// What the solve did.
+    pub report: WalledReport,
+}
+
+/// What the walled solve did.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WalledReport {
+    /// Unknowns per particle.
+    pub dof_per_particle: usize,
+    /// Unknowns before reduction.
+    pub dof_total: usize,
+    /// Rows removed because they carry no stiffness.
+    pub dof_empty: usize,
+    /// Rows pinned as the translation gauge (frictionless walls only).
+    pub dof_fixed: usize,
+    /// Unknowns solved for.
+    pub dof_solved: usize,
+    /// Wall springs assembled, and those on the moving wall.
+    pub wall_springs: usize,
+    /// Wall springs on the moving wall.
+    pub moving_springs: usize,
+    /// The solver's description.
+    pub solver: String,
+    /// Diagonal shift of the direct solver, if any.
+    pub shift: f64,
+    /// True relative residuals per load.
+    pub residuals: Vec<f64>,
+    /// Whether the pair elements carry the prestress terms.
+    pub prestress: bool,
+}
+
+/// The `3 × 6` (or `3 × 3` without rotations) kinematic block `[I | N]`, `N φ = n × φ`.
+fn wall_kinematics(n: [f64; 3], rot: bool) -> Vec<[f64; 3]> {
+    // Columns of G: e_x, e_y, e_z for u; n × e_j for φ.
+    let mut cols = vec![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    if rot {
+        for j in 0..3 {
+            let mut e = [0.0; 3];
+            e[j] = 1.0;
+            cols.push(crate::vec3::cross(n, e));
+        }
+    }
+    cols
+}
+
+/// The wall spring `kn n⊗n + kt (I - n⊗n)`.
+fn wall_matrix(s: &WallSpring) -> [[f64; 3]; 3] {
+    let mut k = [[0.0; 3]; 3];
+    for (i, row) in k.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            let p = s.normal[i] * s.normal[j];
+            *v = s.kn * p + s.kt * (f64::from(u8::from(i == j)) - p);
+        }
+    }
+    k
+}
+
+fn mat_vec(k: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
+    [0, 1, 2].map(|i| (0..3).map(|j| k[i][j] * v[j]).sum())
+}
+
+fn dot3(a: [f64; 3], b: [f64; 3]) -> f64 {
+    crate::vec3::dot(a, b)
+}
+
+/// The element blocks: pair elements from [`contact_element`], wall springs from
+/// [`wall_kinematics`]; returns the triplets on particle unknowns and the diagonal.
+fn elements(
+    net: &FrameView,
+    radii: &[f64],
+    lay: &Layout,
+    springs: &[WallSpring],
+    prestress: Option<&Prestress>,
+) -> (
+    Vec<(usize, usize, f64)>,
+    Vec<f64>,
+    Vec<super::element::ContactElement>,
+) {
+    let basis = super::element::basis_tensors(net.dim);
+    let per = lay.per;
+    let nloc = lay.nloc();
+    let mut diag = vec![0.0; net.n_particles * per];
+    let mut trip = Vec::new();
+    let elems: Vec<_> = (0..net.contacts.len())
+        .map(|c| contact_element(net, c, radii, lay, &basis, prestress))
+        .collect();
+    for (c, e) in elems.iter().enumerate() {
+        let k = &net.contacts[c];
+        let g = |q: usize| {
+            if q < per {
+                k.a * per + q
+            } else {
+                k.b * per + q - per
+            }
+        };
+        for p in 0..nloc {
+            match &e.spring_diagonal {
+                Some(sd) => diag[g(p)] += sd[p],
+                None => {
+                    for q in 0..nloc {
+                        if g(q) == g(p) {
+                            diag[g(p)] += e.ke[p * nloc + q];
+                        }
+                    }
+                }
+            }
+            for q in 0..nloc {
+                let v = e.ke[p * nloc + q];
+                if v != 0.0 {
+                    trip.push((g(p), g(q), v));
+                }
+            }
+        }
+    }
+    for s in springs {
+        let cols = wall_kinematics(s.normal, lay.r == 3);
+        let km = wall_matrix(s);
+        for (p, cp) in cols.iter().enumerate() {
+            let kc = mat_vec(&km, *cp);
+            for (q, cq) in cols.iter().enumerate() {
+                let v = dot3(*cq, kc);
+                if q == p {
+                    diag[s.particle * per + p] += v;
+                }
+                if v != 0.0 {
+                    trip.push((s.particle * per + p, s.particle * per + q, v));
+                }
+            }
+        }
+    }
+    (trip, diag, elems)
+}
+
+/// The exact response of a walled network to unit displacements of the moving wall.
+/// `springs` are the wall contacts; the pair contacts come from `net` (periodic along the
+/// walls' plane, not across them). Needs 3D.
+pub fn walled_response(
+    net: &FrameView,
+    radii: &[f64],
+    springs: &[WallSpring],
+    rotations: bool,
+    prestress: Option<&Prestress>,
+) -> Result<WalledResponse> {
+    if net.dim != crate::cell::Dim::Three {
+        return Err(Error::Invalid(
+            "walls as bodies are implemented for 3D packings only".into(),
+        ));
+    }
+    let tangential = net.ks.iter().any(|k| *k > 0.0) || springs.iter().any(|s| s.kt > 0.0);
+    let lay = Layout::new(net.dim, rotations && tangential);
+    let per = lay.per;
+    let (raw, diag, elems) = elements(net, radii, &lay, springs, prestress);
+    let ndof = net.n_particles * per;
+    let scale = diag.iter().copied().fold(0.0, f64::max);
+    let empty: Vec<bool> = diag.iter().map(|v| *v <= 1e-14 * scale).collect();
+    // Without tangential wall springs nothing holds the packing along the walls: pin the
+    // in-plane translations of the best-connected particle (the load has no such part).
+    let mut fixed = vec![false; ndof];
+    if !springs.iter().any(|s| s.kt > 0.0) {
+        if let Some(p) =
+            (0..net.n_particles).max_by(|&a, &b| diag[a * per].total_cmp(&diag[b * per]))
+        {
+            for q in 0..3 {
+                fixed[p * per + q] = true;
+            }
+        }
+    }
+    let mut map = vec![usize::MAX; ndof];
+    let mut nfree = 0;
+    for i in 0..ndof {
+        if !empty[i] && !fixed[i] {
+            map[i] = nfree;
+            nfree += 1;
+        }
+    }
+    if nfree == 0 {
+        return Err(Error::Invalid(
+            "walls as bodies: no particle carries stiffness (no contacts)".into(),
+        ));
+    }
+    let trip: Vec<Triplet<usize, usize, f64>> = raw
+        .iter()
+        .filter(|(i, j, _)| map[*i] != usize::MAX && map[*j] != usize::MAX)
+        .map(|(i, j, v)| Triplet::new(map[*i], map[*j], *v))
+        .collect();
+    let kff = SparseColMat::<usize, f64>::try_new_from_triplets(nfree, nfree, &trip)
+        .map_err(|e| Error::Invalid(format!("walled stiffness assembly failed: {e:?}")))?;
+    let rhs = loads(springs, &lay, &map, nfree);
+    let lower_nnz = trip.iter().filter(|t| t.row >= t.col).count();
+    let asm = Assembly {
+        kff,
+        trip,
+        rhs,
+        lhs: None,
+        kee: Mat::zeros(3, 3),
+        diag,
+        map,
+        nfree,
+        dof_empty: empty.iter().filter(|e| **e).count(),
+        dof_fixed: (0..ndof).filter(|&i| fixed[i] && !empty[i]).count(),
+        boundary_particles: 0,
+        lower_nnz,
+    };
+    let symmetric = !prestress.is_some_and(|p| p.non_symmetric());
+    let solved = super::direct::solve_direct(&asm, 3, symmetric, None)?;
+    let residuals = super::true_residuals(&asm, &solved.x, 3);
+    let q = |g: usize, col: usize| {
+        let m = asm.map[g];
+        if m == usize::MAX {
+            0.0
+        } else {
+            solved.x[(m, col)]
+        }
+    };
+    let force = wall_force(springs, &lay, &q);
+    let pair_virial = pair_virial(net, &lay, &elems, &q);
+    Ok(WalledResponse {
+        force,
+        pair_virial,
+        report: WalledReport {
+            dof_per_particle: per,
+            dof_total: ndof,
+            dof_empty: asm.dof_empty,
+            dof_fixed: asm.dof_fixed,
+            dof_solved: nfree,
+            wall_springs: springs.len(),
+            moving_springs: springs.iter().filter(|s| s.moving).count(),
+            solver: solved.solver,
+            shift: solved.shift,
+            residuals,
+            prestress: prestress.is_some(),
+        },
+    })
+}
+
+/// The loads `Gᵀ K d` of the moving wall's springs for `d` = each unit axis.
+fn loads(springs: &[WallSpring], lay: &Layout, map: &[usize], nfree: usize) -> Mat<f64> {
+    let mut rhs = Mat::<f64>::zeros(nfree, 3);
+    for s in springs.iter().filter(|s| s.moving) {
+        let cols = wall_kinematics(s.normal, lay.r == 3);
+        let km = wall_matrix(s);
+        for j in 0..3 {
+            let mut d = [0.0; 3];
+            d[j] = 1.0;
+            let kd = mat_vec(&km, d);
+            for (p, cp) in cols.iter().enumerate() {
+                let g = map[s.particle * lay.per + p];
+                if g != usize::MAX {
+                    rhs[(g, j)] += dot3(*cp, kd);
+                }
+            }
+        }
+    }
+    rhs
+}
+
+/// `ΔF = -Σ K (G q - d)` over the moving wall's springs, per load.
+fn wall_force(
+    springs: &[WallSpring],
+    lay: &Layout,
+    q: &impl Fn(usize, usize) -> f64,
+) -> [[f64; 3]; 3] {
+    let mut out = [[0.0; 3]; 3];
+    for s in springs.iter().filter(|s| s.moving) {
+        let cols = wall_kinematics(s.normal, lay.r == 3);
+        let km = wall_matrix(s);
+        for (j, f) in out.iter_mut().enumerate() {
+            let mut delta = [0.0; 3];
+            delta[j] = -1.0;
+            for (p, cp) in cols.iter().enumerate() {
+                let v = q(s.particle * lay.per + p, j);
+                for i in 0..3 {
+                    delta[i] += cp[i] * v;
+                }
+            }
+            let kd = mat_vec(&km, delta);
+            for i in 0..3 {
+                f[i] -= kd[i];
+            }
+        }
+    }
+    out
+}
+
+/// The change of the pair force sum from the elements' stress rows (`kfeᵀ` without
+/// prestress), back in Cartesian components through the orthonormal strain basis.
+fn pair_virial(
+    net: &FrameView,
+    lay: &Layout,
+    elems: &[super::element::ContactElement],
+    q: &impl Fn(usize, usize) -> f64,
+) -> [[[f64; 3]; 3]; 3] {
+    let basis = super::element::basis_tensors(net.dim);
+    let (m, per, nloc) = (lay.m, lay.per, lay.nloc());
+    let mut out = [[[0.0; 3]; 3]; 3];
+    for (j, o) in out.iter_mut().enumerate() {
+        let mut coef = vec![0.0; m];
+        for (c, e) in elems.iter().enumerate() {
+            let k = &net.contacts[c];
+            for p in 0..nloc {
+                let g = if p < per {
+                    k.a * per + p
+                } else {
+                    k.b * per + p - per
+                };
+                let v = q(g, j);
+                if v == 0.0 {
+                    continue;
+                }
+                for (b, cb) in coef.iter_mut().enumerate() {
+                    *cb += match &e.stress_q {
+                        Some(sq) => sq[b * nloc + p],
+                        None => e.kfe[p * m + b],
+                    } * v;
+                }
+            }
+        }
+        for (b, t) in basis.iter().enumerate() {
+            for i in 0..3 {
+                for l in 0..3 {
+                    o[i][l] += coef[b] * t[i][l];
+                }
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `R(θ) v` by Rodrigues' formula: a finite rotation, independent of the linearised
+    /// `θ × v` the element is built on.
+    fn rotate(theta: [f64; 3], v: [f64; 3]) -> [f64; 3] {
+        let a = crate::vec3::norm(theta);
+        if a == 0.0 {
+            return v;
+        }
+        let k = theta.map(|t| t / a);
+        let kv = crate::vec3::cross(k, v);
+        let kd = dot3(k, v);
+        [0, 1, 2].map(|i| v[i] * a.cos() + kv[i] * a.sin() + k[i] * kd * (1.0 - a.cos()))
+    }
+
+    /// The spring's energy for a sphere moved by `u` and turned by `θ = φ / R` against a
+    /// wall moved by `d`: the contact point's displacement from the finite motion.
+    fn energy(s: &WallSpring, radius: f64, q: &[f64; 6], d: [f64; 3]) -> f64 {
+        let arm = s.normal.map(|n| -radius * n);
+        let theta = [q[3], q[4], q[5]].map(|p| p / radius);
+        let moved = rotate(theta, arm);
+        let delta = [0, 1, 2].map(|i| q[i] + moved[i] - arm[i] - d[i]);
+        0.5 * dot3(delta, mat_vec(&wall_matrix(s), delta))
+    }
+
+    #[test]
+    fn wall_spring_block_and_load_are_the_energy_s_derivatives() {
+        let n = {
+            let v = [0.3, -0.5, 0.81];
+            let l = crate::vec3::norm(v);
+            v.map(|x| x / l)
+        };
+        let s = WallSpring {
+            particle: 0,
+            normal: n,
+            kn: 1e5,
+            kt: 2.9e4,
+            moving: true,
+        };
+        let radius = 0.7;
+        let cols = wall_kinematics(n, true);
+        let km = wall_matrix(&s);
+        let h = 1e-4;
+        let zero = [0.0; 6];
+        for p in 0..6 {
+            for q in 0..6 {
+                // Central second difference of the energy at rest.
+                let e = |a: f64, b: f64| {
+                    let mut x = zero;
+                    x[p] += a;
+                    x[q] += b;
+                    energy(&s, radius, &x, [0.0; 3])
+                };
+                let fd = (e(h, h) - e(h, -h) - e(-h, h) + e(-h, -h)) / (4.0 * h * h);
+                let block = dot3(cols[q], mat_vec(&km, cols[p]));
+                assert!(
+                    (fd - block).abs() <= 1e-6 * s.kn,
+                    "K[{p}][{q}]: finite difference {fd}, element {block}"
+                );
+            }
+            // The load: -∂²E/∂q∂d for each wall direction.
+            for j in 0..3 {
+                let e = |a: f64, b: f64| {
+                    let mut x = zero;
+                    x[p] += a;
+                    let mut d = [0.0; 3];
+                    d[j] += b;
+                    energy(&s, radius, &x, d)
+                };
+                let fd = -(e(h, h) - e(h, -h) - e(-h, h) + e(-h, -h)) / (4.0 * h * h);
+                let mut d = [0.0; 3];
+                d[j] = 1.0;
+                let load = dot3(cols[p], mat_vec(&km, d));
+                assert!(
+                    (fd - load).abs() <= 1e-6 * s.kn,
+                    "load {p} {j}: {fd} vs {load}"
+                );
+            }
+        }
+    }
+}

@@ -1,0 +1,51 @@
+//! What `--explain` says about walls as bodies: which planes, their law, where they came
+//! from, which one moves, and what the network row then reports.
+
+use crate::config::AnalysisConfig;
+use crate::plan::WallBodies;
+
+const AXES: [char; 3] = ['x', 'y', 'z'];
+
+/// The clause of the network step for walls as bodies.
+pub fn bodies(b: &WallBodies, config: &AnalysisConfig) -> String {
+    let why = if b.asked {
+        "walls = bodies"
+    } else {
+        "walls are present"
+    };
+    let law = format!(
+        "the pair law ({}) with the wall as a particle of infinite radius, moment arm R",
+        config.law.describe()
+    );
+    let planes = match b.box_axis {
+        Some(k) if b.declared == 0 => format!(
+            "the box's lower and upper {a} faces (its own non-periodic {a} axis), both with {law}; the upper {a} face moves",
+            a = AXES[k]
+        ),
+        _ if b.declared > 0 => {
+            let list: Vec<String> = config
+                .walls
+                .iter()
+                .enumerate()
+                .map(|(i, w)| {
+                    let wl = match w.kn {
+                        Some(kn) => format!("its own kn = {kn:e}, kt = {:e}", w.kt.unwrap_or(0.0)),
+                        None => law.clone(),
+                    };
+                    format!(
+                        "wall {} through {:?}, normal {:?} (from [[walls]]), {wl}{}",
+                        i + 1,
+                        w.point,
+                        w.normal,
+                        if w.moves == Some(true) { ", moves" } else { "" }
+                    )
+                })
+                .collect();
+            list.join("; ")
+        }
+        _ => "the box's non-periodic faces".into(),
+    };
+    format!(
+        "; walls as rigid bodies ({why}): {planes}; every particle translates and rotates, wall contacts are springs (kn, kt, moment arm R) to the planes; the network row reports the moduli the walls impose (oedometric and shear from the moving wall's traction, lateral from the pair force sum) instead of the periodic tensor"
+    )
+}
