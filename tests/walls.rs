@@ -65,6 +65,8 @@ fn config(prestress: bool) -> AnalysisConfig {
     });
     c.estimates = Estimates::only(&[granmod::EstimateKind::Voigt, granmod::EstimateKind::Network]);
     c.effects.prestress = prestress;
+    // LAMMPS's contact arms: the full radii (REFS: torques use the full radii).
+    c.effects.moment_arms = granmod::estimate::network::MomentArms::Lammps;
     c
 }
 
@@ -78,6 +80,7 @@ fn probe() -> serde_json::Value {
 fn network_meets_the_lammps_wall_probes() {
     let p = packing();
     let dem = probe();
+    let mut failed = Vec::new();
     for (prestress, tol) in [(false, 0.04), (true, 0.01)] {
         let c = engine_contacts(&p);
         let a = analyze(&p, &c, &config(prestress)).unwrap();
@@ -94,10 +97,11 @@ fn network_meets_the_lammps_wall_probes() {
             println!(
                 "prestress {prestress}: {name} network {mine:.6e} DEM {theirs:.6e} ({rel:+.3e})"
             );
-            assert!(
-                rel.abs() < tol,
-                "{name}: {mine} vs DEM {theirs} ({rel:+.3e}), prestress {prestress}"
-            );
+            if rel.abs() >= tol {
+                failed.push(format!(
+                    "{name}: {mine} vs DEM {theirs} ({rel:+.3e}), prestress {prestress}"
+                ));
+            }
         }
         for name in ["C_xxzz", "C_yyzz"] {
             let mine = m.get(name).unwrap();
@@ -107,11 +111,14 @@ fn network_meets_the_lammps_wall_probes() {
             println!(
                 "prestress {prestress}: {name} network {mine:.6e} DEM {theirs:.6e} ({rel:+.3e} of C_zzzz)"
             );
-            assert!(rel.abs() < 2.0 * tol, "{name}: {mine} vs DEM {theirs}");
+            if rel.abs() >= 2.0 * tol {
+                failed.push(format!("{name}: {mine} vs DEM {theirs}, prestress {prestress}"));
+            }
         }
         // Voigt is still the periodic estimate, and the report says the walls are ignored.
         assert!(a.notes.iter().any(|n| n.contains("ignore the walls")));
     }
+    assert!(failed.is_empty(), "{failed:#?}");
 }
 
 /// At rest the top wall's traction (the engine's wall forces) equals the full virial of the
@@ -294,4 +301,26 @@ fn bad_wall_input_is_an_error_with_file_and_line() {
     assert!(forced.unwrap_err().to_string().contains("--force-periodic"));
     assert!(granmod::wall::checks::forced_periodic(&p.cell, [true, true, true], true).is_ok());
     assert!(granmod::wall::checks::forced_periodic(&p.cell, [true, true, false], false).is_ok());
+}
+
+/// The rattler criterion counts wall contacts: two spheres stacked between the walls, each
+/// held by one pair contact and one wall, carry the walls' load and are no rattlers.
+#[test]
+fn the_rattler_criterion_counts_wall_contacts() {
+    // Gap 1.998: each sphere overlaps its wall and the other by 1e-3 / 2 and 1e-3.
+    let cell = Cell::orthogonal([0.0; 3], [4.0, 4.0, 1.997], [true, true, false], Dim::Three);
+    let p = Packing::new(cell, vec![[2.0, 2.0, 0.4995], [2.0, 2.0, 1.4975]], vec![0.5, 0.5]);
+    let c = detect(&p, &DetectOptions::default()).unwrap();
+    assert_eq!(c.list.len(), 1);
+    let mut cfg = config(false);
+    cfg.policies.remove_rattlers = true;
+    let a = analyze(&p, &c, &cfg).unwrap();
+    assert_eq!(a.coordination.rattlers, 0, "{:?}", a.coordination);
+    // With free faces (no walls) the same two spheres are rattlers.
+    let mut open = config(false);
+    open.effects.walls = granmod::Walls::Free;
+    open.policies.remove_rattlers = true;
+    open.estimates = Estimates::only(&[granmod::EstimateKind::Voigt]);
+    let b = analyze(&p, &c, &open).unwrap();
+    assert_eq!(b.coordination.rattlers, 2);
 }

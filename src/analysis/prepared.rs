@@ -244,5 +244,9 @@ pub(crate) fn coordination(
         Some(k) => RattlerCriterion::Iterative(k),
         None => RattlerCriterion::default_for(packing.dim(), frictional),
     };
-    Coordination::new(contacts, criterion)
+    let mut c = Coordination::new(contacts, criterion);
+    if let Some(walls) = crate::wall::stage::wall_counts(plan, packing) {
+        c.count_walls(contacts, &walls);
+    }
+    c
 }

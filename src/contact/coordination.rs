@@ -114,3 +114,51 @@ impl Coordination {
         }
     }
 }
+
+impl Coordination {
+    /// The rattlers again with `walls[i]` more contacts of particle `i` with bodies that are
+    /// never removed (walls as bodies): a particle held by one pair contact and a wall
+    /// carries load and is no rattler. `per_particle`, `mean` and the histogram stay the
+    /// pair counts.
+    pub fn count_walls(&mut self, contacts: &Contacts, walls: &[u32]) {
+        let RattlerCriterion::Iterative(k) = self.criterion;
+        let n = contacts.n_particles;
+        let mut adjacency: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for c in &contacts.list {
+            adjacency[c.a].push(c.b);
+            adjacency[c.b].push(c.a);
+        }
+        let mut live: Vec<u32> = (0..n)
+            .map(|i| self.per_particle[i] + walls.get(i).copied().unwrap_or(0))
+            .collect();
+        let mut rattler = vec![false; n];
+        let mut stack: Vec<usize> = (0..n).filter(|&i| (live[i] as usize) < k).collect();
+        while let Some(i) = stack.pop() {
+            if rattler[i] {
+                continue;
+            }
+            rattler[i] = true;
+            for &j in &adjacency[i] {
+                if !rattler[j] {
+                    live[j] -= 1;
+                    if (live[j] as usize) < k {
+                        stack.push(j);
+                    }
+                }
+            }
+        }
+        let kept = rattler.iter().filter(|r| !**r).count();
+        self.contacts_without_rattlers = contacts
+            .list
+            .iter()
+            .filter(|c| !rattler[c.a] && !rattler[c.b])
+            .count();
+        self.mean_without_rattlers = if kept > 0 {
+            2.0 * self.contacts_without_rattlers as f64 / kept as f64
+        } else {
+            0.0
+        };
+        self.rattlers = n - kept;
+        self.rattler = rattler;
+    }
+}

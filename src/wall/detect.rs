@@ -1,6 +1,7 @@
 //! Sphere–wall contacts: for every particle and every wall plane, the contact point, the
 //! normal and the overlap, from parry3d's contact query between a ball and a half-space (the
-//! wall's solid side), the same query a triangle-mesh wall would answer.
+//! wall's solid side), the same query a triangle-mesh wall would answer. (The tests check the
+//! query against the plane's distance by hand and against the engine's wall forces.)
 
 use super::Plane;
 use crate::error::{Error, Result};
@@ -55,7 +56,11 @@ pub fn wall_contacts(
             }
             let ball = Ball::new(*r);
             let centre = Pose::translation(x[0], x[1], x[2]);
-            let found = query::contact(&centre, &ball, &at, &half, tolerance).map_err(|_| {
+            // Half-space first: parry3d-f64 0.31.1 answers (ball, half-space) with the pose of
+            // the half-space relative to the ball where the pose of the ball relative to the
+            // half-space belongs (contact_support_map_halfspace does not invert pos12), which
+            // mirrors the ball through the plane's origin.
+            let found = query::contact(&at, &half, &centre, &ball, tolerance).map_err(|_| {
                 Error::Invalid("parry3d has no ball/half-space contact query".into())
             })?;
             if let Some(c) = found {
@@ -64,7 +69,7 @@ pub fn wall_contacts(
                     wall: w,
                     normal: plane.normal,
                     overlap: -c.dist,
-                    point: [c.point2.x, c.point2.y, c.point2.z],
+                    point: [c.point1.x, c.point1.y, c.point1.z],
                     arm: *r,
                 });
             }

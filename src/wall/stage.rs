@@ -39,6 +39,19 @@ pub struct RestStress {
     pub normal_difference: f64,
 }
 
+/// Wall contacts per particle when the plan has walls as bodies (for the rattler
+/// criterion); `None` otherwise, or when the walls cannot be built (the stage reports why).
+pub fn wall_counts(plan: &Plan, packing: &Packing) -> Option<Vec<u32>> {
+    plan.network.as_ref()?.bodies?;
+    let walls = planes(&packing.cell, plan.periodic, &plan.config.walls).ok()?;
+    let contacts = wall_contacts(packing, &walls, 0.0).ok()?;
+    let mut counts = vec![0u32; packing.len()];
+    for c in &contacts {
+        counts[c.particle] += 1;
+    }
+    Some(counts)
+}
+
 /// The geometry of a wall probe: the moving wall, its axis, the gap and the area.
 struct Probe {
     axis: usize,
