@@ -112,7 +112,9 @@ fn network_meets_the_lammps_wall_probes() {
                 "prestress {prestress}: {name} network {mine:.6e} DEM {theirs:.6e} ({rel:+.3e} of C_zzzz)"
             );
             if rel.abs() >= 2.0 * tol {
-                failed.push(format!("{name}: {mine} vs DEM {theirs}, prestress {prestress}"));
+                failed.push(format!(
+                    "{name}: {mine} vs DEM {theirs}, prestress {prestress}"
+                ));
             }
         }
         // Voigt is still the periodic estimate, and the report says the walls are ignored.
@@ -275,9 +277,17 @@ fn a_wall_no_particle_touches_is_a_warning() {
         .filter(|n| n.contains("no particle touches it"))
         .collect();
     assert_eq!(warned.len(), 1, "{:?}", a.notes);
+    // The gap named is the nearest sphere surface's distance from the declared plane.
+    let gap = p
+        .positions
+        .iter()
+        .zip(&p.radii)
+        .map(|(x, r)| h + 0.25 - x[2] - r)
+        .fold(f64::INFINITY, f64::min);
+    assert!(gap > 0.2 && gap < 0.25);
     assert!(
-        warned[0].contains("2.5"),
-        "the gap, 0.25, is named: {}",
+        warned[0].contains(&format!("{gap:.6e}")),
+        "the gap {gap:.6e} is named: {}",
         warned[0]
     );
     let m = a.walls.unwrap().moduli.unwrap();
@@ -296,7 +306,21 @@ fn bad_wall_input_is_an_error_with_file_and_line() {
         msg.contains("walls_bad_normal.toml") && e.line() == Some(3),
         "{msg}"
     );
+    // The corpus's wall file whose upper wall stands above every particle: a warning.
+    let far =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/bad_inputs/walls_untouched.toml");
     let p = packing();
+    let mut cfg = config(false);
+    cfg.walls = granmod::wall::file::read_wall_file(&far).unwrap();
+    let c = detect(&p, &DetectOptions::default()).unwrap();
+    let a = analyze(&p, &c, &cfg).unwrap();
+    assert!(
+        a.notes
+            .iter()
+            .any(|n| n.contains("wall 2") && n.contains("no particle touches it")),
+        "{:?}",
+        a.notes
+    );
     let forced = granmod::wall::checks::forced_periodic(&p.cell, [true, true, true], false);
     assert!(forced.unwrap_err().to_string().contains("--force-periodic"));
     assert!(granmod::wall::checks::forced_periodic(&p.cell, [true, true, true], true).is_ok());
@@ -309,7 +333,11 @@ fn bad_wall_input_is_an_error_with_file_and_line() {
 fn the_rattler_criterion_counts_wall_contacts() {
     // Gap 1.998: each sphere overlaps its wall and the other by 1e-3 / 2 and 1e-3.
     let cell = Cell::orthogonal([0.0; 3], [4.0, 4.0, 1.997], [true, true, false], Dim::Three);
-    let p = Packing::new(cell, vec![[2.0, 2.0, 0.4995], [2.0, 2.0, 1.4975]], vec![0.5, 0.5]);
+    let p = Packing::new(
+        cell,
+        vec![[2.0, 2.0, 0.4995], [2.0, 2.0, 1.4975]],
+        vec![0.5, 0.5],
+    );
     let c = detect(&p, &DetectOptions::default()).unwrap();
     assert_eq!(c.list.len(), 1);
     let mut cfg = config(false);

@@ -37,6 +37,9 @@ pub struct RestStress {
     pub virial: [[f64; 3]; 3],
     /// `|σ_kk(traction) - σ_kk(virial)| / |σ_kk(traction)|`.
     pub normal_difference: f64,
+    /// Whether the pair forces are the engine's (a contact dump with forces); otherwise the
+    /// law's normal forces, and the virial lacks the tangential pair forces.
+    pub engine_pair_forces: bool,
 }
 
 /// Wall contacts per particle when the plan has walls as bodies (for the rattler
@@ -214,5 +217,6 @@ fn rest_stress(
         } else {
             0.0
         },
+        engine_pair_forces: frame.forces.is_some(),
     }
 }

@@ -32,10 +32,15 @@ pub fn lines(w: &WallAnalysis) -> String {
         let k = w.moduli.as_ref().map_or(2, |m| m.axis);
         let _ = writeln!(
             s,
-            "rest stress: wall traction sigma_{a}{a} = {:.6e}, full virial (pairs and walls) {:.6e}, relative difference {:.2e}",
+            "rest stress: wall traction sigma_{a}{a} = {:.6e}, full virial (pairs and walls) {:.6e}, relative difference {:.2e} ({})",
             r.traction[k],
             r.virial[k][k],
             r.normal_difference,
+            if r.engine_pair_forces {
+                "the engine's pair forces, the law's normal wall forces"
+            } else {
+                "the law's normal forces only: a contact dump with force columns adds the tangential pair forces"
+            },
             a = ['x', 'y', 'z'][k]
         );
     }
