@@ -109,6 +109,14 @@ fn dot3(a: [f64; 3], b: [f64; 3]) -> f64 {
     crate::vec3::dot(a, b)
 }
 
+/// The entries `(row, column, value)` on particle unknowns, the diagonal, and the pair
+/// elements (kept for their stress rows).
+type Blocks = (
+    Vec<(usize, usize, f64)>,
+    Vec<f64>,
+    Vec<super::element::ContactElement>,
+);
+
 /// The element blocks: pair elements from [`contact_element`], wall springs from
 /// [`wall_kinematics`]; returns the triplets on particle unknowns and the diagonal.
 fn elements(
@@ -117,11 +125,7 @@ fn elements(
     lay: &Layout,
     springs: &[WallSpring],
     prestress: Option<&Prestress>,
-) -> (
-    Vec<(usize, usize, f64)>,
-    Vec<f64>,
-    Vec<super::element::ContactElement>,
-) {
+) -> Blocks {
     let basis = super::element::basis_tensors(net.dim);
     let per = lay.per;
     let nloc = lay.nloc();
