@@ -133,6 +133,9 @@ fn the_exact_network_response_lies_below_voigt_on_every_fixture() {
         let (name, p, c) = load(&path);
         let mut o = options(0.2857142857142857);
         o.estimates = voigt_and_network();
+        // The walled fixture too as a periodic tensor (walls as bodies report wall moduli
+        // instead, tested in tests/walls.rs): its z-face particles held affinely.
+        o.effects.walls = granmod::Walls::Affine;
         let a = analyze(&p, &c, &o).unwrap();
         let (v, n) = (&a.estimates[0].stiffness, &a.estimates[1].stiffness);
         let ev = v.minus(n).eigenvalues();
