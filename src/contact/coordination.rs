@@ -59,29 +59,7 @@ impl Coordination {
             z[c.b] += 1;
         }
         let RattlerCriterion::Iterative(k) = criterion;
-        // Iterative removal with a work list: O(N + N_c).
-        let mut adjacency: Vec<Vec<usize>> = vec![Vec::new(); n];
-        for c in &contacts.list {
-            adjacency[c.a].push(c.b);
-            adjacency[c.b].push(c.a);
-        }
-        let mut live = z.clone();
-        let mut rattler = vec![false; n];
-        let mut stack: Vec<usize> = (0..n).filter(|&i| (live[i] as usize) < k).collect();
-        while let Some(i) = stack.pop() {
-            if rattler[i] {
-                continue;
-            }
-            rattler[i] = true;
-            for &j in &adjacency[i] {
-                if !rattler[j] {
-                    live[j] -= 1;
-                    if (live[j] as usize) < k {
-                        stack.push(j);
-                    }
-                }
-            }
-        }
+        let rattler = remove_rattlers(contacts, &z, k);
         let contacts_without_rattlers = contacts
             .list
             .iter()
@@ -113,4 +91,49 @@ impl Coordination {
             histogram,
         }
     }
+}
+
+/// Iterative removal with a work list, O(N + N_c): every particle below `k` live contacts is
+/// removed, and each removal lowers its neighbours' counts, which may push them below `k`.
+/// The neighbours are held in one CSR array of 32-bit indices (a vector per particle cost
+/// 10^6 allocations at 10^6 spheres, and most of the time of this pass).
+fn remove_rattlers(contacts: &Contacts, z: &[u32], k: usize) -> Vec<bool> {
+    let n = z.len();
+    let mut offsets = Vec::with_capacity(n + 1);
+    let mut total = 0usize;
+    offsets.push(0);
+    for zi in z {
+        total += *zi as usize;
+        offsets.push(total);
+    }
+    let mut fill = offsets[..n].to_vec();
+    let mut neighbours = vec![0u32; total];
+    // The detector refuses more than u32::MAX - 1 particles, so every index fits.
+    for c in &contacts.list {
+        neighbours[fill[c.a]] = c.b as u32;
+        fill[c.a] += 1;
+        neighbours[fill[c.b]] = c.a as u32;
+        fill[c.b] += 1;
+    }
+    drop(fill);
+    let mut live = z.to_vec();
+    let mut rattler = vec![false; n];
+    let mut stack: Vec<u32> = (0..n as u32).filter(|&i| (live[i as usize] as usize) < k).collect();
+    while let Some(i) = stack.pop() {
+        let i = i as usize;
+        if rattler[i] {
+            continue;
+        }
+        rattler[i] = true;
+        for &j in &neighbours[offsets[i]..offsets[i + 1]] {
+            let j = j as usize;
+            if !rattler[j] {
+                live[j] -= 1;
+                if (live[j] as usize) < k {
+                    stack.push(j as u32);
+                }
+            }
+        }
+    }
+    rattler
 }

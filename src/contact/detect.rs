@@ -1,5 +1,6 @@
 //! Contact detection: every pair with `|x_b - x_a| <= r_a + r_b + tol`, through the right
-//! periodic image, found with kiddo kd-trees.
+//! periodic image, found with a cell list where the radii are alike and with kiddo kd-trees
+//! where they are not.
 //!
 //! How it stays fast and exact:
 //! - Periodic cells (orthogonal or triclinic, any tilt, even cells thinner than a particle)
@@ -17,6 +18,7 @@ use crate::cell::{CellGeometry, Dim};
 use crate::error::{Error, Result};
 use crate::packing::Packing;
 use crate::vec3::norm;
+use super::grid::Grid;
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -74,7 +76,8 @@ pub struct Contacts {
     /// Periodic images (ghost points) the search put into its trees: zero for a packing
     /// without periodic axes, and for contacts from a list.
     pub ghosts: usize,
-    /// kd-trees built (one per radius class; zero for contacts from a list).
+    /// Search structures built: kd-trees (one per radius class) or one cell grid (packings
+    /// of a single radius class); zero for contacts from a list.
     pub trees: usize,
     /// The engine's force on each contact (aligned with `list`), when the contacts come from
     /// a contact dump with force columns: its normal part is the prestress.
@@ -160,7 +163,127 @@ fn image_range(geom: &CellGeometry, widths: [f64; 3], halo: f64) -> [i32; 3] {
 /// Particles searched per parallel task (see [`detect`]).
 const BLOCK: usize = 4096;
 
+/// What a search of one block of particles found: contacts, coincident pairs, candidates.
+type Found = (Vec<Contact>, Vec<(usize, usize)>, usize);
+
+/// The geometry every search reads: positions folded into the primary cell, relative to the
+/// cell origin, and the image shifts.
+struct Folded<'a> {
+    cell: &'a crate::cell::Cell,
+    dim: Dim,
+    wrapped: Vec<[f64; 3]>,
+    radii: &'a [f64],
+    tol: f64,
+}
+
+impl Folded<'_> {
+    fn shift(&self, im: [i32; 3]) -> [f64; 3] {
+        let mut s = self.cell.image_shift(im);
+        if self.dim == Dim::Two {
+            s[2] = 0.0;
+        }
+        s
+    }
+
+    /// Test particle `i` against `site` at `xj` (the site's position, `wrapped[j]` plus its
+    /// image shift) and record a contact or a coincident pair. `own_class`: the site is in
+    /// `i`'s radius class, where each pair is kept from its lower index only.
+    #[inline]
+    fn consider(&self, i: usize, site: Site, xj: [f64; 3], own_class: bool, found: &mut Found) {
+        let j = site.particle as usize;
+        // Each pair once: within a class keep i < j (or a positive self-image); across
+        // classes the search runs from the larger class only.
+        if own_class && (j < i || (j == i && site.image <= [0, 0, 0])) {
+            return;
+        }
+        let xi = self.wrapped[i];
+        let mut l = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
+        let len = norm(l);
+        let reach = self.radii[i] + self.radii[j];
+        if len > reach + self.tol {
+            return;
+        }
+        let (mut a, mut b, mut image) = (i, j, site.image);
+        if j < i {
+            // Orient from the lower index.
+            (a, b) = (j, i);
+            l = [-l[0], -l[1], -l[2]];
+            image = [-image[0], -image[1], -image[2]];
+        }
+        if len == 0.0 {
+            found.1.push((a, b));
+            return;
+        }
+        found.0.push(Contact {
+            a,
+            b,
+            l,
+            overlap: reach - len,
+            image,
+        });
+    }
+}
+
+/// Every image of the particles `members` (the primary one first) that lies within `halo` of
+/// the primary cell, as points and sites. The points are `wrapped[i] + shift(image)`, the very
+/// expression [`Folded::consider`] is given, so branch vectors do not depend on the search.
+fn class_sites(
+    f: &Folded,
+    geom: &CellGeometry,
+    frac: &[[f64; 3]],
+    members: &[usize],
+    halo: f64,
+) -> (Vec<[f64; 3]>, Vec<Site>) {
+    let widths = f.cell.widths();
+    let m = image_range(geom, widths, halo);
+    let parts: Vec<(Vec<[f64; 3]>, Vec<Site>)> = members
+        .par_chunks(BLOCK)
+        .map(|chunk| {
+            let mut pts = Vec::with_capacity(chunk.len());
+            let mut sites = Vec::with_capacity(chunk.len());
+            for &i in chunk {
+                for ix in -m[0]..=m[0] {
+                    for iy in -m[1]..=m[1] {
+                        for iz in -m[2]..=m[2] {
+                            let im = [ix, iy, iz];
+                            let keep = (0..3).all(|k| {
+                                let s = frac[i][k] + f64::from(im[k]);
+                                im[k] == 0
+                                    || (s >= -halo / widths[k] && s <= 1.0 + halo / widths[k])
+                            });
+                            if !keep {
+                                continue;
+                            }
+                            let d = f.shift(im);
+                            let w = f.wrapped[i];
+                            pts.push([w[0] + d[0], w[1] + d[1], w[2] + d[2]]);
+                            sites.push(Site {
+                                particle: i as u32,
+                                image: im,
+                            });
+                        }
+                    }
+                }
+            }
+            (pts, sites)
+        })
+        .collect();
+    let total = parts.iter().map(|p| p.0.len()).sum();
+    let mut pts = Vec::with_capacity(total);
+    let mut sites = Vec::with_capacity(total);
+    for (p, s) in parts {
+        pts.extend_from_slice(&p);
+        sites.extend_from_slice(&s);
+    }
+    (pts, sites)
+}
+
 /// Find every contact of `packing`.
+///
+/// Packings whose radii lie within a factor of two (one radius class) are searched with a
+/// cell list ([`super::grid`]), which is several times faster than the kd-trees there; wider
+/// size distributions keep one kd-tree per radius class. Both test the same pairs with the
+/// same arithmetic, so they find the same contacts with the same branch vectors.
 pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
     let tol = opts.tolerance;
     if !(tol.is_finite()) {
@@ -177,82 +300,129 @@ pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
     }
     let cell = &packing.cell;
     let geom = CellGeometry::new(cell).ok_or_else(|| Error::Invalid("degenerate cell".into()))?;
+    let dim = packing.dim();
     // Fold every particle into the primary cell; work in the plane in 2D.
-    let wrapped: Vec<[f64; 3]> = packing
+    let folded: Vec<[f64; 3]> = packing
         .positions
-        .iter()
+        .par_iter()
         .map(|x| {
             let mut w = geom.wrap(*x).0;
-            if packing.dim() == Dim::Two {
+            if dim == Dim::Two {
                 w[2] = 0.0;
             }
             w
         })
         .collect();
-    let frac: Vec<[f64; 3]> = wrapped.iter().map(|w| geom.to_fractional(*w)).collect();
+    let frac: Vec<[f64; 3]> = folded.par_iter().map(|w| geom.to_fractional(*w)).collect();
     // Work relative to the cell origin: far from the origin (coordinates of 1e6 with radii of
     // 1e-3) adding an image shift to an absolute coordinate would round the branch vector to
     // the coordinate's ulp; relative to the origin the subtraction is exact (Sterbenz) and
     // the shifts keep the branch vectors to the coordinates' own precision.
     let o = cell.origin;
-    let wrapped: Vec<[f64; 3]> = wrapped
-        .iter()
+    let wrapped: Vec<[f64; 3]> = folded
+        .par_iter()
         .map(|w| {
             let mut r = [w[0] - o[0], w[1] - o[1], w[2] - o[2]];
-            if packing.dim() == Dim::Two {
+            if dim == Dim::Two {
                 r[2] = 0.0;
             }
             r
         })
         .collect();
-    let radii = &packing.radii;
-    let r_max_all = radii.iter().copied().fold(0.0, f64::max);
-    let widths = cell.widths();
-    let classes = radius_classes(radii);
-    let shift = |im: [i32; 3]| {
-        let mut s = cell.image_shift(im);
-        if packing.dim() == Dim::Two {
-            s[2] = 0.0;
-        }
-        s
+    drop(folded);
+    let f = Folded {
+        cell,
+        dim,
+        wrapped,
+        radii: &packing.radii,
+        tol,
     };
+    let classes = radius_classes(f.radii);
+    let grid = if classes.len() == 1 {
+        search_grid(&f, &geom, &frac)
+    } else {
+        None
+    };
+    let sorted = grid.is_some();
+    let (found, sites, trees) = match grid {
+        Some(g) => g,
+        None => search_trees(&f, &geom, frac, classes)?,
+    };
+    Ok(gather(packing, &f, found, sites - n, trees, sorted))
+}
 
-    // One tree per class, with the ghosts a search from any class can reach.
+/// The one-class search: a cell list over the particles and their ghosts. Each particle
+/// keeps the pairs it forms with higher indices (and its positive self-images), so a block of
+/// particles taken in index order yields its contacts already in `(a, b, image)` order once
+/// each particle's few are sorted: no sort of the whole list. Dumps list the particles in
+/// the engine's memory order, which LAMMPS keeps spatially sorted, so consecutive queries
+/// read neighbouring cells. `None` where no grid can be built (positions that are not
+/// finite): the kd-trees take over.
+fn search_grid(
+    f: &Folded,
+    geom: &CellGeometry,
+    frac: &[[f64; 3]],
+) -> Option<(Vec<Found>, usize, usize)> {
+    let n = f.wrapped.len();
+    let r_max = f.radii.iter().copied().fold(0.0, f64::max);
+    let q = 2.0 * r_max + f.tol;
+    let members: Vec<usize> = (0..n).collect();
+    let (pts, sites) = class_sites(f, geom, frac, &members, q.max(0.0));
+    drop(members);
+    let count = sites.len();
+    // A negative reach finds nothing; a zero one only coincident points.
+    let grid = Grid::new(pts, q.max(f64::MIN_POSITIVE))?;
+    let sorted: Vec<Site> = grid.order.par_iter().map(|&s| sites[s as usize]).collect();
+    drop(sites);
+    let found = (0..n.div_ceil(BLOCK))
+        .into_par_iter()
+        .map(|blk| {
+            let mut found: Found = (Vec::new(), Vec::new(), 0);
+            for i in blk * BLOCK..((blk + 1) * BLOCK).min(n) {
+                let xi = f.wrapped[i];
+                let reach = f.radii[i] + r_max + f.tol;
+                if reach < 0.0 {
+                    continue;
+                }
+                // The squared test with a margin for its rounding; `consider` decides.
+                let r2 = reach * reach * (1.0 + 1e-12);
+                let first = found.0.len();
+                for run in grid.near(&xi) {
+                    for t in run {
+                        let p = grid.points[t];
+                        let d = [p[0] - xi[0], p[1] - xi[1], p[2] - xi[2]];
+                        if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] <= r2 {
+                            found.2 += 1;
+                            f.consider(i, sorted[t], p, true, &mut found);
+                        }
+                    }
+                }
+                found.0[first..].sort_unstable_by(|x, y| (x.b, x.image).cmp(&(y.b, y.image)));
+            }
+            found.0.shrink_to_fit();
+            found
+        })
+        .collect();
+    Some((found, count, 1))
+}
+
+/// The search over radius classes: one kd-tree per class with the ghosts a search from any
+/// class can reach; each particle searches its own class and every smaller one.
+fn search_trees(
+    f: &Folded,
+    geom: &CellGeometry,
+    frac: Vec<[f64; 3]>,
+    classes: Vec<Vec<usize>>,
+) -> Result<(Vec<Found>, usize, usize)> {
+    let n = f.wrapped.len();
+    let radii = f.radii;
+    let r_max_all = radii.iter().copied().fold(0.0, f64::max);
     let trees: Vec<ClassTree> = classes
         .par_iter()
         .map(|members| {
             let r_max = members.iter().map(|&i| radii[i]).fold(0.0, f64::max);
-            let halo = (r_max_all + r_max + tol).max(0.0);
-            let m = image_range(&geom, widths, halo);
-            let mut pts = Vec::with_capacity(members.len());
-            let mut sites = Vec::with_capacity(members.len());
-            for &i in members {
-                for ix in -m[0]..=m[0] {
-                    for iy in -m[1]..=m[1] {
-                        for iz in -m[2]..=m[2] {
-                            let im = [ix, iy, iz];
-                            let keep = (0..3).all(|k| {
-                                let s = frac[i][k] + f64::from(im[k]);
-                                im[k] == 0
-                                    || (s >= -halo / widths[k] && s <= 1.0 + halo / widths[k])
-                            });
-                            if !keep {
-                                continue;
-                            }
-                            let d = shift(im);
-                            pts.push([
-                                wrapped[i][0] + d[0],
-                                wrapped[i][1] + d[1],
-                                wrapped[i][2] + d[2],
-                            ]);
-                            sites.push(Site {
-                                particle: i as u32,
-                                image: im,
-                            });
-                        }
-                    }
-                }
-            }
+            let halo = (r_max_all + r_max + f.tol).max(0.0);
+            let (pts, sites) = class_sites(f, geom, &frac, members, halo);
             let tree = ImmutableKdTree::<f64, 3>::new_from_slice(&pts).ok();
             ClassTree { tree, sites, r_max }
         })
@@ -264,34 +434,27 @@ pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
         return Err(Error::Invalid("the kd-tree could not be built".into()));
     }
     // At most 65 classes (see `radius_classes`): a byte each.
-    let class_of: Vec<u8> = {
-        let mut c = vec![0; n];
-        for (k, members) in classes.iter().enumerate() {
-            for &i in members {
-                c[i] = k as u8;
-            }
+    let mut class_of = vec![0u8; n];
+    for (k, members) in classes.iter().enumerate() {
+        for &i in members {
+            class_of[i] = k as u8;
         }
-        c
-    };
+    }
     // Only the search is left: free what built the trees (8 + 24 bytes per particle).
     drop(classes);
     drop(frac);
-
-    // Search from every particle into its own class and every smaller one, in blocks of
-    // particles: one contact vector per block, not per particle (a vector per particle held
-    // four contacts of capacity for about two found, and dominated the peak memory).
-    type Found = (Vec<Contact>, Vec<(usize, usize)>, usize);
+    // Search in blocks of particles: one contact vector per block, not per particle (a
+    // vector per particle held four contacts of capacity for about two found, and dominated
+    // the peak memory).
     let found: Vec<Found> = (0..n.div_ceil(BLOCK))
         .into_par_iter()
         .map(|blk| {
-            let mut out = Vec::new();
-            let mut same = Vec::new();
-            let mut examined = 0;
+            let mut found: Found = (Vec::new(), Vec::new(), 0);
             for i in blk * BLOCK..((blk + 1) * BLOCK).min(n) {
-                let xi = wrapped[i];
+                let xi = f.wrapped[i];
                 for (k, t) in trees.iter().enumerate().take(usize::from(class_of[i]) + 1) {
                     let Some(tree) = &t.tree else { continue };
-                    let q = radii[i] + t.r_max + tol;
+                    let q = radii[i] + t.r_max + f.tol;
                     if q < 0.0 {
                         continue;
                     }
@@ -300,57 +463,36 @@ pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
                         .within::<SquaredEuclidean<f64>>(q * q)
                         .unsorted()
                         .execute();
-                    examined += hits.len();
+                    found.2 += hits.len();
+                    let own_class = k == usize::from(class_of[i]);
                     for h in hits {
                         let site = t.sites[h.item as usize];
-                        let j = site.particle as usize;
-                        let own_class = k == usize::from(class_of[i]);
-                        // Each pair once: within a class keep i < j (or a positive self-image);
-                        // across classes the search runs from the larger class only.
-                        if own_class && (j < i || (j == i && site.image <= [0, 0, 0])) {
-                            continue;
-                        }
-                        let d = shift(site.image);
-                        let xj = [
-                            wrapped[j][0] + d[0],
-                            wrapped[j][1] + d[1],
-                            wrapped[j][2] + d[2],
-                        ];
-                        let mut l = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
-                        let len = norm(l);
-                        let reach = radii[i] + radii[j];
-                        if len > reach + tol {
-                            continue;
-                        }
-                        let (mut a, mut b, mut image) = (i, j, site.image);
-                        if j < i {
-                            // Orient from the lower index.
-                            (a, b) = (j, i);
-                            l = [-l[0], -l[1], -l[2]];
-                            image = [-image[0], -image[1], -image[2]];
-                        }
-                        if len == 0.0 {
-                            same.push((a, b));
-                            continue;
-                        }
-                        out.push(Contact {
-                            a,
-                            b,
-                            l,
-                            overlap: reach - len,
-                            image,
-                        });
+                        let d = f.shift(site.image);
+                        let w = f.wrapped[site.particle as usize];
+                        let xj = [w[0] + d[0], w[1] + d[1], w[2] + d[2]];
+                        f.consider(i, site, xj, own_class, &mut found);
                     }
                 }
             }
-            out.shrink_to_fit();
-            (out, same, examined)
+            found.0.shrink_to_fit();
+            found
         })
         .collect();
-    let ghosts = trees.iter().map(|t| t.sites.len()).sum::<usize>() - n;
-    let tree_count = trees.iter().filter(|t| t.tree.is_some()).count();
-    drop(trees);
-    drop(wrapped);
+    let sites = trees.iter().map(|t| t.sites.len()).sum::<usize>();
+    let built = trees.iter().filter(|t| t.tree.is_some()).count();
+    Ok((found, sites, built))
+}
+
+/// The blocks' findings as one contact list sorted by `(a, b, image)`; `sorted`: the blocks
+/// come in that order already.
+fn gather(
+    packing: &Packing,
+    f: &Folded,
+    found: Vec<Found>,
+    ghosts: usize,
+    trees: usize,
+    sorted: bool,
+) -> Contacts {
     let mut list: Vec<Contact> = Vec::with_capacity(found.iter().map(|f| f.0.len()).sum());
     let mut coincident = Vec::new();
     let mut candidates = 0;
@@ -362,20 +504,22 @@ pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
         coincident.extend(s);
         candidates += e;
     }
-    list.par_sort_unstable_by(|x, y| (x.a, x.b, x.image).cmp(&(y.a, y.b, y.image)));
+    if !sorted {
+        list.par_sort_unstable_by(|x, y| (x.a, x.b, x.image).cmp(&(y.a, y.b, y.image)));
+    }
     coincident.sort_unstable();
-    Ok(Contacts {
-        n_particles: n,
+    Contacts {
+        n_particles: packing.len(),
         dim: packing.dim(),
         list,
         coincident,
-        tolerance: tol,
+        tolerance: f.tol,
         candidates,
         source: None,
         ghosts,
-        trees: tree_count,
+        trees,
         forces: None,
-    })
+    }
 }
 
 /// Build contacts from a given list of index pairs (an engine's `dump local`), with branch

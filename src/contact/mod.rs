@@ -4,6 +4,7 @@
 
 pub mod coordination;
 pub mod detect;
+mod grid;
 pub mod law;
 
 pub use coordination::{Coordination, RattlerCriterion};

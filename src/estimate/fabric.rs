@@ -331,6 +331,9 @@ pub fn invert(dim: Dim, f: Mat3, policy: LocalPolicy) -> Fabric {
             residual: 0.0,
         };
     }
+    if let Some(fab) = invert_regular(dim, f, policy) {
+        return fab;
+    }
     let all = eigenpairs(dim, &f);
     let pairs = &all[..d];
     let top = pairs.iter().map(|p| p.0).fold(0.0, f64::max);
@@ -384,6 +387,60 @@ pub fn invert(dim: Dim, f: Mat3, policy: LocalPolicy) -> Fabric {
         status,
         residual,
     }
+}
+
+/// Fabrics whose closed-form condition number is below this are inverted by the adjugate
+/// ([`invert_regular`]); the rest take the full eigendecomposition. Far below
+/// [`LocalPolicy::condition_limit`], so that the closed form's rounding (a few ulps of the
+/// largest eigenvalue, 1e-12 of the smallest here) cannot move a fabric across the limit.
+const CLOSED_FORM_LIMIT: f64 = 1e4;
+
+/// The inverse of a clearly regular fabric without its eigenvectors: the closed-form
+/// eigenvalues give the condition number, and the inverse is the adjugate one. Under
+/// [`LocalPolicy::PseudoInverse`] each direction's weight `λ / (λ² + μ²)` is `1 / (λ + μ²/λ)`,
+/// so `A = (F + μ² F⁻¹)⁻¹`; the other policies leave regular fabrics as they are, `A = F⁻¹`.
+/// `None` when the fabric is not clearly regular.
+///
+/// The residual is the same Penrose-type check as the eigen path's, `A F A` against what the
+/// weights make of it: `A - μ² A² F⁻¹` (the weights' `w - w²λ = μ² w² / λ`), which is `A` for
+/// the other policies.
+fn invert_regular(dim: Dim, f: Mat3, policy: LocalPolicy) -> Option<Fabric> {
+    let d = dim.n();
+    let ev = super::sym3::eigenvalues(dim, &f);
+    let (low, top) = (ev[0], ev[d - 1]);
+    if !(low > 0.0 && top <= CLOSED_FORM_LIMIT * low) {
+        return None;
+    }
+    let f_inv = super::sym3::inverse(dim, &f)?;
+    let mu = top / LocalPolicy::condition_limit();
+    let mu2 = mu * mu;
+    let mul = |x: &Mat3, y: &Mat3| -> Mat3 {
+        std::array::from_fn(|i| std::array::from_fn(|j| (0..d).map(|k| x[i][k] * y[k][j]).sum()))
+    };
+    let (a, expected) = match policy {
+        LocalPolicy::PseudoInverse => {
+            let mut g = f;
+            for i in 0..d {
+                for j in 0..d {
+                    g[i][j] += mu2 * f_inv[i][j];
+                }
+            }
+            let a = super::sym3::inverse(dim, &g)?;
+            let aaf = mul(&mul(&a, &a), &f_inv);
+            let e: Mat3 =
+                std::array::from_fn(|i| std::array::from_fn(|j| a[i][j] - mu2 * aaf[i][j]));
+            (a, e)
+        }
+        _ => (f_inv, f_inv),
+    };
+    Some(Fabric {
+        f,
+        a,
+        eigenvalues: ev,
+        condition: top / low,
+        status: LocalStatus::Regular,
+        residual: penrose_residual(d, &f, &a, &expected),
+    })
 }
 
 /// The global fabric `F = (1/V) Σ_c l⊗l` and its inverse. An error if the contacts do not

@@ -10,6 +10,7 @@ pub mod kinematics;
 pub mod network;
 pub mod piecewise;
 pub mod soft;
+pub mod sym3;
 pub mod voigt;
 
 use crate::cell::Dim;

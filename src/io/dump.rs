@@ -8,7 +8,6 @@ use super::source::{self, FrameSource, SourceOptions};
 use crate::cell::{CellGeometry, Dim};
 use crate::error::{Error, ParseErrorKind, Result};
 use crate::packing::{Field, Packing};
-use std::collections::HashMap;
 use std::path::Path;
 
 /// How to read a particle dump.
@@ -220,126 +219,24 @@ pub fn to_packing(raw: &RawFrame, opts: &ReadOptions, file: &Path) -> Result<Pac
         used.extend(i.iter().flatten());
     }
 
-    let mut ids = Vec::with_capacity(n);
-    let mut types = Vec::with_capacity(n);
-    let mut positions = Vec::with_capacity(n);
-    let mut radii = Vec::with_capacity(n);
-    let mut images = img.map(|_| Vec::with_capacity(n));
-    // Duplicate ids: a fast hasher (the default SipHash took 5% of a 10^6-sphere run).
-    let mut seen: HashMap<u64, usize, foldhash::fast::FixedState> =
-        HashMap::with_capacity_and_hasher(n, foldhash::fast::FixedState::default());
-    let integer = |v: f64, name: &str, line: usize, max: f64| -> Result<f64> {
-        if v.fract() != 0.0 || v.abs() > max {
-            Err(err(
-                line,
-                ParseErrorKind::OutOfRange {
-                    column: name.into(),
-                    why: format!("{v} is not an integer in range"),
-                },
-            ))
-        } else {
-            Ok(v)
-        }
+    let columns = super::rows::Columns {
+        coords: [cx, cy],
+        z: cz,
+        scaled,
+        radius: rcol.map(|c| (c, rscale)),
+        default_radius: opts.default_radius.unwrap_or(1.0),
+        id: id_col,
+        kind: type_col,
+        images: img,
+        dim,
+        geom: &geom,
+        cell: &cell,
+        bounds,
+        // A general triclinic box (`abc origin`) is read in LAMMPS's restricted frame.
+        rotation: bounds.rotation(),
     };
-    let periodic = geom.periodic();
-    // A general triclinic box (`abc origin`) is read in LAMMPS's restricted frame.
-    let rotation = bounds.rotation();
-    for i in 0..n {
-        let line = h.data_line + i;
-        let id = match id_col {
-            Some(c) => {
-                let v = integer(raw.at(i, c), "id", line, 9.007_199_254_740_992e15)?;
-                if v < 0.0 {
-                    return Err(err(
-                        line,
-                        ParseErrorKind::OutOfRange {
-                            column: "id".into(),
-                            why: format!("{v} is negative"),
-                        },
-                    ));
-                }
-                v as u64
-            }
-            None => i as u64 + 1,
-        };
-        if let Some(first) = seen.insert(id, line) {
-            return Err(err(
-                line,
-                ParseErrorKind::DuplicateId {
-                    id,
-                    first_line: first,
-                },
-            ));
-        }
-        ids.push(id);
-        let t = match type_col {
-            Some(c) => {
-                let v = integer(raw.at(i, c), "type", line, u32::MAX as f64)?;
-                if v < 0.0 {
-                    return Err(err(
-                        line,
-                        ParseErrorKind::OutOfRange {
-                            column: "type".into(),
-                            why: format!("{v} is negative"),
-                        },
-                    ));
-                }
-                v as u32
-            }
-            None => 1,
-        };
-        types.push(t);
-        let mut x = [
-            raw.at(i, cx),
-            raw.at(i, cy),
-            cz.map_or(0.0, |c| raw.at(i, c)),
-        ];
-        if scaled {
-            x = geom.to_cartesian(x);
-        } else if let Some(r) = &rotation {
-            x = bounds.to_restricted(r, x);
-        }
-        // Non-periodic axes: the particle must be inside the box (with room for %g rounding).
-        let s = geom.to_fractional(x);
-        for k in 0..dim.n() {
-            if !periodic[k] && !(-1e-6..=1.0 + 1e-6).contains(&s[k]) {
-                let lo = cell.origin[k];
-                let hi = lo + cell.edges[k][k];
-                return Err(err(
-                    line,
-                    ParseErrorKind::OutsideBox {
-                        id,
-                        axis: ['x', 'y', 'z'][k],
-                        value: x[k],
-                        lo,
-                        hi,
-                    },
-                ));
-            }
-        }
-        positions.push(x);
-        let r = match rcol {
-            Some(c) => raw.at(i, c) * rscale,
-            None => opts.default_radius.unwrap_or(1.0),
-        };
-        if !(r > 0.0) {
-            return Err(err(
-                line,
-                ParseErrorKind::NonPositiveRadius { id, radius: r },
-            ));
-        }
-        radii.push(r);
-        if let (Some(cols), Some(out)) = (img, images.as_mut()) {
-            let mut im = [0i32; 3];
-            for (k, c) in cols.iter().enumerate() {
-                if let Some(c) = c {
-                    im[k] = integer(raw.at(i, *c), ["ix", "iy", "iz"][k], line, i32::MAX as f64)?
-                        as i32;
-                }
-            }
-            out.push(im);
-        }
-    }
+    let rows = super::rows::convert(raw, &columns, file)?;
+    let rotation = columns.rotation;
     let mut fields: Vec<Field> = h
         .columns
         .iter()
@@ -366,11 +263,11 @@ pub fn to_packing(raw: &RawFrame, opts: &ReadOptions, file: &Path) -> Result<Pac
         warnings,
         timestep: h.timestep,
         cell,
-        ids,
-        types,
-        positions,
-        radii,
-        images,
+        ids: rows.ids,
+        types: rows.types,
+        positions: rows.positions,
+        radii: rows.radii,
+        images: rows.images,
         fields,
     })
 }

@@ -142,35 +142,146 @@ impl LineReader {
     /// Append up to `n` raw lines to `out` (each ending in `\n`), stopping early at the end of
     /// the file or at a line starting with `ITEM:` (which is consumed). Returns how many data
     /// lines were read and whether an `ITEM:` line cut the block short.
+    ///
+    /// The lines are found with `memchr` in the reader's own buffer and copied in bulk, one
+    /// buffer at a time: a copy per line was most of the time of a large parse on one core.
     pub fn read_block(&mut self, n: usize, out: &mut Vec<u8>) -> Result<(usize, bool)> {
-        for k in 0..n {
-            let start = out.len();
-            let got = self
-                .inner
-                .read_until(b'\n', out)
-                .map_err(|e| self.io_error(e))?;
-            if got == 0 {
+        let mut k = 0;
+        // Where the line being read starts in `out` (it may span several buffers).
+        let mut line_start = out.len();
+        while k < n {
+            let buf = match self.inner.fill_buf() {
+                Ok(b) => b,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                Err(e) => return Err(self.io_error(e)),
+            };
+            if buf.is_empty() {
+                // The end of the file; a last line without its `\n` still counts.
+                if out.len() > line_start {
+                    self.line += 1;
+                    if starts_item(&out[line_start..], &[]) {
+                        out.truncate(line_start);
+                        return Ok((k, true));
+                    }
+                    out.push(b'\n');
+                    k += 1;
+                }
                 return Ok((k, false));
             }
-            self.line += 1;
-            let line = &out[start..];
-            let body = trim_ascii_start(line);
-            if body.starts_with(b"ITEM:") {
-                out.truncate(start);
+            let mut seg = 0; // start of the current line in `buf`
+            let mut take = buf.len();
+            let mut item_at = None;
+            for pos in memchr::memchr_iter(b'\n', buf) {
+                self.line += 1;
+                let carried = if seg == 0 { &out[line_start..] } else { &[] };
+                if starts_item(carried, &buf[seg..pos]) {
+                    item_at = Some((seg, pos + 1));
+                    break;
+                }
+                k += 1;
+                seg = pos + 1;
+                if k == n {
+                    take = seg;
+                    break;
+                }
+            }
+            if let Some((begin, end)) = item_at {
+                if begin == 0 {
+                    out.truncate(line_start);
+                }
+                out.extend_from_slice(&buf[..begin]);
+                self.inner.consume(end);
                 return Ok((k, true));
             }
-            if !line.ends_with(b"\n") {
-                out.push(b'\n');
+            out.extend_from_slice(&buf[..take]);
+            if seg > 0 {
+                line_start = out.len() - (take - seg);
             }
+            self.inner.consume(take);
         }
         Ok((n, false))
     }
 }
 
-fn trim_ascii_start(s: &[u8]) -> &[u8] {
-    let k = s
-        .iter()
-        .position(|b| !b.is_ascii_whitespace())
-        .unwrap_or(s.len());
-    &s[k..]
+/// Whether the line made of `head` followed by `tail` starts, after white space, with `ITEM:`.
+fn starts_item(head: &[u8], tail: &[u8]) -> bool {
+    // Data lines start with a digit or a sign: only an `I` or white space needs a closer look.
+    let first = head.first().or(tail.first());
+    if !matches!(first, Some(b) if *b == b'I' || b.is_ascii_whitespace()) {
+        return false;
+    }
+    let mut rest = head.iter().chain(tail).skip_while(|b| b.is_ascii_whitespace());
+    b"ITEM:".iter().all(|c| rest.next() == Some(c))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Cursor;
+
+    /// The line-at-a-time reader this replaced: the reference for [`LineReader::read_block`].
+    fn reference(text: &[u8], n: usize) -> (Vec<u8>, usize, bool, usize) {
+        let mut r = BufReader::new(Cursor::new(text.to_vec()));
+        let mut out = Vec::new();
+        let mut lines = 0;
+        for k in 0..n {
+            let start = out.len();
+            if r.read_until(b'\n', &mut out).unwrap() == 0 {
+                return (out, k, false, lines);
+            }
+            lines += 1;
+            let line = &out[start..];
+            let p = line.iter().position(|b| !b.is_ascii_whitespace());
+            if line[p.unwrap_or(line.len())..].starts_with(b"ITEM:") {
+                out.truncate(start);
+                return (out, k, true, lines);
+            }
+            if !out.ends_with(b"\n") {
+                out.push(b'\n');
+            }
+        }
+        (out, n, false, lines)
+    }
+
+    /// The block, its count, the `ITEM:` flag, the line number and the next line, with the
+    /// reader's buffer `cap` bytes long (small ones make lines span refills).
+    fn fast(text: &[u8], n: usize, cap: usize) -> (Vec<u8>, usize, bool, usize, Option<String>) {
+        let src = BufReader::with_capacity(cap, Cursor::new(text.to_vec()));
+        let mut r = LineReader::new(Box::new(src), Path::new("t"));
+        let mut out = Vec::new();
+        let (k, hit) = r.read_block(n, &mut out).unwrap();
+        let line = r.line_number();
+        (out, k, hit, line, r.next_line().unwrap())
+    }
+
+    #[test]
+    fn bulk_block_reads_what_the_line_reader_read() {
+        let texts: [&[u8]; 7] = [
+            b"1 2 3\n4 5 6\n7 8 9\n",
+            b"1 2 3\n4 5 6\n7 8 9",
+            b"1 2\n  ITEM: TIMESTEP\n5\n",
+            b"1 2\n\n3 4\nITEM: ATOMS\n",
+            b"ITEM: X\n1\n",
+            b"12 34\nIT 5\n\tITEM:\n",
+            b"",
+        ];
+        for text in texts {
+            for n in 0..6 {
+                let (out, k, hit, line) = reference(text, n);
+                for cap in [1, 2, 3, 5, 7, 64] {
+                    let got = fast(text, n, cap);
+                    assert_eq!((&got.0, got.1, got.2, got.3), (&out, k, hit, line), "{text:?} n {n} cap {cap}");
+                    // The reader stops right after the last line it took.
+                    let mut rest = BufReader::new(Cursor::new(text.to_vec()));
+                    let mut skip = String::new();
+                    for _ in 0..line {
+                        rest.read_line(&mut skip).unwrap();
+                    }
+                    let mut next = String::new();
+                    let more = rest.read_line(&mut next).unwrap() > 0;
+                    assert_eq!(got.4, more.then(|| next.trim_end().to_string()), "{text:?} n {n} cap {cap}");
+                }
+            }
+        }
+    }
 }

@@ -10,6 +10,7 @@ pub mod fileset;
 pub mod frame;
 pub mod lines;
 pub mod local;
+mod rows;
 pub mod source;
 pub mod vtk;
 mod vtk_legacy;
