@@ -22,6 +22,7 @@ use std::time::Instant;
 struct Table {
     n: usize,
     t: Instant,
+    cpu: f64,
     after_parse: f64,
 }
 
@@ -32,11 +33,16 @@ impl Table {
             self.after_parse += s;
         }
         let rss = common::peak_rss_bytes();
+        // CPU time of all threads: on a machine shared with other work the wall time
+        // includes waiting for a core, the CPU time does not.
+        let cpu = common::cpu_seconds();
         println!(
-            "{stage:<12} {s:>9.3} s   peak RSS {:>9.1} MB ({:>6.0} B/particle)  {extra}",
+            "{stage:<12} {s:>9.3} s  cpu {:>7.2} s   peak RSS {:>9.1} MB ({:>6.0} B/particle)  {extra}",
+            cpu - self.cpu,
             rss / 1e6,
             rss / self.n.max(1) as f64
         );
+        self.cpu = cpu;
         self.t = Instant::now();
     }
 }
@@ -58,6 +64,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut tab = Table {
         n: 0,
         t: Instant::now(),
+        cpu: common::cpu_seconds(),
         after_parse: 0.0,
     };
     let p = match (tile, dump) {

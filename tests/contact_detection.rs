@@ -5,7 +5,7 @@
 mod common;
 
 use granmod::cell::{Cell, CellGeometry, Dim};
-use granmod::contact::{DetectOptions, detect};
+use granmod::contact::{DetectOptions, Search, detect, detect_with};
 use granmod::packing::Packing;
 use proptest::prelude::*;
 use std::collections::BTreeSet;
@@ -134,6 +134,21 @@ proptest! {
             let nn = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
             prop_assert!((nn - 1.0).abs() < 1e-12);
         }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(100))]
+    /// The cell list and the kd-trees are two searches for the same pairs with the same
+    /// arithmetic: the same contacts, bit for bit, in the same order, on any packing (the
+    /// cell list is forced on wide size ratios too, where `detect` would not choose it).
+    #[test]
+    fn cell_list_and_kd_trees_agree_bit_for_bit((p, tol) in arb_packing()) {
+        let opts = DetectOptions { tolerance: tol };
+        let grid = detect_with(&p, &opts, Search::Grid).unwrap();
+        let trees = detect_with(&p, &opts, Search::KdTrees).unwrap();
+        prop_assert_eq!(&grid.list, &trees.list);
+        prop_assert_eq!(&grid.coincident, &trees.coincident);
     }
 }
 

@@ -180,3 +180,18 @@ pub fn peak_rss_bytes() -> f64 {
         })
         .map_or(f64::NAN, |kb| kb * 1024.0)
 }
+
+/// The CPU time of this process so far, all threads, user and system (Linux
+/// `/proc/self/stat`, in clock ticks of 10 ms); NaN elsewhere.
+pub fn cpu_seconds() -> f64 {
+    std::fs::read_to_string("/proc/self/stat")
+        .ok()
+        .and_then(|s| {
+            // Fields after the command name (which may hold spaces) in parentheses.
+            let rest = s.rsplit_once(')')?.1;
+            let f: Vec<&str> = rest.split_whitespace().collect();
+            let ticks = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+            Some(ticks / 100.0)
+        })
+        .unwrap_or(f64::NAN)
+}

@@ -81,7 +81,7 @@ def granmod(example, dump):
     runs = []
     for _ in range(REPEAT):
         out = subprocess.run([example, dump], check=True, capture_output=True, text=True).stdout
-        stage = {m[0]: (float(m[1]), m[2]) for m in re.findall(r"^(\w+)\s+([\d.]+) s\s+peak RSS.*?B/particle\)\s*(.*)$", out, re.M)}
+        stage = {m[0]: (float(m[1]), m[2]) for m in re.findall(r"^(\w+)\s+([\d.]+) s\s+cpu\s+[\d.]+ s\s+peak RSS.*?B/particle\)\s*(.*)$", out, re.M)}
         runs.append(stage)
     return {
         "contacts_s": statistics.median(s["contacts"][0] for s in runs),

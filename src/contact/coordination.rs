@@ -118,7 +118,9 @@ fn remove_rattlers(contacts: &Contacts, z: &[u32], k: usize) -> Vec<bool> {
     drop(fill);
     let mut live = z.to_vec();
     let mut rattler = vec![false; n];
-    let mut stack: Vec<u32> = (0..n as u32).filter(|&i| (live[i as usize] as usize) < k).collect();
+    let mut stack: Vec<u32> = (0..n as u32)
+        .filter(|&i| (live[i as usize] as usize) < k)
+        .collect();
     while let Some(i) = stack.pop() {
         let i = i as usize;
         if rattler[i] {

@@ -14,11 +14,11 @@
 //!   near-linear for size ratios of 1:20 and beyond.
 //! - The output is sorted by `(a, b, image)` whatever the thread count.
 
+use super::grid::Grid;
 use crate::cell::{CellGeometry, Dim};
 use crate::error::{Error, Result};
 use crate::packing::Packing;
 use crate::vec3::norm;
-use super::grid::Grid;
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -189,7 +189,15 @@ impl Folded<'_> {
     /// image shift) and record a contact or a coincident pair. `own_class`: the site is in
     /// `i`'s radius class, where each pair is kept from its lower index only.
     #[inline]
-    fn consider(&self, i: usize, site: Site, xj: [f64; 3], own_class: bool, found: &mut Found) {
+    fn consider(
+        &self,
+        i: usize,
+        site: Site,
+        xj: [f64; 3],
+        rj: f64,
+        own_class: bool,
+        found: &mut Found,
+    ) {
         let j = site.particle as usize;
         // Each pair once: within a class keep i < j (or a positive self-image); across
         // classes the search runs from the larger class only.
@@ -199,7 +207,7 @@ impl Folded<'_> {
         let xi = self.wrapped[i];
         let mut l = [xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]];
         let len = norm(l);
-        let reach = self.radii[i] + self.radii[j];
+        let reach = self.radii[i] + rj;
         if len > reach + self.tol {
             return;
         }
@@ -241,21 +249,23 @@ fn class_sites(
         .map(|chunk| {
             let mut pts = Vec::with_capacity(chunk.len());
             let mut sites = Vec::with_capacity(chunk.len());
+            // Per axis, the offsets that keep the image within the halo (the test is
+            // separable): a product of short lists instead of (2m + 1)³ tests a particle.
+            let mut axes: [Vec<i32>; 3] = Default::default();
             for &i in chunk {
-                for ix in -m[0]..=m[0] {
-                    for iy in -m[1]..=m[1] {
-                        for iz in -m[2]..=m[2] {
+                for k in 0..3 {
+                    axes[k].clear();
+                    axes[k].extend((-m[k]..=m[k]).filter(|&o| {
+                        let s = frac[i][k] + f64::from(o);
+                        o == 0 || (s >= -halo / widths[k] && s <= 1.0 + halo / widths[k])
+                    }));
+                }
+                let w = f.wrapped[i];
+                for &ix in &axes[0] {
+                    for &iy in &axes[1] {
+                        for &iz in &axes[2] {
                             let im = [ix, iy, iz];
-                            let keep = (0..3).all(|k| {
-                                let s = frac[i][k] + f64::from(im[k]);
-                                im[k] == 0
-                                    || (s >= -halo / widths[k] && s <= 1.0 + halo / widths[k])
-                            });
-                            if !keep {
-                                continue;
-                            }
                             let d = f.shift(im);
-                            let w = f.wrapped[i];
                             pts.push([w[0] + d[0], w[1] + d[1], w[2] + d[2]]);
                             sites.push(Site {
                                 particle: i as u32,
@@ -278,13 +288,34 @@ fn class_sites(
     (pts, sites)
 }
 
+/// Which neighbour search [`detect_with`] uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Search {
+    /// The cell list where the radii lie within a factor of two (one radius class), the
+    /// kd-trees otherwise: what [`detect`] does.
+    #[default]
+    Auto,
+    /// A cell list sized by the largest particles, whatever the radii (slow for wide size
+    /// distributions: each cell then holds many small particles).
+    Grid,
+    /// One kiddo kd-tree per radius class.
+    KdTrees,
+}
+
 /// Find every contact of `packing`.
 ///
 /// Packings whose radii lie within a factor of two (one radius class) are searched with a
-/// cell list ([`super::grid`]), which is several times faster than the kd-trees there; wider
-/// size distributions keep one kd-tree per radius class. Both test the same pairs with the
-/// same arithmetic, so they find the same contacts with the same branch vectors.
+/// cell list (`contact::grid`), which is several times faster than kd-trees there; wider size
+/// distributions keep one kd-tree per radius class. Both test the same pairs with the same
+/// arithmetic, so they find the same contacts with the same branch vectors (see
+/// [`detect_with`] to choose).
 pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
+    detect_with(packing, opts, Search::Auto)
+}
+
+/// [`detect`] with the neighbour search named: every choice finds the same contacts; only
+/// the time, [`Contacts::trees`] and [`Contacts::candidates`] differ.
+pub fn detect_with(packing: &Packing, opts: &DetectOptions, search: Search) -> Result<Contacts> {
     let tol = opts.tolerance;
     if !(tol.is_finite()) {
         return Err(Error::Invalid(format!(
@@ -338,15 +369,15 @@ pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
         tol,
     };
     let classes = radius_classes(f.radii);
-    let grid = if classes.len() == 1 {
-        search_grid(&f, &geom, &frac)
-    } else {
-        None
+    let grid = match search {
+        Search::Auto if classes.len() == 1 => search_grid(&f, &geom, frac),
+        Search::Grid => search_grid(&f, &geom, frac),
+        _ => Err(frac),
     };
-    let sorted = grid.is_some();
+    let sorted = grid.is_ok();
     let (found, sites, trees) = match grid {
-        Some(g) => g,
-        None => search_trees(&f, &geom, frac, classes)?,
+        Ok(g) => g,
+        Err(frac) => search_trees(&f, &geom, frac, classes)?,
     };
     Ok(gather(packing, &f, found, sites - n, trees, sorted))
 }
@@ -356,24 +387,32 @@ pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
 /// particles taken in index order yields its contacts already in `(a, b, image)` order once
 /// each particle's few are sorted: no sort of the whole list. Dumps list the particles in
 /// the engine's memory order, which LAMMPS keeps spatially sorted, so consecutive queries
-/// read neighbouring cells. `None` where no grid can be built (positions that are not
-/// finite): the kd-trees take over.
+/// read neighbouring cells. Where no grid can be built (positions that are not finite) the
+/// fractional positions come back for the kd-trees to take over.
 fn search_grid(
     f: &Folded,
     geom: &CellGeometry,
-    frac: &[[f64; 3]],
-) -> Option<(Vec<Found>, usize, usize)> {
+    frac: Vec<[f64; 3]>,
+) -> std::result::Result<(Vec<Found>, usize, usize), Vec<[f64; 3]>> {
     let n = f.wrapped.len();
     let r_max = f.radii.iter().copied().fold(0.0, f64::max);
     let q = 2.0 * r_max + f.tol;
     let members: Vec<usize> = (0..n).collect();
-    let (pts, sites) = class_sites(f, geom, frac, &members, q.max(0.0));
+    let (pts, sites) = class_sites(f, geom, &frac, &members, q.max(0.0));
     drop(members);
     let count = sites.len();
     // A negative reach finds nothing; a zero one only coincident points.
-    let grid = Grid::new(pts, q.max(f64::MIN_POSITIVE))?;
+    let Some(grid) = Grid::new(pts, q.max(f64::MIN_POSITIVE)) else {
+        return Err(frac);
+    };
+    drop(frac);
     let sorted: Vec<Site> = grid.order.par_iter().map(|&s| sites[s as usize]).collect();
     drop(sites);
+    // The radii in the grid's order too: the search then reads memory in runs only.
+    let sorted_r: Vec<f64> = sorted
+        .par_iter()
+        .map(|s| f.radii[s.particle as usize])
+        .collect();
     let found = (0..n.div_ceil(BLOCK))
         .into_par_iter()
         .map(|blk| {
@@ -388,12 +427,15 @@ fn search_grid(
                 let r2 = reach * reach * (1.0 + 1e-12);
                 let first = found.0.len();
                 for run in grid.near(&xi) {
-                    for t in run {
-                        let p = grid.points[t];
+                    for ((p, site), rj) in grid.points[run.clone()]
+                        .iter()
+                        .zip(&sorted[run.clone()])
+                        .zip(&sorted_r[run])
+                    {
                         let d = [p[0] - xi[0], p[1] - xi[1], p[2] - xi[2]];
                         if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] <= r2 {
                             found.2 += 1;
-                            f.consider(i, sorted[t], p, true, &mut found);
+                            f.consider(i, *site, *p, *rj, true, &mut found);
                         }
                     }
                 }
@@ -403,7 +445,7 @@ fn search_grid(
             found
         })
         .collect();
-    Some((found, count, 1))
+    Ok((found, count, 1))
 }
 
 /// The search over radius classes: one kd-tree per class with the ghosts a search from any
@@ -470,7 +512,8 @@ fn search_trees(
                         let d = f.shift(site.image);
                         let w = f.wrapped[site.particle as usize];
                         let xj = [w[0] + d[0], w[1] + d[1], w[2] + d[2]];
-                        f.consider(i, site, xj, own_class, &mut found);
+                        let rj = radii[site.particle as usize];
+                        f.consider(i, site, xj, rj, own_class, &mut found);
                     }
                 }
             }

@@ -107,13 +107,14 @@ impl Grid {
     /// range of indices into [`Grid::points`] per row of the 3 × 3 × 3 block around `p`'s cell.
     pub fn near(&self, p: &[f64; 3]) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
         let c = [0, 1, 2].map(|a| self.coord(p[a], a));
-        let span = move |a: usize| c[a].saturating_sub(1)..=(c[a] + 1).min(self.n[a] - 1);
-        let (x0, x1) = (*span(0).start(), *span(0).end());
-        span(2).flat_map(move |k| {
-            span(1).map(move |j| {
-                let row = (k * self.n[1] + j) * self.n[0];
-                self.start[row + x0] as usize..self.start[row + x1 + 1] as usize
-            })
+        let lo = c.map(|x| x.saturating_sub(1));
+        let hi = [0, 1, 2].map(|a| (c[a] + 1).min(self.n[a] - 1));
+        let rows = hi[1] - lo[1] + 1;
+        let count = (hi[2] - lo[2] + 1) * rows;
+        (0..count).map(move |r| {
+            let (k, j) = (lo[2] + r / rows, lo[1] + r % rows);
+            let row = (k * self.n[1] + j) * self.n[0];
+            self.start[row + lo[0]] as usize..self.start[row + hi[0] + 1] as usize
         })
     }
 }
@@ -143,10 +144,16 @@ mod tests {
     fn near_covers_every_point_within_the_radius() {
         let mut seed = 12345u64;
         let mut rnd = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (seed >> 11) as f64 / (1u64 << 53) as f64
         };
-        for (ext, radius) in [([10.0, 10.0, 10.0], 1.0), ([50.0, 3.0, 0.0], 0.7), ([2.0, 2.0, 2.0], 5.0)] {
+        for (ext, radius) in [
+            ([10.0, 10.0, 10.0], 1.0),
+            ([50.0, 3.0, 0.0], 0.7),
+            ([2.0, 2.0, 2.0], 5.0),
+        ] {
             let pts: Vec<[f64; 3]> = (0..600).map(|_| ext.map(|e| e * rnd())).collect();
             let g = Grid::new(pts.clone(), radius).unwrap();
             for q in pts.iter().take(100) {

@@ -8,5 +8,5 @@ mod grid;
 pub mod law;
 
 pub use coordination::{Coordination, RattlerCriterion};
-pub use detect::{Contact, Contacts, DetectOptions, detect, from_list};
+pub use detect::{Contact, Contacts, DetectOptions, Search, detect, detect_with, from_list};
 pub use law::{ContactLaw, Stiffness};

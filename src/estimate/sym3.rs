@@ -141,6 +141,12 @@ mod tests {
         let m2 = [[2.0, 1.0, 0.0], [1.0, 3.0, 0.0], [0.0; 3]];
         let inv2 = inverse(Dim::Two, &m2).unwrap();
         assert_eq!(inv2[0], [0.6, -0.2, 0.0]);
-        assert_eq!(inverse(Dim::Three, &[[1.0, 2.0, 0.0], [2.0, 4.0, 0.0], [0.0, 0.0, 1.0]]), None);
+        assert_eq!(
+            inverse(
+                Dim::Three,
+                &[[1.0, 2.0, 0.0], [2.0, 4.0, 0.0], [0.0, 0.0, 1.0]]
+            ),
+            None
+        );
     }
 }

@@ -210,7 +210,10 @@ fn starts_item(head: &[u8], tail: &[u8]) -> bool {
     if !matches!(first, Some(b) if *b == b'I' || b.is_ascii_whitespace()) {
         return false;
     }
-    let mut rest = head.iter().chain(tail).skip_while(|b| b.is_ascii_whitespace());
+    let mut rest = head
+        .iter()
+        .chain(tail)
+        .skip_while(|b| b.is_ascii_whitespace());
     b"ITEM:".iter().all(|c| rest.next() == Some(c))
 }
 
@@ -270,7 +273,11 @@ mod tests {
                 let (out, k, hit, line) = reference(text, n);
                 for cap in [1, 2, 3, 5, 7, 64] {
                     let got = fast(text, n, cap);
-                    assert_eq!((&got.0, got.1, got.2, got.3), (&out, k, hit, line), "{text:?} n {n} cap {cap}");
+                    assert_eq!(
+                        (&got.0, got.1, got.2, got.3),
+                        (&out, k, hit, line),
+                        "{text:?} n {n} cap {cap}"
+                    );
                     // The reader stops right after the last line it took.
                     let mut rest = BufReader::new(Cursor::new(text.to_vec()));
                     let mut skip = String::new();
@@ -279,7 +286,11 @@ mod tests {
                     }
                     let mut next = String::new();
                     let more = rest.read_line(&mut next).unwrap() > 0;
-                    assert_eq!(got.4, more.then(|| next.trim_end().to_string()), "{text:?} n {n} cap {cap}");
+                    assert_eq!(
+                        got.4,
+                        more.then(|| next.trim_end().to_string()),
+                        "{text:?} n {n} cap {cap}"
+                    );
                 }
             }
         }

@@ -70,7 +70,8 @@ pub(crate) fn convert(raw: &RawFrame, c: &Columns, file: &Path) -> Result<Rows, 
         .map(|(k, (((ids, types), pos), radii))| {
             for r in 0..ids.len() {
                 let row = k * CHUNK + r;
-                let v = row_values(raw, c, row).map_err(|(at_id, kind)| (row, at_id, err(row, kind)))?;
+                let v = row_values(raw, c, row)
+                    .map_err(|(at_id, kind)| (row, at_id, err(row, kind)))?;
                 (ids[r], types[r], pos[r], radii[r]) = v;
             }
             Ok(())
@@ -86,7 +87,8 @@ pub(crate) fn convert(raw: &RawFrame, c: &Columns, file: &Path) -> Result<Rows, 
             .map(|(k, chunk)| {
                 for (r, slot) in chunk.iter_mut().enumerate() {
                     let row = k * CHUNK + r;
-                    *slot = row_image(raw, cols, row).map_err(|kind| (row, false, err(row, kind)))?;
+                    *slot =
+                        row_image(raw, cols, row).map_err(|kind| (row, false, err(row, kind)))?;
                 }
                 Ok(())
             })
@@ -101,7 +103,9 @@ pub(crate) fn convert(raw: &RawFrame, c: &Columns, file: &Path) -> Result<Rows, 
         out.images = Some(im);
     }
     // Ids before the first failed row are all valid; so is that row's, unless the id failed.
-    let limit = first.as_ref().map_or(n, |f| if f.1 { f.0 } else { f.0 + 1 });
+    let limit = first
+        .as_ref()
+        .map_or(n, |f| if f.1 { f.0 } else { f.0 + 1 });
     if let Some((row, first_row)) = first_duplicate(&out.ids[..limit]) {
         return Err(err(
             row,
@@ -126,7 +130,8 @@ fn row_values(
 ) -> Result<(u64, u32, [f64; 3], f64), (bool, ParseErrorKind)> {
     let id = match c.id {
         Some(col) => {
-            let v = integer(raw.at(i, col), "id", 9.007_199_254_740_992e15).map_err(|k| (true, k))?;
+            let v =
+                integer(raw.at(i, col), "id", 9.007_199_254_740_992e15).map_err(|k| (true, k))?;
             if v < 0.0 {
                 return Err((true, negative("id", v)));
             }
@@ -146,7 +151,11 @@ fn row_values(
         None => 1,
     };
     let [cx, cy] = c.coords;
-    let mut x = [raw.at(i, cx), raw.at(i, cy), c.z.map_or(0.0, |col| raw.at(i, col))];
+    let mut x = [
+        raw.at(i, cx),
+        raw.at(i, cy),
+        c.z.map_or(0.0, |col| raw.at(i, col)),
+    ];
     if c.scaled {
         x = c.geom.to_cartesian(x);
     } else if let Some(r) = &c.rotation {
@@ -178,7 +187,11 @@ fn row_values(
     Ok((id, t, x, r))
 }
 
-fn row_image(raw: &RawFrame, cols: [Option<usize>; 3], i: usize) -> Result<[i32; 3], ParseErrorKind> {
+fn row_image(
+    raw: &RawFrame,
+    cols: [Option<usize>; 3],
+    i: usize,
+) -> Result<[i32; 3], ParseErrorKind> {
     let mut im = [0i32; 3];
     for (k, col) in cols.iter().enumerate() {
         if let Some(col) = col {
