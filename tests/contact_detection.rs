@@ -140,15 +140,30 @@ proptest! {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(100))]
     /// The cell list and the kd-trees are two searches for the same pairs with the same
-    /// arithmetic: the same contacts, bit for bit, in the same order, on any packing (the
-    /// cell list is forced on wide size ratios too, where `detect` would not choose it).
+    /// arithmetic. Where the radii lie within a factor of two (one radius class, where
+    /// `detect` picks the cell list) both find every pair from its lower index: the same
+    /// contacts bit for bit, in the same order. With wider size ratios (the cell list forced)
+    /// the kd-trees find a pair across classes from its larger particle and flip the branch
+    /// vector, which rounds differently: the same contacts, to rounding.
     #[test]
-    fn cell_list_and_kd_trees_agree_bit_for_bit((p, tol) in arb_packing()) {
+    fn cell_list_and_kd_trees_agree((p, tol) in arb_packing()) {
         let opts = DetectOptions { tolerance: tol };
         let grid = detect_with(&p, &opts, Search::Grid).unwrap();
         let trees = detect_with(&p, &opts, Search::KdTrees).unwrap();
-        prop_assert_eq!(&grid.list, &trees.list);
         prop_assert_eq!(&grid.coincident, &trees.coincident);
+        let r_min = p.radii.iter().copied().fold(f64::INFINITY, f64::min);
+        if p.radii.iter().all(|r| r / r_min < 2.0) {
+            prop_assert_eq!(&grid.list, &trees.list);
+        } else {
+            prop_assert_eq!(grid.list.len(), trees.list.len());
+            for (g, t) in grid.list.iter().zip(&trees.list) {
+                prop_assert_eq!((g.a, g.b, g.image), (t.a, t.b, t.image));
+                for k in 0..3 {
+                    prop_assert!((g.l[k] - t.l[k]).abs() <= 1e-12 * (1.0 + t.length()));
+                }
+                prop_assert!((g.overlap - t.overlap).abs() <= 1e-12 * (1.0 + t.length()));
+            }
+        }
     }
 }
 

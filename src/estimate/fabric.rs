@@ -331,9 +331,6 @@ pub fn invert(dim: Dim, f: Mat3, policy: LocalPolicy) -> Fabric {
             residual: 0.0,
         };
     }
-    if let Some(fab) = invert_regular(dim, f, policy) {
-        return fab;
-    }
     let all = eigenpairs(dim, &f);
     let pairs = &all[..d];
     let top = pairs.iter().map(|p| p.0).fold(0.0, f64::max);
@@ -387,6 +384,24 @@ pub fn invert(dim: Dim, f: Mat3, policy: LocalPolicy) -> Fabric {
         status,
         residual,
     }
+}
+
+/// [`invert`] for the fabrics whose eigenvalues and eigenvectors are not kept (the streamed
+/// piece-wise sum): clearly regular fabrics are inverted in closed form ([`invert_regular`]),
+/// the others as by [`invert`]. `A` is the same to rounding (about the condition number times
+/// 1e-16); the condition number is the closed form's, exact to about 1e-8 relative where two
+/// eigenvalues (nearly) coincide (see [`super::sym3::eigenvalues`]), to rounding elsewhere.
+pub fn invert_fast(dim: Dim, f: Mat3, policy: LocalPolicy) -> Fabric {
+    let d = dim.n();
+    let trace: f64 = (0..d).map(|i| f[i][i]).sum();
+    let finite = f.iter().flatten().all(|x| x.is_finite());
+    if trace != 0.0
+        && finite
+        && let Some(fab) = invert_regular(dim, f, policy)
+    {
+        return fab;
+    }
+    invert(dim, f, policy)
 }
 
 /// Fabrics whose closed-form condition number is below this are inverted by the adjugate

@@ -122,7 +122,7 @@ pub fn piecewise_streamed(net: &FrameView, policy: LocalPolicy) -> (Estimate, Lo
                 mine.iter().map(|&c| net.contacts[c].l),
                 1.0 / (2.0 * net.local_volume[a]),
             );
-            let fab = fabric::invert(net.dim, f, policy);
+            let fab = fabric::invert_fast(net.dim, f, policy);
             classes[a].store(status_code(fab.status), Ordering::Relaxed);
             if fab.status == LocalStatus::Regular {
                 worst.fetch_max(fab.condition.to_bits(), Ordering::Relaxed);

@@ -1,15 +1,18 @@
 //! Closed forms for small symmetric matrices (the leading `d × d` block of a 3 × 3 array,
 //! `d` = 2 or 3): eigenvalues by the trigonometric solution of the characteristic cubic
 //! (Smith 1961) and the inverse by the adjugate. They cost tens of nanoseconds where an
-//! iterative eigendecomposition costs a microsecond, and are accurate to a few ulps of the
-//! largest eigenvalue: enough to tell a well-conditioned local fabric, whose inverse is then
-//! exact to `condition × 1e-16`, from one that needs the full decomposition.
+//! iterative eigendecomposition costs a microsecond. Separated eigenvalues come out to a few
+//! ulps of the largest; a pair that (nearly) coincides only to about 1e-8 of it (a double root
+//! of the cubic moves by the square root of the rounding). That is ample to tell a
+//! well-conditioned fabric, whose adjugate inverse is exact to `condition × 1e-16`, from one
+//! that needs the full decomposition, but not for reporting eigenvalues.
 
 use super::fabric::Mat3;
 use crate::cell::Dim;
 
 /// The eigenvalues of the leading `d × d` block of the symmetric `m`, ascending (the unused
-/// third entry is zero in 2D). Absolute errors are a few ulps of the largest magnitude.
+/// third entry is zero in 2D). Absolute errors are a few ulps of the largest magnitude for
+/// separated eigenvalues, up to about 1e-8 of it for (nearly) equal ones in 3D.
 pub fn eigenvalues(dim: Dim, m: &Mat3) -> [f64; 3] {
     match dim {
         Dim::Two => {
@@ -96,18 +99,19 @@ mod tests {
     }
 
     /// `R diag(λ) Rᵀ` has the eigenvalues `λ`: checked for spreads up to 1e6, repeated
-    /// eigenvalues and negative ones, against the construction and against nalgebra.
+    /// eigenvalues and negative ones, against the construction and against nalgebra; to
+    /// 1e-14 of the largest where they are separated, 1e-7 where two (nearly) coincide.
     #[test]
     fn eigenvalues_of_constructed_matrices() {
         let sets = [
-            [1.0, 2.0, 3.0],
-            [1.0, 1.0, 5.0],
-            [2.0, 2.0, 2.0],
-            [1e-6, 0.5, 1.0],
-            [-3.0, 0.25, 7.0],
-            [4.0, 4.0 + 1e-9, 9.0],
+            ([1.0, 2.0, 3.0], 1e-14),
+            ([1.0, 1.0, 5.0], 1e-7),
+            ([2.0, 2.0, 2.0], 1e-14),
+            ([1e-6, 0.5, 1.0], 1e-14),
+            ([-3.0, 0.25, 7.0], 1e-14),
+            ([4.0, 4.0 + 1e-9, 9.0], 1e-7),
         ];
-        for (k, lam) in sets.iter().enumerate() {
+        for (k, (lam, tol)) in sets.iter().enumerate() {
             let r = rotation(0.3 + k as f64, -1.1 * k as f64, 0.7);
             let m = r * Matrix3::from_diagonal(&(*lam).into()) * r.transpose();
             let arr: Mat3 = std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]));
@@ -116,8 +120,8 @@ mod tests {
             let mut nal: Vec<f64> = SymmetricEigen::new(m).eigenvalues.iter().copied().collect();
             nal.sort_by(f64::total_cmp);
             for i in 0..3 {
-                assert!((got[i] - lam[i]).abs() <= 1e-14 * scale, "{lam:?}: {got:?}");
-                assert!((got[i] - nal[i]).abs() <= 1e-14 * scale, "{nal:?}: {got:?}");
+                assert!((got[i] - lam[i]).abs() <= tol * scale, "{lam:?}: {got:?}");
+                assert!((got[i] - nal[i]).abs() <= tol * scale, "{nal:?}: {got:?}");
             }
         }
         let m2 = [[3.0, 1.0, 0.0], [1.0, 3.0, 0.0], [0.0; 3]];
