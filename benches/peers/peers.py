@@ -62,7 +62,9 @@ def ckdtree(x, r, box):
 def freud_query(x, r, box):
     fbox = freud.box.Box(*box)
     pts = (x - box / 2).astype(np.float32)
-    rmax = 2 * r.max() + 1e-6  # freud works in float32: a margin, then the float64 test
+    # freud works in float32 (an ulp of 7.6e-6 at a coordinate of 100): a margin of 1e-4 of
+    # the cutoff, then the float64 test.
+    rmax = 2 * r.max() * (1 + 1e-4)
     nq = freud.locality.AABBQuery(fbox, pts)
     nl = nq.query(pts, dict(r_max=rmax, exclude_ii=True)).toNeighborList()
     return exact(x, r, box, nl.query_point_indices.astype(np.int64), nl.point_indices.astype(np.int64))

@@ -26,7 +26,7 @@ import numpy as np
 
 import peers
 
-REPEAT = 5
+REPEAT = 3
 LAW = ["--kn", "1e5", "--ks", "28571.428571428572"]
 
 OVITO = r"""
@@ -91,7 +91,6 @@ def main():
     t_fr, (fi, fj, _) = peers.median_time(lambda: peers.freud_query(x, r, box))
     print(f"load average after: {loadavg()}")
     print(f"{len(x)} spheres; pairs: OVITO {ovito_bonds}, scipy {len(i)}, freud {len(fi)}")
-    assert ovito_bonds == len(i) == len(fi), "the tools disagree on the contacts"
 
     g, gc = med["granmod"]
     o, oc = med["ovito"]
@@ -113,6 +112,7 @@ def main():
     print(f"| OVITO | `CreateBondsModifier` | {bond:.3f} s | {bond / g:.2f} |")
     print(f"| scipy | `cKDTree` contact step alone | {t_kd:.3f} s | {t_kd / g:.2f} |")
     print(f"| freud | `AABBQuery` contact step alone | {t_fr:.3f} s | {t_fr / g:.2f} |")
+    assert ovito_bonds == len(i) == len(fi), "the tools disagree on the contacts"
 
 
 if __name__ == "__main__":

@@ -439,7 +439,7 @@ fn search_grid(
                         }
                     }
                 }
-                found.0[first..].sort_unstable_by(|x, y| (x.b, x.image).cmp(&(y.b, y.image)));
+                found.0[first..].sort_unstable_by_key(|x| (x.b, x.image));
             }
             found.0.shrink_to_fit();
             found

@@ -389,8 +389,9 @@ pub fn invert(dim: Dim, f: Mat3, policy: LocalPolicy) -> Fabric {
 /// [`invert`] for the fabrics whose eigenvalues and eigenvectors are not kept (the streamed
 /// piece-wise sum): clearly regular fabrics are inverted in closed form ([`invert_regular`]),
 /// the others as by [`invert`]. `A` is the same to rounding (about the condition number times
-/// 1e-16); the condition number is the closed form's, exact to about 1e-8 relative where two
-/// eigenvalues (nearly) coincide (see [`super::sym3::eigenvalues`]), to rounding elsewhere.
+/// 1e-16); the condition number is the closed form's: to rounding where the eigenvalues are
+/// separated, to about 1e-8 times itself (at most 1e-4 relative below the closed form's limit)
+/// where the smallest two (nearly) coincide (see [`super::sym3::eigenvalues`]).
 pub fn invert_fast(dim: Dim, f: Mat3, policy: LocalPolicy) -> Fabric {
     let d = dim.n();
     let trace: f64 = (0..d).map(|i| f[i][i]).sum();

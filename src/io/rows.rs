@@ -38,6 +38,9 @@ pub(crate) struct Rows {
     pub images: Option<Vec<[i32; 3]>>,
 }
 
+/// One row's id, type, position and radius.
+type RowValues = (u64, u32, [f64; 3], f64);
+
 /// A row's first failed check: the row, whether it failed at its id (which comes before the
 /// duplicate check), and the error.
 type RowError = (usize, bool, Error);
@@ -123,11 +126,7 @@ pub(crate) fn convert(raw: &RawFrame, c: &Columns, file: &Path) -> Result<Rows, 
 
 /// An id, type, position and radius of one row, or the failed check (and whether it was the
 /// id's).
-fn row_values(
-    raw: &RawFrame,
-    c: &Columns,
-    i: usize,
-) -> Result<(u64, u32, [f64; 3], f64), (bool, ParseErrorKind)> {
+fn row_values(raw: &RawFrame, c: &Columns, i: usize) -> Result<RowValues, (bool, ParseErrorKind)> {
     let id = match c.id {
         Some(col) => {
             let v =

@@ -1,0 +1,83 @@
+//! The closed-form inversion of local fabrics (`fabric::invert_fast`, used by the streamed
+//! piece-wise sum) against the eigendecomposition (`fabric::invert`), on random fabrics from
+//! well conditioned to singular, in 2D and 3D, under every policy: the same class, the same
+//! inverse to rounding, the same condition number, and a Penrose residual at rounding level.
+
+use granmod::cell::Dim;
+use granmod::estimate::fabric::{LocalPolicy, LocalStatus, Mat3, invert, invert_fast};
+
+/// A fabric `Σ l⊗l` of `k` branch vectors with components drawn by `rnd`; `flat` squeezes the
+/// last axis, making the fabric ill-conditioned (or singular at zero).
+fn fabric(dim: Dim, k: usize, flat: f64, rnd: &mut impl FnMut() -> f64) -> Mat3 {
+    let d = dim.n();
+    let mut f = [[0.0; 3]; 3];
+    for _ in 0..k {
+        let mut l = [0.0; 3];
+        for x in l.iter_mut().take(d) {
+            *x = rnd() - 0.5;
+        }
+        l[d - 1] *= flat;
+        for i in 0..d {
+            for j in 0..d {
+                f[i][j] += l[i] * l[j];
+            }
+        }
+    }
+    f
+}
+
+fn max_abs(m: &Mat3) -> f64 {
+    m.iter().flatten().fold(0.0, |a, x| a.max(x.abs()))
+}
+
+#[test]
+fn closed_form_inverse_equals_the_eigendecomposition() {
+    let mut seed = 7u64;
+    let mut rnd = move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let policies = [
+        LocalPolicy::PseudoInverse,
+        LocalPolicy::Exclude,
+        LocalPolicy::Regularize(0.1),
+    ];
+    let mut fast_regular = 0;
+    for dim in [Dim::Two, Dim::Three] {
+        for flat in [1.0, 0.1, 1e-2, 1e-3, 1e-5, 0.0] {
+            for k in 1..8 {
+                let f = fabric(dim, k, flat, &mut rnd);
+                for policy in policies {
+                    let slow = invert(dim, f, policy);
+                    let fast = invert_fast(dim, f, policy);
+                    assert_eq!(fast.status, slow.status, "{dim:?} k {k} flat {flat}");
+                    let scale = max_abs(&slow.a).max(f64::MIN_POSITIVE);
+                    for i in 0..3 {
+                        for j in 0..3 {
+                            let e = (fast.a[i][j] - slow.a[i][j]).abs() / scale;
+                            assert!(e < 1e-10, "{dim:?} k {k} flat {flat} {policy}: {e}");
+                        }
+                    }
+                    if slow.status == LocalStatus::Regular {
+                        let c = (fast.condition - slow.condition).abs() / slow.condition;
+                        assert!(
+                            c < 1e-6,
+                            "condition {} vs {}",
+                            fast.condition,
+                            slow.condition
+                        );
+                        assert!(fast.residual < 1e-11, "residual {}", fast.residual);
+                        fast_regular += usize::from(fast.condition < 1e4);
+                    }
+                }
+            }
+        }
+    }
+    // The closed form did run (clearly regular fabrics take it).
+    assert!(
+        fast_regular > 20,
+        "{fast_regular} fabrics took the closed form"
+    );
+}
