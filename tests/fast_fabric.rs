@@ -1,7 +1,8 @@
 //! The closed-form inversion of local fabrics (`fabric::invert_fast`, used by the streamed
 //! piece-wise sum) against the eigendecomposition (`fabric::invert`), on random fabrics from
 //! well conditioned to singular, in 2D and 3D, under every policy: the same class, the same
-//! inverse to rounding, the same condition number, and a Penrose residual at rounding level.
+//! inverse to rounding, the same condition number, and a Penrose residual at rounding level
+//! (the condition number times 1e-13).
 
 use granmod::cell::Dim;
 use granmod::estimate::fabric::{LocalPolicy, LocalStatus, Mat3, invert, invert_fast};
@@ -68,7 +69,15 @@ fn closed_form_inverse_equals_the_eigendecomposition() {
                             fast.condition,
                             slow.condition
                         );
-                        assert!(fast.residual < 1e-11, "residual {}", fast.residual);
+                        // Rounding level: the condition number times a few hundred ulps.
+                        let bound = 1e-13 * (1.0 + slow.condition);
+                        assert!(
+                            fast.residual < bound,
+                            "residual {} (eigendecomposition {}), condition {}",
+                            fast.residual,
+                            slow.residual,
+                            slow.condition
+                        );
                         fast_regular += usize::from(fast.condition < 1e4);
                     }
                 }
