@@ -249,6 +249,8 @@ pub fn walled_response(
         dof_empty: empty.iter().filter(|e| **e).count(),
         dof_fixed: (0..ndof).filter(|&i| fixed[i] && !empty[i]).count(),
         boundary_particles: 0,
+        // No unstable-mode search runs on a walled system, which is what the gauge is for.
+        gauge: None,
         lower_nnz,
     };
     let symmetric = !prestress.is_some_and(|p| p.non_symmetric());
