@@ -8,6 +8,7 @@ pub mod boxbounds;
 pub mod dump;
 pub mod fileset;
 pub mod frame;
+pub mod frame_index;
 pub mod lines;
 pub mod local;
 pub mod source;

@@ -25,6 +25,7 @@
 //! vtu = "out/particles.vtu"
 //! ```
 
+pub mod one_frame;
 pub mod outputs;
 pub mod run;
 

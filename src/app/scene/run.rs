@@ -182,7 +182,7 @@ pub fn run(scene: &Scene, ro: RunOptions) -> Result<RunResult> {
 }
 
 /// Apply the scene's periodic axes to a frame.
-fn set_periodic(p: &mut Packing, periodic: [bool; 3]) {
+pub(super) fn set_periodic(p: &mut Packing, periodic: [bool; 3]) {
     for (k, per) in periodic.iter().enumerate() {
         let was = p.cell.boundary[k][0] == Boundary::Periodic;
         if *per != was {
@@ -196,7 +196,7 @@ fn set_periodic(p: &mut Packing, periodic: [bool; 3]) {
     }
 }
 
-fn analyse_frame(scene: &Scene, plan: &Plan, index: usize, p: &Packing) -> Result<FrameResult> {
+pub(super) fn analyse_frame(scene: &Scene, plan: &Plan, index: usize, p: &Packing) -> Result<FrameResult> {
     // A single `last` frame is the last one of the contact dump too; otherwise frame k of
     // the dump is frame k of the contact dump.
     let frame = (scene.input.frames != crate::io::FrameSelection::Last).then_some(index);

@@ -1,0 +1,50 @@
+"""The module itself: its version is the crate's, its computations release the GIL (two
+threads analyse at once), and every public item has a docstring."""
+
+from __future__ import annotations
+
+import re
+import threading
+import time
+
+import granmod
+from conftest import HOOKE, KN, KS, REPO
+
+
+def test_version_is_the_crates():
+    cargo = (REPO / "python" / "Cargo.toml").read_text()
+    assert granmod.__version__ == re.search(r'^version = "([^"]+)"', cargo, re.M).group(1)
+
+
+def test_the_gil_is_released_during_an_analysis():
+    """While one thread analyses (network row: seconds of work), another thread of this
+    process keeps running Python: it counts far more iterations than a held GIL allows."""
+    p = granmod.read_dump(HOOKE)
+    done = threading.Event()
+    ticks = []
+
+    def count():
+        while not done.is_set():
+            ticks.append(time.perf_counter())
+            time.sleep(0.001)
+
+    t = threading.Thread(target=count)
+    t.start()
+    start = time.perf_counter()
+    granmod.analyze(p, kn=KN, ks=KS, estimates=("voigt", "network"))
+    elapsed = time.perf_counter() - start
+    done.set()
+    t.join()
+    during = [x for x in ticks if start <= x <= start + elapsed]
+    # With the GIL held the counter would stop for the whole call; with it released it ticks
+    # about once a millisecond (allow a loaded machine a factor of 20).
+    assert elapsed > 0.05
+    assert len(during) > elapsed / 0.001 / 20
+
+
+def test_public_items_have_docstrings():
+    for name in granmod.__all__:
+        item = getattr(granmod, name)
+        if name.startswith("__"):
+            continue
+        assert item.__doc__, name
