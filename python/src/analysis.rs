@@ -165,7 +165,8 @@ impl PyModuli {
     }
 
     /// `{"B": ..., "G": ..., "E": ..., "nu": ...}`.
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    #[pyo3(name = "to_dict")]
+    fn as_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("B", self.bulk)?;
         d.set_item("G", self.shear)?;
@@ -350,7 +351,10 @@ impl PyAnalysis {
     fn fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         for f in self.fields.iter().flatten() {
-            d.set_item(&f.name, arrays::shaped(py, f.values.clone(), &[f.values.len()])?)?;
+            d.set_item(
+                &f.name,
+                arrays::shaped(py, f.values.clone(), &[f.values.len()])?,
+            )?;
         }
         Ok(d)
     }

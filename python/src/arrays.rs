@@ -106,6 +106,8 @@ pub fn rows3<'py, T: numpy::Element + Copy>(
 /// A matrix of the library's tensors as a 2-D array.
 pub fn matrix<'py>(py: Python<'py>, m: &faer::Mat<f64>) -> PyResult<Bound<'py, PyAny>> {
     let (r, c) = (m.nrows(), m.ncols());
-    let v: Vec<f64> = (0..r).flat_map(|i| (0..c).map(move |j| m[(i, j)])).collect();
+    let v: Vec<f64> = (0..r)
+        .flat_map(|i| (0..c).map(move |j| m[(i, j)]))
+        .collect();
     shaped(py, v, &[r, c])
 }

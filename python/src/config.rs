@@ -41,7 +41,9 @@ impl ConfigArgs<'_> {
     /// Whether no keyword was given.
     pub fn is_empty(&self) -> bool {
         self.law.is_none()
-            && [self.kn, self.ks, self.ks_ratio, self.kt].iter().all(Option::is_none)
+            && [self.kn, self.ks, self.ks_ratio, self.kt]
+                .iter()
+                .all(Option::is_none)
             && self.materials.is_none()
             && self.estimates.is_none()
             && self.network.is_none()
@@ -84,7 +86,12 @@ fn law_table(py: Python<'_>, a: &ConfigArgs<'_>) -> PyResult<Value> {
             m
         }
     };
-    let numbers = [("kn", a.kn), ("ks", a.ks), ("ks_ratio", a.ks_ratio), ("kt", a.kt)];
+    let numbers = [
+        ("kn", a.kn),
+        ("ks", a.ks),
+        ("ks_ratio", a.ks_ratio),
+        ("kt", a.kt),
+    ];
     let mut keys: Vec<(&str, Value)> = numbers
         .into_iter()
         .filter_map(|(k, v)| v.map(|v| (k, serde_json::json!(v))))
@@ -113,7 +120,10 @@ fn estimates_table(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<Value> {
         vec![obj.extract()?]
     } else {
         obj.try_iter()
-            .and_then(|it| it.map(|n| n.and_then(|n| n.extract())).collect())
+            .and_then(|it| {
+                it.map(|n| n.and_then(|n| n.extract::<String>()))
+                    .collect()
+            })
             .map_err(|_| {
                 errors::config(
                     py,

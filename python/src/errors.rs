@@ -29,7 +29,9 @@ fn class<'py>(py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyType>> {
 pub fn to_py(py: Python<'_>, e: Error, ctx: Context) -> PyErr {
     let message = e.to_string();
     let (name, file, line) = match &e {
-        Error::Parse { file, line, .. } => ("DumpError", Some(file.display().to_string()), Some(*line)),
+        Error::Parse { file, line, .. } => {
+            ("DumpError", Some(file.display().to_string()), Some(*line))
+        }
         Error::Io { file, .. } => ("DumpError", Some(file.display().to_string()), None),
         Error::Invalid(_) if ctx == Context::Config => ("ConfigError", None, None),
         Error::Invalid(_) => ("InputError", None, None),

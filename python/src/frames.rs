@@ -70,9 +70,7 @@ impl PyFrameIndex {
     /// Scan a text dump for the start of every frame (header lines only).
     #[new]
     fn new(py: Python<'_>, path: PathBuf) -> PyResult<PyFrameIndex> {
-        let inner = py
-            .detach(|| index_frames(&path))
-            .or_py(py, Context::Data)?;
+        let inner = py.detach(|| index_frames(&path)).or_py(py, Context::Data)?;
         Ok(PyFrameIndex { inner })
     }
 
@@ -93,10 +91,7 @@ impl PyFrameIndex {
         let py = slf.py();
         let from = py.get_type::<PyFrameIndex>().getattr("from_json")?;
         let text = slf.get().to_json(py)?;
-        PyTuple::new(
-            py,
-            [from, PyTuple::new(py, [text])?.into_any()],
-        )
+        PyTuple::new(py, [from, PyTuple::new(py, [text])?.into_any()])
     }
 
     fn __len__(&self) -> usize {

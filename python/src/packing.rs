@@ -55,11 +55,7 @@ fn cell_edges(
     let py = cell.py();
     let (shape, v) = arrays::f64_array(cell, "cell")?;
     let mut edges = match shape.as_slice() {
-        [3, 3] => [
-            [v[0], v[1], v[2]],
-            [v[3], v[4], v[5]],
-            [v[6], v[7], v[8]],
-        ],
+        [3, 3] => [[v[0], v[1], v[2]], [v[3], v[4], v[5]], [v[6], v[7], v[8]]],
         [6] => {
             let [lx, ly, lz, xy, xz, yz] = [v[0], v[1], v[2], v[3], v[4], v[5]];
             [[lx, 0.0, 0.0], [xy * ly, ly, 0.0], [xz * lz, yz * lz, lz]]
@@ -97,11 +93,18 @@ fn cell_edges(
 /// Check what the readers check of a frame: finite positions, positive radii, unique ids.
 fn check(p: &Packing) -> granmod::Result<()> {
     let bad = |s: String| Err(granmod::Error::Invalid(s));
-    if let Some(i) = p.positions.iter().position(|x| x.iter().any(|v| !v.is_finite())) {
+    if let Some(i) = p
+        .positions
+        .iter()
+        .position(|x| x.iter().any(|v| !v.is_finite()))
+    {
         return bad(format!("positions: row {i} is not finite"));
     }
     if let Some(i) = p.radii.iter().position(|r| !(*r > 0.0 && r.is_finite())) {
-        return bad(format!("radii: radius {} of row {i} is not positive", p.radii[i]));
+        return bad(format!(
+            "radii: radius {} of row {i} is not positive",
+            p.radii[i]
+        ));
     }
     let mut seen = std::collections::HashSet::with_capacity(p.ids.len());
     if let Some(id) = p.ids.iter().find(|id| !seen.insert(**id)) {
@@ -252,7 +255,10 @@ impl PyPacking {
     fn fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         for f in &self.inner.fields {
-            d.set_item(&f.name, arrays::shaped(py, f.values.clone(), &[f.values.len()])?)?;
+            d.set_item(
+                &f.name,
+                arrays::shaped(py, f.values.clone(), &[f.values.len()])?,
+            )?;
         }
         Ok(d)
     }

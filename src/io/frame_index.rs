@@ -77,7 +77,7 @@ fn check_format(path: &Path) -> Result<bool> {
 pub fn index_frames(path: &Path) -> Result<FrameIndex> {
     let compressed = check_format(path)?;
     let mut r = open_maybe_gz(path)?;
-    let mut frames = Vec::new();
+    let mut frames: Vec<FrameOffset> = Vec::new();
     let (mut offset, mut line) = (0u64, 0usize);
     // The first line of a header that starts with UNITS or TIME (before its TIMESTEP).
     let mut start: Option<(u64, usize)> = None;
@@ -134,7 +134,11 @@ pub fn index_frames(path: &Path) -> Result<FrameIndex> {
 
 /// Read the frame an index entry names: a seek in a plain file; in a compressed one, the text
 /// before it is decompressed and skipped. Errors name the file's own line numbers.
-pub fn read_indexed(index: &FrameIndex, entry: &FrameOffset, opts: &ReadOptions) -> Result<Packing> {
+pub fn read_indexed(
+    index: &FrameIndex,
+    entry: &FrameOffset,
+    opts: &ReadOptions,
+) -> Result<Packing> {
     let path = index.path.as_path();
     let source: Box<dyn BufRead + Send> = if index.compressed {
         let mut r = open_maybe_gz(path)?;
@@ -204,19 +208,24 @@ mod tests {
         let plain = dir.path().join("t.dump");
         std::fs::write(&plain, &text).expect("write");
         let gz = dir.path().join("t.dump.gz");
-        let mut enc =
-            flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
+        let mut enc = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
         std::io::Write::write_all(&mut enc, text.as_bytes()).expect("gzip");
         std::fs::write(&gz, enc.finish().expect("gzip")).expect("write");
         for path in [&plain, &gz] {
             let idx = index_frames(path).expect("index");
             assert_eq!(idx.compressed, path == &gz);
             assert_eq!(
-                idx.frames.iter().map(|f| (f.timestep, f.line)).collect::<Vec<_>>(),
+                idx.frames
+                    .iter()
+                    .map(|f| (f.timestep, f.line))
+                    .collect::<Vec<_>>(),
                 vec![(0, 1), (10, 14), (20, 31)]
             );
             // The offset of frame 1 is where its UNITS line starts in the text.
-            assert_eq!(idx.frames[1].offset as usize, text.find("ITEM: UNITS").expect("units"));
+            assert_eq!(
+                idx.frames[1].offset as usize,
+                text.find("ITEM: UNITS").expect("units")
+            );
             let opts = ReadOptions::default();
             for f in &idx.frames {
                 let seq = crate::io::read_packing(path, FrameSelection::Index(f.index), &opts)
@@ -231,13 +240,15 @@ mod tests {
     #[test]
     fn errors_name_the_files_line() {
         let good = "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS pp pp pp\n0 4\n0 4\n0 4\nITEM: ATOMS id type x y z radius\n1 1 1 1 1 0.5\n";
-        let bad = good.replace("1 1 1 1 1 0.5", "1 1 1 x 1 0.5").replace("\n0\n", "\n5\n");
+        let bad = good
+            .replace("1 1 1 1 1 0.5", "1 1 1 x 1 0.5")
+            .replace("\n0\n", "\n5\n");
         let dir = tempfile::tempdir().expect("a temporary directory");
         let path = dir.path().join("bad.dump");
         std::fs::write(&path, format!("{good}{bad}")).expect("write");
         let idx = index_frames(&path).expect("index");
-        let err = read_indexed(&idx, &idx.frames[1], &ReadOptions::default())
-            .expect_err("a bad number");
+        let err =
+            read_indexed(&idx, &idx.frames[1], &ReadOptions::default()).expect_err("a bad number");
         let seq = crate::io::read_packing(&path, FrameSelection::Index(1), &ReadOptions::default())
             .expect_err("a bad number");
         assert_eq!(err.line(), Some(20));

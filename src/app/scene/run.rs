@@ -196,7 +196,12 @@ pub(super) fn set_periodic(p: &mut Packing, periodic: [bool; 3]) {
     }
 }
 
-pub(super) fn analyse_frame(scene: &Scene, plan: &Plan, index: usize, p: &Packing) -> Result<FrameResult> {
+pub(super) fn analyse_frame(
+    scene: &Scene,
+    plan: &Plan,
+    index: usize,
+    p: &Packing,
+) -> Result<FrameResult> {
     // A single `last` frame is the last one of the contact dump too; otherwise frame k of
     // the dump is frame k of the contact dump.
     let frame = (scene.input.frames != crate::io::FrameSelection::Last).then_some(index);
