@@ -41,7 +41,22 @@ def cli_series(cli, path, tmp_path, frames="all"):
     out = tmp_path / "series.csv"
     cli("analyze", path, "--frame", frames, "--kn", KN, "--ks", KS, "--estimates", "voigt,best-fit,piecewise",
         "--series", out, "--quiet", "--no-progress")
-    return pandas.read_csv(out, float_precision="round_trip")
+    return read_series_csv(out)
+
+
+def read_series_csv(path) -> pandas.DataFrame:
+    """The CLI's CSV with Python's own number parsing (exact for the shortest round-trip
+    digits the CLI writes); empty cells are NaN."""
+    import csv
+
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    ints = {"frame", "timestep", "particles", "contacts", "rattlers"}
+    def value(k, v):
+        if v == "":
+            return float("nan")
+        return int(v) if k in ints else float(v)
+    return pandas.DataFrame([{k: value(k, v) for k, v in r.items()} for r in rows])
 
 
 def assert_same_table(ours: pandas.DataFrame, theirs: pandas.DataFrame):

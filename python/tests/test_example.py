@@ -31,5 +31,9 @@ def test_the_example_plots_e_of_each_estimate(tmp_path):
     plotted = json.loads((tmp_path / "youngs_by_estimate.json").read_text())
     a = granmod.analyze(granmod.read_dump(HOOKE), kn=KN, ks_ratio=2 / 7)
     assert list(plotted) == a.estimates == ["voigt", "best_fit", "piecewise", "network"]
+    # OVITO's packing and the dump reader's agree to rounding; the piece-wise estimate
+    # amplifies rounding by its local fabrics' condition numbers (up to ~1e17 on this packing,
+    # README), so it is held to 1e-8, the others to 1e-12.
     for name, e in plotted.items():
-        assert e == pytest.approx(a[name].moduli.E, rel=1e-12)
+        rel = 1e-8 if name == "piecewise" else 1e-12
+        assert e == pytest.approx(a[name].moduli.E, rel=rel), name

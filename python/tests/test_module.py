@@ -48,3 +48,23 @@ def test_public_items_have_docstrings():
         if name.startswith("__"):
             continue
         assert item.__doc__, name
+
+
+def test_the_readmes_example_runs_and_prints_the_cli_table(cli):
+    """The 'From Python' example of README.md, run as a new user pastes it (from the
+    repository root), prints the moduli the command line's table prints."""
+    import subprocess
+    import sys
+
+    text = (REPO / "README.md").read_text()
+    start = text.index("```python", text.index("## From Python")) + len("```python\n")
+    code = text[start : text.index("```", start)]
+    assert len([l for l in code.splitlines() if l.strip()]) <= 10
+    out = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, check=True).stdout
+    table = cli("analyze", "fixtures/lmp_hooke_history/packing.dump.gz", "--kn", KN, "--ks", KS, "--quiet", "--no-progress").stdout
+    cli_e = {l.split()[0]: float(l.split("E=")[1].split()[0]) for l in table.splitlines() if "E=" in l}
+    for line in out.splitlines():
+        name, e = line.split()[0], float(line.split("E = ")[1].split()[0])
+        # Both print rounded values: 6 and 7 significant digits.
+        assert abs(e - cli_e[name]) <= 6e-6 * abs(cli_e[name]), (name, e, cli_e[name])
+    assert [l.split()[0] for l in out.splitlines()] == ["voigt", "best_fit", "piecewise", "network"]

@@ -65,16 +65,16 @@ def test_given_contacts_with_a_tolerance_are_the_cli_contact_tol(cli_json):
 def test_config_round_trips_through_its_tables_and_pickle():
     import pickle
 
-    c = granmod.Config(kn=KN, ks=KS, estimates=("voigt", "network"), prestress=True, network="cg")
+    c = granmod.Config(kn=KN, ks=KS, estimates=("voigt", "network"), prestress=True, network="direct")
     t = c.to_dict()
     assert t["law"] == {"kind": "linear", "kn": KN, "ks": KS}
-    assert t["effects"]["prestress"] is True and t["network"]["solver"] == "cg"
+    assert t["effects"]["prestress"] is True and t["network"]["solver"] == "direct"
     assert t["estimates"] == {"voigt": True, "best_fit": False, "piecewise": False, "piecewise_energy": False, "network": True}
     assert granmod.Config.from_dict(t) == c
     assert pickle.loads(pickle.dumps(c)) == c
     p = granmod.read_dump(HOOKE)
     a = granmod.analyze(p, config=c)
-    b = granmod.analyze(p, kn=KN, ks=KS, estimates=("voigt", "network"), prestress=True, network="cg")
+    b = granmod.analyze(p, kn=KN, ks=KS, estimates=("voigt", "network"), prestress=True, network="direct")
     np.testing.assert_array_equal(a["network"].tensor, b["network"].tensor)
 
 
