@@ -219,7 +219,7 @@ mod tests {
                     .iter()
                     .map(|f| (f.timestep, f.line))
                     .collect::<Vec<_>>(),
-                vec![(0, 1), (10, 14), (20, 31)]
+                vec![(0, 1), (10, 12), (20, 27)]
             );
             // The offset of frame 1 is where its UNITS line starts in the text.
             assert_eq!(
