@@ -237,6 +237,40 @@ pub enum Error {
     /// A request that does not fit the data (an option out of range, a mismatch between inputs).
     #[error("{0}")]
     Invalid(String),
+    /// An output could not be written (it was written through a temporary file, which is gone,
+    /// so no half-written file is left under its name).
+    #[error("{} while writing {}", crate::io::atomic::in_words(source), file.display())]
+    Write {
+        /// The output.
+        file: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// An error inside one frame of a trajectory: which frame and timestep it was (where known).
+    #[error("{}", in_frame(error, *frame, *timestep))]
+    InFrame {
+        /// The 0-based index of the frame.
+        frame: Option<usize>,
+        /// The frame's timestep, where its header was read.
+        timestep: Option<u64>,
+        /// The error itself.
+        error: Box<Error>,
+    },
+}
+
+/// `file:line: frame K (timestep T): what`, the frame's place after the file's.
+fn in_frame(error: &Error, frame: Option<usize>, timestep: Option<u64>) -> String {
+    let place = match (frame, timestep) {
+        (Some(k), Some(t)) => format!("frame {k} (timestep {t})"),
+        (Some(k), None) => format!("frame {k}"),
+        (None, Some(t)) => format!("the frame of timestep {t}"),
+        (None, None) => return error.to_string(),
+    };
+    match error {
+        Error::Parse { file, line, kind } => format!("{}:{line}: {place}: {kind}", file.display()),
+        e => format!("{place}: {e}"),
+    }
 }
 
 impl Error {
@@ -244,6 +278,7 @@ impl Error {
     pub fn parse_kind(&self) -> Option<&ParseErrorKind> {
         match self {
             Error::Parse { kind, .. } => Some(kind),
+            Error::InFrame { error, .. } => error.parse_kind(),
             _ => None,
         }
     }
@@ -252,7 +287,45 @@ impl Error {
     pub fn line(&self) -> Option<usize> {
         match self {
             Error::Parse { line, .. } => Some(*line),
+            Error::InFrame { error, .. } => error.line(),
             _ => None,
         }
+    }
+}
+
+impl Error {
+    /// This error placed in a frame: its index and timestep, where known (an error already
+    /// placed keeps what it has and gains what it lacked).
+    pub fn in_frame(self, frame: Option<usize>, timestep: Option<u64>) -> Error {
+        match self {
+            Error::InFrame {
+                frame: f,
+                timestep: t,
+                error,
+            } => Error::InFrame {
+                frame: f.or(frame),
+                timestep: t.or(timestep),
+                error,
+            },
+            e => Error::InFrame {
+                frame,
+                timestep,
+                error: Box::new(e),
+            },
+        }
+    }
+
+    /// The error without the frame it was placed in.
+    pub fn unplaced(&self) -> &Error {
+        match self {
+            Error::InFrame { error, .. } => error.unplaced(),
+            e => e,
+        }
+    }
+
+    /// Whether this error is about the content of an input file (a malformed, truncated or
+    /// corrupt frame), as opposed to a failed system call or a request that does not fit.
+    pub fn is_input_content(&self) -> bool {
+        matches!(self.unplaced(), Error::Parse { .. })
     }
 }

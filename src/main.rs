@@ -11,16 +11,83 @@ use granmod::volume::VolumeMethod;
 use granmod::{ContactLaw, Error, EstimateKind, Solver, Tangential};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 #[derive(Parser)]
 #[command(
     name = "granmod",
     version,
-    about = "Micromechanics of granular packings from LAMMPS and LIGGGHTS dumps"
+    about = "Micromechanics of granular packings from LAMMPS and LIGGGHTS dumps",
+    after_help = EXIT_STATUS
 )]
 struct Cli {
     #[command(subcommand)]
     command: Command,
+}
+
+/// The exit statuses, for `--help`.
+const EXIT_STATUS: &str = "Exit status: 0 done; 1 error (nothing written but complete files); \
+3 input incomplete: a truncated or corrupt frame, reported with its file, line, frame and \
+timestep, the complete frames before it analysed and written (--strict makes it an error); \
+130 or 143 stopped by Ctrl-C or SIGTERM: no new frame started, the frames done written \
+whole (a second Ctrl-C quits at once).";
+
+/// The exit status of a run whose input was incomplete (see [`EXIT_STATUS`]).
+const EXIT_INPUT_INCOMPLETE: u8 = 3;
+
+/// How a run treats a faulty input, and following a dump that is still being written.
+#[derive(clap::Args)]
+struct Faults {
+    /// A truncated or corrupt frame is an error and nothing is written, instead of an
+    /// incomplete input whose complete frames before it are analysed (exit status 3).
+    #[arg(long)]
+    strict: bool,
+    /// Analyse a text dump an engine is still writing, each frame as soon as it is complete
+    /// (with `--frame all`), until the file has not grown for --follow-timeout seconds or
+    /// Ctrl-C.
+    #[arg(long)]
+    follow: bool,
+    /// Seconds without new data after which --follow ends.
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        default_value_t = 30.0,
+        requires = "follow"
+    )]
+    follow_timeout: f64,
+}
+
+impl Faults {
+    fn follow(&self) -> Result<Option<std::time::Duration>, Error> {
+        if !self.follow {
+            return Ok(None);
+        }
+        std::time::Duration::try_from_secs_f64(self.follow_timeout)
+            .map(Some)
+            .map_err(|_| {
+                Error::Invalid(format!(
+                    "--follow-timeout {}: expected a number of seconds, 0 or more",
+                    self.follow_timeout
+                ))
+            })
+    }
+}
+
+/// Catch SIGINT and SIGTERM for a run: the first sets the returned flag to the signal's
+/// number (the runner then starts no new frame); a second one ends the process at once.
+fn catch_stop_signals() -> Result<Arc<AtomicUsize>, Error> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let stop = Arc::new(AtomicUsize::new(0));
+    let flag = Arc::new(std::sync::atomic::AtomicBool::new(false));
+    for sig in [SIGINT, SIGTERM] {
+        let status = 128 + sig;
+        signal_hook::flag::register_conditional_shutdown(sig, status, flag.clone())
+            .and_then(|_| signal_hook::flag::register(sig, flag.clone()))
+            .and_then(|_| signal_hook::flag::register_usize(sig, stop.clone(), sig as usize))
+            .map_err(|e| Error::Invalid(format!("catching signal {sig}: {e}")))?;
+    }
+    Ok(stop)
 }
 
 /// How to pick and read a frame; shared by every command that reads a dump.
@@ -284,8 +351,15 @@ struct Show {
     no_progress: bool,
 }
 
-/// Run a scene: print what `show` asks for, then the results.
-fn run_scene(scene: &Scene, show: &Show) -> Result<(), Error> {
+/// Run a scene: print what `show` asks for, then the results; the exit status says whether
+/// the run went to its end (see [`EXIT_STATUS`]). `scene_file` is an input no output may be.
+fn run_scene(
+    scene: &Scene,
+    show: &Show,
+    faults: &Faults,
+    scene_file: Option<&std::path::Path>,
+) -> Result<ExitCode, Error> {
+    use granmod::app::output_guard::Named;
     use granmod::app::scene::{outputs, run};
     if show.print_scene {
         emit(&scene.to_toml()?);
@@ -294,21 +368,46 @@ fn run_scene(scene: &Scene, show: &Show) -> Result<(), Error> {
         if show.explain {
             emit(&scene.plan()?.to_string());
         }
-        return Ok(());
+        return Ok(ExitCode::SUCCESS);
     }
     fn explain(plan: &granmod::Plan) {
         emit(&plan.to_string());
     }
+    let stop = catch_stop_signals()?;
     let opts = run::RunOptions {
         progress: !show.no_progress,
         on_plan: show.explain.then_some(explain as fn(&granmod::Plan)),
+        strict: faults.strict,
+        follow: faults.follow()?,
+        stop: Some(stop.clone()),
+        extra_inputs: scene_file
+            .map(|f| vec![Named::new("scene file", f)])
+            .unwrap_or_default(),
     };
-    let r = run::run(scene, opts)?;
+    let r = match run::run(scene, opts) {
+        Ok(r) => r,
+        Err(e) => {
+            return match stop.load(Ordering::Relaxed) {
+                0 => Err(e),
+                sig => {
+                    eprintln!("granmod: {e}");
+                    Ok(ExitCode::from(128 + sig as u8))
+                }
+            };
+        }
+    };
     for path in outputs::write_files(scene, &r)? {
         eprintln!("wrote {path}");
     }
     emit(&outputs::stdout_text(scene, &r)?);
-    Ok(())
+    if let Some(ending) = outputs::ending(scene, &r) {
+        eprintln!("{ending}");
+    }
+    Ok(match r.completion {
+        run::Completion::Complete => ExitCode::SUCCESS,
+        run::Completion::Interrupted { signal } => ExitCode::from(128 + signal as u8),
+        run::Completion::InputIncomplete(_) => ExitCode::from(EXIT_INPUT_INCOMPLETE),
+    })
 }
 
 #[derive(Subcommand)]
@@ -346,6 +445,8 @@ enum Command {
         flags: Box<AnalyzeFlags>,
         #[command(flatten)]
         show: Show,
+        #[command(flatten)]
+        faults: Faults,
     },
     /// Run a scene file (TOML): input, law, effects, estimates, policies, outputs.
     Run {
@@ -353,6 +454,8 @@ enum Command {
         scene: PathBuf,
         #[command(flatten)]
         show: Show,
+        #[command(flatten)]
+        faults: Faults,
     },
     /// What accuracy costs in time: every estimate and CG tolerance against the exact response.
     Cost {
@@ -415,7 +518,7 @@ enum Command {
     },
 }
 
-fn run(cli: Cli) -> Result<(), Error> {
+fn run(cli: Cli) -> Result<ExitCode, Error> {
     match cli.command {
         Command::Info { input, json } => {
             let (index, p) = input.alone().read_frame()?;
@@ -456,8 +559,20 @@ fn run(cli: Cli) -> Result<(), Error> {
             law,
             flags,
             show,
-        } => run_scene(&flags.scene(input.spec(&contacts), &law)?, &show)?,
-        Command::Run { scene, show } => run_scene(&Scene::read(&scene)?, &show)?,
+            faults,
+        } => {
+            return run_scene(
+                &flags.scene(input.spec(&contacts), &law)?,
+                &show,
+                &faults,
+                None,
+            );
+        }
+        Command::Run {
+            scene,
+            show,
+            faults,
+        } => return run_scene(&Scene::read(&scene)?, &show, &faults, Some(&scene)),
         Command::Cost {
             input,
             contacts,
@@ -509,7 +624,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             }
         }
     }
-    Ok(())
+    Ok(ExitCode::SUCCESS)
 }
 
 /// Print to standard output; a closed pipe (`granmod ... | head`) ends the program quietly.
@@ -541,7 +656,7 @@ fn to_json<T: serde::Serialize>(v: &T) -> Result<String, Error> {
 
 fn main() -> ExitCode {
     match run(Cli::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
             eprintln!("granmod: error: {e}");
             let mut src = std::error::Error::source(&e);

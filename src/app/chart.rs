@@ -315,7 +315,7 @@ where
 /// Render the chart and write it to `path`.
 pub fn write_svg(path: &Path, chart: &Chart) -> Result<()> {
     let svg = to_svg(chart)?;
-    std::fs::write(path, svg).map_err(|e| io_error(path, e))
+    crate::io::atomic::write_text(path, &svg)
 }
 
 /// The chart's points as CSV in long form, one row per point: `series,x,y` (every point,
@@ -338,14 +338,7 @@ pub fn to_csv(chart: &Chart) -> String {
 
 /// Write the chart's points as CSV (see [`to_csv`]) to `path`.
 pub fn write_csv(path: &Path, chart: &Chart) -> Result<()> {
-    std::fs::write(path, to_csv(chart)).map_err(|e| io_error(path, e))
-}
-
-fn io_error(path: &Path, e: std::io::Error) -> Error {
-    Error::Io {
-        file: path.to_path_buf(),
-        source: e,
-    }
+    crate::io::atomic::write_text(path, &to_csv(chart))
 }
 
 #[cfg(test)]

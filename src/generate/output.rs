@@ -2,7 +2,8 @@
 //! floats in shortest round-trip form, so granmod, LAMMPS `read_dump` and OVITO read back the
 //! exact values) and the protocol as a sidecar `<out>.json` (a LAMMPS dump has no comment
 //! syntax, so the record cannot go into the dump itself). Each file is written to a temporary
-//! name in the same folder and renamed into place: a failed run leaves no half-written output.
+//! name in the same folder and renamed into place (`io::atomic`): a failed run leaves no
+//! half-written output.
 
 use super::Generated;
 use crate::error::{Error, Result};
@@ -16,43 +17,14 @@ pub fn sidecar(out: &Path) -> PathBuf {
     PathBuf::from(s)
 }
 
-/// A temporary name beside `path` that keeps a `.gz` ending (the writer compresses by name).
-fn temporary(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let gz = if name.ends_with(".gz") { ".gz" } else { "" };
-    path.with_file_name(format!(".{name}.partial-{}{gz}", std::process::id()))
-}
-
-/// Write with `body` to a temporary file, then rename it to `path`.
-fn atomically(
-    path: &Path,
-    body: impl FnOnce(&mut write::Output) -> std::io::Result<()>,
-) -> Result<()> {
-    let tmp = temporary(path);
-    if let Err(e) = write::write_file(&tmp, body) {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(e);
-    }
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        Error::Io {
-            file: path.to_path_buf(),
-            source: e,
-        }
-    })
-}
-
 /// Write the dump to `out` (gzipped if it ends in `.gz`) and the protocol to `<out>.json`;
 /// returns the paths written.
 pub fn write_outputs(g: &Generated, out: &Path) -> Result<Vec<PathBuf>> {
     let json = serde_json::to_string_pretty(&g.protocol)
         .map_err(|e| Error::Invalid(format!("protocol as JSON: {e}")))?;
-    atomically(out, |w| write::write_dump(w, &g.packing, &[]))?;
+    write::write_file(out, |w| write::write_dump(w, &g.packing, &[]))?;
     let side = sidecar(out);
-    atomically(&side, |w| {
+    write::write_file(&side, |w| {
         std::io::Write::write_all(w, json.as_bytes())?;
         std::io::Write::write_all(w, b"\n")
     })?;

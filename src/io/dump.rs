@@ -609,15 +609,20 @@ impl Iterator for Packings {
             let index = reader.index;
             if sel.wants(index) {
                 break match reader.next_raw() {
-                    Ok(Some(raw)) => Some(reader.packing_of(&raw, &self.opts).map(|p| (index, p))),
+                    Ok(Some(raw)) => Some(
+                        reader
+                            .packing_of(&raw, &self.opts)
+                            .map(|p| (index, p))
+                            .map_err(|e| e.in_frame(Some(index), Some(raw.header.timestep))),
+                    ),
                     Ok(None) => None,
-                    Err(e) => Some(Err(e)),
+                    Err(e) => Some(Err(e.in_frame(Some(index), None))),
                 };
             }
             match reader.skip() {
                 Ok(true) => {}
                 Ok(false) => break None,
-                Err(e) => break Some(Err(e)),
+                Err(e) => break Some(Err(e.in_frame(Some(index), None))),
             }
         };
         if !matches!(step, Some(Ok(_))) {

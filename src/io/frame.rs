@@ -127,12 +127,14 @@ pub fn read_header(
             if timestep.is_none() && units.is_none() && time.is_none() {
                 return Ok(None);
             }
-            return Err(r.error_at(
-                r.line_number() + 1,
-                ParseErrorKind::Truncated {
-                    expected: "the rest of the frame header and its `ITEM: ATOMS` table".into(),
-                },
-            ));
+            return Err(r
+                .error_at(
+                    r.line_number() + 1,
+                    ParseErrorKind::Truncated {
+                        expected: "the rest of the frame header and its `ITEM: ATOMS` table".into(),
+                    },
+                )
+                .in_frame(None, timestep));
         };
         if line.trim().is_empty() {
             continue;
@@ -257,8 +259,13 @@ pub fn read_header(
     }
 }
 
-/// Read the raw data lines of a frame into `block` (cleared first).
+/// Read the raw data lines of a frame into `block` (cleared first). Errors name the frame's
+/// timestep.
 pub fn read_block(r: &mut LineReader, header: &FrameHeader, block: &mut Vec<u8>) -> Result<()> {
+    read_block_lines(r, header, block).map_err(|e| e.in_frame(None, Some(header.timestep)))
+}
+
+fn read_block_lines(r: &mut LineReader, header: &FrameHeader, block: &mut Vec<u8>) -> Result<()> {
     block.clear();
     let (got, hit_item) = r.read_block(header.count, block)?;
     if got < header.count {
@@ -283,11 +290,16 @@ pub fn read_block(r: &mut LineReader, header: &FrameHeader, block: &mut Vec<u8>)
 /// Chunks of about this many bytes are parsed in parallel.
 const CHUNK: usize = 1 << 18;
 
-/// Parse a data block into row-major numbers. Errors carry the line number in the file.
+/// Parse a data block into row-major numbers. Errors carry the line number in the file and
+/// the frame's timestep.
 ///
 /// Each chunk parses straight into its own rows of the result (its row count is its number of
 /// lines), so the numbers are held once, not once per chunk and again in the result.
 pub fn parse_block(r: &LineReader, header: &FrameHeader, block: &[u8]) -> Result<Vec<f64>> {
+    parse_block_rows(r, header, block).map_err(|e| e.in_frame(None, Some(header.timestep)))
+}
+
+fn parse_block_rows(r: &LineReader, header: &FrameHeader, block: &[u8]) -> Result<Vec<f64>> {
     let ncol = header.columns.len();
     if ncol == 0 {
         return Err(r.error_at(

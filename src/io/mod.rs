@@ -3,10 +3,12 @@
 //! LIGGGHTS VTK dumps, per-rank (`%`) and per-frame (`*`) file sets, and contact lists
 //! (`dump local`, `dump local/gran/vtk`); and the writers of granmod's own outputs.
 
+pub mod atomic;
 pub mod binary;
 pub mod boxbounds;
 pub mod dump;
 pub mod fileset;
+pub mod follow;
 pub mod frame;
 pub mod lines;
 pub mod local;

@@ -7,7 +7,6 @@
 
 use crate::error::{Error, Result};
 use std::fmt::Write as _;
-use std::io::Write;
 use std::path::Path;
 
 /// One point-data array: a name and one value per particle (or `ncomp` values per particle).
@@ -149,24 +148,8 @@ pub fn vtu_text(points: &[[f64; 3]], arrays: &[PointArray], title: &str) -> Resu
     Ok(s)
 }
 
-/// Write `text` to `path` through a temporary file in the same folder, renamed into place.
+/// Write `text` to `path` through a temporary file in the same folder, renamed into place
+/// (see [`super::atomic`]).
 pub fn write_atomically(path: &Path, text: &str) -> Result<()> {
-    let io = |source| Error::Io {
-        file: path.to_path_buf(),
-        source,
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
-    let tmp = path.with_file_name(format!(".{name}.{}.part", std::process::id()));
-    let result = std::fs::File::create(&tmp).and_then(|mut f| {
-        f.write_all(text.as_bytes())?;
-        f.sync_all()
-    });
-    if let Err(e) = result.and_then(|_| std::fs::rename(&tmp, path)) {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(io(e));
-    }
-    Ok(())
+    super::atomic::write_text(path, text)
 }

@@ -2,22 +2,23 @@
 //! itself), and contact lists as CSV or as a LAMMPS `dump local`. Floats are written with the
 //! shortest representation that reads back exactly, so nothing is lost in a round trip.
 
+use super::atomic::AtomicFile;
 use crate::cell::Boundary;
 use crate::contact::{Contact, Contacts};
 use crate::error::{Error, Result};
 use crate::packing::Packing;
 use flate2::Compression;
 use flate2::write::GzEncoder;
-use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::Path;
 
-/// A file being written, plain or gzip (by its name ending in `.gz`).
+/// A file being written, plain or gzip (by its name ending in `.gz`), through a temporary
+/// file renamed into place by [`Output::finish`] (see [`super::atomic`]).
 pub enum Output {
     /// Plain text.
-    Plain(BufWriter<File>),
+    Plain(AtomicFile),
     /// Gzip-compressed.
-    Gz(GzEncoder<BufWriter<File>>),
+    Gz(GzEncoder<AtomicFile>),
 }
 
 impl Write for Output {
@@ -36,19 +37,26 @@ impl Write for Output {
 }
 
 impl Output {
-    /// Flush everything (and the gzip trailer) to disk.
-    pub fn finish(self) -> std::io::Result<()> {
+    /// Write the rest (and the gzip trailer), sync, and rename the file into place; on
+    /// failure nothing is left under the file's name but what was there before.
+    pub fn finish(self) -> Result<()> {
         match self {
-            Output::Plain(mut w) => w.flush(),
-            Output::Gz(w) => w.finish()?.flush(),
+            Output::Plain(w) => w.commit(),
+            Output::Gz(w) => {
+                // The encoder's error drops the file inside it, which removes the temporary.
+                let path = w.get_ref().target().to_path_buf();
+                w.finish()
+                    .map_err(|e| super::atomic::write_error(&path, e))?
+                    .commit()
+            }
         }
     }
 }
 
-/// Create a file for writing; gzip it when the name ends in `.gz`.
+/// Start writing a file (renamed into place by [`Output::finish`]); gzip it when the name
+/// ends in `.gz`.
 pub fn create(path: &Path) -> Result<Output> {
-    let f = File::create(path).map_err(io_err(path))?;
-    let w = BufWriter::with_capacity(1 << 20, f);
+    let w = AtomicFile::create(path)?;
     if path.extension().is_some_and(|e| e == "gz") {
         Ok(Output::Gz(GzEncoder::new(w, Compression::fast())))
     } else {
@@ -56,14 +64,14 @@ pub fn create(path: &Path) -> Result<Output> {
     }
 }
 
-/// Write a file with `body`, naming the file in any error.
+/// Write a file with `body`, whole or not at all, naming the file in any error.
 pub fn write_file(
     path: &Path,
     body: impl FnOnce(&mut Output) -> std::io::Result<()>,
 ) -> Result<()> {
     let mut out = create(path)?;
-    body(&mut out).map_err(io_err(path))?;
-    out.finish().map_err(io_err(path))
+    body(&mut out).map_err(|e| super::atomic::write_error(path, e))?;
+    out.finish()
 }
 
 fn flags(p: &Packing) -> String {
@@ -212,10 +220,7 @@ pub fn write_contacts_local(w: &mut dyn Write, p: &Packing, c: &Contacts) -> std
     Ok(())
 }
 
-/// Map an I/O error while writing to `path`.
+/// Map an I/O error while writing to `path` (in words, see [`super::atomic::in_words`]).
 pub fn io_err(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
-    move |e| Error::Io {
-        file: path.to_path_buf(),
-        source: e,
-    }
+    move |e| super::atomic::write_error(path, e)
 }

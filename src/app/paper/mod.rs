@@ -247,10 +247,7 @@ pub fn write(out: &Path, data: &PaperData) -> Result<Vec<PathBuf>> {
     chart("fig6_spheres_dense_fixture", &fig6(nfx, nrows))?;
     let mut table = |name: &str, text: String| -> Result<()> {
         let p = out.join(format!("{name}_table.csv"));
-        std::fs::write(&p, text).map_err(|e| Error::Io {
-            file: p.clone(),
-            source: e,
-        })?;
+        crate::io::atomic::write_text(&p, &text)?;
         written.push(p);
         Ok(())
     };

@@ -78,43 +78,56 @@ pub fn estimate_names(rows: &[SeriesRow]) -> Vec<EstimateKind> {
 /// an estimate absent from a frame leaves its cells empty.
 pub fn csv(rows: &[SeriesRow]) -> String {
     let names = estimate_names(rows);
+    let mut s = csv_header(&names);
+    for r in rows {
+        s.push_str(&csv_row(r, &names));
+    }
+    s
+}
+
+/// The CSV header line (with its newline) for the estimates `names`.
+pub fn csv_header(names: &[EstimateKind]) -> String {
     let mut s = String::from(
         "frame,timestep,particles,contacts,coordination,coordination_without_rattlers,rattlers,void_ratio,fabric_anisotropy",
     );
-    for n in &names {
+    for n in names {
         for m in ["B", "G", "E", "nu"] {
             let _ = write!(s, ",{n}_{m}");
         }
     }
     s.push('\n');
-    for r in rows {
-        let _ = write!(
-            s,
-            "{},{},{},{},{:e},{:e},{},{:e},{:e}",
-            r.frame,
-            r.timestep,
-            r.particles,
-            r.contacts,
-            r.coordination,
-            r.coordination_without_rattlers,
-            r.rattlers,
-            r.void_ratio,
-            r.fabric_anisotropy
-        );
-        for n in &names {
-            match r.moduli.iter().find(|(k, _)| k == n) {
-                Some((_, m)) => {
-                    let _ = write!(
-                        s,
-                        ",{:e},{:e},{:e},{:e}",
-                        m.bulk, m.shear, m.youngs, m.poisson
-                    );
-                }
-                None => s.push_str(",,,,"),
+    s
+}
+
+/// One CSV line (with its newline) of [`csv`], the columns of `names`.
+pub fn csv_row(r: &SeriesRow, names: &[EstimateKind]) -> String {
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        "{},{},{},{},{:e},{:e},{},{:e},{:e}",
+        r.frame,
+        r.timestep,
+        r.particles,
+        r.contacts,
+        r.coordination,
+        r.coordination_without_rattlers,
+        r.rattlers,
+        r.void_ratio,
+        r.fabric_anisotropy
+    );
+    for n in names {
+        match r.moduli.iter().find(|(k, _)| k == n) {
+            Some((_, m)) => {
+                let _ = write!(
+                    s,
+                    ",{:e},{:e},{:e},{:e}",
+                    m.bulk, m.shear, m.youngs, m.poisson
+                );
             }
+            None => s.push_str(",,,,"),
         }
-        s.push('\n');
     }
+    s.push('\n');
     s
 }
 

@@ -25,8 +25,10 @@
 //! vtu = "out/particles.vtu"
 //! ```
 
+pub mod ordered;
 pub mod outputs;
 pub mod run;
+pub mod series_stream;
 
 use crate::config::{AnalysisConfig, display_fromstr};
 use crate::error::{Error, ParseErrorKind, Result};

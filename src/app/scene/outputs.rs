@@ -1,6 +1,6 @@
 //! What a finished run writes: the files its scene names and the text for standard output.
 
-use super::run::RunResult;
+use super::run::{Completion, RunResult};
 use super::{Format, Outputs, Scene};
 use crate::app::report::record;
 use crate::app::report::{particles, plots, series};
@@ -29,14 +29,8 @@ pub fn write_files(scene: &Scene, r: &RunResult) -> Result<Vec<String>> {
         write_text(path, &moduli_csv(r))?;
         wrote.push(path.display().to_string());
     }
-    if let Some(path) = &o.series {
-        let json = path.extension().is_some_and(|e| e == "json");
-        let text = if json {
-            pretty(&series::json(&r.series))?
-        } else {
-            series::csv(&r.series)
-        };
-        write_text(path, &text)?;
+    // The runner streamed the series as the frames completed.
+    if let Some(path) = &r.series_file {
         wrote.push(path.display().to_string());
     }
     if let Some(dir) = &o.plots {
@@ -59,6 +53,14 @@ pub fn write_files(scene: &Scene, r: &RunResult) -> Result<Vec<String>> {
     Ok(wrote)
 }
 
+/// The names of the plots a run can write (each as `NAME.svg` and `NAME.csv`).
+pub const PLOTS: [&str; 4] = [
+    "moduli_vs_ks_E",
+    "moduli_vs_ks_nu",
+    "contact_normals",
+    "moduli_series",
+];
+
 /// The plots of a run: `E`, `ν` against `Ks/Kn` with the closed forms and the contact normals
 /// (of the last frame), and the moduli along the trajectory (series runs).
 pub fn write_plots(dir: &Path, scene: &Scene, r: &RunResult) -> Result<Vec<std::path::PathBuf>> {
@@ -69,17 +71,18 @@ pub fn write_plots(dir: &Path, scene: &Scene, r: &RunResult) -> Result<Vec<std::
         &scene.config,
         &r.last.analysis,
     )?;
-    wrote.extend(plots::write(dir, "moduli_vs_ks_E", &e)?);
-    wrote.extend(plots::write(dir, "moduli_vs_ks_nu", &nu)?);
+    let [e_name, nu_name, normals, series_name] = PLOTS;
+    wrote.extend(plots::write(dir, e_name, &e)?);
+    wrote.extend(plots::write(dir, nu_name, &nu)?);
     wrote.extend(plots::write(
         dir,
-        "contact_normals",
+        normals,
         &plots::contact_normals(&r.last.contacts),
     )?);
     if scene.input.frames.is_series() {
         wrote.extend(plots::write(
             dir,
-            "moduli_series",
+            series_name,
             &plots::moduli_series(&r.series),
         )?);
     }
@@ -130,6 +133,37 @@ pub fn stdout_text(scene: &Scene, r: &RunResult) -> Result<String> {
             )
         }
     })
+}
+
+/// How a run that did not run to its end ended, for standard error: the frames done and not
+/// done, and why; `None` for a complete run.
+pub fn ending(scene: &Scene, r: &RunResult) -> Option<String> {
+    let done = r.series.len();
+    let frames = match (r.series.first(), r.series.last()) {
+        (Some(a), Some(b)) if done > 1 => format!("frames {} to {}", a.frame, b.frame),
+        (Some(a), _) => format!("frame {}", a.frame),
+        _ => "no frame".into(),
+    };
+    let last = r.series.last().map_or(0, |row| row.frame);
+    let dump = scene.input.dump.display();
+    match &r.completion {
+        Completion::Complete => None,
+        Completion::Interrupted { signal } => Some(format!(
+            "granmod: stopped by {}: {done} frame(s) done ({frames} of {dump}), written whole; the frames after frame {last} were not analysed",
+            signal_name(*signal)
+        )),
+        Completion::InputIncomplete(e) => Some(format!(
+            "granmod: input incomplete: {e}\ngranmod: {done} complete frame(s) before it analysed and written ({frames}); the frames from there on were not (--strict makes this an error)"
+        )),
+    }
+}
+
+fn signal_name(signal: usize) -> String {
+    match signal {
+        2 => "SIGINT (Ctrl-C)".into(),
+        15 => "SIGTERM".into(),
+        n => format!("signal {n}"),
+    }
 }
 
 /// The outputs, as a sentence for the plan.

@@ -1,11 +1,19 @@
-//! The runner: reads the frames a scene selects (streamed; a time series is analysed in
-//! parallel batches of frames), plans the run once from the first frame, has the executor run
-//! that plan's stages on each frame, and keeps what the outputs need: one summary row per
-//! frame, the full record of each frame when JSON is asked for, and the last frame in full for
-//! the per-particle fields.
+//! The runner: reads the frames a scene selects (streamed; the frames of a time series are
+//! analysed in parallel, a few at a time, with the results kept in frame order), plans the run
+//! once from the first frame, has the executor run that plan's stages on each frame, and keeps
+//! what the outputs need: one summary row per frame (written to the series file as soon as it
+//! and the rows before it are done), the full record of each frame when JSON is asked for,
+//! and the last frame in full for the per-particle fields.
+//!
+//! Faults lose nothing done: a stop (Ctrl-C, SIGTERM) starts no new frame, finishes the frames
+//! under way and ends the run with the frames done; a truncated or corrupt frame ends it with
+//! the complete frames before it ([`Completion`]).
 
+use super::ordered::ordered;
+use super::series_stream::SeriesStream;
 use super::{InputSpec, Scene};
 use crate::analysis::{AnalysisResult, execute};
+use crate::app::output_guard::Named;
 use crate::app::report::series::SeriesRow;
 use crate::cell::{Boundary, Dim};
 use crate::contact::{Contacts, DetectOptions, detect, from_list};
@@ -13,8 +21,9 @@ use crate::error::{Error, Result};
 use crate::io::{DumpReader, LocalLayout, ReadOptions, read_contacts};
 use crate::packing::Packing;
 use crate::plan::{DataShape, Plan};
-use rayon::prelude::*;
 use serde::Serialize;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// What the contact stage did, counted.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
@@ -57,6 +66,10 @@ pub struct RunResult {
     pub last: FrameResult,
     /// The last frame's packing (with the scene's periodicity).
     pub last_packing: Packing,
+    /// How the run ended.
+    pub completion: Completion,
+    /// The series file, already written (streamed during the run).
+    pub series_file: Option<std::path::PathBuf>,
 }
 
 impl Scene {
@@ -84,57 +97,63 @@ impl Scene {
     }
 }
 
-/// Options of the runner that are not part of the scene (how it reports on itself).
-#[derive(Debug, Clone, Copy, Default)]
+/// Options of the runner that are not part of the scene (how it reports on itself, how it
+/// treats faults of its input, and what it follows).
+#[derive(Debug, Clone, Default)]
 pub struct RunOptions {
     /// Show progress bars (they are drawn only on a terminal).
     pub progress: bool,
     /// Called once with the plan, as soon as the first frame has been read (before any
     /// analysis): `--explain` prints it from here rather than reading that frame twice.
     pub on_plan: Option<fn(&Plan)>,
+    /// A truncated or corrupt frame is an error (no output), instead of an incomplete input
+    /// whose complete frames before it are analysed and written.
+    pub strict: bool,
+    /// Follow a dump that is still being written: wait for new frames until the file has not
+    /// grown for this long (text dumps only).
+    pub follow: Option<std::time::Duration>,
+    /// Set (to the signal's number) when the run should stop: no new frame is started, the
+    /// frames under way are finished and written, and the run ends [`Completion::Interrupted`].
+    pub stop: Option<Arc<AtomicUsize>>,
+    /// Inputs of the run besides the scene's own (the scene file), which no output may be.
+    pub extra_inputs: Vec<Named>,
+}
+
+/// How a run ended, when it produced results.
+#[derive(Debug)]
+pub enum Completion {
+    /// Every selected frame was analysed.
+    Complete,
+    /// A stop was asked for (Ctrl-C, SIGTERM): the frames before it were analysed.
+    Interrupted {
+        /// The signal's number.
+        signal: usize,
+    },
+    /// The input has a truncated or corrupt frame: the complete frames before it were analysed
+    /// (not with [`RunOptions::strict`], where this is an error).
+    InputIncomplete(Error),
 }
 
 /// Run a scene.
 pub fn run(scene: &Scene, ro: RunOptions) -> Result<RunResult> {
     scene.validate()?;
+    crate::app::output_guard::check_scene(scene, &ro.extra_inputs)?;
     let read = scene.read_options()?;
-    let reader = open_dump(&scene.input)?;
+    let reader = open_reader(&scene.input, &ro)?;
     let sel = scene.input.frames;
-    let keep_records = scene.output.json.is_some() || scene.output.format == super::Format::Json;
     let threads = rayon::current_num_threads().max(1);
-    // Silent for --quiet and file-only runs (and, in `progress`, when stderr is no terminal).
-    let show = ro.progress
-        && scene.output.progress
-        && matches!(
-            scene.output.format,
-            super::Format::Table | super::Format::Json
-        );
-    // A frame counter for a series; a spinner for one frame (a large read, a network solve).
-    let bar = if sel.is_series() {
-        crate::app::progress::frames(show)
-    } else {
-        crate::app::progress::spinner(
-            show,
-            &format!("reading and analysing {}", scene.input.dump.display()),
-        )
-    };
-
+    let bar = progress_bar(scene, &ro);
     let mut frames: Box<dyn Iterator<Item = Result<(usize, Packing)>>> = if sel.is_series() {
         Box::new(reader.packings(sel, read))
     } else {
         Box::new(std::iter::once(reader.read_one(sel, &read)))
     };
-    let mut plan = None;
-    let mut series = Vec::new();
-    let mut records = Vec::new();
-    let mut last: Option<(FrameResult, Packing)> = None;
-    loop {
-        // A batch of frames in memory at a time: each is analysed on its own thread of the
-        // pool (and the stages inside parallelize further), in frame order.
-        let mut batch = Vec::with_capacity(threads);
-        for f in frames.by_ref().take(threads) {
-            let (index, mut p) = f?;
-            let plan = plan.get_or_insert_with(|| {
+    let mut out = Collected::new(scene)?;
+    let plan = std::sync::OnceLock::new();
+    let mut read_error = None;
+    let mut items = frames.by_ref().map_while(|f| match f {
+        Ok((index, mut p)) => {
+            let plan = plan.get_or_init(|| {
                 let made = scene.plan_for(&DataShape::of(&p));
                 if let Some(report) = ro.on_plan {
                     report(&made);
@@ -142,43 +161,158 @@ pub fn run(scene: &Scene, ro: RunOptions) -> Result<RunResult> {
                 made
             });
             set_periodic(&mut p, plan.periodic);
-            batch.push((index, p));
+            Some((index, p, plan))
         }
-        if batch.is_empty() {
-            break;
+        Err(e) => {
+            read_error = Some(e);
+            None
         }
-        let Some(plan) = plan.as_ref() else { break };
-        let done: Vec<Result<(FrameResult, Packing)>> = batch
-            .into_par_iter()
-            .map(|(index, p)| {
-                let r = analyse_frame(scene, plan, index, &p)?;
-                Ok((r, p))
-            })
-            .collect();
-        for d in done {
-            let (r, p) = d?;
-            series.push(SeriesRow::new(r.index, r.timestep, &r.analysis));
-            if keep_records {
-                records.push(crate::app::report::record::frame(scene, &r)?);
+    });
+    let stopped = || {
+        ro.stop
+            .as_ref()
+            .is_some_and(|s| s.load(Ordering::Relaxed) != 0)
+    };
+    let work = |(index, p, plan): (usize, Packing, &Plan)| {
+        analyse_frame(scene, plan, index, &p).map(|r| (r, p))
+    };
+    ordered(&mut items, threads, &stopped, &work, &mut |done| {
+        bar.inc(1);
+        out.take(scene, done)
+    });
+    drop(items);
+    bar.finish_and_clear();
+    let signal = ro.stop.as_ref().map_or(0, |s| s.load(Ordering::Relaxed));
+    out.finish(scene, plan.into_inner(), read_error, signal, ro.strict)
+}
+
+/// The progress display: a frame counter for a series; a spinner for one frame (a large read,
+/// a network solve). Silent for --quiet and file-only runs (and, in `progress`, when stderr
+/// is no terminal).
+fn progress_bar(scene: &Scene, ro: &RunOptions) -> indicatif::ProgressBar {
+    let show = ro.progress
+        && scene.output.progress
+        && matches!(
+            scene.output.format,
+            super::Format::Table | super::Format::Json
+        );
+    if scene.input.frames.is_series() {
+        crate::app::progress::frames(show)
+    } else {
+        crate::app::progress::spinner(
+            show,
+            &format!("reading and analysing {}", scene.input.dump.display()),
+        )
+    }
+}
+
+/// Open the scene's dump, following it when asked (text dumps only).
+fn open_reader(input: &InputSpec, ro: &RunOptions) -> Result<DumpReader> {
+    let Some(timeout) = ro.follow else {
+        return open_dump(input);
+    };
+    let path = &input.dump;
+    if crate::io::source::detect(path)? != crate::io::DumpFormat::Text {
+        return Err(Error::Invalid(format!(
+            "--follow reads text dumps (plain, .gz, .zst) as they grow; {} is not one",
+            path.display()
+        )));
+    }
+    let f = crate::io::follow::FollowReader::open(path, timeout, ro.stop.clone())?;
+    DumpReader::from_reader(std::io::BufReader::with_capacity(1 << 20, f), path)
+}
+
+/// What the frames of a run leave, gathered in frame order as they complete.
+struct Collected {
+    series: Vec<SeriesRow>,
+    stream: SeriesStream,
+    records: Vec<serde_json::Value>,
+    keep_records: bool,
+    last: Option<(FrameResult, Packing)>,
+    error: Option<Error>,
+}
+
+impl Collected {
+    fn new(scene: &Scene) -> Result<Collected> {
+        Ok(Collected {
+            series: Vec::new(),
+            stream: SeriesStream::create(scene.output.series.as_deref())?,
+            records: Vec::new(),
+            keep_records: scene.output.json.is_some() || scene.output.format == super::Format::Json,
+            last: None,
+            error: None,
+        })
+    }
+
+    /// Keep one analysed frame (its row is written at once); `false` after an error.
+    fn take(&mut self, scene: &Scene, done: Result<(FrameResult, Packing)>) -> bool {
+        if self.error.is_some() {
+            return false;
+        }
+        let kept = done.and_then(|(r, p)| {
+            let row = SeriesRow::new(r.index, r.timestep, &r.analysis);
+            self.stream.push(&row)?;
+            self.series.push(row);
+            if self.keep_records {
+                self.records
+                    .push(crate::app::report::record::frame(scene, &r)?);
             }
-            bar.inc(1);
-            last = Some((r, p));
+            self.last = Some((r, p));
+            Ok(())
+        });
+        match kept {
+            Ok(()) => true,
+            Err(e) => {
+                self.error = Some(e);
+                false
+            }
         }
     }
-    bar.finish_and_clear();
-    let (Some(plan), Some((last, last_packing))) = (plan, last) else {
-        return Err(Error::Invalid(format!(
-            "{}: the frame selection `{sel}` names no frame",
-            scene.input.dump.display()
-        )));
-    };
-    Ok(RunResult {
-        plan,
-        series,
-        records,
-        last,
-        last_packing,
-    })
+
+    /// The run's result: an error (the series' temporary file removed), or the frames done
+    /// with how the run ended (the series file put in place).
+    fn finish(
+        self,
+        scene: &Scene,
+        plan: Option<Plan>,
+        read_error: Option<Error>,
+        signal: usize,
+        strict: bool,
+    ) -> Result<RunResult> {
+        if let Some(e) = self.error {
+            return Err(e);
+        }
+        let completion = match read_error {
+            Some(e) if strict || !e.is_input_content() || self.last.is_none() => return Err(e),
+            Some(e) => Completion::InputIncomplete(e),
+            None if signal != 0 => Completion::Interrupted { signal },
+            None => Completion::Complete,
+        };
+        let (Some(plan), Some((last, last_packing))) = (plan, self.last) else {
+            let why = if signal != 0 {
+                format!("stopped by signal {signal} before any frame was analysed")
+            } else {
+                format!(
+                    "the frame selection `{}` names no frame",
+                    scene.input.frames
+                )
+            };
+            return Err(Error::Invalid(format!(
+                "{}: {why}",
+                scene.input.dump.display()
+            )));
+        };
+        let series_file = self.stream.finish(&self.series)?;
+        Ok(RunResult {
+            plan,
+            series: self.series,
+            records: self.records,
+            last,
+            last_packing,
+            completion,
+            series_file,
+        })
+    }
 }
 
 /// Apply the scene's periodic axes to a frame.
