@@ -536,6 +536,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             json,
         } => {
             let spec = input.spec(&contacts);
+            guard(&spec, &[("--csv", &csv), ("--local", &local)])?;
             let (_, p) = spec.read_frame()?;
             let found = spec.contacts_of_frame(&p)?;
             let c = &found.contacts;
@@ -582,6 +583,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             json,
         } => {
             let spec = input.spec(&contacts);
+            guard(&spec, &[("--csv", &csv)])?;
             let (_, p) = spec.read_frame()?;
             let c = spec.contacts_of_frame(&p)?.contacts;
             let opts = granmod::app::cost::CostOptions {
@@ -599,6 +601,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             }
         }
         Command::Tile { input, reps, out } => {
+            guard(&input.alone(), &[("--out", &Some(out.clone()))])?;
             let (_, p) = input.alone().read_frame()?;
             let t = granmod::tile::tile(&p, reps.for_dim(p.dim())?)?;
             write::write_file(&out, |w| write::write_dump(w, &t, &[]))?;
@@ -625,6 +628,16 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Refuse, before any work, outputs that name an input's file or each other.
+fn guard(input: &InputSpec, outputs: &[(&str, &Option<PathBuf>)]) -> Result<(), Error> {
+    use granmod::app::output_guard::{Named, check, input_files};
+    let outs: Vec<Named> = outputs
+        .iter()
+        .filter_map(|(role, p)| p.as_deref().map(|p| Named::new(*role, p)))
+        .collect();
+    check(&input_files(input), &outs)
 }
 
 /// Print to standard output; a closed pipe (`granmod ... | head`) ends the program quietly.

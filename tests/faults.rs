@@ -121,6 +121,20 @@ fn an_output_over_an_input_is_refused_and_the_input_keeps_its_bytes() {
             "{flag} changed the input"
         );
     }
+    // The other commands that write files check the same way.
+    for args in [
+        vec!["tile", inp, "--reps", "1x1x1", "-o", inp],
+        vec!["contacts", inp, "--local", link.to_str().unwrap()],
+    ] {
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains("refusing to write"), "{}", stderr(&o));
+        assert_eq!(
+            std::fs::read(&input).unwrap(),
+            before,
+            "{args:?} changed the input"
+        );
+    }
     // Two outputs naming one file, one of them through a path with `.` in it.
     let a = dir.path().join("a.out");
     let a2 = dir.path().join(".").join("a.out");

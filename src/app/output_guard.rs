@@ -95,7 +95,14 @@ pub fn check(inputs: &[Named], outputs: &[Named]) -> Result<()> {
 /// The inputs of a scene: its dump (every member of a `%` or `*` file set) and its contact
 /// dump, with `extra` (the scene file itself, say).
 pub fn scene_inputs(scene: &crate::app::scene::Scene, extra: &[Named]) -> Vec<Named> {
-    let input = &scene.input;
+    let mut ins = input_files(&scene.input);
+    ins.extend(extra.iter().cloned());
+    ins
+}
+
+/// The files an input reads: the dump (every member of a `%` or `*` file set) and the
+/// contact dump.
+pub fn input_files(input: &crate::app::scene::InputSpec) -> Vec<Named> {
     let mut ins = vec![Named::new("input dump", &input.dump)];
     if !input.dump.exists()
         && let Ok((_, members)) = crate::io::fileset::members(&input.dump)
@@ -109,7 +116,6 @@ pub fn scene_inputs(scene: &crate::app::scene::Scene, extra: &[Named]) -> Vec<Na
     if let Some(c) = &input.contacts {
         ins.push(Named::new("contact dump", c));
     }
-    ins.extend(extra.iter().cloned());
     ins
 }
 

@@ -282,8 +282,12 @@ impl Collected {
         if let Some(e) = self.error {
             return Err(e);
         }
+        // A followed file ends where the stop found it, possibly inside a frame: the stop
+        // is then why the run ended.
         let completion = match read_error {
-            Some(e) if strict || !e.is_input_content() || self.last.is_none() => return Err(e),
+            Some(e) if !e.is_input_content() => return Err(e),
+            _ if signal != 0 && self.last.is_some() => Completion::Interrupted { signal },
+            Some(e) if strict || self.last.is_none() => return Err(e),
             Some(e) => Completion::InputIncomplete(e),
             None if signal != 0 => Completion::Interrupted { signal },
             None => Completion::Complete,
