@@ -170,6 +170,7 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.contains("link.dump") && e.contains("in.dump"), "{e}");
+        std::fs::create_dir(dir.path().join("sub")).unwrap();
         let other = dir.path().join("sub").join("..").join("in.dump");
         assert!(check(&[Named::new("in", &input)], &[Named::new("out", &other)]).is_err());
     }
