@@ -6,6 +6,7 @@
 
 use std::collections::BTreeMap;
 use std::sync::mpsc;
+use std::time::Duration;
 
 /// Why [`ordered`] stopped taking items.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -14,6 +15,30 @@ pub enum Ended {
     Exhausted,
     /// `stop` said so, or `emit` did: the items already out were finished and handed on.
     Stopped,
+}
+
+/// The next finished result. Outside the pool this blocks on the channel; on a worker thread
+/// (a caller inside `ThreadPool::install`) it runs the pool's pending jobs meanwhile, since
+/// the jobs it waits for may be queued behind it on this very thread (a pool of one thread
+/// would otherwise wait for ever). `None` only if a job panicked (its sender is gone), which
+/// the scope re-raises when it ends.
+fn next_result<R>(rx: &mpsc::Receiver<(usize, R)>) -> Option<(usize, R)> {
+    loop {
+        match rx.try_recv() {
+            Ok(r) => return Some(r),
+            Err(mpsc::TryRecvError::Disconnected) => return None,
+            Err(mpsc::TryRecvError::Empty) => {}
+        }
+        match rayon::yield_now() {
+            None => return rx.recv().ok(),
+            Some(rayon::Yield::Executed) => {}
+            Some(rayon::Yield::Idle) => match rx.recv_timeout(Duration::from_millis(1)) {
+                Ok(r) => return Some(r),
+                Err(mpsc::RecvTimeoutError::Disconnected) => return None,
+                Err(mpsc::RecvTimeoutError::Timeout) => {}
+            },
+        }
+    }
 }
 
 /// Run `work` on every item, in parallel, and give the results to `emit` in item order.
@@ -28,8 +53,8 @@ pub fn ordered<T: Send, R: Send>(
 ) -> Ended {
     let window = window.max(1);
     let (tx, rx) = mpsc::channel::<(usize, R)>();
-    // `in_place_scope` keeps this thread outside the pool: blocking on the channel here never
-    // takes a worker away from the work, even with a pool of one thread.
+    // Outside a pool, `in_place_scope` keeps this thread outside it (the jobs go to the global
+    // pool); inside one, the jobs go to that pool and `next_result` helps run them.
     rayon::in_place_scope(|s| {
         let (mut taken, mut handed) = (0usize, 0usize);
         let mut pending = BTreeMap::new();
@@ -53,9 +78,7 @@ pub fn ordered<T: Send, R: Send>(
             if handed == taken {
                 return ended.unwrap_or(Ended::Exhausted);
             }
-            // A sender is held here, so `recv` fails only if a worker panicked, which the
-            // scope re-raises when it ends.
-            let Ok((k, r)) = rx.recv() else {
+            let Some((k, r)) = next_result(&rx) else {
                 return Ended::Stopped;
             };
             pending.insert(k, r);
@@ -72,7 +95,24 @@ pub fn ordered<T: Send, R: Send>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::time::Duration;
+
+    #[test]
+    fn a_caller_inside_a_pool_of_one_thread_does_not_wait_for_ever() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let got = pool.install(|| {
+            let mut items = 0..10u32;
+            let mut got = Vec::new();
+            ordered(&mut items, 3, &|| false, &|k: u32| k + 1, &mut |r| {
+                got.push(r);
+                true
+            });
+            got
+        });
+        assert_eq!(got, (1..=10).collect::<Vec<_>>());
+    }
 
     #[test]
     fn results_come_in_item_order_whatever_order_they_finish_in() {
