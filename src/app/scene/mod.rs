@@ -26,8 +26,10 @@
 //! ```
 
 pub mod one_frame;
+pub mod ordered;
 pub mod outputs;
 pub mod run;
+pub mod series_stream;
 
 use crate::config::{AnalysisConfig, display_fromstr};
 use crate::error::{Error, ParseErrorKind, Result};
