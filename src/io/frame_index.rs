@@ -157,7 +157,7 @@ pub fn read_indexed(
     let reader = DumpReader::from_reader(source, path)?;
     let (_, p) = reader
         .read_one(FrameSelection::First, opts)
-        .map_err(|e| shift_lines(e, entry.line - 1))?;
+        .map_err(|e| placed(e, entry))?;
     if p.timestep != entry.timestep {
         return Err(stale(path, entry));
     }
@@ -175,13 +175,25 @@ fn stale(path: &Path, entry: &FrameOffset) -> Error {
     ))
 }
 
-/// Line numbers counted from a frame's start, made the file's own.
-fn shift_lines(e: Error, before: usize) -> Error {
+/// An error of the frame read alone, placed in the file: line numbers counted from the
+/// frame's start made the file's own, and the frame's index in the whole file where the
+/// error names one.
+fn placed(e: Error, entry: &FrameOffset) -> Error {
     match e {
         Error::Parse { file, line, kind } if line > 0 => Error::Parse {
             file,
-            line: line + before,
+            line: line + entry.line - 1,
             kind,
+        },
+        Error::InFrame {
+            frame,
+            timestep,
+            error,
+        } => Error::InFrame {
+            // Where the frame read alone knew its index (0), it is the file's one.
+            frame: frame.map(|_| entry.index),
+            timestep,
+            error: Box::new(placed(*error, entry)),
         },
         e => e,
     }

@@ -4,7 +4,7 @@
 //! series row are the command line's for the same scene and frame.
 
 use super::Scene;
-use super::run::{ContactWork, FrameResult, RunResult, analyse_frame, set_periodic};
+use super::run::{Completion, ContactWork, FrameResult, RunResult, analyse_frame, set_periodic};
 use crate::analysis::execute;
 use crate::app::report::series::SeriesRow;
 use crate::contact::Contacts;
@@ -32,6 +32,11 @@ pub fn run_packing(
     contacts: Option<GivenContacts>,
 ) -> Result<RunResult> {
     scene.validate()?;
+    crate::wall::checks::forced_periodic(
+        &packing.cell,
+        plan.periodic,
+        plan.config.policies.force_periodic,
+    )?;
     set_periodic(&mut packing, plan.periodic);
     let last = match contacts {
         None => analyse_frame(scene, &plan, index, &packing)?,
@@ -54,5 +59,7 @@ pub fn run_packing(
         records: Vec::new(),
         last,
         last_packing: packing,
+        completion: Completion::Complete,
+        series_file: None,
     })
 }

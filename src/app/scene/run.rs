@@ -152,7 +152,7 @@ pub fn run(scene: &Scene, ro: RunOptions) -> Result<RunResult> {
     let plan = std::sync::OnceLock::new();
     let mut read_error = None;
     let mut items = frames.by_ref().map_while(|f| match f {
-        Ok((index, mut p)) => {
+        Ok((index, p)) => {
             let plan = plan.get_or_init(|| {
                 let made = scene.plan_for(&DataShape::of(&p));
                 if let Some(report) = ro.on_plan {
@@ -160,12 +160,6 @@ pub fn run(scene: &Scene, ro: RunOptions) -> Result<RunResult> {
                 }
                 made
             });
-            crate::wall::checks::forced_periodic(
-                &p.cell,
-                plan.periodic,
-                plan.config.policies.force_periodic,
-            )?;
-            set_periodic(&mut p, plan.periodic);
             Some((index, p, plan))
         }
         Err(e) => {
@@ -178,7 +172,13 @@ pub fn run(scene: &Scene, ro: RunOptions) -> Result<RunResult> {
             .as_ref()
             .is_some_and(|s| s.load(Ordering::Relaxed) != 0)
     };
-    let work = |(index, p, plan): (usize, Packing, &Plan)| {
+    let work = |(index, mut p, plan): (usize, Packing, &Plan)| {
+        crate::wall::checks::forced_periodic(
+            &p.cell,
+            plan.periodic,
+            plan.config.policies.force_periodic,
+        )?;
+        set_periodic(&mut p, plan.periodic);
         analyse_frame(scene, plan, index, &p).map(|r| (r, p))
     };
     ordered(&mut items, threads, &stopped, &work, &mut |done| {
