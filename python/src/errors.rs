@@ -28,17 +28,26 @@ fn class<'py>(py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyType>> {
 /// that does not fit the request.
 pub fn to_py(py: Python<'_>, e: Error, ctx: Context) -> PyErr {
     let message = e.to_string();
-    let (name, file, line) = match &e {
+    let (name, file, line) = class_of(&e, ctx);
+    match class(py, name) {
+        Ok(ty) => PyErr::from_type(ty, (message, file, line)),
+        Err(import_failed) => import_failed,
+    }
+}
+
+/// The class of an error with its file and line; an error inside a frame of a trajectory is
+/// the class of the error itself; an output that could not be written is a plain
+/// `GranmodError` naming the output.
+fn class_of(e: &Error, ctx: Context) -> (&'static str, Option<String>, Option<usize>) {
+    match e {
         Error::Parse { file, line, .. } => {
             ("DumpError", Some(file.display().to_string()), Some(*line))
         }
         Error::Io { file, .. } => ("DumpError", Some(file.display().to_string()), None),
+        Error::Write { file, .. } => ("GranmodError", Some(file.display().to_string()), None),
+        Error::InFrame { error, .. } => class_of(error, ctx),
         Error::Invalid(_) if ctx == Context::Config => ("ConfigError", None, None),
         Error::Invalid(_) => ("InputError", None, None),
-    };
-    match class(py, name) {
-        Ok(ty) => PyErr::from_type(ty, (message, file, line)),
-        Err(import_failed) => import_failed,
     }
 }
 
