@@ -176,7 +176,12 @@ impl BinaryReader {
 
     /// Read the magic, endian word and revision of a revision-2 frame, given its first int64.
     fn read_magic(&mut self, neg_len: i64) -> Result<i32> {
-        let n = self.count(-neg_len, "magic string length", 64)?;
+        // i64::MIN has no negation: it is not a length either.
+        let n = self.count(
+            neg_len.checked_neg().unwrap_or(i64::MAX),
+            "magic string length",
+            64,
+        )?;
         let mut m = vec![0u8; n];
         if self.len.saturating_sub(self.pos) < n as u64 {
             return Err(self.truncated("the magic string"));

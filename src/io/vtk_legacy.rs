@@ -63,7 +63,13 @@ impl<'a> Tokens<'a> {
         })
     }
 
-    fn numbers(&mut self, n: usize, what: &str) -> Result<Vec<f64>> {
+    fn numbers(&mut self, n: Option<usize>, what: &str) -> Result<Vec<f64>> {
+        // A count whose product overflows cannot be met by the text that follows.
+        let n = n.ok_or_else(|| {
+            self.err(ParseErrorKind::Other(format!(
+                "the number of values of {what} is too large"
+            )))
+        })?;
         let mut v = Vec::with_capacity(n.min(1 << 24));
         for _ in 0..n {
             let t = self.want(&format!("{n} values of {what}"))?;
@@ -132,7 +138,7 @@ fn section(t: &mut Tokens, key: &str, out: &mut VtkData, on_points: &mut bool) -
             let n = t.count("the number of points")?;
             let ty = t.want("the points' data type")?;
             out.single_precision = ty == "float";
-            let v = t.numbers(3 * n, "POINTS")?;
+            let v = t.numbers(n.checked_mul(3), "POINTS")?;
             out.points = v.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
         }
         "VERTICES" | "LINES" | "POLYGONS" | "TRIANGLE_STRIPS" | "CELLS" => {
@@ -142,7 +148,7 @@ fn section(t: &mut Tokens, key: &str, out: &mut VtkData, on_points: &mut bool) -
         }
         "CELL_TYPES" => {
             let n = t.count("the number of cell types")?;
-            t.numbers(n, "CELL_TYPES")?;
+            t.numbers(Some(n), "CELL_TYPES")?;
         }
         "POINT_DATA" | "CELL_DATA" => {
             *on_points = key == "POINT_DATA";
@@ -156,7 +162,7 @@ fn section(t: &mut Tokens, key: &str, out: &mut VtkData, on_points: &mut bool) -
                 let ncomp = t.count("the number of components")?;
                 let ntup = t.count("the number of tuples")?;
                 t.want("the array's data type")?;
-                let values = t.numbers(ncomp * ntup, &name)?;
+                let values = t.numbers(ncomp.checked_mul(ntup), &name)?;
                 push(out, *on_points, name, ncomp, values);
             }
         }
@@ -177,7 +183,7 @@ fn section(t: &mut Tokens, key: &str, out: &mut VtkData, on_points: &mut bool) -
             }
             t.want("the lookup table's name")?;
             let n = tuples(out, *on_points);
-            let values = t.numbers(ncomp * n, &name)?;
+            let values = t.numbers(n.checked_mul(ncomp), &name)?;
             push(out, *on_points, name, ncomp, values);
         }
         "VECTORS" | "NORMALS" | "TENSORS" => {
@@ -185,16 +191,16 @@ fn section(t: &mut Tokens, key: &str, out: &mut VtkData, on_points: &mut bool) -
             t.want("the array's data type")?;
             let ncomp = if key == "TENSORS" { 9 } else { 3 };
             let n = tuples(out, *on_points);
-            let values = t.numbers(ncomp * n, &name)?;
+            let values = t.numbers(n.checked_mul(ncomp), &name)?;
             push(out, *on_points, name, ncomp, values);
         }
         "DIMENSIONS" => {
-            t.numbers(3, "DIMENSIONS")?;
+            t.numbers(Some(3), "DIMENSIONS")?;
         }
         "X_COORDINATES" | "Y_COORDINATES" | "Z_COORDINATES" => {
             let n = t.count("the number of coordinates")?;
             t.want("the coordinates' data type")?;
-            let v = t.numbers(n, key)?;
+            let v = t.numbers(Some(n), key)?;
             let c = out.coordinates.get_or_insert_with(Default::default);
             c[usize::from(key.as_bytes()[0] - b'X')] = v;
         }
@@ -214,7 +220,7 @@ fn cells(t: &mut Tokens, n: usize, size: usize) -> Result<usize> {
     let save = (t.line, t.col);
     if t.token() == Some("OFFSETS") {
         t.want("the offsets' data type")?;
-        t.numbers(n, "OFFSETS")?;
+        t.numbers(Some(n), "OFFSETS")?;
         let c = t.want("CONNECTIVITY")?;
         if c != "CONNECTIVITY" {
             return Err(t.err(ParseErrorKind::UnexpectedItem {
@@ -223,11 +229,11 @@ fn cells(t: &mut Tokens, n: usize, size: usize) -> Result<usize> {
             }));
         }
         t.want("the connectivity's data type")?;
-        t.numbers(size, "CONNECTIVITY")?;
+        t.numbers(Some(size), "CONNECTIVITY")?;
         Ok(n.saturating_sub(1))
     } else {
         (t.line, t.col) = save;
-        t.numbers(size, "the cell list")?;
+        t.numbers(Some(size), "the cell list")?;
         Ok(n)
     }
 }
