@@ -72,7 +72,7 @@ pub(super) fn assemble(
         .collect();
     let ndof = net.n_particles * lay.per;
     let (diag, kfe, kee) = accumulate_dense(net, lay, &elems, ndof);
-    let free = free_dofs(&diag, boundary, lay, net.n_particles);
+    let free = free_dofs(&diag, boundary, lay, net.n_particles, true);
     let trip = sparse_triplets(net, lay, &elems, &free.map);
     let kff = SparseColMat::<usize, f64>::try_new_from_triplets(free.nfree, free.nfree, &trip)
         .map_err(|e| Error::Invalid(format!("network stiffness assembly failed: {e:?}")))?;
@@ -148,9 +148,16 @@ fn accumulate_dense(
     (diag, kfe, kee)
 }
 
-/// Fixed rows: boundary particles (all their unknowns), and one particle's translations as the
-/// gauge when no particle is held; empty rows: those whose diagonal is negligible.
-pub(super) fn free_dofs(diag: &[f64], boundary: &[bool], lay: &Layout, n: usize) -> FreeDofs {
+/// Fixed rows: boundary particles (all their unknowns), and, with `gauge`, one particle's
+/// translations as the gauge when no particle is held; empty rows: those whose diagonal is
+/// negligible.
+pub(super) fn free_dofs(
+    diag: &[f64],
+    boundary: &[bool],
+    lay: &Layout,
+    n: usize,
+    gauge: bool,
+) -> FreeDofs {
     let (d, per) = (lay.d, lay.per);
     let ndof = diag.len();
     let scale_diag = diag.iter().copied().fold(0.0, f64::max);
@@ -165,8 +172,9 @@ pub(super) fn free_dofs(diag: &[f64], boundary: &[bool], lay: &Layout, n: usize)
         }
     }
     let empty: Vec<bool> = diag.iter().map(|v| *v <= 1e-14 * scale_diag).collect();
+    let pin = gauge;
     let mut gauge = None;
-    if boundary_particles == 0 {
+    if pin && boundary_particles == 0 {
         // Pin the translations of the best-connected particle.
         if let Some(p) = (0..n).max_by(|&a, &b| diag[a * per].total_cmp(&diag[b * per])) {
             if !empty[p * per] {

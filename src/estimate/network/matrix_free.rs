@@ -33,7 +33,7 @@ pub(super) fn solve_cg(
     let (net, lay) = (elems.net, elems.lay);
     let (n, per, m) = (net.n_particles, lay.per, lay.m);
     let setup = elems.setup();
-    let dofs = free_dofs(&setup.diag, boundary, &lay, n);
+    let dofs = free_dofs(&setup.diag, boundary, &lay, n, true);
     let free = free_rows(&setup.diag, &dofs.map, dofs.gauge, &lay);
     let null = translations(&free, &lay, n, dofs.boundary_particles == 0);
     // Memory: 2 · 8 bytes per unknown that the solve no longer needs.

@@ -13,7 +13,7 @@
 
 use super::super::FrameView;
 use super::Prestress;
-use super::assembly::Assembly;
+use super::assembly::{Assembly, free_dofs};
 use super::element::{Layout, contact_element};
 use crate::error::{Error, Result};
 use faer::Mat;
@@ -200,29 +200,17 @@ pub fn walled_response(
     let lay = Layout::new(net.dim, rotations && tangential);
     let per = lay.per;
     let (raw, diag, elems) = elements(net, radii, &lay, springs, prestress);
-    let ndof = net.n_particles * per;
-    let scale = diag.iter().copied().fold(0.0, f64::max);
-    let empty: Vec<bool> = diag.iter().map(|v| *v <= 1e-14 * scale).collect();
     // Without tangential wall springs nothing holds the packing along the walls: pin the
-    // in-plane translations of the best-connected particle (the load has no such part).
-    let mut fixed = vec![false; ndof];
-    if !springs.iter().any(|s| s.kt > 0.0) {
-        if let Some(p) =
-            (0..net.n_particles).max_by(|&a, &b| diag[a * per].total_cmp(&diag[b * per]))
-        {
-            for q in 0..3 {
-                fixed[p * per + q] = true;
-            }
-        }
-    }
-    let mut map = vec![usize::MAX; ndof];
-    let mut nfree = 0;
-    for i in 0..ndof {
-        if !empty[i] && !fixed[i] {
-            map[i] = nfree;
-            nfree += 1;
-        }
-    }
+    // translations of the best-connected particle (the load has no such part).
+    let pin = !springs.iter().any(|s| s.kt > 0.0);
+    let free = free_dofs(
+        &diag,
+        &vec![false; net.n_particles],
+        &lay,
+        net.n_particles,
+        pin,
+    );
+    let (map, nfree) = (free.map, free.nfree);
     if nfree == 0 {
         return Err(Error::Invalid(
             "walls as bodies: no particle carries stiffness (no contacts)".into(),
@@ -246,11 +234,10 @@ pub fn walled_response(
         diag,
         map,
         nfree,
-        dof_empty: empty.iter().filter(|e| **e).count(),
-        dof_fixed: (0..ndof).filter(|&i| fixed[i] && !empty[i]).count(),
+        dof_empty: free.dof_empty,
+        dof_fixed: free.dof_fixed,
         boundary_particles: 0,
-        // No unstable-mode search runs on a walled system, which is what the gauge is for.
-        gauge: None,
+        gauge: free.gauge,
         lower_nnz,
     };
     let symmetric = !prestress.is_some_and(|p| p.non_symmetric());
@@ -271,7 +258,7 @@ pub fn walled_response(
         pair_virial,
         report: WalledReport {
             dof_per_particle: per,
-            dof_total: ndof,
+            dof_total: net.n_particles * per,
             dof_empty: asm.dof_empty,
             dof_fixed: asm.dof_fixed,
             dof_solved: nfree,
