@@ -130,9 +130,9 @@ fn contact_steps(plan: &Plan, io: &Io) -> (Reason, Reason) {
             (
                 true,
                 if plan.periodic_images {
-                    "kd-tree per radius class, with the periodic images near the faces".into()
+                    "a cell list if the radii lie within a factor of two, else a kd-tree per radius class; with the periodic images near the faces".into()
                 } else {
-                    "kd-tree per radius class; no periodic axis, so no periodic images".into()
+                    "a cell list if the radii lie within a factor of two, else a kd-tree per radius class; no periodic axis, so no periodic images".into()
                 },
             ),
             (
