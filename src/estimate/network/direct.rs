@@ -1,45 +1,198 @@
-//! The direct solve: sparse Cholesky of `K_ff` (faer, fill-reducing ordering); when the network
-//! has floppy modes, of `K_ff + μ diag(K)` with iterative refinement against `K_ff` itself.
-//! When `K_ff` is not symmetric (tangential terms of the prestress) or not positive
-//! semi-definite (the normal-force term under compression), faer's sparse LU with partial
-//! pivoting, shifted and refined the same way: `K u = f` has its answer whether or not `K` is
-//! definite, as long as the load does not excite a zero mode.
+//! The direct solve. One symbolic analysis of the symmetric part `K_s = (K + Kᵀ)/2` serves
+//! every factorization ([`SymmetricPart`]). A positive definite symmetric stiffness is answered
+//! by its sparse Cholesky factor. An indefinite one (the normal-force term under compression)
+//! is factored as `L B Lᵀ` (Bunch–Kaufman pivoting within supernodes, about the cost of
+//! Cholesky), and a non-symmetric one (the tangential terms) is refined against `K` itself with
+//! the factor of its symmetric part, since the non-symmetric part is of the order of the
+//! contact forces over the stiffnesses, small beside `K_s`. When the network has floppy modes
+//! the factors are of `K_s + μ diag(K)`, refined against `K`. Sparse LU with partial pivoting
+//! is the last resort for a non-symmetric stiffness that its symmetric part does not refine.
+//! `K u = f` has its answer whether or not `K` is definite, as long as the load does not excite
+//! a zero mode.
 
 use super::Solved;
 use super::assembly::Assembly;
 use super::conditioning::condition_estimate;
+use super::gmres::gmres;
 use super::modes::UnstableModes;
+use super::symmetric_factor::SymmetricFactor;
+use super::symmetric_part::SymmetricPart;
 use crate::error::{Error, Result};
 use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Llt, Lu};
+use faer::sparse::linalg::solvers::Lu;
 use faer::sparse::{SparseColMat, Triplet};
 use faer::{Accum, Mat, Par};
 
-/// Solves `K_ff x = rhs` for every column: Cholesky when `symmetric` and it succeeds (possibly
-/// shifted and refined), else LU; LU straight away when the search found negative modes
-/// (`unstable`), which also shapes the error message when no solve converges.
+/// Solves `K_ff x = rhs` for every column. `f0` is the factor of the unshifted symmetric part
+/// `K_s` ([`SymmetricFactor::any`] when the stiffness may be indefinite, Cholesky alone when it
+/// is positive semi-definite by construction; `None` when that Cholesky failed): a positive
+/// definite symmetric stiffness is answered by it; an indefinite or non-symmetric one is
+/// refined against `K` with it (`L B Lᵀ` where Cholesky fails), then with factors of
+/// `K_s + μ diag(K)`; a network with floppy modes with the shifted Cholesky factors; a
+/// non-symmetric stiffness whose refinement does not converge falls back to sparse LU.
 pub(super) fn solve_direct(
     asm: &Assembly,
+    ks: &SymmetricPart,
+    f0: Option<&SymmetricFactor>,
     m: usize,
     symmetric: bool,
     unstable: Option<&UnstableModes>,
 ) -> Result<Solved> {
+    if let (true, Some(f)) = (symmetric, f0.filter(|f| f.is_cholesky())) {
+        return Ok(Solved {
+            x: f.solve(&asm.rhs),
+            iterations: vec![],
+            shift: 0.0,
+            solver: "direct (sparse Cholesky)".to_string(),
+            condition: Some(condition_estimate(
+                asm.nfree,
+                |x| asm.apply_shifted(x, 0.0),
+                |x| f.solve(x),
+            )),
+        });
+    }
+    let indefinite = f0.is_some_and(|f| f.inertia(ks.zero_pivot).negative > 0);
+    let mut worst = f64::INFINITY;
+    if let Some(f) = f0.filter(|_| indefinite || !symmetric) {
+        match iterate(asm, m, f, symmetric) {
+            Ok((x, steps)) => return Ok(refined(x, steps, (0.0, ks.zero_pivot), f, symmetric)),
+            Err(w) => worst = w,
+        }
+    }
+    match solve_shifted(asm, ks, m, symmetric, indefinite) {
+        Ok(s) => return Ok(s),
+        Err(w) => worst = worst.min(w),
+    }
     if !symmetric {
-        return solve_lu(asm, m, "the stiffness is not symmetric", unstable);
+        return solve_lu(asm, m, worst, unstable);
     }
-    if unstable.is_some() {
-        // Negative modes were found: every shifted Cholesky of the ladder below would fail or
-        // not refine (each costs a factorization), so go to the factor made for it.
-        return solve_lu(asm, m, "the stiffness has negative modes", unstable);
+    Err(not_solvable(worst, unstable))
+}
+
+/// [`solve_direct`] for a caller that names no unstable modes: the symmetric part and its
+/// unshifted factor made here (`L B Lᵀ` where Cholesky fails only when `indefinite` says the
+/// stiffness can have negative modes, i.e. with prestress).
+pub(super) fn solve_assembly(
+    asm: &Assembly,
+    m: usize,
+    symmetric: bool,
+    indefinite: bool,
+) -> Result<Solved> {
+    let ks = SymmetricPart::new(asm)?;
+    let f0 = if indefinite {
+        Some(SymmetricFactor::any(&ks.symbolic, &ks.lower)?)
+    } else {
+        SymmetricFactor::cholesky(&ks.symbolic, &ks.lower)?
+    };
+    solve_direct(asm, &ks, f0.as_ref(), m, symmetric, None)
+}
+
+/// The shifts `μ` of `K_s + μ diag(K)` tried after the unshifted factor.
+const SHIFTS: [f64; 5] = [1e-10, 1e-8, 1e-6, 1e-4, 1e-2];
+
+/// Refinement against `K` with the factors of `K_s + μ diag(K)`, for the smallest shift of
+/// [`SHIFTS`] whose refinement converges. Where `K_s` is positive semi-definite (floppy modes,
+/// no negative ones) only Cholesky factors are tried, and a larger shift only when the smaller
+/// one's factorization failed (rounding in a badly conditioned matrix); the refinement removes
+/// the shift's effect. Else the worst residual reached.
+fn solve_shifted(
+    asm: &Assembly,
+    ks: &SymmetricPart,
+    m: usize,
+    symmetric: bool,
+    indefinite: bool,
+) -> std::result::Result<Solved, f64> {
+    let mut worst = f64::INFINITY;
+    for mu in SHIFTS {
+        let a = ks.shifted(|i| mu * ks.row_diag[i]);
+        let factor = if indefinite {
+            SymmetricFactor::any(&ks.symbolic, &a).ok()
+        } else {
+            SymmetricFactor::cholesky(&ks.symbolic, &a).ok().flatten()
+        };
+        let Some(f) = factor else { continue };
+        match iterate(asm, m, &f, symmetric) {
+            Ok((x, steps)) => {
+                let mut solved = refined(x, steps, (mu, ks.zero_pivot), &f, symmetric);
+                if f.is_cholesky() && symmetric {
+                    // The factored matrix is K + μ diag(K), positive definite: its condition
+                    // says how much the refinement had to recover.
+                    solved.condition = Some(condition_estimate(
+                        asm.nfree,
+                        |x| asm.apply_shifted(x, mu),
+                        |x| f.solve(x),
+                    ));
+                }
+                return Ok(solved);
+            }
+            Err(w) if indefinite => worst = worst.min(w),
+            Err(w) => return Err(worst.min(w)),
+        }
     }
-    match solve_cholesky(asm, m) {
-        Ok(s) => Ok(s),
-        Err(_) => solve_lu(
-            asm,
-            m,
-            "Cholesky failed: the stiffness is not positive semi-definite",
-            unstable,
-        ),
+    Err(worst)
+}
+
+/// `K x = b` with a factor of the symmetric part: refinement against `K` when `K` is that
+/// symmetric matrix, GMRES preconditioned by the factor when it is not (see `gmres.rs`).
+fn iterate(
+    asm: &Assembly,
+    m: usize,
+    f: &SymmetricFactor,
+    symmetric: bool,
+) -> std::result::Result<(Mat<f64>, usize), f64> {
+    if symmetric {
+        return refine_with(asm, m, |r| f.solve(r));
+    }
+    let apply = |y: &Mat<f64>| {
+        let mut out = Mat::<f64>::zeros(y.nrows(), y.ncols());
+        faer::sparse::linalg::matmul::sparse_dense_matmul(
+            out.as_mut(),
+            Accum::Replace,
+            asm.kff.as_ref(),
+            y.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        out
+    };
+    let x0 = Mat::<f64>::zeros(asm.nfree, m);
+    gmres(&asm.rhs, x0, REFINED, apply, |r| f.solve(r))
+}
+
+/// The answer of a refined solve, named by the factor it used.
+fn refined(
+    x: Mat<f64>,
+    steps: usize,
+    (mu, zero_pivot): (f64, f64),
+    f: &SymmetricFactor,
+    symmetric: bool,
+) -> Solved {
+    let factor = if f.is_cholesky() {
+        "sparse Cholesky".to_string()
+    } else {
+        let i = f.inertia(zero_pivot);
+        format!(
+            "sparse L B Lᵀ (Bunch-Kaufman pivoting within supernodes; {} negative pivots)",
+            i.negative
+        )
+    };
+    let how = if symmetric {
+        "refinement steps"
+    } else {
+        "GMRES iterations preconditioned by it"
+    };
+    let of = match (symmetric, mu > 0.0) {
+        (true, false) => "K".to_string(),
+        (true, true) => format!("K + {mu:e} diag(K)"),
+        (false, false) => "the symmetric part of K".to_string(),
+        (false, true) => format!("the symmetric part of K + {mu:e} diag(K)"),
+    };
+    Solved {
+        x,
+        iterations: vec![steps],
+        shift: mu,
+        solver: format!("direct ({factor} of {of}, {steps} {how} against K)"),
+        condition: None,
     }
 }
 
@@ -47,14 +200,14 @@ pub(super) fn solve_direct(
 const LU_SHIFTS: [f64; 4] = [0.0, 1e-12, 1e-10, 1e-8];
 
 /// LU of `K_ff + μ diag(K)` with refinement against `K_ff`, for the smallest shift of
-/// [`LU_SHIFTS`] whose refinement converges.
+/// [`LU_SHIFTS`] whose refinement converges: the last resort for a non-symmetric stiffness
+/// that its symmetric part does not refine (`worst`: the best residual reached so far).
 fn solve_lu(
     asm: &Assembly,
     m: usize,
-    why: &str,
+    mut worst: f64,
     unstable: Option<&UnstableModes>,
 ) -> Result<Solved> {
-    let mut last = f64::INFINITY;
     for mu in LU_SHIFTS {
         let Ok(lu) = lu_factor(asm, mu) else { continue };
         match refine_with(asm, m, |r| lu.solve(r)) {
@@ -64,15 +217,15 @@ fn solve_lu(
                     iterations: vec![steps],
                     shift: mu,
                     solver: format!(
-                        "direct (sparse LU with partial pivoting of K + {mu:e} diag(K), {steps} refinement steps against K: {why})"
+                        "direct (sparse LU with partial pivoting of K + {mu:e} diag(K), {steps} refinement steps against K: the stiffness is not symmetric and its symmetric part did not refine it)"
                     ),
                     condition: None,
                 });
             }
-            Err(worst) => last = last.min(worst),
+            Err(w) => worst = worst.min(w),
         }
     }
-    Err(not_solvable(last, unstable))
+    Err(not_solvable(worst, unstable))
 }
 
 /// The LU factor of `K_ff + shift · diag(K)` from both triangles.
@@ -91,76 +244,8 @@ fn lu_factor(asm: &Assembly, shift: f64) -> Result<Lu<usize, f64>> {
         .map_err(|e| Error::Invalid(format!("sparse LU failed: {e:?}")))
 }
 
-/// The symmetric path: Cholesky, shifted and refined when the network has floppy modes.
-fn solve_cholesky(asm: &Assembly, m: usize) -> Result<Solved> {
-    let lower: Vec<Triplet<usize, usize, f64>> = asm
-        .trip
-        .iter()
-        .filter(|t| t.row >= t.col)
-        .copied()
-        .collect();
-    match factor(asm, &lower, 0.0) {
-        Ok(llt) => Ok(Solved {
-            x: llt.solve(&asm.rhs),
-            iterations: vec![],
-            shift: 0.0,
-            solver: "direct (sparse Cholesky)".to_string(),
-            condition: Some(condition_estimate(
-                asm.nfree,
-                |x| asm.apply_shifted(x, 0.0),
-                |x| llt.solve(x),
-            )),
-        }),
-        Err(_) => {
-            // Floppy modes: factor K + μ D and refine against K itself. The right-hand side is
-            // consistent (it lies in the range of K), so refinement converges to a solution of
-            // K x = b; floppy components stay where they started. A shift too small for the
-            // rounding of a badly conditioned matrix still meets a negative pivot: grow it
-            // until the factorization succeeds (the refinement removes its effect).
-            let mut mu = 1e-10;
-            let llt = loop {
-                match factor(asm, &lower, mu) {
-                    Ok(l) => break l,
-                    Err(e) if mu >= 1e-2 => return Err(e),
-                    Err(_) => mu *= 100.0,
-                }
-            };
-            let (x, steps) =
-                refine_with(asm, m, |r| llt.solve(r)).map_err(|worst| not_solvable(worst, None))?;
-            let condition =
-                condition_estimate(asm.nfree, |x| asm.apply_shifted(x, mu), |x| llt.solve(x));
-            Ok(Solved {
-                x,
-                iterations: vec![steps],
-                shift: mu,
-                solver: format!(
-                    "direct (sparse Cholesky of K + {mu:e} diag(K): the network has floppy modes; {steps} refinement steps against K)"
-                ),
-                condition: Some(condition),
-            })
-        }
-    }
-}
-
-/// The Cholesky factor of `K_ff + shift · diag(K)` from its lower triangle.
-fn factor(
-    asm: &Assembly,
-    lower: &[Triplet<usize, usize, f64>],
-    shift: f64,
-) -> Result<Llt<usize, f64>> {
-    let mut l2 = lower.to_vec();
-    if shift > 0.0 {
-        for g in 0..asm.map.len() {
-            if asm.map[g] != usize::MAX {
-                l2.push(Triplet::new(asm.map[g], asm.map[g], shift * asm.diag[g]));
-            }
-        }
-    }
-    let a = SparseColMat::<usize, f64>::try_new_from_triplets(asm.nfree, asm.nfree, &l2)
-        .map_err(|e| Error::Invalid(format!("network stiffness assembly failed: {e:?}")))?;
-    a.sp_cholesky(faer::Side::Lower)
-        .map_err(|e| Error::Invalid(format!("sparse Cholesky failed: {e:?}")))
-}
+/// The relative residual of every column at which a refined or iterated solve is done.
+const REFINED: f64 = 1e-13;
 
 /// Iterative refinement of a shifted factor's solution against `K_ff`: the solution and the
 /// number of steps, or the worst relative residual reached when it does not converge.
@@ -197,7 +282,7 @@ fn refine_with(
                 }
             })
             .fold(0.0, f64::max);
-        if worst < 1e-13 {
+        if worst < REFINED {
             return Ok((x, steps));
         }
         if !worst.is_finite() || worst > 1e3 * previous.min(1.0) {
@@ -215,9 +300,8 @@ fn refine_with(
 fn not_solvable(worst: f64, unstable: Option<&UnstableModes>) -> Error {
     let modes = unstable.map_or(String::new(), |u| {
         format!(
-            "; the stiffness has {}{} negative modes, the most negative {:.3e} of the median contact stiffness, the worst carried 90% by {} particles ({})",
+            "; the stiffness has {} negative modes, the most negative {:.3e} of the median contact stiffness, the worst carried 90% by {} particles ({})",
             u.count,
-            if u.count == u.searched { " or more" } else { "" },
             u.lowest_relative,
             u.particles_90.len(),
             if u.rolling { "a rolling mode" } else { "not a rolling mode" }

@@ -24,12 +24,15 @@ mod block_jacobi;
 mod conditioning;
 mod direct;
 mod element;
+mod gmres;
 pub mod incremental;
 mod iterative;
 mod matrix_free;
 mod modes;
 mod operator;
 mod stream;
+mod symmetric_factor;
+mod symmetric_part;
 pub mod walled;
 
 pub use conditioning::CONDITION_ITERATIONS;
@@ -49,7 +52,8 @@ use serde::{Deserialize, Serialize};
 pub enum Solver {
     /// Sparse Cholesky with a fill-reducing ordering (faer), after removing empty rows and
     /// fixing the translation gauge; a small reported diagonal shift only if the matrix is
-    /// still singular (floppy modes).
+    /// still singular (floppy modes). With prestress, `L B Lᵀ` where the stiffness is
+    /// indefinite, refinement against `K` where it is not symmetric (see `direct.rs`).
     Direct,
     /// Conjugate gradients with a block-Jacobi preconditioner (one block per particle), to a
     /// relative residual `tol`, matrix-free (nothing of the size of the matrix is stored), all
@@ -236,18 +240,25 @@ pub fn network_prestressed(
     }
     let asm = assembly::assemble(net, radii, boundary, &lay, &basis, prestress)?;
     let symmetric = !prestress.is_some_and(|p| p.non_symmetric());
-    let unstable = match prestress {
-        Some(_) => modes::unstable_modes(&asm, &lay, net.n_particles, median_kn(net)),
-        None => None,
+    if let Solver::Cg { .. } = opts.solver {
+        return Err(crate::error::Error::Invalid(
+            "the incremental terms beyond the normal force's geometric term are assembled for the direct solver only: use --solver direct".into(),
+        ));
+    }
+    let ks = symmetric_part::SymmetricPart::new(&asm)?;
+    // Without prestress the stiffness is positive semi-definite by construction: a failed
+    // Cholesky means floppy modes, not negative ones, and needs no L B Lᵀ to say so.
+    let f0 = match prestress {
+        Some(_) => Some(symmetric_factor::SymmetricFactor::any(
+            &ks.symbolic,
+            &ks.lower,
+        )?),
+        None => symmetric_factor::SymmetricFactor::cholesky(&ks.symbolic, &ks.lower)?,
     };
-    let solved = match opts.solver {
-        Solver::Direct => direct::solve_direct(&asm, lay.m, symmetric, unstable.as_ref())?,
-        Solver::Cg { .. } => {
-            return Err(crate::error::Error::Invalid(
-                "the incremental terms beyond the normal force's geometric term are assembled for the direct solver only: use --solver direct".into(),
-            ));
-        }
-    };
+    let negative = f0.as_ref().map_or(0, |f| f.inertia(ks.zero_pivot).negative);
+    let unstable =
+        modes::unstable_modes(&asm, &ks, negative, &lay, net.n_particles, median_kn(net));
+    let solved = direct::solve_direct(&asm, &ks, f0.as_ref(), lay.m, symmetric, unstable.as_ref())?;
     let residuals = true_residuals(&asm, &solved.x, lay.m);
     let (stiffness, voigt) = moduli(net, &asm, &solved.x, lay.m);
     let fluctuations = fluctuations(&asm, &solved.x, &lay, net.n_particles);

@@ -1,23 +1,25 @@
 //! Unstable modes of a prestressed network, named: the negative eigenvalues of the symmetric
-//! part of the stiffness `(K + Kᵀ)/2` (the second-order work `dqᵀ K dq` is negative along
-//! them), found by subspace inverse iteration on the factor of `K_s + μ s I` with the smallest
-//! `μ` of a ladder for which Cholesky succeeds (`s` the median diagonal entry), so that the
-//! most negative eigenvalues are the ones iterated to, and measured in a length that does not
-//! depend on which particle pins the translations (see [`Metric`]). The report says how many were found
-//! among the block searched, the most negative relative to the typical contact stiffness, and
-//! where the worst one lives.
+//! part of the stiffness `K_s = (K + Kᵀ)/2` (the second-order work `dqᵀ K dq` is negative along
+//! them). How many there are is the inertia of the `L B Lᵀ` factor the solve uses anyway
+//! (exact, by Sylvester's law). The worst of them is found by subspace inverse iteration on the
+//! factor of `K_s + μ s I` with the smallest `μ` of a ladder for which Cholesky succeeds (`s`
+//! the median diagonal entry), so that the most negative eigenvalues are the ones iterated to,
+//! measured in a length that does not depend on which particle pins the translations (see
+//! [`Metric`]). The report says how many there are, the most negative relative to the typical
+//! contact stiffness, and where the worst one lives.
 
 use super::assembly::Assembly;
 use super::element::Layout;
+use super::symmetric_factor::SymmetricFactor;
+use super::symmetric_part::SymmetricPart;
 use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
-use faer::sparse::{SparseColMat, Triplet};
+use faer::sparse::SparseColMat;
 use faer::{Accum, Mat, Par};
 use serde::Serialize;
 
 /// Eigenvectors iterated at once.
 pub const MODE_BLOCK: usize = 6;
-/// Inverse iterations.
+/// Inverse iterations at most.
 pub const MODE_ITERATIONS: usize = 30;
 /// Ladder of relative shifts `μ` tried for the factorization of `K_s + μ s I`.
 const LADDER: [f64; 8] = [1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2];
@@ -25,10 +27,9 @@ const LADDER: [f64; 8] = [1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2];
 /// The negative modes of the symmetric part of the stiffness.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct UnstableModes {
-    /// Negative eigenvalues among the [`MODE_BLOCK`] lowest (equal to the block: there may
-    /// be more).
+    /// Negative eigenvalues of `K_s` (the negative pivots of its `L B Lᵀ` factor).
     pub count: usize,
-    /// The block searched.
+    /// The eigenvectors iterated together to find the worst mode.
     pub searched: usize,
     /// The most negative eigenvalue over the median contact normal stiffness.
     pub lowest_relative: f64,
@@ -42,22 +43,6 @@ pub struct UnstableModes {
     /// The worst mode per particle: translation and arc-length rotation (zero where not
     /// solved), normalised to unit length.
     pub mode: Vec<[f64; 6]>,
-}
-
-/// `K_s = (K + Kᵀ)/2`, lower triangle, with `shift` added to the diagonal.
-fn symmetric_part(asm: &Assembly, shift: f64) -> Vec<Triplet<usize, usize, f64>> {
-    let mut t: Vec<Triplet<usize, usize, f64>> = asm
-        .trip
-        .iter()
-        .map(|e| {
-            let v = if e.row == e.col { e.val } else { 0.5 * e.val };
-            Triplet::new(e.row.max(e.col), e.row.min(e.col), v)
-        })
-        .collect();
-    if shift != 0.0 {
-        t.extend((0..asm.nfree).map(|i| Triplet::new(i, i, shift)));
-    }
-    t
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -145,8 +130,8 @@ impl Metric {
 
 /// `(K_s + σ M)⁻¹` from the factor of `K_s + σ I` and the rank-`d` correction
 /// `M = I - U Uᵀ` (Woodbury), or `None` when `K_s + σ M` is not positive definite.
-struct ShiftedInverse {
-    llt: Llt<usize, f64>,
+struct ShiftedInverse<'s> {
+    llt: SymmetricFactor<'s>,
     /// `σ (K_s + σ I)⁻¹ U`.
     z: Mat<f64>,
     /// `I - σ Uᵀ (K_s + σ I)⁻¹ U`, factored.
@@ -154,8 +139,8 @@ struct ShiftedInverse {
     u: Mat<f64>,
 }
 
-impl ShiftedInverse {
-    fn new(llt: Llt<usize, f64>, metric: &Metric, n: usize, sigma: f64) -> Option<Self> {
+impl<'s> ShiftedInverse<'s> {
+    fn new(llt: SymmetricFactor<'s>, metric: &Metric, n: usize, sigma: f64) -> Option<Self> {
         let u = metric.low_rank(n);
         if u.ncols() == 0 {
             return Some(ShiftedInverse {
@@ -188,52 +173,36 @@ impl ShiftedInverse {
     }
 }
 
-/// Finds the unstable modes, or `None` when `K_s` is positive definite (Cholesky succeeds
-/// without shift) or the search fails. `kn_typical` scales the eigenvalue.
+/// Finds the unstable modes of `K_s`, which has `negative` negative eigenvalues (the inertia of
+/// its factor), or `None` when it has none or the search fails. `kn_typical` scales the
+/// eigenvalue.
 pub(super) fn unstable_modes(
     asm: &Assembly,
+    ks: &SymmetricPart,
+    negative: usize,
     lay: &Layout,
     n_particles: usize,
     kn_typical: f64,
 ) -> Option<UnstableModes> {
     let n = asm.nfree;
-    if n == 0 || kn_typical <= 0.0 {
+    if n == 0 || kn_typical <= 0.0 || negative == 0 {
         return None;
     }
-    let build = |shift: f64| {
-        SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &symmetric_part(asm, shift)).ok()
-    };
-    let plain = build(0.0)?;
-    let symbolic = SymbolicLlt::try_new(plain.symbolic(), faer::Side::Lower).ok()?;
-    if Llt::try_new_with_symbolic(symbolic.clone(), plain.as_ref(), faer::Side::Lower).is_ok() {
-        return None;
-    }
-    let s = median(
-        (0..asm.map.len())
-            .filter(|&g| asm.map[g] != usize::MAX)
-            .map(|g| asm.diag[g])
-            .collect(),
-    );
+    let s = median(ks.row_diag.clone());
     let metric = Metric::new(asm, lay, n_particles);
     let inverse = LADDER.iter().find_map(|&mu| {
-        let a = build(mu * s)?;
-        let llt =
-            Llt::try_new_with_symbolic(symbolic.clone(), a.as_ref(), faer::Side::Lower).ok()?;
+        let a = ks.shifted(|_| mu * s);
+        let llt = SymmetricFactor::cholesky(&ks.symbolic, &a).ok()??;
         ShiftedInverse::new(llt, &metric, n, mu * s)
     })?;
-    let (lambda, vecs) = subspace_iteration(&plain, &inverse, &metric, n)?;
-    let tol = 1e-9 * kn_typical;
-    let count = lambda.iter().filter(|l| **l < -tol).count();
-    if count == 0 {
-        return None;
-    }
+    let (lambda, vecs) = subspace_iteration(&ks.lower, &inverse, &metric, n)?;
     let mode = particle_mode(asm, lay, &metric, vecs.col(0), n_particles);
     Some(describe(
         mode,
         lay,
-        count,
+        negative,
         MODE_BLOCK.min(n),
-        lambda[0] / kn_typical,
+        lambda[0].min(0.0) / kn_typical,
     ))
 }
 
@@ -356,7 +325,9 @@ fn apply_symmetric(ks_lower: &SparseColMat<usize, f64>, x: &Mat<f64>) -> Mat<f64
 }
 
 /// The lowest eigenvalues of `K_s x = λ M x` (ascending) and their Ritz vectors
-/// (`M`-orthonormal), by subspace iteration with the shifted inverse.
+/// (`M`-orthonormal), by subspace iteration with the shifted inverse and a Rayleigh–Ritz
+/// step after each, until the lowest Ritz value has settled ([`MODE_SETTLED`]) or after
+/// [`MODE_ITERATIONS`].
 fn subspace_iteration(
     ks_lower: &SparseColMat<usize, f64>,
     inverse: &ShiftedInverse,
@@ -368,11 +339,35 @@ fn subspace_iteration(
         1.0 + (((i + 1) * (7919 + 104_729 * j)) % 997) as f64 / 997.0
     });
     orthonormalize(&mut w, metric);
+    let mut previous = f64::INFINITY;
+    let mut ritz_pairs = None;
     for _ in 0..MODE_ITERATIONS {
         w = inverse.solve(&metric.apply(&w));
         orthonormalize(&mut w, metric);
+        let (lambda, vecs) = rayleigh_ritz(ks_lower, &w)?;
+        let settled = (lambda[0] - previous).abs() <= MODE_SETTLED * lambda[0].abs();
+        previous = lambda[0];
+        w = vecs.clone();
+        ritz_pairs = Some((lambda, vecs));
+        if settled {
+            break;
+        }
     }
-    let kw = apply_symmetric(ks_lower, &w);
+    ritz_pairs
+}
+
+/// The lowest Ritz value's relative change between two iterations below which the search
+/// stops: the eigenvalue's error is the square of the vector's, so its mode is then settled
+/// to about `1e-5`, far below what the participation and the field show.
+pub const MODE_SETTLED: f64 = 1e-10;
+
+/// The Ritz values (ascending) and vectors of `K_s` on the `M`-orthonormal block `w`.
+fn rayleigh_ritz(
+    ks_lower: &SparseColMat<usize, f64>,
+    w: &Mat<f64>,
+) -> Option<(Vec<f64>, Mat<f64>)> {
+    let (n, b) = (w.nrows(), w.ncols());
+    let kw = apply_symmetric(ks_lower, w);
     let small = Mat::from_fn(b, b, |i, j| {
         (0..n).map(|r| w[(r, i)] * kw[(r, j)]).sum::<f64>()
     });
@@ -382,13 +377,14 @@ fn subspace_iteration(
     let lambda: Vec<f64> = order.iter().map(|&i| eig.S()[i]).collect();
     let u = eig.U();
     let sorted = Mat::from_fn(b, b, |r, c| u[(r, order[c])]);
-    Some((lambda, &w * sorted))
+    Some((lambda, w * sorted))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::cell::Dim;
+    use faer::sparse::Triplet;
 
     /// An assembly of `K` (dense, symmetric) on two particles' 12 unknowns, all solved.
     fn assembly(k: &Mat<f64>) -> Assembly {
@@ -419,6 +415,14 @@ mod tests {
         }
     }
 
+    /// The search as the network runs it: the symmetric part, its factor's inertia, the modes.
+    fn search(asm: &Assembly, lay: &Layout) -> Option<UnstableModes> {
+        let ks = SymmetricPart::new(asm).unwrap();
+        let f0 = SymmetricFactor::any(&ks.symbolic, &ks.lower).unwrap();
+        let negative = f0.inertia(ks.zero_pivot).negative;
+        unstable_modes(asm, &ks, negative, lay, 2, 1e5)
+    }
+
     #[test]
     fn the_negative_modes_of_a_known_matrix() {
         // Diagonal 1e5 with two negative entries on particle 0's rotations, coupled weakly:
@@ -442,7 +446,7 @@ mod tests {
         assert!(lam[0] < 0.0 && lam[1] < 0.0 && lam[2] > 0.0, "{lam:?}");
         let asm = assembly(&k);
         let lay = Layout::new(Dim::Three, true);
-        let u = unstable_modes(&asm, &lay, 2, 1e5).expect("negative modes");
+        let u = search(&asm, &lay).expect("negative modes");
         assert_eq!(u.count, 2);
         assert!(
             (u.lowest_relative - lam[0] / 1e5).abs() < 1e-9 * lam[0].abs() / 1e5 + 1e-14,
@@ -462,6 +466,6 @@ mod tests {
         let n = 12;
         let k = Mat::from_fn(n, n, |i, j| if i == j { 1e5 } else { 1.0 });
         let lay = Layout::new(Dim::Three, true);
-        assert!(unstable_modes(&assembly(&k), &lay, 2, 1e5).is_none());
+        assert!(search(&assembly(&k), &lay).is_none());
     }
 }

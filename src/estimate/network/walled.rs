@@ -241,7 +241,7 @@ pub fn walled_response(
         lower_nnz,
     };
     let symmetric = !prestress.is_some_and(|p| p.non_symmetric());
-    let solved = super::direct::solve_direct(&asm, 3, symmetric, None)?;
+    let solved = super::direct::solve_assembly(&asm, 3, symmetric, prestress.is_some())?;
     let residuals = super::true_residuals(&asm, &solved.x, 3);
     let q = |g: usize, col: usize| {
         let m = asm.map[g];

@@ -1,0 +1,318 @@
+//! One sparse factorization of a symmetric matrix that does not assume it is definite: the
+//! fill-reducing ordering and the supernodal structure are computed once ([`Symbolic`]) and
+//! shared by every numeric factorization of the same pattern (each shift of the diagonal, the
+//! solve and the mode search), and each numeric factorization is Cholesky `L Lᵀ` where that
+//! succeeds, else faer's supernodal `L B Lᵀ` with Bunch–Kaufman pivoting inside each supernode
+//! (`B` block diagonal with 1×1 and 2×2 blocks).
+//!
+//! The `L B Lᵀ` factor costs about what Cholesky costs (the same structure, the same dense
+//! kernels), where sparse LU of the same matrix costs several times more, and its `B` gives the
+//! inertia for free: by Sylvester's law, `B` and the matrix have the same number of negative
+//! eigenvalues, so the factor counts the unstable modes exactly.
+
+use crate::error::{Error, Result};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::perm::PermRef;
+use faer::sparse::SparseColMat;
+use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::linalg::cholesky::{
+    CholeskySymbolicParams, IntranodeLbltRef, LltRef, SymbolicCholesky, SymbolicCholeskyRaw,
+    SymmetricOrdering, factorize_symbolic_cholesky, supernodal,
+};
+use faer::{Conj, Mat, Par, Side};
+
+/// The ordering and supernodal structure of a symmetric pattern (lower triangle).
+pub(super) struct Symbolic {
+    inner: SymbolicCholesky<usize>,
+}
+
+impl Symbolic {
+    /// The analysis of `lower`'s pattern (AMD ordering, supernodal structure).
+    pub(super) fn new(lower: &SparseColMat<usize, f64>) -> Result<Symbolic> {
+        let inner = factorize_symbolic_cholesky(
+            lower.symbolic(),
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            CholeskySymbolicParams {
+                // The intranode pivoting of `L B Lᵀ` exists only in the supernodal code; the
+                // simplicial one would factor an indefinite matrix without any pivoting.
+                supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
+                ..Default::default()
+            },
+        )
+        .map_err(|e| Error::Invalid(format!("sparse symbolic factorization failed: {e:?}")))?;
+        Ok(Symbolic { inner })
+    }
+}
+
+/// The numbers of negative, zero and positive eigenvalues of a factored matrix, from the
+/// eigenvalues of its `B` (a pivot within the tolerance of zero counts as zero: a floppy mode
+/// factors to a rounding-sized pivot of either sign).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) struct Inertia {
+    /// Negative eigenvalues.
+    pub negative: usize,
+    /// Eigenvalues within the tolerance of zero.
+    pub zero: usize,
+    /// Positive eigenvalues.
+    pub positive: usize,
+}
+
+/// How the numeric factor is held.
+enum Factor {
+    /// `L Lᵀ`: the matrix is positive definite.
+    Llt,
+    /// `L B Lᵀ` with the intranode pivoting permutation.
+    Lblt {
+        subdiag: Vec<f64>,
+        fwd: Vec<usize>,
+        inv: Vec<usize>,
+    },
+}
+
+/// A numeric factorization of one symmetric matrix on a [`Symbolic`] structure.
+pub(super) struct SymmetricFactor<'s> {
+    symbolic: &'s Symbolic,
+    values: Vec<f64>,
+    factor: Factor,
+    par: Par,
+}
+
+impl<'s> SymmetricFactor<'s> {
+    /// Cholesky of `lower` (the lower triangle of a symmetric matrix with `symbolic`'s
+    /// pattern), or `None` when the matrix is not positive definite.
+    pub(super) fn cholesky(
+        symbolic: &'s Symbolic,
+        lower: &SparseColMat<usize, f64>,
+    ) -> Result<Option<SymmetricFactor<'s>>> {
+        let s = &symbolic.inner;
+        let par = faer::get_global_parallelism();
+        let mut values = vec![0.0; s.len_val()];
+        let mut mem = scratch(s.factorize_numeric_llt_scratch::<f64>(par, Default::default()))?;
+        let ok = s
+            .factorize_numeric_llt(
+                &mut values,
+                lower.as_ref(),
+                Side::Lower,
+                Default::default(),
+                par,
+                MemStack::new(&mut mem),
+                Default::default(),
+            )
+            .is_ok();
+        Ok(ok.then_some(SymmetricFactor {
+            symbolic,
+            values,
+            factor: Factor::Llt,
+            par,
+        }))
+    }
+
+    /// `L B Lᵀ` of `lower`, whatever its inertia.
+    pub(super) fn lblt(
+        symbolic: &'s Symbolic,
+        lower: &SparseColMat<usize, f64>,
+    ) -> Result<SymmetricFactor<'s>> {
+        let s = &symbolic.inner;
+        let n = s.nrows();
+        let par = faer::get_global_parallelism();
+        let mut values = vec![0.0; s.len_val()];
+        let (mut subdiag, mut fwd, mut inv) = (vec![0.0; n], vec![0usize; n], vec![0usize; n]);
+        let mut mem =
+            scratch(s.factorize_numeric_intranode_lblt_scratch::<f64>(par, Default::default()))?;
+        s.factorize_numeric_intranode_lblt(
+            &mut values,
+            &mut subdiag,
+            &mut fwd,
+            &mut inv,
+            lower.as_ref(),
+            Side::Lower,
+            par,
+            MemStack::new(&mut mem),
+            Default::default(),
+        );
+        Ok(SymmetricFactor {
+            symbolic,
+            values,
+            factor: Factor::Lblt { subdiag, fwd, inv },
+            par,
+        })
+    }
+
+    /// Cholesky where it succeeds, else `L B Lᵀ`.
+    pub(super) fn any(
+        symbolic: &'s Symbolic,
+        lower: &SparseColMat<usize, f64>,
+    ) -> Result<SymmetricFactor<'s>> {
+        match Self::cholesky(symbolic, lower)? {
+            Some(f) => Ok(f),
+            None => Self::lblt(symbolic, lower),
+        }
+    }
+
+    /// Whether this is a Cholesky factor (the matrix is positive definite).
+    pub(super) fn is_cholesky(&self) -> bool {
+        matches!(self.factor, Factor::Llt)
+    }
+
+    /// `A⁻¹ b` for every column of `b`.
+    pub(super) fn solve(&self, b: &Mat<f64>) -> Mat<f64> {
+        let s = &self.symbolic.inner;
+        let mut x = b.clone();
+        let Ok(mut mem) = scratch(s.solve_in_place_scratch::<f64>(b.ncols(), self.par)) else {
+            // Out of memory for the scratch of one solve: a NaN answer, which every caller's
+            // refinement or residual check rejects.
+            return Mat::from_fn(b.nrows(), b.ncols(), |_, _| f64::NAN);
+        };
+        let stack = MemStack::new(&mut mem);
+        match &self.factor {
+            Factor::Llt => LltRef::new(s, &self.values).solve_in_place_with_conj(
+                Conj::No,
+                x.as_mut(),
+                self.par,
+                stack,
+            ),
+            Factor::Lblt { subdiag, fwd, inv } => IntranodeLbltRef::new(
+                s,
+                &self.values,
+                subdiag,
+                PermRef::new_checked(fwd, inv, fwd.len()),
+            )
+            .solve_in_place_with_conj(Conj::No, x.as_mut(), self.par, stack),
+        }
+        x
+    }
+
+    /// The inertia of the factored matrix: all positive for Cholesky, from `B` otherwise,
+    /// pivots of magnitude up to `tol` counted as zero.
+    pub(super) fn inertia(&self, tol: f64) -> Inertia {
+        let n = self.symbolic.inner.nrows();
+        let (subdiag, fwd, inv) = match &self.factor {
+            Factor::Llt => {
+                return Inertia {
+                    negative: 0,
+                    zero: 0,
+                    positive: n,
+                };
+            }
+            Factor::Lblt { subdiag, fwd, inv } => (subdiag, fwd, inv),
+        };
+        let SymbolicCholeskyRaw::Supernodal(sym) = self.symbolic.inner.raw() else {
+            unreachable!("Symbolic::new forces the supernodal structure")
+        };
+        let lblt = supernodal::SupernodalIntranodeLbltRef::new(
+            sym,
+            &self.values,
+            subdiag,
+            PermRef::new_checked(fwd, inv, n),
+        );
+        let mut count = Inertia {
+            negative: 0,
+            zero: 0,
+            positive: 0,
+        };
+        for s in 0..sym.n_supernodes() {
+            let node = lblt.supernode(s);
+            let b = node.val();
+            let start = node.start();
+            let mut i = 0;
+            while i < b.ncols() {
+                let off = subdiag[start + i];
+                if off == 0.0 {
+                    count.add(b[(i, i)], tol);
+                    i += 1;
+                } else {
+                    // A 2×2 block [a off; off c]: its two eigenvalues.
+                    let (a, c) = (b[(i, i)], b[(i + 1, i + 1)]);
+                    let (mid, half) =
+                        (0.5 * (a + c), (0.25 * (a - c) * (a - c) + off * off).sqrt());
+                    count.add(mid - half, tol);
+                    count.add(mid + half, tol);
+                    i += 2;
+                }
+            }
+        }
+        count
+    }
+}
+
+impl Inertia {
+    fn add(&mut self, pivot: f64, tol: f64) {
+        if pivot < -tol {
+            self.negative += 1;
+        } else if pivot > tol {
+            self.positive += 1;
+        } else {
+            self.zero += 1;
+        }
+    }
+}
+
+/// The scratch memory a factorization or solve asks for, or an error when it cannot be had.
+fn scratch(req: faer::dyn_stack::StackReq) -> Result<MemBuffer> {
+    MemBuffer::try_new(req).map_err(|_| {
+        Error::Invalid(format!(
+            "out of memory: the sparse factorization needs {} bytes of scratch",
+            req.size_bytes()
+        ))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::sparse::Triplet;
+
+    /// The lower triangle of a dense symmetric matrix.
+    fn lower(a: &Mat<f64>) -> SparseColMat<usize, f64> {
+        let mut t = Vec::new();
+        for j in 0..a.ncols() {
+            for i in j..a.nrows() {
+                if a[(i, j)] != 0.0 {
+                    t.push(Triplet::new(i, j, a[(i, j)]));
+                }
+            }
+        }
+        SparseColMat::try_new_from_triplets(a.nrows(), a.ncols(), &t).unwrap()
+    }
+
+    /// A symmetric banded matrix with a chosen number of negative diagonal entries and
+    /// couplings strong enough that pivots must be chosen with care (zero diagonal entries).
+    fn indefinite(n: usize, negatives: usize) -> Mat<f64> {
+        Mat::from_fn(n, n, |i, j| {
+            let (a, b) = (i.min(j), i.max(j));
+            match b - a {
+                0 if a % 5 == 3 => 0.0,
+                0 if a < negatives => -3.0 - a as f64,
+                0 => 4.0 + (a % 7) as f64,
+                1 => 1.0 + (a % 3) as f64 * 0.5,
+                3 => -0.7,
+                _ => 0.0,
+            }
+        })
+    }
+
+    #[test]
+    fn the_inertia_is_that_of_the_dense_eigenvalues_and_the_solve_is_exact() {
+        for (n, neg) in [(40, 0), (40, 3), (61, 9), (12, 12)] {
+            let a = indefinite(n, neg);
+            let eig = a.self_adjoint_eigen(Side::Lower).unwrap();
+            let s = eig.S();
+            let expect = (0..n).filter(|&i| s[i] < 0.0).count();
+            let sym = Symbolic::new(&lower(&a)).unwrap();
+            let f = SymmetricFactor::any(&sym, &lower(&a)).unwrap();
+            let i = f.inertia(1e-12);
+            assert_eq!(i.negative, expect, "n {n}");
+            assert_eq!(i.negative + i.positive, n);
+            assert_eq!(f.is_cholesky(), expect == 0);
+            let b = Mat::from_fn(n, 3, |i, j| ((i * 7 + j * 3) % 11) as f64 - 5.0);
+            let x = f.solve(&b);
+            let r = &a * &x - &b;
+            assert!(
+                r.norm_max() < 1e-10 * b.norm_max(),
+                "n {n}: {}",
+                r.norm_max()
+            );
+        }
+    }
+}
