@@ -8,6 +8,7 @@
 
 pub mod chart;
 pub mod cost;
+pub mod memory;
 pub mod output_guard;
 pub mod paper;
 pub mod progress;

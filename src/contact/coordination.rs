@@ -1,6 +1,7 @@
 //! The contact network as a graph: contacts per particle, rattlers, mean coordination.
 
 use super::detect::Contacts;
+use rayon::prelude::*;
 use serde::Serialize;
 
 /// How rattlers are identified.
@@ -62,7 +63,7 @@ impl Coordination {
         let rattler = remove_rattlers(contacts, &z, &[], k);
         let contacts_without_rattlers = contacts
             .list
-            .iter()
+            .par_iter()
             .filter(|c| !rattler[c.a] && !rattler[c.b])
             .count();
         let kept = rattler.iter().filter(|r| !**r).count();
@@ -105,7 +106,7 @@ impl Coordination {
         let kept = rattler.iter().filter(|r| !**r).count();
         self.contacts_without_rattlers = contacts
             .list
-            .iter()
+            .par_iter()
             .filter(|c| !rattler[c.a] && !rattler[c.b])
             .count();
         self.mean_without_rattlers = if kept > 0 {
@@ -118,54 +119,126 @@ impl Coordination {
     }
 }
 
-/// Iterative removal with a work list, O(N + N_c): every particle below `k` live contacts is
-/// removed, and each removal lowers its neighbours' counts, which may push them below `k`.
-/// The neighbours are held in one CSR array of 32-bit indices (a vector per particle cost
-/// 10^6 allocations at 10^6 spheres, and most of the time of this pass). `fixed[i]` more
-/// contacts of particle `i` are with bodies that are never removed (walls).
+/// Rounds of removal over the contact pairs before the work list takes over (see
+/// [`remove_rattlers`]): a pass over the pairs is cheap, and the cascades of real packings end
+/// within a few rounds.
+const ROUNDS: usize = 8;
+
+/// A particle's state during the removal.
+const LIVE: u8 = 0;
+/// Removed, its neighbours' counts not yet lowered.
+const FRESH: u8 = 1;
+/// Removed and accounted for.
+const GONE: u8 = 2;
+
+/// Iterative removal, O(N + N_c) a round: every particle below `k` live contacts is removed,
+/// and each removal lowers its neighbours' counts, which may push them below `k`. The set
+/// removed in the end does not depend on the order of the removals (what remains is the
+/// largest set in which every particle keeps `k` contacts), so the removals are made in
+/// rounds: all particles below `k` at once, then one pass over the contact pairs (32-bit,
+/// 8 bytes a contact) lowers the counts of their live neighbours. No neighbour lists are
+/// built unless a cascade outlasts [`ROUNDS`] rounds; then the rest runs on a work list over
+/// a CSR array of neighbours. Packings without rattlers cost one pass over the counts.
+/// `fixed[i]` more contacts of particle `i` are with bodies that are never removed (walls).
 fn remove_rattlers(contacts: &Contacts, z: &[u32], fixed: &[u32], k: usize) -> Vec<bool> {
     let n = z.len();
-    let mut offsets = Vec::with_capacity(n + 1);
-    let mut total = 0usize;
-    offsets.push(0);
-    for zi in z {
-        total += *zi as usize;
-        offsets.push(total);
-    }
-    let mut fill = offsets[..n].to_vec();
-    let mut neighbours = vec![0u32; total];
-    // The detector refuses more than u32::MAX - 1 particles, so every index fits.
-    for c in &contacts.list {
-        neighbours[fill[c.a]] = c.b as u32;
-        fill[c.a] += 1;
-        neighbours[fill[c.b]] = c.a as u32;
-        fill[c.b] += 1;
-    }
-    drop(fill);
     let mut live: Vec<u32> = z
         .iter()
         .enumerate()
         .map(|(i, zi)| zi + fixed.get(i).copied().unwrap_or(0))
         .collect();
-    let mut rattler = vec![false; n];
-    let mut stack: Vec<u32> = (0..n as u32)
+    let mut state = vec![LIVE; n];
+    let mut fresh: Vec<u32> = (0..n as u32)
         .filter(|&i| (live[i as usize] as usize) < k)
         .collect();
+    if !fresh.is_empty() {
+        // The detector refuses more than u32::MAX - 1 particles, so every index fits.
+        let pairs: Vec<[u32; 2]> = contacts
+            .list
+            .par_iter()
+            .map(|c| [c.a as u32, c.b as u32])
+            .collect();
+        for _ in 0..ROUNDS {
+            if fresh.is_empty() {
+                break;
+            }
+            fresh = removal_round(&pairs, &mut state, &mut live, &fresh, k);
+        }
+        if !fresh.is_empty() {
+            work_list(&pairs, &mut state, &mut live, fresh, k);
+        }
+    }
+    state.into_iter().map(|s| s != LIVE).collect()
+}
+
+/// Remove the particles `fresh` (live, below `k`) and lower their live neighbours' counts:
+/// the particles that fall below `k` by it, to be removed next.
+fn removal_round(
+    pairs: &[[u32; 2]],
+    state: &mut [u8],
+    live: &mut [u32],
+    fresh: &[u32],
+    k: usize,
+) -> Vec<u32> {
+    for &i in fresh {
+        state[i as usize] = FRESH;
+    }
+    let mut next = Vec::new();
+    for &[a, b] in pairs {
+        let (a, b) = (a as usize, b as usize);
+        for (x, y) in [(a, b), (b, a)] {
+            if state[x] == FRESH && state[y] == LIVE {
+                live[y] -= 1;
+                if live[y] as usize + 1 == k {
+                    next.push(y as u32);
+                }
+            }
+        }
+    }
+    for &i in fresh {
+        state[i as usize] = GONE;
+    }
+    next
+}
+
+/// The removal finished on a work list, from the particles `stack` (live, below `k`), with
+/// the neighbours in one CSR array of 32-bit indices (a vector per particle cost 10^6
+/// allocations at 10^6 spheres).
+fn work_list(pairs: &[[u32; 2]], state: &mut [u8], live: &mut [u32], stack: Vec<u32>, k: usize) {
+    let n = state.len();
+    let mut offsets = vec![0usize; n + 1];
+    for &[a, b] in pairs {
+        offsets[a as usize + 1] += 1;
+        offsets[b as usize + 1] += 1;
+    }
+    for i in 0..n {
+        offsets[i + 1] += offsets[i];
+    }
+    let mut fill = offsets[..n].to_vec();
+    let mut neighbours = vec![0u32; offsets[n]];
+    for &[a, b] in pairs {
+        neighbours[fill[a as usize]] = b;
+        fill[a as usize] += 1;
+        neighbours[fill[b as usize]] = a;
+        fill[b as usize] += 1;
+    }
+    drop(fill);
+    let mut stack = stack;
+    for &i in &stack {
+        state[i as usize] = FRESH;
+    }
     while let Some(i) = stack.pop() {
         let i = i as usize;
-        if rattler[i] {
-            continue;
-        }
-        rattler[i] = true;
+        state[i] = GONE;
         for &j in &neighbours[offsets[i]..offsets[i + 1]] {
             let j = j as usize;
-            if !rattler[j] {
+            if state[j] == LIVE {
                 live[j] -= 1;
                 if (live[j] as usize) < k {
+                    state[j] = FRESH;
                     stack.push(j as u32);
                 }
             }
         }
     }
-    rattler
 }

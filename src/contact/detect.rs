@@ -332,8 +332,15 @@ pub fn detect_with(packing: &Packing, opts: &DetectOptions, search: Search) -> R
     let cell = &packing.cell;
     let geom = CellGeometry::new(cell).ok_or_else(|| Error::Invalid("degenerate cell".into()))?;
     let dim = packing.dim();
-    // Fold every particle into the primary cell; work in the plane in 2D.
-    let folded: Vec<[f64; 3]> = packing
+    // Fold every particle into the primary cell; work in the plane in 2D. Work relative to
+    // the cell origin: far from the origin (coordinates of 1e6 with radii of 1e-3) adding an
+    // image shift to an absolute coordinate would round the branch vector to the
+    // coordinate's ulp; relative to the origin the subtraction is exact (Sterbenz) and the
+    // shifts keep the branch vectors to the coordinates' own precision. One pass gives the
+    // fractional positions (of the folded point) too.
+    let o = cell.origin;
+    let (mut wrapped, mut frac) = (Vec::new(), Vec::new());
+    packing
         .positions
         .par_iter()
         .map(|x| {
@@ -341,26 +348,13 @@ pub fn detect_with(packing: &Packing, opts: &DetectOptions, search: Search) -> R
             if dim == Dim::Two {
                 w[2] = 0.0;
             }
-            w
-        })
-        .collect();
-    let frac: Vec<[f64; 3]> = folded.par_iter().map(|w| geom.to_fractional(*w)).collect();
-    // Work relative to the cell origin: far from the origin (coordinates of 1e6 with radii of
-    // 1e-3) adding an image shift to an absolute coordinate would round the branch vector to
-    // the coordinate's ulp; relative to the origin the subtraction is exact (Sterbenz) and
-    // the shifts keep the branch vectors to the coordinates' own precision.
-    let o = cell.origin;
-    let wrapped: Vec<[f64; 3]> = folded
-        .par_iter()
-        .map(|w| {
             let mut r = [w[0] - o[0], w[1] - o[1], w[2] - o[2]];
             if dim == Dim::Two {
                 r[2] = 0.0;
             }
-            r
+            (r, geom.to_fractional(w))
         })
-        .collect();
-    drop(folded);
+        .unzip_into_vecs(&mut wrapped, &mut frac);
     let f = Folded {
         cell,
         dim,
@@ -416,7 +410,10 @@ fn search_grid(
     let found = (0..n.div_ceil(BLOCK))
         .into_par_iter()
         .map(|blk| {
-            let mut found: Found = (Vec::new(), Vec::new(), 0);
+            // Room for three contacts a particle (packings have about two: z/2) from the
+            // start: growing by doubling copied each block a dozen times. Capacity never
+            // written takes no memory, and the block is freed once gathered.
+            let mut found: Found = (Vec::with_capacity(3 * BLOCK), Vec::new(), 0);
             for i in blk * BLOCK..((blk + 1) * BLOCK).min(n) {
                 let xi = f.wrapped[i];
                 let reach = f.radii[i] + r_max + f.tol;
@@ -426,7 +423,7 @@ fn search_grid(
                 // The squared test with a margin for its rounding; `consider` decides.
                 let r2 = reach * reach * (1.0 + 1e-12);
                 let first = found.0.len();
-                for run in grid.near(&xi) {
+                for run in grid.near_within(&xi, reach) {
                     for ((p, site), rj) in grid.points[run.clone()]
                         .iter()
                         .zip(&sorted[run.clone()])
@@ -441,7 +438,6 @@ fn search_grid(
                 }
                 found.0[first..].sort_unstable_by_key(|x| (x.b, x.image));
             }
-            found.0.shrink_to_fit();
             found
         })
         .collect();

@@ -63,6 +63,10 @@ pub struct Acc {
     dim: Dim,
     /// Raw tensor, row `3i + j`, column `3k + l`.
     raw: [[f64; 9]; 9],
+    /// `M = Σ w vec(p⊗q) vec(p⊗q)ᵀ` of the [`Acc::outer`] terms (row `3i + j`, column
+    /// `3k + l`): both the raw tensor and the symmetric part are fixed linear maps of it,
+    /// applied once at the end (see [`Acc::fold_outer`]).
+    outer: [[f64; 9]; 9],
     /// Symmetric part, volumetric-deviatoric coordinates (the first 3 in 2D).
     sym: [[f64; 6]; 6],
     /// Symmetric part of the infinite terms.
@@ -79,6 +83,7 @@ impl Acc {
         Acc {
             dim,
             raw: [[0.0; 9]; 9],
+            outer: [[0.0; 9]; 9],
             sym: [[0.0; 6]; 6],
             inf: [[0.0; 6]; 6],
             frame: [[0.0; 3]; 3],
@@ -111,6 +116,75 @@ impl Acc {
         add_outer(&mut self.sym, w, &u);
     }
 
+    /// Add `w (p⊗q)⊗(p⊗q)` in the pairing of the sum's layout, as [`Acc::rank_one`] does,
+    /// without its symmetric part: the term is `w u uᵀ` with `u = vec(p⊗q)`, and both the raw
+    /// tensor and the symmetric part are fixed linear maps of the sum of those, applied once
+    /// at the end. The raw tensor gets the very products [`Acc::rank_one`] adds (so its bits
+    /// are the same); the symmetric part is no longer summed term by term, and its volumetric
+    /// coordinate is then a sum of products rather than the dot product `p·q`, not exactly
+    /// small when `p ⟂ q`: terms whose vectors are orthogonal by construction (the tangential
+    /// terms of a stiffness) take [`Acc::rank_one`].
+    #[inline(always)]
+    pub fn outer(&mut self, w: f64, p: [f64; 3], q: [f64; 3]) {
+        let mut left = [0.0; 9];
+        let mut u = [0.0; 9];
+        for i in 0..3 {
+            for j in 0..3 {
+                left[3 * i + j] = w * p[i] * q[j];
+                u[3 * i + j] = p[i] * q[j];
+            }
+        }
+        for (row, l) in self.outer.iter_mut().zip(left) {
+            for (x, r) in row.iter_mut().zip(u) {
+                *x += l * r;
+            }
+        }
+    }
+
+    /// Add the [`Acc::outer`] sums to the raw tensor and the symmetric part: the raw
+    /// stiffness pairs `C_ijkl = Σ w p_i q_j q_k p_l = M[3i+j][3l+k]`, the raw flexibility
+    /// `H_ijkl = M[3i+j][3k+l]`, and the symmetric part is `P M Pᵀ` with `P u = vd_coords`.
+    fn fold_outer(&mut self, layout: Layout) {
+        let full = self.outer;
+        for (r, row) in full.iter().enumerate() {
+            for c in 0..9 {
+                let col = match layout {
+                    Layout::Stiffness => 3 * (c % 3) + c / 3,
+                    Layout::Flexibility => c,
+                };
+                self.raw[r][c] += row[col];
+            }
+        }
+        // P: column `3i + j` of P is vd_coords(e_i, e_j).
+        let mut p = [[0.0; 9]; 6];
+        for i in 0..3 {
+            for j in 0..3 {
+                let (mut a, mut b) = ([0.0; 3], [0.0; 3]);
+                a[i] = 1.0;
+                b[j] = 1.0;
+                let mut col = [0.0; 6];
+                vd_coords(self.dim, a, b, &mut col);
+                for (r, v) in col.iter().enumerate() {
+                    p[r][3 * i + j] = *v;
+                }
+            }
+        }
+        for r in 0..6 {
+            for s in 0..6 {
+                let mut v = 0.0;
+                for (a, pa) in p[r].iter().enumerate() {
+                    if *pa == 0.0 {
+                        continue;
+                    }
+                    for (b, pb) in p[s].iter().enumerate() {
+                        v += pa * full[a][b] * pb;
+                    }
+                }
+                self.sym[r][s] += v;
+            }
+        }
+    }
+
     /// Add an infinite rank-one term: it enters only the infinite part, as the unit vector
     /// along `sym(p ⊗ q)`. Only the span of these directions matters (the limit stiffness
     /// lives on their orthogonal complement), and normalised terms let that span be decided
@@ -140,9 +214,11 @@ impl Acc {
     }
 
     fn add(&mut self, o: &Acc) {
-        for (a, b) in self.raw.iter_mut().zip(&o.raw) {
-            for (x, y) in a.iter_mut().zip(b) {
-                *x += y;
+        for (s, t) in [(&mut self.raw, &o.raw), (&mut self.outer, &o.outer)] {
+            for (a, b) in s.iter_mut().zip(t) {
+                for (x, y) in a.iter_mut().zip(b) {
+                    *x += y;
+                }
             }
         }
         for (s, t) in [(&mut self.sym, &o.sym), (&mut self.inf, &o.inf)] {
@@ -234,6 +310,7 @@ where
     for c in &chunks {
         total.add(c);
     }
+    total.fold_outer(layout);
     // The frame sums: raw `δ_jk G_il` (stiffness, frame over q) or `δ_ik G_jl` (flexibility,
     // frame over p); the symmetric parts as in `expand_frame_sym`.
     let d = dim.n();

@@ -20,7 +20,7 @@ pub(crate) fn flexibility_terms(net: &FrameView, c: usize, a: &Mat3, share: f64,
     const F: Layout = Layout::Flexibility;
     if split_ok(kn, ks) {
         let (hn, hs) = (share / kn, share / ks);
-        acc.rank_one(F, hn - hs, n, g);
+        acc.outer(hn - hs, n, g);
         acc.frame(hs, g);
         return;
     }

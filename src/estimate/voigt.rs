@@ -18,9 +18,9 @@ pub fn voigt(net: &FrameView) -> Estimate {
             let n = k.n();
             let (kn, ks) = (net.kn[c], net.ks[c]);
             if ks == 0.0 {
-                acc.rank_one(Layout::Stiffness, kn, k.l, n);
+                acc.outer(kn, k.l, n);
             } else if split_ok(kn, ks) {
-                acc.rank_one(Layout::Stiffness, kn - ks, k.l, n);
+                acc.outer(kn - ks, k.l, n);
                 acc.frame(ks, k.l);
             } else {
                 acc.rank_one(Layout::Stiffness, kn, k.l, n);

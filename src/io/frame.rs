@@ -7,7 +7,6 @@
 use super::boxbounds::BoxBounds;
 use super::lines::LineReader;
 use crate::error::{ParseErrorKind, Result};
-use rayon::prelude::*;
 
 /// Which kind of table a frame holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -287,21 +286,14 @@ fn read_block_lines(r: &mut LineReader, header: &FrameHeader, block: &mut Vec<u8
     Ok(())
 }
 
-/// Chunks of about this many bytes are parsed in parallel.
-const CHUNK: usize = 1 << 18;
-
-/// Parse a data block into row-major numbers. Errors carry the line number in the file and
-/// the frame's timestep.
-///
-/// Each chunk parses straight into its own rows of the result (its row count is its number of
-/// lines), so the numbers are held once, not once per chunk and again in the result.
+/// Parse a data block into row-major numbers, on every core (see [`super::split`]). Errors
+/// carry the line number in the file and the frame's timestep.
 pub fn parse_block(r: &LineReader, header: &FrameHeader, block: &[u8]) -> Result<Vec<f64>> {
     parse_block_rows(r, header, block).map_err(|e| e.in_frame(None, Some(header.timestep)))
 }
 
 fn parse_block_rows(r: &LineReader, header: &FrameHeader, block: &[u8]) -> Result<Vec<f64>> {
-    let ncol = header.columns.len();
-    if ncol == 0 {
+    if header.columns.is_empty() {
         return Err(r.error_at(
             header.data_line.saturating_sub(1),
             ParseErrorKind::MissingColumn {
@@ -309,98 +301,8 @@ fn parse_block_rows(r: &LineReader, header: &FrameHeader, block: &[u8]) -> Resul
             },
         ));
     }
-    // Split at newlines into chunks of about CHUNK bytes, with their line counts.
-    let mut chunks = Vec::new();
-    let mut rows = 0;
-    let mut start = 0;
-    while start < block.len() {
-        let mut end = (start + CHUNK).min(block.len());
-        while end < block.len() && block[end - 1] != b'\n' {
-            end += 1;
-        }
-        let chunk = &block[start..end];
-        let body = chunk.strip_suffix(b"\n").unwrap_or(chunk);
-        let lines = 1 + body.iter().filter(|b| **b == b'\n').count();
-        chunks.push((chunk, lines));
-        rows += lines;
-        start = end;
-    }
-    let mut data = vec![0.0; rows * ncol];
-    let mut outs = Vec::with_capacity(chunks.len());
-    let mut rest = data.as_mut_slice();
-    for (_, lines) in &chunks {
-        let (head, tail) = rest.split_at_mut(lines * ncol);
-        outs.push(head);
-        rest = tail;
-    }
-    let parsed: Vec<ChunkResult> = chunks
-        .par_iter()
-        .zip(outs.into_par_iter())
-        .map(|((c, _), out)| parse_chunk(c, &header.columns, out))
-        .collect();
-    let mut line = header.data_line;
-    for (p, (_, lines)) in parsed.into_iter().zip(&chunks) {
-        if let Err((k, kind)) = p {
-            return Err(r.error_at(line + k, kind));
-        }
-        line += lines;
-    }
-    Ok(data)
-}
-
-/// A parsed chunk, or the line (within the chunk) and kind of its first error.
-type ChunkResult = std::result::Result<(), (usize, ParseErrorKind)>;
-
-/// Parse the lines of `chunk` into `out` (`ncol` values per line).
-fn parse_chunk(chunk: &[u8], columns: &[String], out: &mut [f64]) -> ChunkResult {
-    let ncol = columns.len();
-    // Every line of a block ends in `\n` (see `LineReader::read_block`).
-    let body = chunk.strip_suffix(b"\n").unwrap_or(chunk);
-    for (k, (line, row)) in body
-        .split(|b| *b == b'\n')
-        .zip(out.chunks_mut(ncol))
-        .enumerate()
-    {
-        let mut n = 0;
-        for tok in line
-            .split(|b| b.is_ascii_whitespace())
-            .filter(|t| !t.is_empty())
-        {
-            if n >= ncol {
-                n += 1;
-                continue;
-            }
-            let v: f64 = fast_float2::parse(tok).map_err(|_| {
-                (
-                    k,
-                    ParseErrorKind::NotANumber {
-                        column: columns[n].clone(),
-                        token: shorten(&String::from_utf8_lossy(tok)),
-                    },
-                )
-            })?;
-            if !v.is_finite() {
-                return Err((
-                    k,
-                    ParseErrorKind::NonFinite {
-                        column: columns[n].clone(),
-                    },
-                ));
-            }
-            row[n] = v;
-            n += 1;
-        }
-        if n != ncol {
-            return Err((
-                k,
-                ParseErrorKind::ColumnCount {
-                    expected: ncol,
-                    found: n,
-                },
-            ));
-        }
-    }
-    Ok(())
+    super::split::parse_table(block, &header.columns)
+        .map_err(|(k, kind)| r.error_at(header.data_line + k, kind))
 }
 
 /// Read and parse the next whole frame, or `None` at the end of the file.

@@ -15,6 +15,7 @@ pub mod lines;
 pub mod local;
 mod rows;
 pub mod source;
+mod split;
 pub mod vtk;
 mod vtk_legacy;
 mod vtk_xml;
