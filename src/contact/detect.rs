@@ -423,7 +423,7 @@ fn search_grid(
                 // The squared test with a margin for its rounding; `consider` decides.
                 let r2 = reach * reach * (1.0 + 1e-12);
                 let first = found.0.len();
-                for run in grid.near_within(&xi, reach) {
+                for run in grid.near(&xi) {
                     for ((p, site), rj) in grid.points[run.clone()]
                         .iter()
                         .zip(&sorted[run.clone()])

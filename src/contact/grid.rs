@@ -104,9 +104,7 @@ impl Grid {
     }
 
     /// The runs of sorted points that hold every point within the grid's radius of `p`: one
-    /// range of indices into [`Grid::points`] per row of the 3 × 3 × 3 block around `p`'s cell
-    /// (the reference for [`Grid::near_within`], which the search uses).
-    #[cfg(test)]
+    /// range of indices into [`Grid::points`] per row of the 3 × 3 × 3 block around `p`'s cell.
     pub fn near(&self, p: &[f64; 3]) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
         let c = [0, 1, 2].map(|a| self.coord(p[a], a));
         let lo = c.map(|x| x.saturating_sub(1));
@@ -117,62 +115,6 @@ impl Grid {
             let (k, j) = (lo[2] + r / rows, lo[1] + r % rows);
             let row = (k * self.n[1] + j) * self.n[0];
             self.start[row + lo[0]] as usize..self.start[row + hi[0] + 1] as usize
-        })
-    }
-}
-
-impl Grid {
-    /// The runs of [`Grid::near`], less the rows and end cells that lie farther than `reach`
-    /// from `p`: a row of the 3 × 3 × 3 block whose cells are all beyond `reach` in `y` and
-    /// `z` is skipped, and a row's first or last cell is dropped when it is beyond what is
-    /// left of `reach` in `x`. Every point within `reach` of `p` is still in a run (the
-    /// distances to the cell faces are shortened by a millionth of a cell for the rounding of
-    /// the cell a point falls in); about a third fewer points are read.
-    pub fn near_within(
-        &self,
-        p: &[f64; 3],
-        reach: f64,
-    ) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
-        let c = [0, 1, 2].map(|a| self.coord(p[a], a));
-        let lo = c.map(|x| x.saturating_sub(1));
-        let hi = [0, 1, 2].map(|a| (c[a] + 1).min(self.n[a] - 1));
-        // Distance from `p` to the lower and the upper face of its cell along each axis.
-        let faces = [0, 1, 2].map(|a| {
-            let low = self.lo[a] + c[a] as f64 * self.width[a];
-            let margin = 1e-6 * self.width[a];
-            [
-                (p[a] - low - margin).max(0.0),
-                (low + self.width[a] - p[a] - margin).max(0.0),
-            ]
-        });
-        let gap = move |a: usize, cell: usize| -> f64 {
-            match cell.cmp(&c[a]) {
-                std::cmp::Ordering::Less => faces[a][0],
-                std::cmp::Ordering::Greater => faces[a][1],
-                std::cmp::Ordering::Equal => 0.0,
-            }
-        };
-        let r2 = reach * reach * (1.0 + 1e-9);
-        let rows = hi[1] - lo[1] + 1;
-        let count = (hi[2] - lo[2] + 1) * rows;
-        (0..count).filter_map(move |r| {
-            let (k, j) = (lo[2] + r / rows, lo[1] + r % rows);
-            let left = r2 - gap(1, j).powi(2) - gap(2, k).powi(2);
-            if left < 0.0 {
-                return None;
-            }
-            let first = if lo[0] < c[0] && faces[0][0].powi(2) > left {
-                c[0]
-            } else {
-                lo[0]
-            };
-            let last = if hi[0] > c[0] && faces[0][1].powi(2) > left {
-                c[0]
-            } else {
-                hi[0]
-            };
-            let row = (k * self.n[1] + j) * self.n[0];
-            Some(self.start[row + first] as usize..self.start[row + last + 1] as usize)
         })
     }
 }
@@ -225,28 +167,6 @@ mod tests {
                     .map(|s| g.order[s])
                     .collect();
                 found.sort_unstable();
-                // The pruned runs hold the same points within any reach up to the radius.
-                for reach in [radius, 0.6 * radius, 0.1 * radius] {
-                    let within = |s: &usize| {
-                        let p = g.points[*s];
-                        (0..3).map(|k| (p[k] - q[k]).powi(2)).sum::<f64>() <= reach * reach
-                    };
-                    let mut pruned: Vec<u32> = g
-                        .near_within(q, reach)
-                        .flatten()
-                        .filter(within)
-                        .map(|s| g.order[s])
-                        .collect();
-                    pruned.sort_unstable();
-                    let mut all: Vec<u32> = g
-                        .near(q)
-                        .flatten()
-                        .filter(within)
-                        .map(|s| g.order[s])
-                        .collect();
-                    all.sort_unstable();
-                    assert_eq!(pruned, all);
-                }
                 let want: Vec<u32> = (0..pts.len() as u32)
                     .filter(|&i| {
                         let p = pts[i as usize];
