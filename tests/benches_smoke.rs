@@ -67,8 +67,14 @@ fn stages_on_a_tiling_match_the_fixture() {
     let stored = workload::stage_piecewise_stored(&na);
     assert!(rel(stored.moduli.bulk, pairs[2].0.moduli.bulk) < 1e-12);
     assert!(rel(stored.moduli.shear, pairs[2].0.moduli.shear) < 1e-12);
-    // The ordering the paper proves: Voigt above best fit.
-    assert!(pairs[0].0.moduli.bulk > pairs[1].0.moduli.bulk);
+    // The ordering the paper proves: Voigt above best fit. Their bulk moduli coincide on
+    // this fixture to rounding (26114.0768075662 both, to 15 digits, in either order
+    // depending on the order of summation), so the bound is checked to 1e-12 of it.
+    let (voigt, best_fit) = (pairs[0].0.moduli.bulk, pairs[1].0.moduli.bulk);
+    assert!(
+        voigt >= best_fit * (1.0 - 1e-12),
+        "Voigt B {voigt} below best fit {best_fit}"
+    );
 }
 
 #[test]
