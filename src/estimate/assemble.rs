@@ -10,8 +10,12 @@
 //! parts differ by orders of magnitude ([`split_ok`]); such contacts keep three terms. The sums were bounded by filling the factor matrices, not by
 //! the products (profiled at 10^6 spheres), so they are accumulated directly here.
 //!
-//! Each term goes into two accumulators: the raw `d² × d²` tensor as the paper writes it, and
-//! the symmetric part in the volumetric-deviatoric basis (see [`crate::tensor`]).
+//! The result has two parts: the raw `d² × d²` tensor as the paper writes it, and the
+//! symmetric part in the volumetric-deviatoric basis (see [`crate::tensor`]). Common terms
+//! ([`Acc::outer`]) are summed once, as `Σ w vec(p⊗q) vec(p⊗q)ᵀ`, and both parts are fixed
+//! linear maps of that sum (at 10^6 spheres the per-term symmetric part was a third of the
+//! sums' time); terms that need an exact volumetric part ([`Acc::rank_one`]) go to both
+//! accumulators as they come.
 
 use crate::cell::Dim;
 use crate::tensor::{SymTensor4, Tensor4, sym_dim, vd_coords};
