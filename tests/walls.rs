@@ -13,7 +13,7 @@ use granmod::contact::{Contacts, DetectOptions, detect, from_list};
 use granmod::estimate::FrameView;
 use granmod::estimate::network::walled::{WallSpring, walled_response};
 use granmod::io::{FrameSelection, LocalLayout, ReadOptions, read_contacts, read_packing};
-use granmod::wall::{WallSpec, planes, wall_contacts};
+use granmod::wall::{WallSpec, build_walls, wall_contacts};
 use granmod::{Cell, ContactLaw, Dim, Packing, Tangential};
 use std::path::PathBuf;
 
@@ -129,7 +129,7 @@ fn network_meets_the_lammps_wall_probes() {
 fn wall_traction_and_full_virial_agree_at_rest() {
     let p = packing();
     let c = engine_contacts(&p);
-    let walls = planes(&p.cell, p.cell.periodic(), &[]).unwrap();
+    let walls = build_walls(&p.cell, p.cell.periodic(), &[]).unwrap();
     assert_eq!(walls.len(), 2);
     assert!(walls[1].moves && !walls[0].moves);
     let wc = wall_contacts(&p, &walls, 0.0).unwrap();
@@ -219,6 +219,7 @@ fn a_sphere_between_two_walls_has_the_closed_form_response() {
             kn: KN,
             kt: KT,
             moving: false,
+            geometric: None,
         },
         WallSpring {
             particle: 0,
@@ -226,6 +227,7 @@ fn a_sphere_between_two_walls_has_the_closed_form_response() {
             kn: KN,
             kt: KT,
             moving: true,
+            geometric: None,
         },
     ];
     let turning = walled_response(&net, &p.radii, &springs, true, None).unwrap();
@@ -255,20 +257,8 @@ fn a_wall_no_particle_touches_is_a_warning() {
     let h = p.cell.widths()[2];
     let mut cfg = config(false);
     cfg.walls = vec![
-        WallSpec {
-            point: [0.0, 0.0, 0.0],
-            normal: [0.0, 0.0, 1.0],
-            kn: None,
-            kt: None,
-            moves: None,
-        },
-        WallSpec {
-            point: [0.0, 0.0, h + 0.25],
-            normal: [0.0, 0.0, -1.0],
-            kn: None,
-            kt: None,
-            moves: None,
-        },
+        WallSpec::plane([0.0, 0.0, 0.0], [0.0, 0.0, 1.0]),
+        WallSpec::plane([0.0, 0.0, h + 0.25], [0.0, 0.0, -1.0]),
     ];
     let a = analyze(&p, &c, &cfg).unwrap();
     let warned: Vec<&String> = a

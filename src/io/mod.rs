@@ -1,7 +1,8 @@
 //! Readers for the files DEM engines write: LAMMPS and LIGGGHTS text dumps (`dump atom`,
 //! `dump custom`, plain, gzip or zstd, one frame or a trajectory), LAMMPS binary dumps,
 //! LIGGGHTS VTK dumps, per-rank (`%`) and per-frame (`*`) file sets, and contact lists
-//! (`dump local`, `dump local/gran/vtk`); and the writers of granmod's own outputs.
+//! (`dump local`, `dump local/gran/vtk`); STL meshes for mesh walls; and the writers of
+//! granmod's own outputs.
 
 pub mod atomic;
 pub mod binary;
@@ -15,6 +16,7 @@ pub mod lines;
 pub mod local;
 mod rows;
 pub mod source;
+pub mod stl;
 pub mod vtk;
 mod vtk_legacy;
 mod vtk_xml;

@@ -2,7 +2,7 @@
 //! the outermost particles and the wall: the box is taller than the wall gap), particles
 //! beyond a wall, and a periodic axis forced on a box whose own flags close it.
 
-use super::{Plane, WallContact};
+use super::{Shape, Wall, WallContact};
 use crate::cell::{Boundary, Cell};
 use crate::error::{Error, Result};
 use crate::packing::Packing;
@@ -10,7 +10,7 @@ use crate::packing::Packing;
 const AXES: [char; 3] = ['x', 'y', 'z'];
 
 /// Warnings on the walls of a packing, with the numbers.
-pub fn notes(packing: &Packing, walls: &[Plane], contacts: &[WallContact]) -> Vec<String> {
+pub fn notes(packing: &Packing, walls: &[Wall], contacts: &[WallContact]) -> Vec<String> {
     let mut out = Vec::new();
     let mean_r = packing.radii.iter().sum::<f64>() / packing.radii.len().max(1) as f64;
     for (w, plane) in walls.iter().enumerate() {
@@ -20,7 +20,7 @@ pub fn notes(packing: &Packing, walls: &[Plane], contacts: &[WallContact]) -> Ve
         let mut beyond = 0;
         let mut deepest = 0.0f64;
         for (x, r) in packing.positions.iter().zip(&packing.radii) {
-            let d = plane.distance(*x);
+            let d = surface_distance(plane, *x);
             nearest = nearest.min(d - r);
             if d < 0.0 {
                 beyond += 1;
@@ -43,6 +43,22 @@ pub fn notes(packing: &Packing, walls: &[Plane], contacts: &[WallContact]) -> Ve
         }
     }
     out
+}
+
+/// The distance of a centre from a wall's surface, negative beyond it: a plane's signed
+/// distance, a cylinder's radius less the distance from its axis, a mesh's (unsigned)
+/// distance.
+fn surface_distance(wall: &Wall, x: [f64; 3]) -> f64 {
+    match &wall.shape {
+        Shape::Plane => wall.distance(x),
+        Shape::Mesh(m) => m.distance(x),
+        Shape::Cylinder { axis, radius } => {
+            let d = [0, 1, 2].map(|k| x[k] - wall.point[k]);
+            let along = crate::vec3::dot(d, *axis);
+            let radial = [0, 1, 2].map(|k| d[k] - along * axis[k]);
+            radius - crate::vec3::norm(radial)
+        }
+    }
 }
 
 /// An error when the configuration makes periodic an axis the box's own flags close

@@ -32,11 +32,24 @@ pub fn bodies(b: &WallBodies, config: &AnalysisConfig) -> String {
                         Some(kn) => format!("its own kn = {kn:e}, kt = {:e}", w.kt.unwrap_or(0.0)),
                         None => law.clone(),
                     };
+                    let shape = match (&w.mesh, &w.cylinder) {
+                        (Some(m), _) => format!(
+                            "triangle mesh {} (parry3d TriMesh and its BVH; faces, edges and vertices)",
+                            m.display()
+                        ),
+                        (None, Some(c)) => format!(
+                            "cylinder of radius {} around {:?} along {:?}, the packing inside",
+                            c.radius, c.point, c.axis
+                        ),
+                        (None, None) => format!(
+                            "plane through {:?}, normal {:?}",
+                            w.point.unwrap_or_default(),
+                            w.normal.unwrap_or_default()
+                        ),
+                    };
                     format!(
-                        "wall {} through {:?}, normal {:?} (from [[walls]]), {wl}{}",
+                        "wall {} a {shape} (from [[walls]]), {wl}{}",
                         i + 1,
-                        w.point,
-                        w.normal,
                         if w.moves == Some(true) { ", moves" } else { "" }
                     )
                 })
@@ -46,6 +59,6 @@ pub fn bodies(b: &WallBodies, config: &AnalysisConfig) -> String {
         _ => "the box's non-periodic faces".into(),
     };
     format!(
-        "; walls as rigid bodies ({why}): {planes}; every particle translates and rotates, wall contacts are springs (kn, kt, moment arm R) to the planes; the network row reports the moduli the walls impose (oedometric and shear from the moving wall's traction, lateral from the pair force sum) instead of the periodic tensor"
+        "; walls as rigid bodies ({why}): {planes}; every particle translates and rotates, wall contacts are springs (kn, kt, moment arm R) to the walls (with prestress, the normal force turning with the normal on mesh edges, vertices and cylinders); the network row reports the moduli the walls impose (oedometric and shear from the moving wall's traction, lateral from the pair force sum) instead of the periodic tensor"
     )
 }

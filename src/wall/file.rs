@@ -1,10 +1,13 @@
 //! A wall file: the `[[walls]]` entries of a scene on their own, for the command line
-//! (`--wall-file FILE`).
+//! (`--wall-file FILE`). Mesh files are relative to the wall file.
 //!
 //! ```toml
 //! [[walls]]
 //! point = [0.0, 0.0, 0.0]
 //! normal = [0.0, 0.0, 1.0]
+//!
+//! [[walls]]
+//! mesh = "lid.stl"
 //! ```
 
 use super::WallSpec;
@@ -29,7 +32,7 @@ pub fn parse_wall_file(text: &str, file: &Path) -> Result<Vec<WallSpec>> {
             line,
             kind: ParseErrorKind::Scene {
                 message: format!(
-                    "{} (expected [[walls]] entries with point = [x, y, z], normal = [nx, ny, nz], optional kn, kt, moves)",
+                    "{} (expected [[walls]] entries with point = [x, y, z] and normal = [nx, ny, nz], or mesh = \"file.stl\", or cylinder = {{ point, axis, radius }}; optional kn, kt, moves)",
                     e.message().trim()
                 ),
             },
@@ -47,11 +50,14 @@ pub fn parse_wall_file(text: &str, file: &Path) -> Result<Vec<WallSpec>> {
     Ok(parsed.walls)
 }
 
-/// Read a wall file.
+/// Read a wall file; its mesh files are taken relative to its folder.
 pub fn read_wall_file(path: &Path) -> Result<Vec<WallSpec>> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
         file: path.to_path_buf(),
         source,
     })?;
-    parse_wall_file(&text, path)
+    Ok(super::spec::relative_to_file(
+        parse_wall_file(&text, path)?,
+        path,
+    ))
 }

@@ -1,39 +1,13 @@
-//! The wall planes of a packing: from the box's non-periodic faces, or as a scene declares
-//! them (`[[walls]]`: a point, an inward normal, optionally the wall's own `kn`, `kt`).
+//! The walls of a packing: the box's non-periodic faces, or the planes, meshes and cylinders a
+//! scene declares (`[[walls]]`), each with its contact law and where it came from.
 
+use super::mesh::MeshWall;
+use super::spec::{CylinderSpec, WallSpec};
 use crate::cell::Cell;
 use crate::error::{Error, Result};
 use crate::vec3::{dot, norm};
-use serde::{Deserialize, Serialize};
-
-/// A wall as a scene declares it (`[[walls]]`).
-///
-/// ```toml
-/// [[walls]]
-/// point = [0.0, 0.0, 9.77]
-/// normal = [0.0, 0.0, -1.0]   # into the packing
-/// kn = 1e5                     # optional: the pair law's by default
-/// kt = 28571.428571428572
-/// moves = true                 # the wall the probe moves (default: the upper one)
-/// ```
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct WallSpec {
-    /// A point of the plane.
-    pub point: [f64; 3],
-    /// The plane's normal, pointing into the packing (normalised on use).
-    pub normal: [f64; 3],
-    /// The wall's own normal stiffness (a linear wall law); the pair law's when absent.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub kn: Option<f64>,
-    /// The wall's own tangential stiffness (with `kn`); `kn`'s share of the pair law when
-    /// absent.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub kt: Option<f64>,
-    /// Whether this is the wall the probe moves.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub moves: Option<bool>,
-}
+use serde::{Serialize, Serializer};
+use std::sync::Arc;
 
 /// Where a wall came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -68,13 +42,64 @@ pub enum WallLaw {
     },
 }
 
-/// One rigid plane wall.
+/// The shape of a wall.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Shape {
+    /// The plane through the wall's point with its normal.
+    Plane,
+    /// A triangle mesh.
+    Mesh(Arc<MeshWall>),
+    /// A cylinder around the line through the wall's point, the packing inside.
+    Cylinder {
+        /// Unit axis.
+        axis: [f64; 3],
+        /// Inner radius.
+        radius: f64,
+    },
+}
+
+impl Serialize for Shape {
+    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        #[derive(Serialize)]
+        #[serde(rename_all = "snake_case")]
+        enum Out<'a> {
+            Plane,
+            Mesh {
+                file: &'a std::path::Path,
+                triangles: usize,
+                flat: bool,
+            },
+            Cylinder {
+                axis: [f64; 3],
+                radius: f64,
+            },
+        }
+        match self {
+            Shape::Plane => Out::Plane,
+            Shape::Mesh(m) => Out::Mesh {
+                file: &m.file,
+                triangles: m.triangles(),
+                flat: m.flat,
+            },
+            Shape::Cylinder { axis, radius } => Out::Cylinder {
+                axis: *axis,
+                radius: *radius,
+            },
+        }
+        .serialize(s)
+    }
+}
+
+/// One rigid wall.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Plane {
-    /// A point of the plane.
+pub struct Wall {
+    /// A point of the plane (a mesh's centroid; a point of a cylinder's axis).
     pub point: [f64; 3],
-    /// Unit normal into the packing.
+    /// Unit normal into the packing (a flat mesh's, or the direction a mesh is probed along;
+    /// zero for a cylinder).
     pub normal: [f64; 3],
+    /// Its shape.
+    pub shape: Shape,
     /// Its contact law.
     pub law: WallLaw,
     /// Where it came from.
@@ -83,8 +108,18 @@ pub struct Plane {
     pub moves: bool,
 }
 
-impl Plane {
-    /// Signed distance of `x` from the plane, positive on the packing's side.
+impl Wall {
+    /// Whether the wall is flat: a plane or a flat mesh (the probe's walls must be).
+    pub fn flat(&self) -> bool {
+        match &self.shape {
+            Shape::Plane => true,
+            Shape::Mesh(m) => m.flat,
+            Shape::Cylinder { .. } => false,
+        }
+    }
+
+    /// Signed distance of `x` from the plane (a mesh's mean plane), positive on the packing's
+    /// side.
     pub fn distance(&self, x: [f64; 3]) -> f64 {
         let d = [
             x[0] - self.point[0],
@@ -101,15 +136,37 @@ impl Plane {
 
     /// A short description: `z = 9.77 (normal -z), the box's upper z face, pair law`.
     pub fn describe(&self) -> String {
-        let at = match self.axis() {
-            Some(k) => format!(
+        let at = match (&self.shape, self.axis()) {
+            (Shape::Cylinder { axis, radius }, _) => format!(
+                "cylinder of radius {radius:.6} around the axis through {:?} along {axis:?}, the packing inside",
+                self.point
+            ),
+            (Shape::Mesh(m), _) => format!(
+                "mesh {} ({} triangles, {}{})",
+                m.file.display(),
+                m.triangles(),
+                if m.flat { "flat" } else { "not flat" },
+                match self.axis() {
+                    Some(k) => format!(
+                        ", normal {}{} at {} = {:.6}",
+                        if self.normal[k] > 0.0 { '+' } else { '-' },
+                        AXES[k],
+                        AXES[k],
+                        self.point[k]
+                    ),
+                    None => format!(", probed along {:?}", self.normal),
+                }
+            ),
+            (Shape::Plane, Some(k)) => format!(
                 "{} = {:.6} (normal {}{})",
                 AXES[k],
                 self.point[k],
                 if self.normal[k] > 0.0 { '+' } else { '-' },
                 AXES[k]
             ),
-            None => format!("through {:?} with normal {:?}", self.point, self.normal),
+            (Shape::Plane, None) => {
+                format!("through {:?} with normal {:?}", self.point, self.normal)
+            }
         };
         let from = match self.source {
             WallSource::BoxFace { axis, upper } => format!(
@@ -140,9 +197,9 @@ const AXES: [char; 3] = ['x', 'y', 'z'];
 /// every axis that `periodic` leaves open (an orthogonal box; for a triclinic one only the
 /// faces normal to z are planes of constant coordinate). The upper face of the last open
 /// axis is the one a probe moves, unless a declared wall says `moves = true`.
-pub fn planes(cell: &Cell, periodic: [bool; 3], specs: &[WallSpec]) -> Result<Vec<Plane>> {
+pub fn build_walls(cell: &Cell, periodic: [bool; 3], specs: &[WallSpec]) -> Result<Vec<Wall>> {
     if !specs.is_empty() {
-        return declared(specs);
+        return declared(cell, specs);
     }
     let d = cell.dim.n();
     let open: Vec<usize> = (0..d).filter(|k| !periodic[*k]).collect();
@@ -161,9 +218,10 @@ pub fn planes(cell: &Cell, periodic: [bool; 3], specs: &[WallSpec]) -> Result<Ve
             point[k] = at;
             let mut normal = [0.0; 3];
             normal[k] = sign;
-            out.push(Plane {
+            out.push(Wall {
                 point,
                 normal,
+                shape: Shape::Plane,
                 law: WallLaw::Pair,
                 source: WallSource::BoxFace { axis: k, upper },
                 moves: upper && Some(&k) == open.last(),
@@ -173,42 +231,15 @@ pub fn planes(cell: &Cell, periodic: [bool; 3], specs: &[WallSpec]) -> Result<Ve
     Ok(out)
 }
 
-fn declared(specs: &[WallSpec]) -> Result<Vec<Plane>> {
+fn declared(cell: &Cell, specs: &[WallSpec]) -> Result<Vec<Wall>> {
     let mut out = Vec::with_capacity(specs.len());
     for (index, s) in specs.iter().enumerate() {
-        let len = norm(s.normal);
-        let finite = s.point.iter().chain(&s.normal).all(|v| v.is_finite());
-        if !finite || len == 0.0 || !len.is_finite() {
-            return Err(Error::Invalid(format!(
-                "[[walls]] entry {}: point {:?}, normal {:?}: expected finite numbers and a non-zero normal",
-                index + 1,
-                s.point,
-                s.normal
-            )));
-        }
-        let law = match (s.kn, s.kt) {
-            (None, None) => WallLaw::Pair,
-            (Some(kn), kt) if kn.is_finite() && kn > 0.0 => {
-                let kt = kt.unwrap_or(0.0);
-                if !kt.is_finite() || kt < 0.0 {
-                    return Err(Error::Invalid(format!(
-                        "[[walls]] entry {}: kt = {kt}: expected a finite non-negative number",
-                        index + 1
-                    )));
-                }
-                WallLaw::Linear { kn, kt }
-            }
-            (kn, _) => {
-                return Err(Error::Invalid(format!(
-                    "[[walls]] entry {}: kn = {kn:?}: expected a finite positive kn (kt alone is not a law)",
-                    index + 1
-                )));
-            }
-        };
-        out.push(Plane {
-            point: s.point,
-            normal: s.normal.map(|v| v / len),
-            law,
+        let (point, normal, shape) = geometry(cell, index, s)?;
+        out.push(Wall {
+            point,
+            normal,
+            shape,
+            law: law(index, s)?,
             source: WallSource::Scene { index },
             moves: s.moves.unwrap_or(false),
         });
@@ -221,4 +252,113 @@ fn declared(specs: &[WallSpec]) -> Result<Vec<Plane>> {
         }
     }
     Ok(out)
+}
+
+fn finite(v: &[f64]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+fn unit(v: [f64; 3]) -> Option<[f64; 3]> {
+    let l = norm(v);
+    (finite(&v) && l > 0.0 && l.is_finite()).then(|| v.map(|x| x / l))
+}
+
+/// The point, inward normal and shape of a declared wall (one kind per entry).
+fn geometry(cell: &Cell, index: usize, s: &WallSpec) -> Result<([f64; 3], [f64; 3], Shape)> {
+    let bad = |what: String| Error::Invalid(format!("[[walls]] entry {}: {what}", index + 1));
+    match (&s.mesh, &s.cylinder) {
+        (Some(_), Some(_)) => Err(bad(
+            "both mesh and cylinder: expected one shape per entry".into()
+        )),
+        (Some(file), None) => {
+            if s.point.is_some() {
+                return Err(bad(
+                    "a mesh wall takes no point (its triangles place it)".into()
+                ));
+            }
+            let stl = crate::io::stl::read_stl(file)?;
+            let mesh = MeshWall::from_stl(&stl, file)?;
+            let normal = match s.normal {
+                Some(n) => unit(n).ok_or_else(|| {
+                    bad(format!("normal {n:?}: expected a finite non-zero vector"))
+                })?,
+                None => inward(cell, &mesh),
+            };
+            Ok((mesh.centroid, normal, Shape::Mesh(Arc::new(mesh))))
+        }
+        (None, Some(c)) => cylinder(index, s, c),
+        (None, None) => {
+            let (Some(point), Some(n)) = (s.point, s.normal) else {
+                return Err(bad("expected point = [x, y, z] and normal = [nx, ny, nz] (a plane), mesh = \"file.stl\" or cylinder = { point, axis, radius }".into()));
+            };
+            match unit(n) {
+                Some(normal) if finite(&point) => Ok((point, normal, Shape::Plane)),
+                _ => Err(bad(format!(
+                    "point {point:?}, normal {n:?}: expected finite numbers and a non-zero normal"
+                ))),
+            }
+        }
+    }
+}
+
+/// A mesh's mean normal, turned to point from the mesh towards the box's centre (zero for a
+/// mesh without one, e.g. a closed surface).
+fn inward(cell: &Cell, mesh: &MeshWall) -> [f64; 3] {
+    let Some(n) = unit(mesh.mean_normal) else {
+        return [0.0; 3];
+    };
+    let centre: [f64; 3] = std::array::from_fn(|k| {
+        cell.origin[k] + 0.5 * (cell.edges[0][k] + cell.edges[1][k] + cell.edges[2][k])
+    });
+    let to = [0, 1, 2].map(|k| centre[k] - mesh.centroid[k]);
+    if dot(to, n) < 0.0 { n.map(|v| -v) } else { n }
+}
+
+fn cylinder(index: usize, s: &WallSpec, c: &CylinderSpec) -> Result<([f64; 3], [f64; 3], Shape)> {
+    let bad = |what: String| Error::Invalid(format!("[[walls]] entry {}: {what}", index + 1));
+    if s.point.is_some() || s.normal.is_some() {
+        return Err(bad(
+            "a cylinder wall takes its point and axis inside cylinder = { ... }".into(),
+        ));
+    }
+    let axis = unit(c.axis).ok_or_else(|| {
+        bad(format!(
+            "cylinder axis {:?}: expected a finite non-zero vector",
+            c.axis
+        ))
+    })?;
+    if !finite(&c.point) || !(c.radius > 0.0 && c.radius.is_finite()) {
+        return Err(bad(format!(
+            "cylinder point {:?}, radius {}: expected finite numbers and a positive radius",
+            c.point, c.radius
+        )));
+    }
+    Ok((
+        c.point,
+        [0.0; 3],
+        Shape::Cylinder {
+            axis,
+            radius: c.radius,
+        },
+    ))
+}
+
+fn law(index: usize, s: &WallSpec) -> Result<WallLaw> {
+    match (s.kn, s.kt) {
+        (None, None) => Ok(WallLaw::Pair),
+        (Some(kn), kt) if kn.is_finite() && kn > 0.0 => {
+            let kt = kt.unwrap_or(0.0);
+            if !kt.is_finite() || kt < 0.0 {
+                return Err(Error::Invalid(format!(
+                    "[[walls]] entry {}: kt = {kt}: expected a finite non-negative number",
+                    index + 1
+                )));
+            }
+            Ok(WallLaw::Linear { kn, kt })
+        }
+        (kn, _) => Err(Error::Invalid(format!(
+            "[[walls]] entry {}: kn = {kn:?}: expected a finite positive kn (kt alone is not a law)",
+            index + 1
+        ))),
+    }
 }

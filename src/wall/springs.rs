@@ -1,8 +1,9 @@
 //! The stiffness of each sphere–wall contact under its wall's law: the pair law with the
 //! wall as a particle of infinite radius (and, for Hertz–Mindlin, of the sphere's own
-//! material), or the wall's own constant springs.
+//! material), or the wall's own constant springs. (A mesh edge or a cylinder is taken as
+//! flat for the Hertz contact radius: `R* = R`, as LIGGGHTS's mesh walls take it.)
 
-use super::{Plane, WallContact, WallLaw};
+use super::{Wall, WallContact, WallLaw};
 use crate::contact::ContactLaw;
 use crate::contact::law::{Tangential, hertz_moduli};
 use crate::error::{Error, Result};
@@ -11,7 +12,7 @@ use crate::packing::Packing;
 /// `(kn, kt)` of one wall contact; `tangential = false` sets `kt = 0`.
 pub fn wall_stiffness(
     law: &ContactLaw,
-    plane: &Plane,
+    plane: &Wall,
     c: &WallContact,
     packing: &Packing,
     tangential: bool,
@@ -49,7 +50,7 @@ pub fn wall_stiffness(
 }
 
 /// The compressive normal force of a wall contact of stiffness `kn`.
-pub fn wall_normal_force(law: &ContactLaw, plane: &Plane, kn: f64, overlap: f64) -> f64 {
+pub fn wall_normal_force(law: &ContactLaw, plane: &Wall, kn: f64, overlap: f64) -> f64 {
     match plane.law {
         WallLaw::Linear { .. } => kn * overlap.max(0.0),
         WallLaw::Pair => law.normal_force(kn, overlap),

@@ -3,7 +3,7 @@
 
 use super::springs::{wall_normal_force, wall_stiffness};
 use super::stress::{traction, virial};
-use super::{Plane, WallContact, WallModuli, planes, wall_contacts};
+use super::{Wall, WallContact, WallModuli, build_walls, wall_contacts};
 use crate::analysis::PreparedFrame;
 use crate::error::Result;
 use crate::estimate::network::walled::{WallSpring, WalledReport, walled_response};
@@ -15,7 +15,7 @@ use serde::Serialize;
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct WallAnalysis {
     /// The walls.
-    pub walls: Vec<Plane>,
+    pub walls: Vec<Wall>,
     /// Touching particles per wall.
     pub contacts_per_wall: Vec<usize>,
     /// The moduli the walls impose (absent when the walls are not two parallel planes normal
@@ -46,7 +46,7 @@ pub struct RestStress {
 /// criterion); `None` otherwise, or when the walls cannot be built (the stage reports why).
 pub fn wall_counts(plan: &Plan, packing: &Packing) -> Option<Vec<u32>> {
     plan.network.as_ref()?.bodies?;
-    let walls = planes(&packing.cell, plan.periodic, &plan.config.walls).ok()?;
+    let walls = build_walls(&packing.cell, plan.periodic, &plan.config.walls).ok()?;
     let contacts = wall_contacts(packing, &walls, 0.0).ok()?;
     let mut counts = vec![0u32; packing.len()];
     for c in &contacts {
@@ -71,7 +71,7 @@ pub fn run(
     frame: &PreparedFrame,
     notes: &mut Vec<String>,
 ) -> Result<WallAnalysis> {
-    let walls = planes(&packing.cell, plan.periodic, &plan.config.walls)?;
+    let walls = build_walls(&packing.cell, plan.periodic, &plan.config.walls)?;
     let contacts = wall_contacts(packing, &walls, 0.0)?;
     notes.extend(super::checks::notes(packing, &walls, &contacts));
     let law = &plan.config.law;
@@ -80,14 +80,21 @@ pub fn run(
     for c in &contacts {
         let plane = &walls[c.wall];
         let (kn, kt) = wall_stiffness(law, plane, c, packing, plan.tangential)?;
-        normal_forces.push(wall_normal_force(law, plane, kn, c.overlap));
+        let f = wall_normal_force(law, plane, kn, c.overlap);
+        normal_forces.push(f);
         if kn > 0.0 {
+            // The normal force turns with the normal on edges, vertices and cylinders.
+            let geometric = c
+                .turn
+                .filter(|_| np.prestress)
+                .map(|t| t.matrix(c.normal).map(|row| row.map(|v| -f * v)));
             springs.push(WallSpring {
                 particle: c.particle,
                 normal: c.normal,
                 kn,
                 kt,
                 moving: plane.moves,
+                geometric,
             });
         }
     }
@@ -136,7 +143,7 @@ pub fn run(
 
 /// The moving wall, its axis, the gap to the parallel wall facing it and the area of the
 /// periodic cell along it; `None` (with a note) when the walls do not make such a probe.
-fn probe_geometry(packing: &Packing, walls: &[Plane], notes: &mut Vec<String>) -> Option<Probe> {
+fn probe_geometry(packing: &Packing, walls: &[Wall], notes: &mut Vec<String>) -> Option<Probe> {
     let moving = walls.iter().find(|w| w.moves)?;
     let Some(axis) = moving.axis() else {
         notes.push(
@@ -144,9 +151,13 @@ fn probe_geometry(packing: &Packing, walls: &[Plane], notes: &mut Vec<String>) -
         );
         return None;
     };
-    let facing = walls
-        .iter()
-        .find(|w| w.axis() == Some(axis) && w.normal[axis] * moving.normal[axis] < 0.0)?;
+    let facing = walls.iter().find(|w| {
+        w.axis() == Some(axis) && w.normal[axis] * moving.normal[axis] < 0.0 && w.flat()
+    })?;
+    if !moving.flat() {
+        notes.push("walls as bodies: the moving wall is not flat; no wall moduli".into());
+        return None;
+    }
     let gap = moving.distance(facing.point);
     let periodic = packing.cell.periodic();
     let widths = packing.cell.widths();
@@ -170,7 +181,7 @@ fn rest_stress(
     law: &crate::contact::ContactLaw,
     packing: &Packing,
     frame: &PreparedFrame,
-    walls: &[Plane],
+    walls: &[Wall],
     contacts: &[WallContact],
     normal_forces: &[f64],
     p: &Probe,

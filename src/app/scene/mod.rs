@@ -271,7 +271,10 @@ impl Scene {
             file: path.to_path_buf(),
             source,
         })?;
-        Scene::from_toml(&text, path)
+        let mut scene = Scene::from_toml(&text, path)?;
+        // Mesh walls' STL files are relative to the scene file.
+        scene.config.walls = crate::wall::spec::relative_to_file(scene.config.walls, path);
+        Ok(scene)
     }
 
     /// The scene as TOML.

@@ -8,8 +8,12 @@
 //! sits at `-R n` from the centre, so its displacement is `u + n × φ` with the arc-length
 //! spin `φ = R θ`, and the spring stretches by `Δ = u + n × φ - d` for a wall displaced by
 //! `d`. Its energy `½ Δ·K Δ`, `K = kn n⊗n + kt (I - n⊗n)`, gives the `6 × 6` block `Gᵀ K G`
-//! and the load `Gᵀ K d`. A flat wall adds no geometric (prestress) stiffness: its normal
-//! does not turn when the sphere moves, and the force passes through the centre.
+//! and the load `Gᵀ K d`. A flat wall (a plane, a mesh face) adds no geometric (prestress)
+//! stiffness: its normal does not turn when the sphere moves, and the force passes through
+//! the centre. Where the normal turns with the centre (a mesh edge or vertex, a cylinder:
+//! `∂n/∂x = T`, see [`crate::wall::Turn`]) the normal force `f_n n` changes with the
+//! centre's displacement relative to the wall by `f_n T (u - d)`, so the translational block
+//! gains `-f_n T` (and the load `-f_n T d`) when prestress is on: a spring's `geometric`.
 
 use super::super::FrameView;
 use super::Prestress;
@@ -33,6 +37,25 @@ pub struct WallSpring {
     pub kt: f64,
     /// Whether the spring's wall is the one that moves.
     pub moving: bool,
+    /// The geometric stiffness `-f_n T` of a contact whose normal turns (prestress on),
+    /// acting on the centre's displacement relative to the wall.
+    pub geometric: Option<[[f64; 3]; 3]>,
+}
+
+impl WallSpring {
+    /// The `3 × 3` stiffness of the spring against the centre's translation relative to the
+    /// wall: `kn n⊗n + kt (I - n⊗n)` plus the geometric part.
+    pub fn translation_block(&self) -> [[f64; 3]; 3] {
+        let mut k = wall_matrix(self);
+        if let Some(g) = &self.geometric {
+            for i in 0..3 {
+                for j in 0..3 {
+                    k[i][j] += g[i][j];
+                }
+            }
+        }
+        k
+    }
 }
 
 /// What the walled solve hands back.
@@ -165,10 +188,12 @@ fn elements(
     for s in springs {
         let cols = wall_kinematics(s.normal, lay.r == 3);
         let km = wall_matrix(s);
+        let geo = s.geometric.unwrap_or([[0.0; 3]; 3]);
         for (p, cp) in cols.iter().enumerate() {
             let kc = mat_vec(&km, *cp);
             for (q, cq) in cols.iter().enumerate() {
-                let v = dot3(*cq, kc);
+                let g = if p < 3 && q < 3 { geo[q][p] } else { 0.0 };
+                let v = dot3(*cq, kc) + g;
                 if q == p {
                     diag[s.particle * per + p] += v;
                 }
@@ -282,10 +307,11 @@ fn loads(springs: &[WallSpring], lay: &Layout, map: &[usize], nfree: usize) -> M
             let mut d = [0.0; 3];
             d[j] = 1.0;
             let kd = mat_vec(&km, d);
+            let gd = s.geometric.map_or([0.0; 3], |g| mat_vec(&g, d));
             for (p, cp) in cols.iter().enumerate() {
                 let g = map[s.particle * lay.per + p];
                 if g != usize::MAX {
-                    rhs[(g, j)] += dot3(*cp, kd);
+                    rhs[(g, j)] += dot3(*cp, kd) + if p < 3 { gd[p] } else { 0.0 };
                 }
             }
         }
@@ -313,8 +339,12 @@ fn wall_force(
                 }
             }
             let kd = mat_vec(&km, delta);
+            // The geometric part acts on the centre's translation relative to the wall.
+            let rel =
+                [0, 1, 2].map(|i| q(s.particle * lay.per + i, j) - f64::from(u8::from(i == j)));
+            let gd = s.geometric.map_or([0.0; 3], |g| mat_vec(&g, rel));
             for i in 0..3 {
-                f[i] -= kd[i];
+                f[i] -= kd[i] + gd[i];
             }
         }
     }
@@ -405,6 +435,7 @@ mod tests {
             kn: 1e5,
             kt: 2.9e4,
             moving: true,
+            geometric: None,
         };
         let radius = 0.7;
         let cols = wall_kinematics(n, true);
