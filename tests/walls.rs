@@ -129,7 +129,7 @@ fn network_meets_the_lammps_wall_probes() {
 fn wall_traction_and_full_virial_agree_at_rest() {
     let p = packing();
     let c = engine_contacts(&p);
-    let walls = build_walls(&p.cell, p.cell.periodic(), &[]).unwrap();
+    let walls = build_walls(&p, p.cell.periodic(), &[]).unwrap();
     assert_eq!(walls.len(), 2);
     assert!(walls[1].moves && !walls[0].moves);
     let wc = wall_contacts(&p, &walls, 0.0).unwrap();

@@ -3,8 +3,8 @@
 
 use super::mesh::MeshWall;
 use super::spec::{CylinderSpec, WallSpec};
-use crate::cell::Cell;
 use crate::error::{Error, Result};
+use crate::packing::Packing;
 use crate::vec3::{dot, norm};
 use serde::{Serialize, Serializer};
 use std::sync::Arc;
@@ -193,14 +193,20 @@ impl Wall {
 
 const AXES: [char; 3] = ['x', 'y', 'z'];
 
-/// The walls of a packing: the scene's `specs` when it declares some, else the two faces of
+/// The walls of a packing: the scene's `specs` when it declares some (a mesh without a
+/// declared normal is probed along its mean normal turned towards the particles), else the two faces of
 /// every axis that `periodic` leaves open (an orthogonal box; for a triclinic one only the
 /// faces normal to z are planes of constant coordinate). The upper face of the last open
 /// axis is the one a probe moves, unless a declared wall says `moves = true`.
-pub fn build_walls(cell: &Cell, periodic: [bool; 3], specs: &[WallSpec]) -> Result<Vec<Wall>> {
+pub fn build_walls(
+    packing: &Packing,
+    periodic: [bool; 3],
+    specs: &[WallSpec],
+) -> Result<Vec<Wall>> {
     if !specs.is_empty() {
-        return declared(cell, specs);
+        return declared(packing, specs);
     }
+    let cell = &packing.cell;
     let d = cell.dim.n();
     let open: Vec<usize> = (0..d).filter(|k| !periodic[*k]).collect();
     let mut out = Vec::new();
@@ -231,10 +237,13 @@ pub fn build_walls(cell: &Cell, periodic: [bool; 3], specs: &[WallSpec]) -> Resu
     Ok(out)
 }
 
-fn declared(cell: &Cell, specs: &[WallSpec]) -> Result<Vec<Wall>> {
+fn declared(packing: &Packing, specs: &[WallSpec]) -> Result<Vec<Wall>> {
+    let n = packing.positions.len().max(1) as f64;
+    let centre: [f64; 3] =
+        std::array::from_fn(|k| packing.positions.iter().map(|x| x[k]).sum::<f64>() / n);
     let mut out = Vec::with_capacity(specs.len());
     for (index, s) in specs.iter().enumerate() {
-        let (point, normal, shape) = geometry(cell, index, s)?;
+        let (point, normal, shape) = geometry(centre, index, s)?;
         out.push(Wall {
             point,
             normal,
@@ -264,7 +273,7 @@ fn unit(v: [f64; 3]) -> Option<[f64; 3]> {
 }
 
 /// The point, inward normal and shape of a declared wall (one kind per entry).
-fn geometry(cell: &Cell, index: usize, s: &WallSpec) -> Result<([f64; 3], [f64; 3], Shape)> {
+fn geometry(centre: [f64; 3], index: usize, s: &WallSpec) -> Result<([f64; 3], [f64; 3], Shape)> {
     let bad = |what: String| Error::Invalid(format!("[[walls]] entry {}: {what}", index + 1));
     match (&s.mesh, &s.cylinder) {
         (Some(_), Some(_)) => Err(bad(
@@ -276,16 +285,31 @@ fn geometry(cell: &Cell, index: usize, s: &WallSpec) -> Result<([f64; 3], [f64; 
                     "a mesh wall takes no point (its triangles place it)".into()
                 ));
             }
-            let stl = crate::io::stl::read_stl(file)?;
+            let mut stl = crate::io::stl::read_stl(file)?;
+            if let Some(o) = s.offset {
+                if !finite(&o) {
+                    return Err(bad(format!("offset {o:?}: expected finite numbers")));
+                }
+                for t in &mut stl.triangles {
+                    for v in &mut t.vertices {
+                        for k in 0..3 {
+                            v[k] += o[k];
+                        }
+                    }
+                }
+            }
             let mesh = MeshWall::from_stl(&stl, file)?;
             let normal = match s.normal {
                 Some(n) => unit(n).ok_or_else(|| {
                     bad(format!("normal {n:?}: expected a finite non-zero vector"))
                 })?,
-                None => inward(cell, &mesh),
+                None => inward(centre, &mesh),
             };
             Ok((mesh.centroid, normal, Shape::Mesh(Arc::new(mesh))))
         }
+        (None, Some(_)) | (None, None) if s.offset.is_some() => Err(bad(
+            "offset moves a mesh: expected mesh = \"file.stl\" with it".into(),
+        )),
         (None, Some(c)) => cylinder(index, s, c),
         (None, None) => {
             let (Some(point), Some(n)) = (s.point, s.normal) else {
@@ -301,15 +325,12 @@ fn geometry(cell: &Cell, index: usize, s: &WallSpec) -> Result<([f64; 3], [f64; 
     }
 }
 
-/// A mesh's mean normal, turned to point from the mesh towards the box's centre (zero for a
-/// mesh without one, e.g. a closed surface).
-fn inward(cell: &Cell, mesh: &MeshWall) -> [f64; 3] {
+/// A mesh's mean normal, turned to point from the mesh towards the particles' centroid
+/// (zero for a mesh without one, e.g. a closed surface).
+fn inward(centre: [f64; 3], mesh: &MeshWall) -> [f64; 3] {
     let Some(n) = unit(mesh.mean_normal) else {
         return [0.0; 3];
     };
-    let centre: [f64; 3] = std::array::from_fn(|k| {
-        cell.origin[k] + 0.5 * (cell.edges[0][k] + cell.edges[1][k] + cell.edges[2][k])
-    });
     let to = [0, 1, 2].map(|k| centre[k] - mesh.centroid[k]);
     if dot(to, n) < 0.0 { n.map(|v| -v) } else { n }
 }

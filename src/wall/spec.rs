@@ -19,6 +19,10 @@ use std::path::{Path, PathBuf};
 /// mesh = "floor.stl"           # ASCII or binary STL, relative to the scene file
 ///
 /// [[walls]]
+/// mesh = "lid.stl"
+/// offset = [0.0, 0.0, 12.7]    # moved from the file's coordinates
+///
+/// [[walls]]
 /// cylinder = { point = [5.0, 5.0, 0.0], axis = [0.0, 0.0, 1.0], radius = 4.5 }
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -34,6 +38,10 @@ pub struct WallSpec {
     /// A triangle-mesh wall: the STL file (relative to the scene or wall file).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mesh: Option<PathBuf>,
+    /// A mesh's translation from the file's coordinates (as LIGGGHTS's `fix mesh/surface
+    /// ... move` and a lid moved by `fix move/mesh`): where the engine's mesh stood.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offset: Option<[f64; 3]>,
     /// A cylinder wall holding the packing inside it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cylinder: Option<CylinderSpec>,
@@ -55,6 +63,7 @@ impl WallSpec {
             point: Some(point),
             normal: Some(normal),
             mesh: None,
+            offset: None,
             cylinder: None,
             kn: None,
             kt: None,

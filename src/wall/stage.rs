@@ -46,7 +46,7 @@ pub struct RestStress {
 /// criterion); `None` otherwise, or when the walls cannot be built (the stage reports why).
 pub fn wall_counts(plan: &Plan, packing: &Packing) -> Option<Vec<u32>> {
     plan.network.as_ref()?.bodies?;
-    let walls = build_walls(&packing.cell, plan.periodic, &plan.config.walls).ok()?;
+    let walls = build_walls(packing, plan.periodic, &plan.config.walls).ok()?;
     let contacts = wall_contacts(packing, &walls, 0.0).ok()?;
     let mut counts = vec![0u32; packing.len()];
     for c in &contacts {
@@ -71,7 +71,7 @@ pub fn run(
     frame: &PreparedFrame,
     notes: &mut Vec<String>,
 ) -> Result<WallAnalysis> {
-    let walls = build_walls(&packing.cell, plan.periodic, &plan.config.walls)?;
+    let walls = build_walls(packing, plan.periodic, &plan.config.walls)?;
     let contacts = wall_contacts(packing, &walls, 0.0)?;
     notes.extend(super::checks::notes(packing, &walls, &contacts));
     let law = &plan.config.law;

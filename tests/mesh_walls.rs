@@ -1,0 +1,285 @@
+//! Triangle-mesh walls against LIGGGHTS (`fixtures/liggghts_mesh_walls/`: 500 frictional
+//! Hookean spheres between a floor mesh and a lid mesh, 8 triangles each, x and y periodic,
+//! the lid moved by ±1e-5 of the gap along z, x and y and relaxed to rest with friction high
+//! enough that nothing slides; `moduli.json` holds the measured moduli), against planes
+//! (a flat mesh is a plane, wherever its triangles' edges run), and the normal force's
+//! geometric term on mesh edges and vertices against finite differences of the contact
+//! geometry itself.
+
+use granmod::analysis::analyze;
+use granmod::config::{AnalysisConfig, Estimates};
+use granmod::contact::{Contacts, from_list};
+use granmod::estimate::network::MomentArms;
+use granmod::estimate::network::walled::WallSpring;
+use granmod::io::{FrameSelection, LocalLayout, ReadOptions, read_contacts, read_packing};
+use granmod::wall::{WallSpec, build_walls, wall_contacts};
+use granmod::{Cell, ContactLaw, Dim, Packing, Tangential};
+use std::path::PathBuf;
+
+const KN: f64 = 1e5;
+const KT: f64 = 28571.428571428572;
+
+fn dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/liggghts_mesh_walls")
+}
+
+fn packing() -> Packing {
+    read_packing(
+        &dir().join("packing.dump"),
+        FrameSelection::Last,
+        &ReadOptions::default(),
+    )
+    .unwrap()
+}
+
+/// The lid's height when the state was dumped (the deck's `state.txt`).
+fn lid_z() -> f64 {
+    let s = std::fs::read_to_string(dir().join("state.txt")).unwrap();
+    let t: Vec<&str> = s.split_whitespace().collect();
+    assert_eq!(t[1], "lid_z");
+    t[2].parse().unwrap()
+}
+
+/// The engine's pair contacts with its force on `b` (pair/gran/local: force at 10-12, on
+/// the entry's first particle).
+fn engine_contacts(p: &Packing) -> Contacts {
+    let path = dir().join("contacts.dump.gz");
+    let list = read_contacts(&path, None, &LocalLayout::Spec("id1=7,id2=8".into())).unwrap();
+    let pairs = list.indices(p, &path).unwrap();
+    let mut c = from_list(p, &pairs).unwrap();
+    let src = c.source.clone().unwrap();
+    let forces = src
+        .iter()
+        .zip(&c.list)
+        .map(|(&k, ct)| {
+            let f: [f64; 3] = std::array::from_fn(|x| list.columns[9 + x].values[k]);
+            let s = if pairs[k].0 == ct.a { -1.0 } else { 1.0 };
+            f.map(|v| s * v)
+        })
+        .collect();
+    c.forces = Some(forces);
+    c
+}
+
+fn mesh_walls() -> Vec<WallSpec> {
+    let floor = WallSpec::mesh(dir().join("floor.stl"));
+    let mut lid = WallSpec::mesh(dir().join("lid.stl"));
+    lid.offset = Some([0.0, 0.0, lid_z()]);
+    vec![floor, lid]
+}
+
+fn config(prestress: bool, walls: Vec<WallSpec>) -> AnalysisConfig {
+    let mut c = AnalysisConfig::new(ContactLaw::Linear {
+        kn: KN,
+        ks: Tangential::Value(KT),
+    });
+    c.estimates = Estimates::only(&[granmod::EstimateKind::Voigt, granmod::EstimateKind::Network]);
+    c.effects.prestress = prestress;
+    // LIGGGHTS's contact arms, R - δ/2 (surface_model_default.h).
+    c.effects.moment_arms = MomentArms::Liggghts;
+    c.walls = walls;
+    c
+}
+
+fn probe() -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir().join("moduli.json")).unwrap()).unwrap()
+}
+
+/// The mesh-walled network's C_zzzz, C_xzxz, C_yzyz against the lid probes: within 4% by
+/// default and 1% with prestress (the targets of the plane walls against LAMMPS).
+#[test]
+fn network_meets_the_liggghts_mesh_lid_probes() {
+    let p = packing();
+    let dem = probe();
+    let mut failed = Vec::new();
+    for (prestress, tol) in [(false, 0.04), (true, 0.01)] {
+        let a = analyze(&p, &engine_contacts(&p), &config(prestress, mesh_walls())).unwrap();
+        let w = a.walls.as_ref().expect("declared mesh walls are bodies");
+        assert_eq!(w.walls.len(), 2);
+        assert!(w.walls[1].moves && !w.walls[0].moves, "the lid moves");
+        let m = w.moduli.as_ref().expect("two flat meshes normal to z");
+        assert_eq!(m.axis, 2);
+        assert!((m.gap - lid_z()).abs() < 1e-12 && (m.area - 36.0).abs() < 1e-12);
+        for name in ["C_zzzz", "C_xzxz", "C_yzyz"] {
+            let mine = m.get(name).unwrap();
+            let theirs = dem["moduli"][name]["C"].as_f64().unwrap();
+            let rel = (mine - theirs) / theirs;
+            println!(
+                "prestress {prestress}: {name} network {mine:.6e} DEM {theirs:.6e} ({rel:+.3e})"
+            );
+            if rel.abs() >= tol {
+                failed.push(format!(
+                    "{name}: {mine} vs DEM {theirs} ({rel:+.3e}), prestress {prestress}"
+                ));
+            }
+        }
+    }
+    assert!(failed.is_empty(), "{failed:#?}");
+}
+
+/// The contacts found on the meshes are the engine's (wall/gran/local: mesh 0 = floor, 1 =
+/// lid; particle id at 9, the normal force at 13-15, the overlap at 22), with its normal force
+/// kn δ; at rest the lid's traction equals the full virial of pairs and walls.
+#[test]
+fn mesh_contacts_are_the_engine_s_and_the_rest_stress_agrees() {
+    let p = packing();
+    let walls = build_walls(&p, p.cell.periodic(), &mesh_walls()).unwrap();
+    let mine = wall_contacts(&p, &walls, 0.0).unwrap();
+    let path = dir().join("wall_contacts.dump");
+    let list = read_contacts(&path, None, &LocalLayout::Spec("id1=8,id2=9".into())).unwrap();
+    let col = |k: usize| &list.columns[k - 1].values;
+    let n = col(1).len();
+    assert!(n > 30, "{n} wall contacts");
+    assert_eq!(mine.len(), n, "one contact per engine entry");
+    let index: std::collections::HashMap<u64, usize> =
+        p.ids.iter().enumerate().map(|(i, id)| (*id, i)).collect();
+    for k in 0..n {
+        let (mesh, particle) = (col(7)[k] as usize, index[&(col(9)[k] as u64)]);
+        let c = mine
+            .iter()
+            .find(|c| c.particle == particle && c.wall == mesh)
+            .unwrap_or_else(|| {
+                panic!("engine contact {k} (mesh {mesh}, particle {particle}) not found")
+            });
+        let delta = col(22)[k];
+        assert!(
+            (c.overlap - delta).abs() < 1e-12,
+            "overlap {} vs {delta}",
+            c.overlap
+        );
+        let fnorm: f64 = (0..3).map(|x| col(13 + x)[k] * c.normal[x]).sum();
+        // The engine's force also holds its normal damping of the residual velocities
+        // (below 1e-6 at rest).
+        assert!(
+            (fnorm - KN * delta).abs() < 1e-8 * KN,
+            "{fnorm} vs kn δ {}",
+            KN * delta
+        );
+    }
+    let a = analyze(&p, &engine_contacts(&p), &config(false, mesh_walls())).unwrap();
+    let rest = a.walls.unwrap().rest.unwrap();
+    println!("rest: {rest:?}");
+    assert!(rest.engine_pair_forces && rest.traction[2] < 0.0);
+    assert!(rest.normal_difference < 1e-5, "{rest:?}");
+}
+
+/// Flat meshes are planes: the floor and lid as meshes (8 triangles with interior edges and
+/// vertices under the spheres) give the planes' moduli, prestress on or off: to 1e-6, where
+/// the normals differ in the last bits (a mesh's from the projected point) and the nearly
+/// floppy network amplifies that; a contact counted twice on a shared edge would change them
+/// by percents.
+#[test]
+fn flat_meshes_give_the_moduli_of_planes() {
+    let p = packing();
+    let c = engine_contacts(&p);
+    let h = lid_z();
+    let planes = vec![
+        WallSpec::plane([0.0; 3], [0.0, 0.0, 1.0]),
+        WallSpec::plane([0.0, 0.0, h], [0.0, 0.0, -1.0]),
+    ];
+    for prestress in [false, true] {
+        let m = analyze(&p, &c, &config(prestress, mesh_walls())).unwrap();
+        let q = analyze(&p, &c, &config(prestress, planes.clone())).unwrap();
+        let (m, q) = (m.walls.unwrap(), q.walls.unwrap());
+        assert_eq!(m.contacts_per_wall, q.contacts_per_wall);
+        let (mm, qm) = (m.moduli.unwrap(), q.moduli.unwrap());
+        for (a, b) in mm.moduli.iter().zip(&qm.moduli) {
+            assert_eq!(a.name, b.name);
+            assert!(
+                (a.value - b.value).abs() <= 1e-6 * qm.moduli[0].value,
+                "{}: mesh {} plane {}",
+                a.name,
+                a.value,
+                b.value
+            );
+        }
+    }
+}
+
+/// A sphere pressed on a mesh's edge and on its vertex: the spring's translational block,
+/// `kn n⊗n + kt (I - n⊗n) - f_n T`, against central differences of the force `kn δ n` (plus
+/// the tangential spring's `-kt (I - n⊗n) u`) recomputed by the contact query at displaced
+/// centres: the normal's turning is the geometry's, not the formula's.
+#[test]
+fn the_geometric_term_of_edge_and_vertex_contacts_is_the_contact_geometry_s_derivative() {
+    let tmp = tempfile::tempdir().unwrap();
+    let stl = tmp.path().join("square.stl");
+    std::fs::write(
+        &stl,
+        "solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 2 0 0\nvertex 2 2 0\nendloop\nendfacet\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 2 2 0\nvertex 0 2 0\nendloop\nendfacet\nendsolid s\n",
+    )
+    .unwrap();
+    let cell = Cell::orthogonal([-3.0; 3], [6.0; 3], [false; 3], Dim::Three);
+    let spec = vec![WallSpec::mesh(stl)];
+    let r = 0.5;
+    // Beyond the edge x = 2, and beyond the corner (2, 2, 0).
+    for (x0, vertex) in [([2.25, 1.0, 0.3], false), ([2.2, 2.15, 0.25], true)] {
+        let at = |x: [f64; 3]| Packing::new(cell.clone(), vec![x], vec![r]);
+        let p = at(x0);
+        let walls = build_walls(&p, [false; 3], &spec).unwrap();
+        let c = wall_contacts(&p, &walls, 0.0).unwrap();
+        assert_eq!(c.len(), 1, "{c:?}");
+        let turn = c[0].turn.expect("an edge or vertex contact turns");
+        assert_eq!(turn.axis.is_none(), vertex);
+        let f = KN * c[0].overlap;
+        let spring = WallSpring {
+            particle: 0,
+            normal: c[0].normal,
+            kn: KN,
+            kt: KT,
+            moving: false,
+            geometric: Some(turn.matrix(c[0].normal).map(|row| row.map(|v| -f * v))),
+        };
+        let block = spring.translation_block();
+        // The force on the sphere at x0 + u: the normal spring along the current normal,
+        // the tangential spring against the displacement's tangential part at rest.
+        let n0 = c[0].normal;
+        let force = |u: [f64; 3]| {
+            let q = at([0, 1, 2].map(|k| x0[k] + u[k]));
+            let c = wall_contacts(&q, &walls, 0.0).unwrap();
+            let fnrm = KN * c[0].overlap;
+            let un: f64 = (0..3).map(|k| u[k] * n0[k]).sum();
+            [0, 1, 2].map(|k| fnrm * c[0].normal[k] - KT * (u[k] - un * n0[k]))
+        };
+        let h = 1e-6;
+        for j in 0..3 {
+            let mut e = [0.0; 3];
+            e[j] = h;
+            let (fp, fm) = (force(e), force(e.map(|v| -v)));
+            for i in 0..3 {
+                let fd = -(fp[i] - fm[i]) / (2.0 * h);
+                assert!(
+                    (fd - block[i][j]).abs() < 1e-5 * KN,
+                    "vertex {vertex}: K[{i}][{j}] finite difference {fd}, block {}",
+                    block[i][j]
+                );
+            }
+        }
+        // The geometric part is not negligible here: f_n / d against kn.
+        assert!(f * turn.rate > 1e-3 * KN);
+    }
+}
+
+/// STL files that do not parse name the file and the line (ASCII) or the triangle (binary).
+#[test]
+fn bad_stl_files_are_errors_naming_the_file_and_the_place() {
+    let bad = |name: &str| {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/bad_inputs")
+            .join(name)
+    };
+    let e = granmod::io::stl::read_stl(&bad("mesh_bad_vertex.stl")).unwrap_err();
+    assert!(
+        e.to_string().contains("mesh_bad_vertex.stl") && e.line() == Some(5),
+        "{e}"
+    );
+    assert!(e.to_string().contains("vertex z"), "{e}");
+    let e = granmod::io::stl::read_stl(&bad("mesh_nan_binary.stl")).unwrap_err();
+    assert!(e.to_string().contains("binary STL triangle 2"), "{e}");
+    // In a scene's walls, the error comes through the analysis with the file named.
+    let p = packing();
+    let mut walls = mesh_walls();
+    walls[0].mesh = Some(bad("mesh_bad_vertex.stl"));
+    let e = build_walls(&p, p.cell.periodic(), &walls).unwrap_err();
+    assert!(e.to_string().contains("mesh_bad_vertex.stl"), "{e}");
+}
