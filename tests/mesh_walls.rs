@@ -1,4 +1,4 @@
-//! Triangle-mesh walls against LIGGGHTS (`fixtures/liggghts_mesh_walls/`: 500 frictional
+//! Triangle-mesh and cylinder walls against LIGGGHTS (`fixtures/liggghts_mesh_walls/`: 500 frictional
 //! Hookean spheres between a floor mesh and a lid mesh, 8 triangles each, x and y periodic,
 //! the lid moved by ±1e-5 of the gap along z, x and y and relaxed to rest with friction high
 //! enough that nothing slides; `moduli.json` holds the measured moduli), against planes
@@ -282,4 +282,65 @@ fn bad_stl_files_are_errors_naming_the_file_and_the_place() {
     walls[0].mesh = Some(bad("mesh_bad_vertex.stl"));
     let e = build_walls(&p, p.cell.periodic(), &walls).unwrap_err();
     assert!(e.to_string().contains("mesh_bad_vertex.stl"), "{e}");
+}
+
+/// A sphere pressed against the inside of a cylinder (declared as a scene declares it): the
+/// contact from the closed form, and the spring's translational block against central
+/// differences of the contact query's force, where the normal turns about the axis (`+f_n/ρ`
+/// across it: a concave wall stiffens the contact).
+#[test]
+fn a_cylinder_contact_s_geometric_term_is_its_geometry_s_derivative() {
+    let walls = granmod::wall::file::parse_wall_file(
+        "[[walls]]\ncylinder = { point = [1.0, 1.0, 0.0], axis = [0.0, 0.0, 2.0], radius = 2.0 }\n",
+        std::path::Path::new("cylinder.toml"),
+    )
+    .unwrap();
+    let cell = Cell::orthogonal([-3.0; 3], [8.0; 3], [false, false, true], Dim::Three);
+    let r = 0.5;
+    let x0 = [1.0 + 1.6 * 0.6, 1.0 + 1.6 * 0.8, 0.7];
+    let at = |x: [f64; 3]| Packing::new(cell.clone(), vec![x], vec![r]);
+    let w = build_walls(&at(x0), [false, false, true], &walls).unwrap();
+    let c = wall_contacts(&at(x0), &w, 0.0).unwrap();
+    assert_eq!(c.len(), 1);
+    assert!((c[0].overlap - 0.1).abs() < 1e-12);
+    assert!((c[0].normal[0] + 0.6).abs() < 1e-12 && (c[0].normal[1] + 0.8).abs() < 1e-12);
+    let turn = c[0].turn.unwrap();
+    assert!((turn.rate + 1.0 / 1.6).abs() < 1e-12);
+    let f = KN * c[0].overlap;
+    let spring = WallSpring {
+        particle: 0,
+        normal: c[0].normal,
+        kn: KN,
+        kt: KT,
+        moving: false,
+        geometric: Some(turn.matrix(c[0].normal).map(|row| row.map(|v| -f * v))),
+    };
+    let block = spring.translation_block();
+    let n0 = c[0].normal;
+    let force = |u: [f64; 3]| {
+        let q = at([0, 1, 2].map(|k| x0[k] + u[k]));
+        let c = wall_contacts(&q, &w, 0.0).unwrap();
+        let un: f64 = (0..3).map(|k| u[k] * n0[k]).sum();
+        [0, 1, 2].map(|k| KN * c[0].overlap * c[0].normal[k] - KT * (u[k] - un * n0[k]))
+    };
+    let h = 1e-6;
+    for j in 0..3 {
+        let mut e = [0.0; 3];
+        e[j] = h;
+        let (fp, fm) = (force(e), force(e.map(|v| -v)));
+        for i in 0..3 {
+            let fd = -(fp[i] - fm[i]) / (2.0 * h);
+            assert!(
+                (fd - block[i][j]).abs() < 1e-5 * KN,
+                "K[{i}][{j}] finite difference {fd}, block {}",
+                block[i][j]
+            );
+        }
+    }
+    // Across the axis (the tangent in the plane normal to it) the contact is stiffer by f/ρ.
+    let t = [0.8, -0.6, 0.0];
+    let ktt: f64 = (0..3)
+        .map(|i| (0..3).map(|j| t[i] * block[i][j] * t[j]).sum::<f64>())
+        .sum();
+    assert!((ktt - (KT + f / 1.6)).abs() < 1e-9 * KN, "{ktt}");
 }
