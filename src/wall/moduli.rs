@@ -4,7 +4,8 @@
 //! `C_yzyz = dσ_yz/dγ_yz` (tensor components: `G` of an isotropic solid; `γ` the engineering
 //! shear strain, the wall's displacement over the gap) from the wall traction, and the
 //! lateral couplings `C_xxzz`, `C_yyzz` from the change of the pair force sum (the wall
-//! contacts, with their arms along z, add nothing to σ_xx or σ_yy).
+//! contacts, with their arms along z, add nothing to σ_xx or σ_yy). Inside a cylinder along
+//! the walls' axis only the oedometric modulus is reported, over the cylinder's section.
 
 use crate::estimate::network::walled::WalledResponse;
 use serde::Serialize;
@@ -86,6 +87,13 @@ impl WallModuli {
             gap,
             moduli,
         }
+    }
+
+    /// Keep only the oedometric modulus: inside a cylinder, moving the lid sideways is no
+    /// simple shear, and the lateral stress is the cylinder's, not the pair force sum's.
+    pub fn confine(&mut self) {
+        self.moduli.truncate(1);
+        self.moduli[0].measure = "oedometric in the cylinder: normal wall traction over its cross-section per normal strain";
     }
 
     /// The modulus of this name.

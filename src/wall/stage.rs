@@ -3,7 +3,7 @@
 
 use super::springs::{wall_normal_force, wall_stiffness};
 use super::stress::{traction, virial};
-use super::{Wall, WallContact, WallModuli, build_walls, wall_contacts};
+use super::{Shape, Wall, WallContact, WallModuli, build_walls, wall_contacts};
 use crate::analysis::PreparedFrame;
 use crate::error::Result;
 use crate::estimate::network::walled::{WallSpring, WalledReport, walled_response};
@@ -61,6 +61,9 @@ struct Probe {
     upper: bool,
     gap: f64,
     area: f64,
+    /// Inside a cylinder along the axis (the area is its cross-section): only the
+    /// oedometric modulus means anything there.
+    confined: bool,
 }
 
 /// Run the walled network stage on one frame.
@@ -119,9 +122,14 @@ pub fn run(
         view.as_ref(),
     )?;
     let probe = probe_geometry(packing, &walls, notes);
-    let moduli = probe
-        .as_ref()
-        .map(|p| WallModuli::from_response(&resp, p.axis, p.upper, p.area, p.gap, p.area * p.gap));
+    let moduli = probe.as_ref().map(|p| {
+        let mut m =
+            WallModuli::from_response(&resp, p.axis, p.upper, p.area, p.gap, p.area * p.gap);
+        if p.confined {
+            m.confine();
+        }
+        m
+    });
     let rest = probe
         .as_ref()
         .map(|p| rest_stress(law, packing, frame, &walls, &contacts, &normal_forces, p));
@@ -142,7 +150,8 @@ pub fn run(
 }
 
 /// The moving wall, its axis, the gap to the parallel wall facing it and the area of the
-/// periodic cell along it; `None` (with a note) when the walls do not make such a probe.
+/// periodic cell along it (or of the cylinder around the axis that holds the sample);
+/// `None` (with a note) when the walls do not make such a probe.
 fn probe_geometry(packing: &Packing, walls: &[Wall], notes: &mut Vec<String>) -> Option<Probe> {
     let moving = walls.iter().find(|w| w.moves)?;
     let Some(axis) = moving.axis() else {
@@ -162,6 +171,19 @@ fn probe_geometry(packing: &Packing, walls: &[Wall], notes: &mut Vec<String>) ->
     let periodic = packing.cell.periodic();
     let widths = packing.cell.widths();
     let others: Vec<usize> = (0..3).filter(|k| *k != axis).collect();
+    let sleeve = walls.iter().find_map(|w| match w.shape {
+        Shape::Cylinder { axis: a, radius } if (a[axis].abs() - 1.0).abs() < 1e-12 => Some(radius),
+        _ => None,
+    });
+    if let (Some(rc), true) = (sleeve, gap > 0.0) {
+        return Some(Probe {
+            axis,
+            upper: moving.normal[axis] < 0.0,
+            gap,
+            area: std::f64::consts::PI * rc * rc,
+            confined: true,
+        });
+    }
     if !others.iter().all(|k| periodic[*k]) || !(gap > 0.0) {
         notes.push(format!(
             "walls as bodies: the axes along the walls are not both periodic (or the gap {gap} is not positive); no wall moduli"
@@ -173,6 +195,7 @@ fn probe_geometry(packing: &Packing, walls: &[Wall], notes: &mut Vec<String>) ->
         upper: moving.normal[axis] < 0.0,
         gap,
         area: widths[others[0]] * widths[others[1]],
+        confined: false,
     })
 }
 

@@ -58,7 +58,7 @@ pub fn lines(w: &WallAnalysis) -> String {
         r.solver,
         r.residuals.iter().copied().fold(0.0, f64::max),
         if r.prestress {
-            "; prestress of the pair contacts (flat walls add none)"
+            "; prestress of the pair contacts and of the wall contacts whose normal turns (mesh edges and vertices, cylinders; flat walls add none)"
         } else {
             ""
         }
