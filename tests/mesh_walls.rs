@@ -345,56 +345,17 @@ fn a_cylinder_contact_s_geometric_term_is_its_geometry_s_derivative() {
     assert!((ktt - (KT + f / 1.6)).abs() < 1e-9 * KN, "{ktt}");
 }
 
-/// LAMMPS fixture (k) `fixtures/lmp_cylinder/`: 400 spheres in a smooth rigid cylinder
-/// (`fix wall/gran ... zcylinder 3.5`, xmu 0) between a rough floor and lid; the lid moved by
-/// ±1e-6 of the gap and relaxed. `probes.txt`: ref, +d, back, -d, back; F = the lid's force
-/// on the particles. The oedometric modulus over the cylinder's section against the probe.
+/// One sphere between a floor and a lid inside a smooth cylinder that it presses (own kn,
+/// kt = 0): the lid's springs act in series, the horizontal cylinder spring does not couple
+/// into z, so `C_zzzz = (kn/2) H / (π Rc²)` over the cylinder's section, the only modulus a
+/// lid in a cylinder reports; with prestress the cylinder's geometric term (across the axis)
+/// leaves it unchanged.
 #[test]
-fn network_meets_the_lammps_cylinder_oedometer_probe() {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/lmp_cylinder");
-    let p = read_packing(
-        &dir.join("packing.dump"),
-        FrameSelection::Last,
-        &ReadOptions::default(),
-    )
-    .unwrap();
-    let text = std::fs::read_to_string(dir.join("probes.txt")).unwrap();
-    let head = text.lines().next().unwrap();
-    let num = |key: &str| -> f64 {
-        head.split(key)
-            .nth(1)
-            .unwrap()
-            .split_whitespace()
-            .next()
-            .unwrap()
-            .parse()
-            .unwrap()
-    };
-    let (d, gap) = (num("d = "), num("gap = "));
-    let fz: Vec<f64> = text
-        .lines()
-        .skip(1)
-        .map(|l| l.split_whitespace().nth(8).unwrap().parse().unwrap())
-        .collect();
-    let (rc, area) = (3.5, std::f64::consts::PI * 3.5 * 3.5);
-    let dem = (fz[1] - fz[3]) / area / (2.0 * d / gap);
-    let drift = (fz[2] - fz[0]).abs().max((fz[4] - fz[0]).abs()) / (fz[1] - fz[3]).abs();
-    // Pair contacts from the engine (property/local + pair/local, force on the first atom).
-    let path = dir.join("contacts.dump");
-    let list = read_contacts(&path, None, &LocalLayout::Spec("id1=2,id2=3".into())).unwrap();
-    let pairs = list.indices(&p, &path).unwrap();
-    let mut c = from_list(&p, &pairs).unwrap();
-    let src = c.source.clone().unwrap();
-    c.forces = Some(
-        src.iter()
-            .zip(&c.list)
-            .map(|(&k, ct)| {
-                let f: [f64; 3] = std::array::from_fn(|x| list.columns[4 + x].values[k]);
-                let s = if pairs[k].0 == ct.a { -1.0 } else { 1.0 };
-                f.map(|v| s * v)
-            })
-            .collect(),
-    );
+fn a_sphere_in_a_cylinder_between_floor_and_lid_has_the_closed_form_oedometric_modulus() {
+    let (h, rc) = (0.998, 0.7);
+    let cell = Cell::orthogonal([-1.0, -1.0, 0.0], [2.0, 2.0, h], [false; 3], Dim::Three);
+    // Centre 0.201 from the axis: the sphere overlaps the cylinder by 1e-3.
+    let p = Packing::new(cell, vec![[0.201, 0.0, 0.499]], vec![0.5]);
     let mut sleeve = WallSpec::plane([0.0; 3], [0.0; 3]);
     (sleeve.point, sleeve.normal) = (None, None);
     sleeve.cylinder = Some(granmod::wall::CylinderSpec {
@@ -402,41 +363,24 @@ fn network_meets_the_lammps_cylinder_oedometer_probe() {
         axis: [0.0, 0.0, 1.0],
         radius: rc,
     });
-    // The smooth side: xmu 0 in the deck, so no tangential spring.
     (sleeve.kn, sleeve.kt) = (Some(KN), Some(0.0));
     let walls = vec![
         WallSpec::plane([0.0; 3], [0.0, 0.0, 1.0]),
-        WallSpec::plane([0.0, 0.0, gap], [0.0, 0.0, -1.0]),
+        WallSpec::plane([0.0, 0.0, h], [0.0, 0.0, -1.0]),
         sleeve,
     ];
-    // The contacts on the cylinder are the engine's (its per-atom contact flag).
-    let built = build_walls(&p, [false; 3], &walls).unwrap();
-    let found = wall_contacts(&p, &built, 0.0).unwrap();
-    let flags = p.field("f_wcyl[1]").unwrap();
-    assert_eq!(
-        found.iter().filter(|w| w.wall == 2).count(),
-        flags.iter().filter(|f| **f > 0.0).count()
-    );
-    let mut out = Vec::new();
+    let c = granmod::contact::detect(&p, &granmod::contact::DetectOptions::default()).unwrap();
     for prestress in [false, true] {
-        let mut cfg = config(prestress, walls.clone());
-        cfg.effects.moment_arms = MomentArms::Lammps;
-        let a = analyze(&p, &c, &cfg).unwrap();
+        let a = analyze(&p, &c, &config(prestress, walls.clone())).unwrap();
         let w = a.walls.unwrap();
-        let m = w.moduli.expect("the lid inside a cylinder along z");
-        assert_eq!(
-            m.moduli.len(),
-            1,
-            "only the oedometric modulus in a cylinder"
+        assert_eq!(w.contacts_per_wall, vec![1, 1, 1]);
+        let m = w.moduli.expect("a lid inside a cylinder along z");
+        assert_eq!(m.moduli.len(), 1);
+        let want = 0.5 * KN * h / (std::f64::consts::PI * rc * rc);
+        let got = m.get("C_zzzz").unwrap();
+        assert!(
+            (got - want).abs() < 1e-9 * want,
+            "prestress {prestress}: {got} vs {want}"
         );
-        assert!((m.area - area).abs() < 1e-12 && (m.gap - gap).abs() < 1e-12);
-        let mine = m.get("C_zzzz").unwrap();
-        let rel = (mine - dem) / dem;
-        println!(
-            "prestress {prestress}: C_zzzz network {mine:.6e} DEM {dem:.6e} ({rel:+.3e}); probe drift {drift:.2e}"
-        );
-        out.push(rel);
     }
-    assert!(drift < 0.05, "the probe is reversible to {drift}");
-    assert!(out[0].abs() < 0.04 && out[1].abs() < 0.04, "{out:?}");
 }
