@@ -348,7 +348,7 @@ fn cylinder(index: usize, s: &WallSpec, c: &CylinderSpec) -> Result<([f64; 3], [
             c.axis
         ))
     })?;
-    if !finite(&c.point) || !(c.radius > 0.0 && c.radius.is_finite()) {
+    if !(finite(&c.point) && c.radius > 0.0 && c.radius.is_finite()) {
         return Err(bad(format!(
             "cylinder point {:?}, radius {}: expected finite numbers and a positive radius",
             c.point, c.radius
