@@ -384,3 +384,153 @@ fn a_sphere_in_a_cylinder_between_floor_and_lid_has_the_closed_form_oedometric_m
         );
     }
 }
+
+/// A mesh file in a scene or a wall file is relative to that file, and the scene's walls
+/// run: the same moduli as the walls given in code.
+#[test]
+fn mesh_files_are_relative_to_the_scene_and_the_wall_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sub = tmp.path().join("walls");
+    std::fs::create_dir(&sub).unwrap();
+    for f in ["floor.stl", "lid.stl"] {
+        std::fs::copy(dir().join(f), sub.join(f)).unwrap();
+    }
+    let entries = format!(
+        "[[walls]]\nmesh = \"walls/floor.stl\"\n\n[[walls]]\nmesh = \"walls/lid.stl\"\noffset = [0.0, 0.0, {}]\n",
+        lid_z()
+    );
+    let wall_file = tmp.path().join("walls.toml");
+    std::fs::write(&wall_file, &entries).unwrap();
+    let specs = granmod::wall::file::read_wall_file(&wall_file).unwrap();
+    assert_eq!(
+        specs[0].mesh.as_deref(),
+        Some(sub.join("floor.stl").as_path())
+    );
+    let scene = tmp.path().join("scene.toml");
+    std::fs::write(
+        &scene,
+        format!(
+            "[input]\ndump = \"{}\"\n\n[law]\nkind = \"linear\"\nkn = 1e5\nks = {KT}\n\n{entries}",
+            dir().join("packing.dump").display()
+        ),
+    )
+    .unwrap();
+    let s = granmod::app::scene::Scene::read(&scene).unwrap();
+    assert_eq!(s.config.walls, specs);
+    // From another working directory the relative name alone does not resolve.
+    let e = build_walls(
+        &packing(),
+        [true, true, false],
+        &[WallSpec::mesh("walls/floor.stl".into())],
+    );
+    assert!(e.unwrap_err().to_string().contains("walls/floor.stl"));
+    let p = packing();
+    let c = engine_contacts(&p);
+    let mut cfg = config(false, specs);
+    let a = analyze(&p, &c, &cfg)
+        .unwrap()
+        .walls
+        .unwrap()
+        .moduli
+        .unwrap();
+    cfg.walls = mesh_walls();
+    let b = analyze(&p, &c, &cfg)
+        .unwrap()
+        .walls
+        .unwrap()
+        .moduli
+        .unwrap();
+    assert_eq!(a, b);
+}
+
+/// LAMMPS fixture (k) `fixtures/lmp_cylinder/`: 400 frictionless spheres in a rigid cylinder
+/// (`fix wall/gran ... zcylinder 3.5`) between a floor and a lid, all with the pair law (kn
+/// 1e5, xmu 0); the lid moved by ±1e-6 of the gap and relaxed (`probes.txt`: ref, +d, back,
+/// -d, back; F = the lid's force on the particles). The network's oedometric modulus over
+/// the cylinder's section against the probe: within 1e-4 with prestress (the pairs' and the
+/// cylinder's geometric terms, `+f_n/ρ` across the axis); without it the frictionless
+/// packing comes out stiffer (by 9%: the geometric terms matter without friction, as in the
+/// periodic frictionless packings). The gauge is the one rigid motion no spring resists, the
+/// rotation about the axis (pinning a particle's three translations made it 14% too stiff).
+#[test]
+fn network_meets_the_lammps_cylinder_oedometer_probe() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/lmp_cylinder");
+    let p = read_packing(
+        &dir.join("packing.dump.gz"),
+        FrameSelection::Last,
+        &ReadOptions::default(),
+    )
+    .unwrap();
+    let text = std::fs::read_to_string(dir.join("probes.txt")).unwrap();
+    let head = text.lines().next().unwrap();
+    let num = |key: &str| -> f64 {
+        let t = head.split(key).nth(1).unwrap().split_whitespace().next();
+        t.unwrap().parse().unwrap()
+    };
+    let (d, gap) = (num("d = "), num("gap = "));
+    let fz: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split_whitespace().nth(8).unwrap().parse().unwrap())
+        .collect();
+    let (rc, area) = (3.5, std::f64::consts::PI * 3.5 * 3.5);
+    let dem = (fz[1] - fz[3]) / area / (2.0 * d / gap);
+    let drift = (fz[2] - fz[0]).abs().max((fz[4] - fz[0]).abs()) / (fz[1] - fz[3]).abs();
+    assert!(drift < 1e-6, "the probe is reversible: {drift}");
+    let path = dir.join("contacts.dump.gz");
+    let list = read_contacts(&path, None, &LocalLayout::Spec("id1=2,id2=3".into())).unwrap();
+    let c = from_list(&p, &list.indices(&p, &path).unwrap()).unwrap();
+    let mut sleeve = WallSpec::plane([0.0; 3], [0.0; 3]);
+    (sleeve.point, sleeve.normal) = (None, None);
+    sleeve.cylinder = Some(granmod::wall::CylinderSpec {
+        point: [0.0; 3],
+        axis: [0.0, 0.0, 1.0],
+        radius: rc,
+    });
+    let walls = vec![
+        WallSpec::plane([0.0; 3], [0.0, 0.0, 1.0]),
+        WallSpec::plane([0.0, 0.0, gap], [0.0, 0.0, -1.0]),
+        sleeve,
+    ];
+    // The contacts on the cylinder are the engine's (its per-atom contact flag).
+    let built = build_walls(&p, [false; 3], &walls).unwrap();
+    let found = wall_contacts(&p, &built, 0.0).unwrap();
+    for (w, name) in [(0, "f_wbot[1]"), (1, "f_wtop[1]"), (2, "f_wcyl[1]")] {
+        let flags = p.field(name).unwrap();
+        assert_eq!(
+            found.iter().filter(|c| c.wall == w).count(),
+            flags.iter().filter(|f| **f > 0.0).count(),
+            "{name}"
+        );
+    }
+    let mut rels = Vec::new();
+    for prestress in [false, true] {
+        let mut cfg = config(prestress, walls.clone());
+        cfg.law = ContactLaw::Linear {
+            kn: KN,
+            ks: Tangential::Value(0.0),
+        };
+        let a = analyze(&p, &c, &cfg).unwrap();
+        let w = a.walls.unwrap();
+        // One gauge unknown: the rotation about the cylinder's axis.
+        assert_eq!(w.report.dof_fixed, 1, "{:?}", w.report);
+        let m = w.moduli.expect("the lid inside a cylinder along z");
+        assert_eq!(
+            m.moduli.len(),
+            1,
+            "only the oedometric modulus in a cylinder"
+        );
+        assert!((m.area - area).abs() < 1e-12 && (m.gap - gap).abs() < 1e-12);
+        let mine = m.get("C_zzzz").unwrap();
+        let rel = (mine - dem) / dem;
+        println!(
+            "prestress {prestress}: C_zzzz network {mine:.6e} DEM {dem:.6e} ({rel:+.3e}); probe drift {drift:.2e}"
+        );
+        rels.push(rel);
+    }
+    assert!(rels[1].abs() < 1e-4, "with prestress: {rels:?}");
+    assert!(
+        rels[0] > 0.0 && rels[0] < 0.15,
+        "without prestress, stiffer: {rels:?}"
+    );
+}

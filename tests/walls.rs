@@ -230,14 +230,14 @@ fn a_sphere_between_two_walls_has_the_closed_form_response() {
             geometric: None,
         },
     ];
-    let turning = walled_response(&net, &p.radii, &springs, true, None).unwrap();
+    let turning = walled_response(&net, &p.radii, &springs, true, None, &p.positions).unwrap();
     assert!(
         (turning.force[2][2] - KN / 2.0).abs() < 1e-9 * KN,
         "{:?}",
         turning.force
     );
     assert!(turning.force[0][0].abs() < 1e-9 * KT && turning.force[1][1].abs() < 1e-9 * KT);
-    let sliding = walled_response(&net, &p.radii, &springs, false, None).unwrap();
+    let sliding = walled_response(&net, &p.radii, &springs, false, None, &p.positions).unwrap();
     assert!(
         (sliding.force[0][0] - KT / 2.0).abs() < 1e-9 * KT,
         "{:?}",

@@ -120,6 +120,7 @@ pub fn run(
         &springs,
         np.rotations,
         view.as_ref(),
+        &packing.positions,
     )?;
     let probe = probe_geometry(packing, &walls, notes);
     let moduli = probe.as_ref().map(|p| {

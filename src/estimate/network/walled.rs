@@ -21,6 +21,8 @@ use super::assembly::{Assembly, free_dofs};
 use super::element::{Layout, contact_element};
 use crate::error::{Error, Result};
 use faer::Mat;
+
+mod gauge;
 use faer::sparse::{SparseColMat, Triplet};
 use serde::Serialize;
 
@@ -80,7 +82,8 @@ pub struct WalledReport {
     pub dof_total: usize,
     /// Rows removed because they carry no stiffness.
     pub dof_empty: usize,
-    /// Rows pinned as the translation gauge (frictionless walls only).
+    /// Unknowns pinned as the gauge: one per rigid motion no spring resists (frictionless
+    /// walls only).
     pub dof_fixed: usize,
     /// Unknowns solved for.
     pub dof_solved: usize,
@@ -215,6 +218,7 @@ pub fn walled_response(
     springs: &[WallSpring],
     rotations: bool,
     prestress: Option<&Prestress>,
+    positions: &[[f64; 3]],
 ) -> Result<WalledResponse> {
     if net.dim != crate::cell::Dim::Three {
         return Err(Error::Invalid(
@@ -225,17 +229,25 @@ pub fn walled_response(
     let lay = Layout::new(net.dim, rotations && tangential);
     let per = lay.per;
     let (raw, diag, elems) = elements(net, radii, &lay, springs, prestress);
-    // Without tangential wall springs nothing holds the packing along the walls: pin the
-    // translations of the best-connected particle (the load has no such part).
-    let pin = !springs.iter().any(|s| s.kt > 0.0);
+    // Rigid motions no spring resists (frictionless walls) are the gauge: one unknown each.
     let free = free_dofs(
         &diag,
         &vec![false; net.n_particles],
         &lay,
         net.n_particles,
-        pin,
+        false,
     );
-    let (map, nfree) = (free.map, free.nfree);
+    let empty: Vec<bool> = free.map.iter().map(|m| *m == usize::MAX).collect();
+    let pins = gauge::rigid_pins(&raw, &diag, &empty, &lay, positions, radii);
+    let mut map = free.map;
+    for &g in &pins {
+        map[g] = usize::MAX;
+    }
+    let mut nfree = 0;
+    for m in map.iter_mut().filter(|m| **m != usize::MAX) {
+        *m = nfree;
+        nfree += 1;
+    }
     if nfree == 0 {
         return Err(Error::Invalid(
             "walls as bodies: no particle carries stiffness (no contacts)".into(),
@@ -260,9 +272,9 @@ pub fn walled_response(
         map,
         nfree,
         dof_empty: free.dof_empty,
-        dof_fixed: free.dof_fixed,
+        dof_fixed: pins.len(),
         boundary_particles: 0,
-        gauge: free.gauge,
+        gauge: pins.first().map(|g| g / per),
         lower_nnz,
     };
     let symmetric = !prestress.is_some_and(|p| p.non_symmetric());
