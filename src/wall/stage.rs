@@ -3,7 +3,7 @@
 
 use super::springs::{wall_normal_force, wall_stiffness};
 use super::stress::{traction, virial};
-use super::{Plane, WallContact, WallModuli, planes, wall_contacts};
+use super::{Shape, Wall, WallContact, WallModuli, build_walls, wall_contacts};
 use crate::analysis::PreparedFrame;
 use crate::error::Result;
 use crate::estimate::network::walled::{WallSpring, WalledReport, walled_response};
@@ -15,7 +15,7 @@ use serde::Serialize;
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct WallAnalysis {
     /// The walls.
-    pub walls: Vec<Plane>,
+    pub walls: Vec<Wall>,
     /// Touching particles per wall.
     pub contacts_per_wall: Vec<usize>,
     /// The moduli the walls impose (absent when the walls are not two parallel planes normal
@@ -46,7 +46,7 @@ pub struct RestStress {
 /// criterion); `None` otherwise, or when the walls cannot be built (the stage reports why).
 pub fn wall_counts(plan: &Plan, packing: &Packing) -> Option<Vec<u32>> {
     plan.network.as_ref()?.bodies?;
-    let walls = planes(&packing.cell, plan.periodic, &plan.config.walls).ok()?;
+    let walls = build_walls(packing, plan.periodic, &plan.config.walls).ok()?;
     let contacts = wall_contacts(packing, &walls, 0.0).ok()?;
     let mut counts = vec![0u32; packing.len()];
     for c in &contacts {
@@ -61,6 +61,9 @@ struct Probe {
     upper: bool,
     gap: f64,
     area: f64,
+    /// Inside a cylinder along the axis (the area is its cross-section): only the
+    /// oedometric modulus means anything there.
+    confined: bool,
 }
 
 /// Run the walled network stage on one frame.
@@ -71,7 +74,7 @@ pub fn run(
     frame: &PreparedFrame,
     notes: &mut Vec<String>,
 ) -> Result<WallAnalysis> {
-    let walls = planes(&packing.cell, plan.periodic, &plan.config.walls)?;
+    let walls = build_walls(packing, plan.periodic, &plan.config.walls)?;
     let contacts = wall_contacts(packing, &walls, 0.0)?;
     notes.extend(super::checks::notes(packing, &walls, &contacts));
     let law = &plan.config.law;
@@ -80,14 +83,21 @@ pub fn run(
     for c in &contacts {
         let plane = &walls[c.wall];
         let (kn, kt) = wall_stiffness(law, plane, c, packing, plan.tangential)?;
-        normal_forces.push(wall_normal_force(law, plane, kn, c.overlap));
+        let f = wall_normal_force(law, plane, kn, c.overlap);
+        normal_forces.push(f);
         if kn > 0.0 {
+            // The normal force turns with the normal on edges, vertices and cylinders.
+            let geometric = c
+                .turn
+                .filter(|_| np.prestress)
+                .map(|t| t.matrix(c.normal).map(|row| row.map(|v| -f * v)));
             springs.push(WallSpring {
                 particle: c.particle,
                 normal: c.normal,
                 kn,
                 kt,
                 moving: plane.moves,
+                geometric,
             });
         }
     }
@@ -110,11 +120,17 @@ pub fn run(
         &springs,
         np.rotations,
         view.as_ref(),
+        &packing.positions,
     )?;
     let probe = probe_geometry(packing, &walls, notes);
-    let moduli = probe
-        .as_ref()
-        .map(|p| WallModuli::from_response(&resp, p.axis, p.upper, p.area, p.gap, p.area * p.gap));
+    let moduli = probe.as_ref().map(|p| {
+        let mut m =
+            WallModuli::from_response(&resp, p.axis, p.upper, p.area, p.gap, p.area * p.gap);
+        if p.confined {
+            m.confine();
+        }
+        m
+    });
     let rest = probe
         .as_ref()
         .map(|p| rest_stress(law, packing, frame, &walls, &contacts, &normal_forces, p));
@@ -135,8 +151,9 @@ pub fn run(
 }
 
 /// The moving wall, its axis, the gap to the parallel wall facing it and the area of the
-/// periodic cell along it; `None` (with a note) when the walls do not make such a probe.
-fn probe_geometry(packing: &Packing, walls: &[Plane], notes: &mut Vec<String>) -> Option<Probe> {
+/// periodic cell along it (or of the cylinder around the axis that holds the sample);
+/// `None` (with a note) when the walls do not make such a probe.
+fn probe_geometry(packing: &Packing, walls: &[Wall], notes: &mut Vec<String>) -> Option<Probe> {
     let moving = walls.iter().find(|w| w.moves)?;
     let Some(axis) = moving.axis() else {
         notes.push(
@@ -144,13 +161,30 @@ fn probe_geometry(packing: &Packing, walls: &[Plane], notes: &mut Vec<String>) -
         );
         return None;
     };
-    let facing = walls
-        .iter()
-        .find(|w| w.axis() == Some(axis) && w.normal[axis] * moving.normal[axis] < 0.0)?;
+    let facing = walls.iter().find(|w| {
+        w.axis() == Some(axis) && w.normal[axis] * moving.normal[axis] < 0.0 && w.flat()
+    })?;
+    if !moving.flat() {
+        notes.push("walls as bodies: the moving wall is not flat; no wall moduli".into());
+        return None;
+    }
     let gap = moving.distance(facing.point);
     let periodic = packing.cell.periodic();
     let widths = packing.cell.widths();
     let others: Vec<usize> = (0..3).filter(|k| *k != axis).collect();
+    let sleeve = walls.iter().find_map(|w| match w.shape {
+        Shape::Cylinder { axis: a, radius } if (a[axis].abs() - 1.0).abs() < 1e-12 => Some(radius),
+        _ => None,
+    });
+    if let (Some(rc), true) = (sleeve, gap > 0.0) {
+        return Some(Probe {
+            axis,
+            upper: moving.normal[axis] < 0.0,
+            gap,
+            area: std::f64::consts::PI * rc * rc,
+            confined: true,
+        });
+    }
     if !others.iter().all(|k| periodic[*k]) || !(gap > 0.0) {
         notes.push(format!(
             "walls as bodies: the axes along the walls are not both periodic (or the gap {gap} is not positive); no wall moduli"
@@ -162,6 +196,7 @@ fn probe_geometry(packing: &Packing, walls: &[Plane], notes: &mut Vec<String>) -
         upper: moving.normal[axis] < 0.0,
         gap,
         area: widths[others[0]] * widths[others[1]],
+        confined: false,
     })
 }
 
@@ -170,7 +205,7 @@ fn rest_stress(
     law: &crate::contact::ContactLaw,
     packing: &Packing,
     frame: &PreparedFrame,
-    walls: &[Plane],
+    walls: &[Wall],
     contacts: &[WallContact],
     normal_forces: &[f64],
     p: &Probe,

@@ -8,8 +8,12 @@
 //! sits at `-R n` from the centre, so its displacement is `u + n × φ` with the arc-length
 //! spin `φ = R θ`, and the spring stretches by `Δ = u + n × φ - d` for a wall displaced by
 //! `d`. Its energy `½ Δ·K Δ`, `K = kn n⊗n + kt (I - n⊗n)`, gives the `6 × 6` block `Gᵀ K G`
-//! and the load `Gᵀ K d`. A flat wall adds no geometric (prestress) stiffness: its normal
-//! does not turn when the sphere moves, and the force passes through the centre.
+//! and the load `Gᵀ K d`. A flat wall (a plane, a mesh face) adds no geometric (prestress)
+//! stiffness: its normal does not turn when the sphere moves, and the force passes through
+//! the centre. Where the normal turns with the centre (a mesh edge or vertex, a cylinder:
+//! `∂n/∂x = T`, see [`crate::wall::Turn`]) the normal force `f_n n` changes with the
+//! centre's displacement relative to the wall by `f_n T (u - d)`, so the translational block
+//! gains `-f_n T` (and the load `-f_n T d`) when prestress is on: a spring's `geometric`.
 
 use super::super::FrameView;
 use super::Prestress;
@@ -17,6 +21,8 @@ use super::assembly::{Assembly, free_dofs};
 use super::element::{Layout, contact_element};
 use crate::error::{Error, Result};
 use faer::Mat;
+
+mod gauge;
 use faer::sparse::{SparseColMat, Triplet};
 use serde::Serialize;
 
@@ -33,6 +39,25 @@ pub struct WallSpring {
     pub kt: f64,
     /// Whether the spring's wall is the one that moves.
     pub moving: bool,
+    /// The geometric stiffness `-f_n T` of a contact whose normal turns (prestress on),
+    /// acting on the centre's displacement relative to the wall.
+    pub geometric: Option<[[f64; 3]; 3]>,
+}
+
+impl WallSpring {
+    /// The `3 × 3` stiffness of the spring against the centre's translation relative to the
+    /// wall: `kn n⊗n + kt (I - n⊗n)` plus the geometric part.
+    pub fn translation_block(&self) -> [[f64; 3]; 3] {
+        let mut k = wall_matrix(self);
+        if let Some(g) = &self.geometric {
+            for i in 0..3 {
+                for j in 0..3 {
+                    k[i][j] += g[i][j];
+                }
+            }
+        }
+        k
+    }
 }
 
 /// What the walled solve hands back.
@@ -57,7 +82,8 @@ pub struct WalledReport {
     pub dof_total: usize,
     /// Rows removed because they carry no stiffness.
     pub dof_empty: usize,
-    /// Rows pinned as the translation gauge (frictionless walls only).
+    /// Unknowns pinned as the gauge: one per rigid motion no spring resists (frictionless
+    /// walls only).
     pub dof_fixed: usize,
     /// Unknowns solved for.
     pub dof_solved: usize,
@@ -165,10 +191,12 @@ fn elements(
     for s in springs {
         let cols = wall_kinematics(s.normal, lay.r == 3);
         let km = wall_matrix(s);
+        let geo = s.geometric.unwrap_or([[0.0; 3]; 3]);
         for (p, cp) in cols.iter().enumerate() {
             let kc = mat_vec(&km, *cp);
             for (q, cq) in cols.iter().enumerate() {
-                let v = dot3(*cq, kc);
+                let g = if p < 3 && q < 3 { geo[q][p] } else { 0.0 };
+                let v = dot3(*cq, kc) + g;
                 if q == p {
                     diag[s.particle * per + p] += v;
                 }
@@ -190,6 +218,7 @@ pub fn walled_response(
     springs: &[WallSpring],
     rotations: bool,
     prestress: Option<&Prestress>,
+    positions: &[[f64; 3]],
 ) -> Result<WalledResponse> {
     if net.dim != crate::cell::Dim::Three {
         return Err(Error::Invalid(
@@ -200,17 +229,25 @@ pub fn walled_response(
     let lay = Layout::new(net.dim, rotations && tangential);
     let per = lay.per;
     let (raw, diag, elems) = elements(net, radii, &lay, springs, prestress);
-    // Without tangential wall springs nothing holds the packing along the walls: pin the
-    // translations of the best-connected particle (the load has no such part).
-    let pin = !springs.iter().any(|s| s.kt > 0.0);
+    // Rigid motions no spring resists (frictionless walls) are the gauge: one unknown each.
     let free = free_dofs(
         &diag,
         &vec![false; net.n_particles],
         &lay,
         net.n_particles,
-        pin,
+        false,
     );
-    let (map, nfree) = (free.map, free.nfree);
+    let empty: Vec<bool> = free.map.iter().map(|m| *m == usize::MAX).collect();
+    let pins = gauge::rigid_pins(&raw, &diag, &empty, &lay, positions, radii);
+    let mut map = free.map;
+    for &g in &pins {
+        map[g] = usize::MAX;
+    }
+    let mut nfree = 0;
+    for m in map.iter_mut().filter(|m| **m != usize::MAX) {
+        *m = nfree;
+        nfree += 1;
+    }
     if nfree == 0 {
         return Err(Error::Invalid(
             "walls as bodies: no particle carries stiffness (no contacts)".into(),
@@ -235,9 +272,9 @@ pub fn walled_response(
         map,
         nfree,
         dof_empty: free.dof_empty,
-        dof_fixed: free.dof_fixed,
+        dof_fixed: pins.len(),
         boundary_particles: 0,
-        gauge: free.gauge,
+        gauge: pins.first().map(|g| g / per),
         lower_nnz,
     };
     let symmetric = !prestress.is_some_and(|p| p.non_symmetric());
@@ -282,10 +319,11 @@ fn loads(springs: &[WallSpring], lay: &Layout, map: &[usize], nfree: usize) -> M
             let mut d = [0.0; 3];
             d[j] = 1.0;
             let kd = mat_vec(&km, d);
+            let gd = s.geometric.map_or([0.0; 3], |g| mat_vec(&g, d));
             for (p, cp) in cols.iter().enumerate() {
                 let g = map[s.particle * lay.per + p];
                 if g != usize::MAX {
-                    rhs[(g, j)] += dot3(*cp, kd);
+                    rhs[(g, j)] += dot3(*cp, kd) + if p < 3 { gd[p] } else { 0.0 };
                 }
             }
         }
@@ -313,8 +351,12 @@ fn wall_force(
                 }
             }
             let kd = mat_vec(&km, delta);
+            // The geometric part acts on the centre's translation relative to the wall.
+            let rel =
+                [0, 1, 2].map(|i| q(s.particle * lay.per + i, j) - f64::from(u8::from(i == j)));
+            let gd = s.geometric.map_or([0.0; 3], |g| mat_vec(&g, rel));
             for i in 0..3 {
-                f[i] -= kd[i];
+                f[i] -= kd[i] + gd[i];
             }
         }
     }
@@ -405,6 +447,7 @@ mod tests {
             kn: 1e5,
             kt: 2.9e4,
             moving: true,
+            geometric: None,
         };
         let radius = 0.7;
         let cols = wall_kinematics(n, true);
