@@ -6,6 +6,9 @@
 //! cargo run --example generate_study -- scaling 1000 4 1e-5,1e-4,1e-3,1e-2
 //! # best fit against eqn 44 and the fabric anisotropy against N at p = 1e-3 (ks/kn = 0.5)
 //! cargo run --example generate_study -- sizes 1000,10000,100000
+//! # LAMMPS packings (DIR/packing.dump[.gz] of the frictionless fixture's deck, kn = 1e5) and
+//! # generated ones at each one's pressure (SEEDS seeds, both pressure controls): z, phi, G/B
+//! cargo run --example generate_study -- fixture 4 fixtures/lmp_hooke_frictionless /tmp/s777
 //! ```
 
 use granmod::Dim;
@@ -15,7 +18,9 @@ use granmod::app::chart::{Chart, Legend, Series, Style};
 use granmod::config::AnalysisConfig;
 use granmod::contact::law::Tangential;
 use granmod::contact::{ContactLaw, Coordination, RattlerCriterion};
-use granmod::generate::{GenerateOptions, Generated, Target, generate};
+use granmod::contact::{DetectOptions, detect};
+use granmod::generate::{GenerateOptions, Generated, PressureControl, Target, generate};
+use granmod::io::{FrameSelection, ReadOptions, read_packing};
 use std::path::Path;
 
 type Res<T> = Result<T, Box<dyn std::error::Error>>;
@@ -158,6 +163,81 @@ fn sizes_chart(de: &[(f64, f64)], an: &[(f64, f64)]) -> Chart {
     }
 }
 
+/// Network `G/B` of an analysis.
+fn shear_to_bulk(a: &granmod::AnalysisResult) -> Res<f64> {
+    let net = a
+        .estimates
+        .iter()
+        .find(|e| e.kind == EstimateKind::Network)
+        .ok_or("no network")?;
+    Ok(net.moduli.shear / net.moduli.bulk)
+}
+
+/// A LAMMPS packing's reduced pressure `Σ δ|l| / (3V)` (diameter 1, so `P d / kn`), `z`,
+/// `phi` and network `G/B`, analysed as tests/generate.rs analyses the fixture.
+fn lammps_state(dir: &Path) -> Res<(usize, f64, [f64; 3])> {
+    let gz = dir.join("packing.dump.gz");
+    let path = if gz.exists() {
+        gz
+    } else {
+        dir.join("packing.dump")
+    };
+    let fx = read_packing(&path, FrameSelection::Last, &ReadOptions::default())?;
+    let c = detect(&fx, &DetectOptions::default())?;
+    let virial: f64 = c.list.iter().map(|k| k.overlap * k.length()).sum();
+    let p = virial / (3.0 * fx.cell.volume());
+    let opts = granmod::generate::analyze::options(1e5, fx.len(), true)?;
+    let a = analyze(&fx, &c, &opts)?;
+    let state = [
+        a.coordination.mean,
+        fx.volume_fraction(),
+        shear_to_bulk(&a)?,
+    ];
+    Ok((fx.len(), p, state))
+}
+
+fn fixture(seeds: u64, dirs: &[String]) -> Res<()> {
+    println!("| packing | p | z | phi | G/B (network) | steps |\n|---|---|---|---|---|---|");
+    for dir in dirs {
+        let (n, p, s) = lammps_state(Path::new(dir))?;
+        println!(
+            "| LAMMPS {dir} | {p:.5e} | {:.3} | {:.4} | {:.4} | |",
+            s[0], s[1], s[2]
+        );
+        for control in [PressureControl::Cell, PressureControl::Fraction] {
+            if seeds == 0 {
+                break;
+            }
+            let mut m = [0.0; 4];
+            for seed in 1..=seeds {
+                let mut o = GenerateOptions::new(n, Dim::Three, Target::Pressure(p));
+                o.seed = seed;
+                o.control = control;
+                let g = generate(&o)?;
+                if !g.protocol.converged {
+                    return Err(format!("seed {seed} {control:?}: not converged").into());
+                }
+                let a = granmod::generate::analyze::analyze_generated(&g, 1.0, true)?;
+                let v = [
+                    a.coordination.mean,
+                    g.packing.volume_fraction(),
+                    shear_to_bulk(&a)?,
+                    g.protocol.steps as f64,
+                ];
+                eprintln!("  {control:?} seed {seed}: {v:?}");
+                for k in 0..4 {
+                    m[k] += v[k] / seeds as f64;
+                }
+            }
+            println!(
+                "| generated, {control:?}, {seeds} seeds | {p:.5e} | {:.3} | {:.4} | {:.4} | {:.0} |",
+                m[0], m[1], m[2], m[3]
+            );
+        }
+    }
+    Ok(())
+}
+
 fn main() -> Res<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
@@ -168,6 +248,10 @@ fn main() -> Res<()> {
             let ns: Vec<usize> = list(&args[1])?.iter().map(|&n| n as usize).collect();
             sizes(&ns)
         }
-        _ => Err("usage: generate_study scaling N SEEDS P1,P2,... | sizes N1,N2,...".into()),
+        Some("fixture") if args.len() >= 3 => fixture(args[1].parse()?, &args[2..]),
+        _ => Err(
+            "usage: generate_study scaling N SEEDS P1,P2,... | sizes N1,N2,... | fixture SEEDS DIR..."
+                .into(),
+        ),
     }
 }

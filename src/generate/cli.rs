@@ -36,6 +36,10 @@ pub struct GenerateArgs {
     /// Packing fraction of the random start.
     #[arg(long)]
     pub start_fraction: Option<f64>,
+    /// How a pressure target is reached: fixed-fraction minimisations moved by a secant on
+    /// the pressure (`fraction`), or the cell size as a FIRE coordinate (`cell`).
+    #[arg(long, value_enum, default_value = "fraction")]
+    pub control: super::PressureControl,
     /// Output dump (.gz to compress); the protocol goes to OUT.json.
     #[arg(long, short)]
     pub out: PathBuf,
@@ -62,6 +66,7 @@ impl GenerateArgs {
         o.force_tol = self.force_tol;
         o.pressure_tol = self.pressure_tol;
         o.max_steps = self.max_steps;
+        o.control = self.control;
         if let Some(f) = self.start_fraction {
             o.start_fraction = f;
         }

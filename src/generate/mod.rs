@@ -19,6 +19,7 @@ mod fire;
 mod forces;
 mod neighbours;
 pub mod output;
+mod secant;
 mod sizes;
 mod start;
 
@@ -73,6 +74,16 @@ impl Target {
     }
 }
 
+/// How a pressure target is reached.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+pub enum PressureControl {
+    /// The enthalpy `U + pV` minimised with the cell's log-size as one more FIRE coordinate.
+    Cell,
+    /// Energy minimisations at fixed packing fractions, the fraction moved between them by a
+    /// secant on the measured pressure (after a first jamming with the cell coordinate).
+    Fraction,
+}
+
 /// Everything the generator needs.
 #[derive(Debug, Clone, Serialize)]
 pub struct GenerateOptions {
@@ -97,6 +108,8 @@ pub struct GenerateOptions {
     pub max_steps: usize,
     /// Verlet skin in units of `d̄`.
     pub skin: f64,
+    /// How a pressure target is reached.
+    pub control: PressureControl,
 }
 
 impl GenerateOptions {
@@ -116,6 +129,7 @@ impl GenerateOptions {
             pressure_tol: 1e-6,
             max_steps: 2_000_000,
             skin: 0.3,
+            control: PressureControl::Fraction,
         }
     }
 
@@ -236,8 +250,13 @@ pub fn generate(opts: &GenerateOptions) -> Result<Generated> {
     })
 }
 
-/// Pressure of the first stage: jamming happens here, where it is quick.
+/// Pressure of the first stage with the cell coordinate throughout: jamming happens here,
+/// where it is quick.
 const FIRST_STAGE_PRESSURE: f64 = 1e-2;
+/// Pressure of the first stage of a fraction-controlled run: a loose start jams at 1e-1 in
+/// about 1900 FIRE steps (2000 spheres, tolerance 1e-3) where it took 69 000 at 1e-2; the
+/// fixed-fraction decompression from there is quick.
+const FIRST_STAGE_PRESSURE_FRACTION: f64 = 1e-1;
 /// Tolerance of the intermediate stages (the last stage uses the user's).
 const STAGE_TOL: f64 = 1e-3;
 
@@ -251,7 +270,10 @@ fn stages(opts: &GenerateOptions) -> Vec<GenerateOptions> {
         return vec![opts.clone()];
     };
     let mut out = Vec::new();
-    let mut q = FIRST_STAGE_PRESSURE;
+    let mut q = match opts.control {
+        PressureControl::Cell => FIRST_STAGE_PRESSURE,
+        PressureControl::Fraction => FIRST_STAGE_PRESSURE_FRACTION,
+    };
     while q > 10.0 * p * (1.0 + 1e-9) {
         out.push(GenerateOptions {
             target: Target::Pressure(q),
@@ -268,12 +290,26 @@ fn stages(opts: &GenerateOptions) -> Vec<GenerateOptions> {
 fn minimise_in_stages(sys: &mut forces::System, opts: &GenerateOptions) -> Result<fire::Run> {
     let (mut steps, mut rebuilds) = (0, 0);
     let mut last = None;
-    for stage in stages(opts) {
+    for (k, stage) in stages(opts).into_iter().enumerate() {
         let stage = GenerateOptions {
             max_steps: opts.max_steps.saturating_sub(steps),
             ..stage
         };
-        let run = fire::minimise(sys, &stage)?;
+        let run = match (stage.control, stage.target) {
+            (PressureControl::Fraction, Target::Pressure(p)) => {
+                if k == 0 {
+                    let jam = jam_loosely(sys, &stage)?;
+                    steps += jam.steps;
+                    rebuilds += jam.rebuilds;
+                }
+                let stage = GenerateOptions {
+                    max_steps: opts.max_steps.saturating_sub(steps),
+                    ..stage
+                };
+                secant::to_pressure(sys, &stage, p)?
+            }
+            _ => fire::minimise(sys, &stage)?,
+        };
         steps += run.steps;
         rebuilds += run.rebuilds;
         last = Some(run);
@@ -282,6 +318,17 @@ fn minimise_in_stages(sys: &mut forces::System, opts: &GenerateOptions) -> Resul
     run.steps = steps;
     run.rebuilds = rebuilds;
     Ok(run)
+}
+
+/// The first jamming of a fraction-controlled run: the cell coordinate brings a loose start to
+/// the stage's pressure, to the intermediate stages' tolerance.
+fn jam_loosely(sys: &mut forces::System, stage: &GenerateOptions) -> Result<fire::Run> {
+    let loose = GenerateOptions {
+        force_tol: stage.force_tol.max(STAGE_TOL),
+        pressure_tol: stage.pressure_tol.max(STAGE_TOL),
+        ..stage.clone()
+    };
+    fire::minimise(sys, &loose)
 }
 
 /// The contacts in granmod's format, from the generator's neighbour list: no second search.
