@@ -8,7 +8,7 @@
 use granmod::EstimateKind;
 use granmod::cell::Dim;
 use granmod::contact::{Contacts, Coordination, DetectOptions, RattlerCriterion, detect};
-use granmod::generate::{GenerateOptions, Generated, Sizes, Target, generate};
+use granmod::generate::{GenerateOptions, Generated, PressureControl, Sizes, Target, generate};
 use granmod::io::{FrameSelection, ReadOptions, read_packing};
 use granmod::packing::Packing;
 use std::path::PathBuf;
@@ -95,6 +95,39 @@ fn pressure_and_force_balance_recomputed_from_the_contacts_meet_the_target() {
         );
         assert!(balance < 1.01e-6, "{dim:?}: residual {balance}");
     }
+}
+
+/// The fraction control (fixed-fraction minimisations and a secant on the pressure) meets
+/// the same checks from a fresh contact search: pressure, force balance, thread-count
+/// independence, and a packing different from the cell control's.
+#[test]
+fn fraction_control_meets_the_target_for_any_thread_count() {
+    let at = |threads: usize, dim: Dim, p: f64| {
+        let mut o = GenerateOptions::new(300, dim, Target::Pressure(p));
+        o.control = PressureControl::Fraction;
+        if dim == Dim::Two {
+            o.sizes = Sizes::Bidisperse;
+        }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let g = pool.install(|| generate(&o).unwrap());
+        assert!(g.protocol.converged, "not converged: {:?}", g.protocol);
+        g
+    };
+    for (dim, p) in [(Dim::Three, 1e-3), (Dim::Two, 1e-4)] {
+        let g = at(2, dim, p);
+        let c = detect(&g.packing, &DetectOptions::default()).unwrap();
+        let (pressure, balance) = pressure_and_balance(&g.packing, &c, g.protocol.mean_diameter);
+        assert!((pressure / p - 1.0).abs() < 2e-6, "{dim:?}: p {pressure}");
+        assert!(balance < 1.01e-6, "{dim:?}: residual {balance}");
+        assert_isostatic_or_more(&g);
+    }
+    let one = at(1, Dim::Three, 1e-3).packing;
+    assert_eq!(one.positions, at(3, Dim::Three, 1e-3).packing.positions);
+    let cell = run(300, Dim::Three, Target::Pressure(1e-3), 1).packing;
+    assert_ne!(one.positions, cell.positions);
 }
 
 #[test]
@@ -293,12 +326,11 @@ fn matches_the_lammps_frictionless_fixture_in_coordination_and_fraction() {
     assert!((g[1] - fx[1]).abs() < 0.005);
 }
 
-/// The third criterion, network `G/B` within 10% of the fixture's. NOT MET: the FIRE
-/// packings come out about 19% stiffer in shear (G/B 0.084 against 0.0706, 4 seeds at 2000
-/// spheres; the seeds spread from 0.079 to 0.087), although z and phi match. The fixture was
-/// compressed by damped dynamics at a finite rate; the FIRE quench is a different protocol,
-/// and G near jamming is known to depend on preparation. Kept as a failing ignored test until
-/// that is understood. Run: `cargo test --test generate -- --ignored shear_to_bulk`.
+/// The third criterion, network `G/B` within 10% of the fixture's. NOT MET against
+/// the one fixture (0.0673 against 0.0808 from 4 generated seeds), but the fixture is one
+/// sample: three more seeds of its own LAMMPS deck gave 0.0734, 0.0942 and 0.0906, a mean
+/// of 0.0814 over the four, which the generated mean meets to 1% (docs/generate.md). Kept as
+/// a failing ignored test to say so. Run: `cargo test --test generate -- --ignored shear_to_bulk`.
 #[test]
 #[ignore]
 fn matches_the_lammps_frictionless_fixture_in_shear_to_bulk_ratio() {

@@ -36,9 +36,10 @@ pub struct GenerateArgs {
     /// Packing fraction of the random start.
     #[arg(long)]
     pub start_fraction: Option<f64>,
-    /// How a pressure target is reached: fixed-fraction minimisations moved by a secant on
-    /// the pressure (`fraction`), or the cell size as a FIRE coordinate (`cell`).
-    #[arg(long, value_enum, default_value = "fraction")]
+    /// How a pressure target is reached: the cell size as a FIRE coordinate (`cell`), or
+    /// fixed-fraction minimisations moved by a secant on the pressure (`fraction`: 2-3 times
+    /// fewer steps, denser packings; see docs/generate.md).
+    #[arg(long, value_enum, default_value = "cell")]
     pub control: super::PressureControl,
     /// Output dump (.gz to compress); the protocol goes to OUT.json.
     #[arg(long, short)]

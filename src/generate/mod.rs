@@ -129,7 +129,7 @@ impl GenerateOptions {
             pressure_tol: 1e-6,
             max_steps: 2_000_000,
             skin: 0.3,
-            control: PressureControl::Fraction,
+            control: PressureControl::Cell,
         }
     }
 
@@ -253,10 +253,12 @@ pub fn generate(opts: &GenerateOptions) -> Result<Generated> {
 /// Pressure of the first stage with the cell coordinate throughout: jamming happens here,
 /// where it is quick.
 const FIRST_STAGE_PRESSURE: f64 = 1e-2;
-/// Pressure of the first stage of a fraction-controlled run: a loose start jams at 1e-1 in
-/// about 1900 FIRE steps (2000 spheres, tolerance 1e-3) where it took 69 000 at 1e-2; the
-/// fixed-fraction decompression from there is quick.
-const FIRST_STAGE_PRESSURE_FRACTION: f64 = 1e-1;
+/// Pressure of the first stage of a fraction-controlled run. Measured on 2000 spheres at
+/// p = 2.18e-3 (4 seeds, docs/generate.md): jamming first at 5e-2 took 12 474 FIRE steps in
+/// all (1e-1: 16 052; 2e-2: 32 001, as slow as the cell coordinate throughout, 29 262), but the
+/// quick quench leaves denser packings (phi 0.6506 against 0.6427 from 2e-2 or the cell
+/// coordinate).
+const FIRST_STAGE_PRESSURE_FRACTION: f64 = 5e-2;
 /// Tolerance of the intermediate stages (the last stage uses the user's).
 const STAGE_TOL: f64 = 1e-3;
 
