@@ -38,6 +38,7 @@ struct Point {
 pub(crate) fn to_pressure(sys: &mut System, opts: &GenerateOptions, p: f64) -> Result<Run> {
     let (mut steps, mut rebuilds) = (0, 0);
     let relax = |sys: &mut System, tol: f64, steps_done: usize| -> Result<Run> {
+        // A fraction target holds the cell fixed where it stands (its value is not read).
         let o = GenerateOptions {
             target: Target::Fraction(0.5),
             force_tol: tol,
@@ -67,8 +68,9 @@ pub(crate) fn to_pressure(sys: &mut System, opts: &GenerateOptions, p: f64) -> R
                 ..run
             });
         }
-        // The pressure error a residual leaves is far below the residual itself: tighten the
-        // tolerance with the pressure's approach, and fully once the pressure is there.
+        // Far from the target a loose minimisation steers the secant well enough (measured:
+        // 13 194 steps in all against 18 359 with every move relaxed to 1e-3, 2000 spheres);
+        // tighten with the pressure's approach, and fully once the pressure is there.
         tol = if pressure_ok {
             opts.force_tol
         } else {
@@ -91,9 +93,9 @@ pub(crate) fn to_pressure(sys: &mut System, opts: &GenerateOptions, p: f64) -> R
         prev = Some(now);
         scale(sys, (next - now.e).exp());
     }
-    // The pressure jumps across the target where a small change of the fraction makes the
-    // packing rearrange (seen on 256 spheres), so no fixed fraction meets it: let the cell
-    // move, from a state already close to the target.
+    // The pressure can jump across the target where a small change of the fraction makes
+    // the packing rearrange, so that no fixed fraction meets it (on 256 spheres, 60 moves
+    // left it 4e-5 off): let the cell move, from a state already close to the target.
     let cell = GenerateOptions {
         target: Target::Pressure(p),
         max_steps: opts.max_steps.saturating_sub(steps),
