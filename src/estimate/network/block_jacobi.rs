@@ -5,18 +5,25 @@
 use faer::Mat;
 use rayon::prelude::*;
 
-/// The inverted diagonal blocks, `per × per` each, zero on rows that are not solved.
+/// The inverted diagonal blocks, each symmetric and stored as its lower triangle (row `q`
+/// holds columns `0..=q`: `per (per + 1) / 2` numbers a particle, 21 in 3D with rotations
+/// instead of 36), zero on rows that are not solved.
 pub(super) struct BlockJacobi {
     per: usize,
     m: usize,
     inv: Vec<f64>,
 }
 
+/// Numbers in the lower triangle of a `per × per` block.
+fn packed(per: usize) -> usize {
+    per * (per + 1) / 2
+}
+
 impl BlockJacobi {
     /// Inverts `blocks` (as [`super::stream::Setup::blocks`]) on the rows where `free` holds.
     pub fn new(blocks: &[f64], free: &[bool], per: usize, m: usize) -> Self {
-        let mut inv = vec![0.0; blocks.len()];
-        inv.par_chunks_mut(per * per)
+        let mut inv = vec![0.0; blocks.len() / (per * per) * packed(per)];
+        inv.par_chunks_mut(packed(per))
             .zip(blocks.par_chunks(per * per))
             .enumerate()
             .for_each(|(p, (out, blk))| {
@@ -40,8 +47,8 @@ impl BlockJacobi {
                     Err(_) => Mat::identity(k, k),
                 };
                 for (i, &qi) in idx.iter().enumerate() {
-                    for (j, &qj) in idx.iter().enumerate() {
-                        out[qi * per + qj] = pinv[(i, j)];
+                    for (j, &qj) in idx.iter().enumerate().take(i + 1) {
+                        out[packed(qi) + qj] = pinv[(i, j)];
                     }
                 }
             });
@@ -53,12 +60,21 @@ impl BlockJacobi {
         let (per, m) = (self.per, self.m);
         z.par_chunks_mut(per * m)
             .zip(r.par_chunks(per * m))
-            .zip(self.inv.par_chunks(per * per))
+            .zip(self.inv.par_chunks(packed(per)))
             .with_min_len(256)
             .for_each(|((zp, rp), inv)| {
+                zp.fill(0.0);
                 for q in 0..per {
-                    for b in 0..m {
-                        zp[q * m + b] = (0..per).map(|s| inv[q * per + s] * rp[s * m + b]).sum();
+                    for s in 0..=q {
+                        let w = inv[packed(q) + s];
+                        for b in 0..m {
+                            zp[q * m + b] += w * rp[s * m + b];
+                        }
+                        if s < q {
+                            for b in 0..m {
+                                zp[s * m + b] += w * rp[q * m + b];
+                            }
+                        }
                     }
                 }
             });

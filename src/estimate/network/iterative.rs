@@ -14,6 +14,38 @@ const ROWS: usize = 4096;
 
 /// Per-column sums `Σ_g a[g][b] · c[g][b]`, deterministic.
 pub(super) fn dots(a: &[f64], c: &[f64], m: usize) -> Vec<f64> {
+    match m {
+        6 => dots_m::<6>(a, c).to_vec(),
+        3 => dots_m::<3>(a, c).to_vec(),
+        _ => dots_any(a, c, m),
+    }
+}
+
+/// [`dots`] with the column count known to the compiler (the columns are the SIMD lanes).
+fn dots_m<const M: usize>(a: &[f64], c: &[f64]) -> [f64; M] {
+    let parts: Vec<[f64; M]> = a
+        .par_chunks(ROWS * M)
+        .zip(c.par_chunks(ROWS * M))
+        .map(|(x, y)| {
+            let mut s = [0.0; M];
+            for (xr, yr) in x.chunks_exact(M).zip(y.chunks_exact(M)) {
+                for b in 0..M {
+                    s[b] += xr[b] * yr[b];
+                }
+            }
+            s
+        })
+        .collect();
+    let mut out = [0.0; M];
+    for s in parts {
+        for b in 0..M {
+            out[b] += s[b];
+        }
+    }
+    out
+}
+
+fn dots_any(a: &[f64], c: &[f64], m: usize) -> Vec<f64> {
     let parts: Vec<Vec<f64>> = a
         .par_chunks(ROWS * m)
         .zip(c.par_chunks(ROWS * m))
@@ -36,35 +68,113 @@ pub(super) fn dots(a: &[f64], c: &[f64], m: usize) -> Vec<f64> {
     out
 }
 
-/// The null space to keep out of the iterates: `d` translation directions over the rows of
-/// `rows[i]` (one list per direction; empty when the problem has no such null space).
+/// The null space to keep out of the iterates: up to three translation directions, each one
+/// on a set of rows (empty when the problem has no such null space).
 pub(super) struct Translations {
-    /// Per direction, the rows (particle unknowns) it is one on.
-    pub rows: Vec<Vec<usize>>,
+    /// Per row (particle unknown): `1 + i` if translation `i` is one on it, else 0.
+    pub dir: Vec<u8>,
+    /// Rows per direction.
+    pub count: [usize; 3],
 }
 
+/// Per-direction, per-column sums over the rows of each translation.
+type DirSums = [[f64; 6]; 3];
+
 impl Translations {
-    /// Removes the component along each translation from every column of `v`.
-    pub fn project(&self, v: &mut [f64], m: usize) {
-        for rows in &self.rows {
-            if rows.is_empty() {
-                continue;
-            }
-            let mut mean = vec![0.0; m];
-            for &g in rows {
-                for b in 0..m {
-                    mean[b] += v[g * m + b];
-                }
-            }
-            for s in &mut mean {
-                *s /= rows.len() as f64;
-            }
-            for &g in rows {
-                for b in 0..m {
-                    v[g * m + b] -= mean[b];
+    /// No null space.
+    pub fn none(rows: usize) -> Self {
+        Translations {
+            dir: vec![0; rows],
+            count: [0; 3],
+        }
+    }
+
+    fn is_empty(&self) -> bool {
+        self.count.iter().all(|c| *c == 0)
+    }
+
+    /// The mean of every column of `v` over each direction's rows, from its sums.
+    fn means(&self, sums: &DirSums) -> DirSums {
+        let mut out = [[0.0; 6]; 3];
+        for i in 0..3 {
+            if self.count[i] > 0 {
+                for b in 0..6 {
+                    out[i][b] = sums[i][b] / self.count[i] as f64;
                 }
             }
         }
+        out
+    }
+
+    /// Removes the component along each translation from every column of `v`.
+    pub fn project(&self, v: &mut [f64], m: usize) {
+        if self.is_empty() {
+            return;
+        }
+        let mean = self.means(&self.sums(v, v, m).1);
+        v.par_chunks_mut(ROWS * m)
+            .zip(self.dir.par_chunks(ROWS))
+            .for_each(|(vc, dc)| {
+                for (row, &k) in vc.chunks_mut(m).zip(dc) {
+                    if k > 0 {
+                        for (x, s) in row.iter_mut().zip(&mean[k as usize - 1]) {
+                            *x -= s;
+                        }
+                    }
+                }
+            });
+    }
+
+    /// `Σ_g a[g][b] z[g][b]` per column, and the sums of `z` and of `a` over each direction's
+    /// rows (one pass over both vectors, fixed chunks: deterministic).
+    fn sums(&self, a: &[f64], z: &[f64], m: usize) -> (Vec<f64>, DirSums, DirSums) {
+        let parts: Vec<(Vec<f64>, DirSums, DirSums)> = a
+            .par_chunks(ROWS * m)
+            .zip(z.par_chunks(ROWS * m))
+            .zip(self.dir.par_chunks(ROWS))
+            .map(|((ac, zc), dc)| {
+                let (mut s, mut zs, mut as_) = (vec![0.0; m], [[0.0; 6]; 3], [[0.0; 6]; 3]);
+                for ((ar, zr), &k) in ac.chunks(m).zip(zc.chunks(m)).zip(dc) {
+                    for b in 0..m {
+                        s[b] += ar[b] * zr[b];
+                    }
+                    if k > 0 {
+                        let i = k as usize - 1;
+                        for b in 0..m {
+                            zs[i][b] += zr[b];
+                            as_[i][b] += ar[b];
+                        }
+                    }
+                }
+                (s, zs, as_)
+            })
+            .collect();
+        let (mut s, mut zs, mut as_) = (vec![0.0; m], [[0.0; 6]; 3], [[0.0; 6]; 3]);
+        for (ps, pz, pa) in parts {
+            for b in 0..m {
+                s[b] += ps[b];
+            }
+            for i in 0..3 {
+                for b in 0..6 {
+                    zs[i][b] += pz[i][b];
+                    as_[i][b] += pa[i][b];
+                }
+            }
+        }
+        (s, zs, as_)
+    }
+
+    /// `r · P z` per column and the means `P` removes, where `P` projects the translations
+    /// out of `z` (without writing `P z`: the update of the directions applies the means).
+    fn projected_dot(&self, r: &[f64], z: &[f64], m: usize) -> (Vec<f64>, DirSums) {
+        let (mut rz, zs, rs) = self.sums(r, z, m);
+        let mean = self.means(&zs);
+        for i in 0..3 {
+            for b in 0..m {
+                rz[b] -= mean[i][b] * rs[i][b];
+            }
+        }
+        (rz, mean)
     }
 }
 
@@ -119,8 +229,7 @@ pub(super) fn block_cg(
                 active[b] = false;
             }
         }
-        axpy_pair(x, r, &p, &w, &alpha, m);
-        let rr = dots(r, r, m);
+        let rr = axpy_pair(x, r, &p, &w, &alpha, m);
         for b in 0..m {
             if active[b] {
                 iterations[b] += 1;
@@ -130,24 +239,43 @@ pub(super) fn block_cg(
             }
         }
         precond(r, &mut w);
-        null.project(&mut w, m);
-        let rz2 = dots(r, &w, m);
+        let (rz2, mean) = null.projected_dot(r, &w, m);
         let beta: Vec<f64> = (0..m)
             .map(|b| if active[b] { rz2[b] / rz[b] } else { 0.0 })
             .collect();
         rz = rz2;
-        p.par_chunks_mut(m)
-            .zip(w.par_chunks(m))
-            .with_min_len(1024)
-            .for_each(|(pr, zr)| {
-                for b in 0..m {
-                    if active[b] {
-                        pr[b] = zr[b] + beta[b] * pr[b];
-                    }
-                }
-            });
+        update_directions(&mut p, &w, &null.dir, &mean, &beta, &active, m);
     }
     CgOutcome { iterations }
+}
+
+/// `p = P z + β p` on the active columns, `P z = z` less the translation means on their rows.
+fn update_directions(
+    p: &mut [f64],
+    z: &[f64],
+    dir: &[u8],
+    mean: &DirSums,
+    beta: &[f64],
+    active: &[bool],
+    m: usize,
+) {
+    p.par_chunks_mut(ROWS * m)
+        .zip(z.par_chunks(ROWS * m))
+        .zip(dir.par_chunks(ROWS))
+        .for_each(|((pc, zc), dc)| {
+            for ((pr, zr), &k) in pc.chunks_mut(m).zip(zc.chunks(m)).zip(dc) {
+                let shift = if k > 0 {
+                    mean[k as usize - 1]
+                } else {
+                    [0.0; 6]
+                };
+                for b in 0..m {
+                    if active[b] {
+                        pr[b] = (zr[b] - shift[b]) + beta[b] * pr[b];
+                    }
+                }
+            }
+        });
 }
 
 /// `Σ_g v[g][b]²` for one column (start-up only).
@@ -155,16 +283,41 @@ fn dots_col(v: &[f64], m: usize, b: usize) -> f64 {
     dots(v, v, m)[b]
 }
 
-/// `x += α p`, `r -= α w`, column by column.
-fn axpy_pair(x: &mut [f64], r: &mut [f64], p: &[f64], w: &[f64], alpha: &[f64], m: usize) {
-    x.par_chunks_mut(m)
-        .zip(r.par_chunks_mut(m))
-        .zip(p.par_chunks(m).zip(w.par_chunks(m)))
-        .with_min_len(1024)
-        .for_each(|((xr, rr), (pr, wr))| {
-            for b in 0..m {
-                xr[b] += alpha[b] * pr[b];
-                rr[b] -= alpha[b] * wr[b];
+/// `x += α p`, `r -= α w`, column by column; returns the new `Σ r²` per column (summed over the
+/// same fixed chunks as [`dots`], so it has the same bits as `dots(r, r)`).
+fn axpy_pair(
+    x: &mut [f64],
+    r: &mut [f64],
+    p: &[f64],
+    w: &[f64],
+    alpha: &[f64],
+    m: usize,
+) -> Vec<f64> {
+    let parts: Vec<Vec<f64>> = x
+        .par_chunks_mut(ROWS * m)
+        .zip(r.par_chunks_mut(ROWS * m))
+        .zip(p.par_chunks(ROWS * m).zip(w.par_chunks(ROWS * m)))
+        .map(|((xc, rc), (pc, wc))| {
+            let mut s = vec![0.0; m];
+            for ((xr, rr), (pr, wr)) in xc
+                .chunks_mut(m)
+                .zip(rc.chunks_mut(m))
+                .zip(pc.chunks(m).zip(wc.chunks(m)))
+            {
+                for b in 0..m {
+                    xr[b] += alpha[b] * pr[b];
+                    rr[b] -= alpha[b] * wr[b];
+                    s[b] += rr[b] * rr[b];
+                }
             }
-        });
+            s
+        })
+        .collect();
+    let mut out = vec![0.0; m];
+    for s in parts {
+        for b in 0..m {
+            out[b] += s[b];
+        }
+    }
+    out
 }

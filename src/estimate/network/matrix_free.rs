@@ -175,19 +175,19 @@ fn free_rows(diag: &[f64], map: &[usize], gauge: Option<usize>, lay: &Layout) ->
 
 /// The translations of a cell with no particle held, on the solved translation rows.
 fn translations(free: &[bool], lay: &Layout, n: usize, periodic: bool) -> Translations {
-    let rows = if periodic {
-        (0..lay.d)
-            .map(|i| {
-                (0..n)
-                    .map(|p| p * lay.per + i)
-                    .filter(|&g| free[g])
-                    .collect()
-            })
-            .collect()
-    } else {
-        Vec::new()
-    };
-    Translations { rows }
+    let mut t = Translations::none(free.len());
+    if periodic {
+        for p in 0..n {
+            for i in 0..lay.d {
+                let g = p * lay.per + i;
+                if free[g] {
+                    t.dir[g] = 1 + i as u8;
+                    t.count[i] += 1;
+                }
+            }
+        }
+    }
+    t
 }
 
 fn mask(v: &mut [f64], free: &[bool], m: usize) {
@@ -201,12 +201,13 @@ fn mask(v: &mut [f64], free: &[bool], m: usize) {
 /// Shifts every column by a translation so that particle `pg` does not move.
 fn shift_gauge(x: &mut [f64], pg: usize, null: &Translations, lay: &Layout) {
     let m = lay.m;
-    for (i, rows) in null.rows.iter().enumerate() {
-        let g0 = pg * lay.per + i;
-        let s: Vec<f64> = (0..m).map(|b| x[g0 * m + b]).collect();
-        for &g in rows {
-            for b in 0..m {
-                x[g * m + b] -= s[b];
+    let s: Vec<Vec<f64>> = (0..lay.d)
+        .map(|i| x[(pg * lay.per + i) * m..][..m].to_vec())
+        .collect();
+    for (g, &k) in null.dir.iter().enumerate() {
+        if k > 0 {
+            for (v, t) in x[g * m..(g + 1) * m].iter_mut().zip(&s[k as usize - 1]) {
+                *v -= t;
             }
         }
     }

@@ -11,7 +11,6 @@
 use super::super::FrameView;
 use super::element::Layout;
 use crate::error::{Error, Result};
-use crate::vec3::cross;
 use rayon::prelude::*;
 
 /// What a product needs of one contact.
@@ -101,72 +100,112 @@ impl ContactOperator {
     /// `out = K x` on all particle unknowns, then rows with `free[g] == false` zeroed; `x` must
     /// be zero on those rows already.
     pub fn apply(&self, x: &[f64], out: &mut [f64], free: &[bool]) {
-        let (per, m) = (self.lay.per, self.lay.m);
-        out.par_chunks_mut(per * m)
+        match self.lay.m {
+            6 => self.apply_m::<6>(x, out, free),
+            3 => self.apply_m::<3>(x, out, free),
+            m => unreachable!("strain columns are 6 (3D) or 3 (2D), not {m}"),
+        }
+    }
+
+    /// [`Self::apply`] with the column count known to the compiler, so that the columns are the
+    /// SIMD lanes of every step of a contact's product.
+    fn apply_m<const M: usize>(&self, x: &[f64], out: &mut [f64], free: &[bool]) {
+        let per = self.lay.per;
+        out.par_chunks_mut(per * M)
             .enumerate()
             .with_min_len(256)
             .for_each(|(p, row)| {
                 row.fill(0.0);
                 for &code in &self.incident[self.start[p]..self.start[p + 1]] {
-                    self.add_contact(code as usize, x, row);
+                    self.add_contact::<M>(code as usize, x, row);
                 }
                 for q in 0..per {
                     if !free[p * per + q] {
-                        row[q * m..(q + 1) * m].fill(0.0);
+                        row[q * M..(q + 1) * M].fill(0.0);
                     }
                 }
             });
     }
 
-    /// Adds the forces (and moments) of contact `code / 2` on its end `code % 2` to `row`.
-    fn add_contact(&self, code: usize, x: &[f64], row: &mut [f64]) {
-        let (d, r, per, m) = (self.lay.d, self.lay.r, self.lay.per, self.lay.m);
+    /// Adds the forces (and moments) of contact `code / 2` on its end `code % 2` to `row`, all
+    /// `M` columns at once.
+    fn add_contact<const M: usize>(&self, code: usize, x: &[f64], row: &mut [f64]) {
+        let (d, r, per) = (self.lay.d, self.lay.r, self.lay.per);
         let (c, side) = (code / 2, code % 2);
         let t = &self.terms[c];
         let (a, b) = (self.ends[c][0] as usize, self.ends[c][1] as usize);
-        let (xa, xb) = (&x[a * per * m..][..per * m], &x[b * per * m..][..per * m]);
+        let (xa, xb) = (&x[a * per * M..][..per * M], &x[b * per * M..][..per * M]);
         let n = t.n;
+        let mut du = [[0.0; M]; 3];
+        for (i, dui) in du.iter_mut().enumerate().take(d) {
+            let (ua, ub) = (load::<M>(xa, i), load::<M>(xb, i));
+            for j in 0..M {
+                dui[j] = ub[j] - ua[j];
+            }
+        }
+        let mut delta = du;
+        for (arm, v) in [(t.arm[0], xa), (t.arm[1], xb)] {
+            rolling::<M>(&mut delta, arm, n, v, r);
+        }
+        let (mut nd, mut nu) = ([0.0; M], [0.0; M]);
+        for i in 0..d {
+            for j in 0..M {
+                nd[j] += n[i] * delta[i][j];
+                nu[j] += n[i] * du[i][j];
+            }
+        }
+        let mut f = [[0.0; M]; 3];
+        for i in 0..d {
+            for j in 0..M {
+                f[i][j] = t.k[1] * delta[i][j] + (t.k[0] - t.k[1]) * nd[j] * n[i];
+            }
+        }
         let sign = if side == 0 { -1.0 } else { 1.0 };
+        for i in 0..d {
+            let out = &mut row[i * M..(i + 1) * M];
+            for j in 0..M {
+                out[j] += sign * (f[i][j] + t.kg * (du[i][j] - nu[j] * n[i]));
+            }
+        }
         let own = t.arm[side];
-        for col in 0..m {
-            let at = |v: &[f64], q: usize| v[q * m + col];
-            let mut du = [0.0; 3];
-            let mut delta = [0.0; 3];
-            for i in 0..d {
-                du[i] = at(xb, i) - at(xa, i);
-                delta[i] = du[i];
-            }
-            if r == 3 {
-                for (arm, v) in [(t.arm[0], xa), (t.arm[1], xb)] {
-                    let phi = [at(v, 3), at(v, 4), at(v, 5)];
-                    let nxp = cross(n, phi);
-                    for i in 0..3 {
-                        delta[i] += arm * nxp[i];
-                    }
-                }
-            } else if r == 1 {
-                for (arm, v) in [(t.arm[0], xa), (t.arm[1], xb)] {
-                    delta[0] -= arm * -n[1] * at(v, 2);
-                    delta[1] -= arm * n[0] * at(v, 2);
+        if r == 3 {
+            for i in 0..3 {
+                let (i1, i2) = ((i + 1) % 3, (i + 2) % 3);
+                let out = &mut row[(3 + i) * M..(4 + i) * M];
+                for j in 0..M {
+                    out[j] += own * (f[i1][j] * n[i2] - f[i2][j] * n[i1]);
                 }
             }
-            let nd: f64 = (0..d).map(|i| n[i] * delta[i]).sum();
-            let nu: f64 = (0..d).map(|i| n[i] * du[i]).sum();
-            let mut f = [0.0; 3];
-            for i in 0..d {
-                f[i] = t.k[1] * delta[i] + (t.k[0] - t.k[1]) * nd * n[i];
-            }
-            for i in 0..d {
-                row[i * m + col] += sign * (f[i] + t.kg * (du[i] - nu * n[i]));
-            }
-            if r == 3 {
-                let fxn = cross(f, n);
-                for i in 0..3 {
-                    row[(3 + i) * m + col] += own * fxn[i];
-                }
-            } else if r == 1 {
-                row[2 * m + col] -= own * (-n[1] * f[0] + n[0] * f[1]);
+        } else if r == 1 {
+            let out = &mut row[2 * M..3 * M];
+            for j in 0..M {
+                out[j] -= own * (-n[1] * f[0][j] + n[0] * f[1][j]);
             }
         }
     }
+}
+
+/// Adds `arm · (n × φ)` of one end's spins to the contact displacement `delta` (3D), or its 2D
+/// counterpart; nothing without rotations.
+fn rolling<const M: usize>(delta: &mut [[f64; M]; 3], arm: f64, n: [f64; 3], v: &[f64], r: usize) {
+    if r == 3 {
+        let phi = [load::<M>(v, 3), load::<M>(v, 4), load::<M>(v, 5)];
+        for i in 0..3 {
+            let (i1, i2) = ((i + 1) % 3, (i + 2) % 3);
+            for j in 0..M {
+                delta[i][j] += arm * (n[i1] * phi[i2][j] - n[i2] * phi[i1][j]);
+            }
+        }
+    } else if r == 1 {
+        let w = load::<M>(v, 2);
+        for j in 0..M {
+            delta[0][j] -= arm * -n[1] * w[j];
+            delta[1][j] -= arm * n[0] * w[j];
+        }
+    }
+}
+
+/// Unknown `q` of a particle's row, all columns.
+fn load<const M: usize>(v: &[f64], q: usize) -> [f64; M] {
+    std::array::from_fn(|j| v[q * M + j])
 }
