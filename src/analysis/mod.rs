@@ -122,7 +122,7 @@ pub fn execute(plan: &Plan, packing: &Packing, contacts: &Contacts) -> Result<An
                 rec.note(format!(
                     "the network row was skipped: {} particles is above the automatic limit of {}; ask for it with --estimates ...,network",
                     packing.len(),
-                    crate::plan::NETWORK_AUTO_LIMIT
+                    crate::plan::NETWORK_CG_AUTO_LIMIT
                 ));
             }
             None

@@ -63,8 +63,9 @@ pub struct AnalysisConfig {
 
 impl AnalysisConfig {
     /// The defaults for a law: Voigt, best fit, piece-wise and (for packings up to
-    /// [`crate::plan::NETWORK_AUTO_LIMIT`] particles) the network response, no prestress,
-    /// rattlers kept, walls decided by the plan, the direct solver.
+    /// [`crate::plan::NETWORK_CG_AUTO_LIMIT`] particles) the network response, no prestress,
+    /// rattlers kept, walls decided by the plan, the direct solver (CG above
+    /// [`crate::plan::NETWORK_AUTO_LIMIT`] particles: [`crate::plan::auto_solver`]).
     pub fn new(law: ContactLaw) -> AnalysisConfig {
         AnalysisConfig {
             law,
@@ -175,7 +176,8 @@ pub struct Estimates {
     #[serde(default)]
     pub piecewise_energy: bool,
     /// The exact network response: `auto` = for packings up to
-    /// [`crate::plan::NETWORK_AUTO_LIMIT`] particles.
+    /// [`crate::plan::NETWORK_CG_AUTO_LIMIT`] particles (by CG above
+    /// [`crate::plan::NETWORK_AUTO_LIMIT`]).
     #[serde(default)]
     pub network: Switch,
 }

@@ -175,7 +175,7 @@ fn local_fabrics(plan: &Plan, io: &Io) -> String {
 fn network(plan: &Plan, data: &DataShape) -> String {
     match (&plan.network, plan.config.estimates.network) {
         (Some(n), _) => format!(
-            "{} unknowns per particle ({}){}{}; {:?} solver",
+            "{} unknowns per particle ({}){}{}; {:?} solver{}",
             n.dof_per_particle,
             if n.rotations {
                 "translations and rotations: contacts have tangential springs"
@@ -196,13 +196,22 @@ fn network(plan: &Plan, data: &DataShape) -> String {
                 }
                 None => String::new(),
             },
-            n.solver
+            n.solver,
+            if n.solver != plan.config.network {
+                format!(
+                    " (automatic: {} particles is above the direct solver's automatic limit of {})",
+                    data.particles,
+                    super::NETWORK_AUTO_LIMIT
+                )
+            } else {
+                String::new()
+            }
         ),
         (None, Switch::Off) => "not asked for".into(),
         _ => format!(
             "{} particles is above the automatic limit of {}",
             data.particles,
-            super::NETWORK_AUTO_LIMIT
+            super::NETWORK_CG_AUTO_LIMIT
         ),
     }
 }

@@ -23,6 +23,26 @@ use std::path::PathBuf;
 /// unasked.
 pub const NETWORK_AUTO_LIMIT: usize = 20_000;
 
+/// Without an explicit request, the network row runs up to this many particles, by the
+/// matrix-free CG above [`NETWORK_AUTO_LIMIT`] (see [`auto_solver`]): 128 000 frictional spheres
+/// took 18 s of CPU to 1e-6 and 1.9 kB per particle (docs/performance.md, "Network solve at
+/// scale").
+pub const NETWORK_CG_AUTO_LIMIT: usize = 150_000;
+
+/// The solver of an automatic network row: the scene's, except that a direct solver above
+/// [`NETWORK_AUTO_LIMIT`] particles becomes CG at the default tolerance (the direct solve
+/// grows as N² in time and needs ~200 kB per particle; CG runs in a few hundred bytes). An
+/// explicitly asked-for network row keeps the scene's solver.
+pub fn auto_solver(scene: Solver, switch: Switch, particles: usize) -> Solver {
+    match scene {
+        Solver::Direct if switch == Switch::Auto && particles > NETWORK_AUTO_LIMIT => Solver::Cg {
+            tol: crate::config::DEFAULT_TOL,
+            max_iter: crate::config::DEFAULT_MAX_ITER,
+        },
+        s => s,
+    }
+}
+
 /// What the planner needs to know of the data: read off the first selected frame.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct DataShape {
@@ -281,7 +301,7 @@ impl Plan {
         let run_network = match e.network {
             Switch::On => true,
             Switch::Off => false,
-            Switch::Auto => data.particles <= NETWORK_AUTO_LIMIT,
+            Switch::Auto => data.particles <= NETWORK_CG_AUTO_LIMIT,
         };
         let rotations = tangential && config.effects.rotations != Switch::Off;
         let bodies = wall_bodies(config, data, periodic);
@@ -297,7 +317,7 @@ impl Plan {
             prestress: config.effects.prestress,
             walls: affine && periodic[..d].iter().any(|p| !*p),
             bodies,
-            solver: config.network,
+            solver: auto_solver(config.network, e.network, data.particles),
         });
         let mut plan = Plan {
             config: config.clone(),

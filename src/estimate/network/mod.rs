@@ -24,6 +24,7 @@ mod block_jacobi;
 mod conditioning;
 mod direct;
 mod element;
+pub mod export;
 pub mod incremental;
 mod iterative;
 mod matrix_free;
