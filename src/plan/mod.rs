@@ -25,8 +25,8 @@ pub const NETWORK_AUTO_LIMIT: usize = 20_000;
 
 /// Without an explicit request, the network row runs up to this many particles, by the
 /// matrix-free CG above [`NETWORK_AUTO_LIMIT`] (see [`auto_solver`]): 128 000 frictional spheres
-/// took 18 s of CPU to 1e-6 and 1.9 kB per particle (docs/performance.md, "Network solve at
-/// scale").
+/// took 22.6 s (29.4 s of CPU) to the default 1e-10 and 2 kB per particle on a shared machine
+/// (docs/performance.md, "Network solve at scale").
 pub const NETWORK_CG_AUTO_LIMIT: usize = 150_000;
 
 /// The solver of an automatic network row: the scene's, except that a direct solver above
