@@ -24,6 +24,7 @@ mod block_jacobi;
 mod conditioning;
 mod direct;
 mod element;
+pub mod export;
 mod gmres;
 pub mod incremental;
 mod iterative;
