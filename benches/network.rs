@@ -8,9 +8,9 @@
 //!
 //! `prestress/*`: the cost of the incremental stiffness's terms on the LIGGGHTS Hertz fixture
 //! (2000 spheres; its 2³ tiling, 16 000, with `GRANMOD_BENCH_SIZES=1e4`), direct solver:
-//! `none` (no prestress: Cholesky), `normal` (term (a) only), `all` (a)-(d) with tangential
-//! forces (non-symmetric: LU) and the unstable-mode search (`common/prestress.rs`). Run:
-//! `cargo bench --bench network -- prestress`.
+//! `none` (no prestress: Cholesky), `normal` (term (a) only: `L B Lᵀ`), `all` (a)-(d) with
+//! tangential forces (non-symmetric: GMRES on the factor of its symmetric part) and the
+//! unstable-mode search (`common/prestress.rs`). Run: `cargo bench --bench network -- prestress`.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use granmod::contact::law::Tangential;

@@ -17,7 +17,7 @@ pub enum Variant {
     None,
     /// Term (a), the normal force's geometric term, alone.
     Normal,
-    /// Terms (a)-(d) with tangential forces: non-symmetric (LU), and the unstable-mode search.
+    /// Terms (a)-(d) with tangential forces: non-symmetric (GMRES on the factor of the symmetric part), and the unstable-mode search.
     All,
 }
 
