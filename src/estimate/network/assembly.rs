@@ -262,17 +262,23 @@ fn stress_rows(
 }
 
 impl Assembly {
-    /// `(K_ff + μ diag(K)) x` for one column `x`.
-    pub fn apply_shifted(&self, x: &Mat<f64>, mu: f64) -> Mat<f64> {
-        let mut out = Mat::<f64>::zeros(self.nfree, 1);
+    /// `K_ff y` for every column of `y`.
+    pub fn product(&self, y: &Mat<f64>) -> Mat<f64> {
+        let mut out = Mat::<f64>::zeros(self.nfree, y.ncols());
         faer::sparse::linalg::matmul::sparse_dense_matmul(
             out.as_mut(),
             Accum::Replace,
             self.kff.as_ref(),
-            x.as_ref(),
+            y.as_ref(),
             1.0,
             Par::Seq,
         );
+        out
+    }
+
+    /// `(K_ff + μ diag(K)) x` for one column `x`.
+    pub fn apply_shifted(&self, x: &Mat<f64>, mu: f64) -> Mat<f64> {
+        let mut out = self.product(x);
         if mu > 0.0 {
             for g in 0..self.map.len() {
                 if self.map[g] != usize::MAX {

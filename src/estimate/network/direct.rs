@@ -143,20 +143,8 @@ fn iterate(
     if symmetric {
         return refine_with(asm, m, |r| f.solve(r));
     }
-    let apply = |y: &Mat<f64>| {
-        let mut out = Mat::<f64>::zeros(y.nrows(), y.ncols());
-        faer::sparse::linalg::matmul::sparse_dense_matmul(
-            out.as_mut(),
-            Accum::Replace,
-            asm.kff.as_ref(),
-            y.as_ref(),
-            1.0,
-            Par::Seq,
-        );
-        out
-    };
     let x0 = Mat::<f64>::zeros(asm.nfree, m);
-    gmres(&asm.rhs, x0, REFINED, apply, |r| f.solve(r))
+    gmres(&asm.rhs, x0, REFINED, |y| asm.product(y), |r| f.solve(r))
 }
 
 /// The answer of a refined solve, named by the factor it used.

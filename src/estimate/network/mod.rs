@@ -45,7 +45,7 @@ use crate::error::Result;
 use crate::tensor::SymTensor4;
 use assembly::Assembly;
 use element::Layout;
-use faer::{Accum, Mat, Par};
+use faer::Mat;
 use serde::{Deserialize, Serialize};
 
 /// Which linear solver.
@@ -304,15 +304,7 @@ fn median_kn(net: &FrameView) -> f64 {
 /// The true relative residual `‖K x - b‖ / ‖b‖` of each column, recomputed from `K_ff`.
 fn true_residuals(asm: &Assembly, x: &Mat<f64>, m: usize) -> Vec<f64> {
     let (nfree, rhs) = (asm.nfree, &asm.rhs);
-    let mut kx = Mat::<f64>::zeros(nfree, m);
-    faer::sparse::linalg::matmul::sparse_dense_matmul(
-        kx.as_mut(),
-        Accum::Replace,
-        asm.kff.as_ref(),
-        x.as_ref(),
-        1.0,
-        Par::Seq,
-    );
+    let kx = asm.product(x);
     (0..m)
         .map(|b| {
             let bn: f64 = (0..nfree).map(|i| rhs[(i, b)].powi(2)).sum::<f64>().sqrt();
