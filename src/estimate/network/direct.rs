@@ -2,11 +2,12 @@
 //! every factorization ([`SymmetricPart`]). A positive definite symmetric stiffness is answered
 //! by its sparse Cholesky factor. An indefinite one (the normal-force term under compression)
 //! is factored as `L B Lᵀ` (Bunch–Kaufman pivoting within supernodes, about the cost of
-//! Cholesky), and a non-symmetric one (the tangential terms) is refined against `K` itself with
-//! the factor of its symmetric part, since the non-symmetric part is of the order of the
-//! contact forces over the stiffnesses, small beside `K_s`. When the network has floppy modes
-//! the factors are of `K_s + μ diag(K)`, refined against `K`. Sparse LU with partial pivoting
-//! is the last resort for a non-symmetric stiffness that its symmetric part does not refine.
+//! Cholesky) and refined against `K`; a non-symmetric one (the tangential terms) is solved by
+//! GMRES on `K` itself preconditioned by the factor of its symmetric part, since the
+//! non-symmetric part is of the order of the contact forces over the distances, small beside
+//! `K_s`. When the network has floppy modes the factors are of `K_s + μ diag(K)`. Sparse LU
+//! with partial pivoting is the last resort for a non-symmetric stiffness that GMRES on its
+//! symmetric part's factor does not solve.
 //! `K u = f` has its answer whether or not `K` is definite, as long as the load does not excite
 //! a zero mode.
 
@@ -24,12 +25,12 @@ use faer::sparse::{SparseColMat, Triplet};
 use faer::{Accum, Mat, Par};
 
 /// Solves `K_ff x = rhs` for every column. `f0` is the factor of the unshifted symmetric part
-/// `K_s` ([`SymmetricFactor::any`] when the stiffness may be indefinite, Cholesky alone when it
-/// is positive semi-definite by construction; `None` when that Cholesky failed): a positive
-/// definite symmetric stiffness is answered by it; an indefinite or non-symmetric one is
-/// refined against `K` with it (`L B Lᵀ` where Cholesky fails), then with factors of
-/// `K_s + μ diag(K)`; a network with floppy modes with the shifted Cholesky factors; a
-/// non-symmetric stiffness whose refinement does not converge falls back to sparse LU.
+/// `K_s` ([`SymmetricPart::factor`]; `None` when the stiffness is positive semi-definite by
+/// construction and its Cholesky failed): a positive definite symmetric stiffness is answered
+/// by it; an indefinite or non-symmetric one is iterated against `K` with it (see
+/// [`iterate`]), then with factors of `K_s + μ diag(K)`; a network with floppy modes with the
+/// shifted Cholesky factors; a non-symmetric stiffness that none of these solves falls back to
+/// sparse LU.
 pub(super) fn solve_direct(
     asm: &Assembly,
     ks: &SymmetricPart,
@@ -51,11 +52,11 @@ pub(super) fn solve_direct(
             )),
         });
     }
-    let indefinite = f0.is_some_and(|f| f.inertia(ks.zero_pivot).negative > 0);
+    let indefinite = f0.is_some_and(|f| f.inertia().negative > 0);
     let mut worst = f64::INFINITY;
     if let Some(f) = f0.filter(|_| indefinite || !symmetric) {
         match iterate(asm, m, f, symmetric) {
-            Ok((x, steps)) => return Ok(refined(x, steps, (0.0, ks.zero_pivot), f, symmetric)),
+            Ok((x, steps)) => return Ok(refined(x, steps, 0.0, f, symmetric)),
             Err(w) => worst = w,
         }
     }
@@ -79,11 +80,7 @@ pub(super) fn solve_assembly(
     indefinite: bool,
 ) -> Result<Solved> {
     let ks = SymmetricPart::new(asm)?;
-    let f0 = if indefinite {
-        Some(SymmetricFactor::any(&ks.symbolic, &ks.lower)?)
-    } else {
-        SymmetricFactor::cholesky(&ks.symbolic, &ks.lower)?
-    };
+    let f0 = ks.factor(&ks.lower, indefinite)?;
     solve_direct(asm, &ks, f0.as_ref(), m, symmetric, None)
 }
 
@@ -105,15 +102,12 @@ fn solve_shifted(
     let mut worst = f64::INFINITY;
     for mu in SHIFTS {
         let a = ks.shifted(|i| mu * ks.row_diag[i]);
-        let factor = if indefinite {
-            SymmetricFactor::any(&ks.symbolic, &a).ok()
-        } else {
-            SymmetricFactor::cholesky(&ks.symbolic, &a).ok().flatten()
+        let Some(f) = ks.factor(&a, indefinite).ok().flatten() else {
+            continue;
         };
-        let Some(f) = factor else { continue };
         match iterate(asm, m, &f, symmetric) {
             Ok((x, steps)) => {
-                let mut solved = refined(x, steps, (mu, ks.zero_pivot), &f, symmetric);
+                let mut solved = refined(x, steps, mu, &f, symmetric);
                 if f.is_cholesky() && symmetric {
                     // The factored matrix is K + μ diag(K), positive definite: its condition
                     // says how much the refinement had to recover.
@@ -148,17 +142,11 @@ fn iterate(
 }
 
 /// The answer of a refined solve, named by the factor it used.
-fn refined(
-    x: Mat<f64>,
-    steps: usize,
-    (mu, zero_pivot): (f64, f64),
-    f: &SymmetricFactor,
-    symmetric: bool,
-) -> Solved {
+fn refined(x: Mat<f64>, steps: usize, mu: f64, f: &SymmetricFactor, symmetric: bool) -> Solved {
     let factor = if f.is_cholesky() {
         "sparse Cholesky".to_string()
     } else {
-        let i = f.inertia(zero_pivot);
+        let i = f.inertia();
         format!(
             "sparse L B Lᵀ (Bunch-Kaufman pivoting within supernodes; {} negative pivots)",
             i.negative

@@ -73,17 +73,17 @@ pub(super) fn gmres(
             let z = precondition(&last);
             let w = apply(&z);
             for (k, &c) in active.iter().enumerate() {
-                let zk: Vec<f64> = (0..n).map(|i| z[(i, k)]).collect();
-                let wk: Vec<f64> = (0..n).map(|i| w[(i, k)]).collect();
+                let zk: Vec<f64> = z.col(k).iter().copied().collect();
+                let wk: Vec<f64> = w.col(k).iter().copied().collect();
                 arnoldi_step(&mut cols[c], zk, wk, norms[c] * tol);
             }
             iterations += 1;
         }
         for (c, col) in cols.iter().enumerate() {
             let y = back_substitute(col);
-            for (j, yj) in y.iter().enumerate() {
-                for i in 0..n {
-                    x[(i, c)] += yj * col.z[j][i];
+            for (yj, zj) in y.iter().zip(&col.z) {
+                for (xi, zi) in x.col_mut(c).iter_mut().zip(zj) {
+                    *xi += yj * zi;
                 }
             }
         }
@@ -99,17 +99,20 @@ pub(super) fn gmres(
     }
 }
 
-/// The largest relative residual over the columns.
+/// The largest relative residual over the columns (a NaN counts as infinite: `f64::max`
+/// would drop it).
 fn worst_relative(r: &Mat<f64>, norms: &[f64]) -> f64 {
     (0..r.ncols())
         .map(|c| r.col(c).norm_l2() / norms[c].max(f64::MIN_POSITIVE))
+        .map(|w| if w.is_nan() { f64::INFINITY } else { w })
         .fold(0.0, f64::max)
 }
 
 /// A column's process started from its residual `r0` (done when it is below `target`).
 fn start(r0: faer::ColRef<'_, f64>, target: f64) -> Column {
     let beta = r0.norm_l2();
-    let done = !(beta > target) || beta == 0.0;
+    // Also true for a NaN residual, which no iteration can mend.
+    let done = !(beta > target);
     let v0 = if done {
         vec![0.0; r0.nrows()]
     } else {

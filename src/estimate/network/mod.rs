@@ -247,16 +247,9 @@ pub fn network_prestressed(
         ));
     }
     let ks = symmetric_part::SymmetricPart::new(&asm)?;
-    // Without prestress the stiffness is positive semi-definite by construction: a failed
-    // Cholesky means floppy modes, not negative ones, and needs no L B Lᵀ to say so.
-    let f0 = match prestress {
-        Some(_) => Some(symmetric_factor::SymmetricFactor::any(
-            &ks.symbolic,
-            &ks.lower,
-        )?),
-        None => symmetric_factor::SymmetricFactor::cholesky(&ks.symbolic, &ks.lower)?,
-    };
-    let negative = f0.as_ref().map_or(0, |f| f.inertia(ks.zero_pivot).negative);
+    // Without prestress the stiffness is positive semi-definite by construction.
+    let f0 = ks.factor(&ks.lower, prestress.is_some())?;
+    let negative = f0.as_ref().map_or(0, |f| f.inertia().negative);
     let unstable =
         modes::unstable_modes(&asm, &ks, negative, &lay, net.n_particles, median_kn(net));
     let solved = direct::solve_direct(&asm, &ks, f0.as_ref(), lay.m, symmetric, unstable.as_ref())?;

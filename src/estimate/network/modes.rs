@@ -192,7 +192,7 @@ pub(super) fn unstable_modes(
     let metric = Metric::new(asm, lay, n_particles);
     let inverse = LADDER.iter().find_map(|&mu| {
         let a = ks.shifted(|_| mu * s);
-        let llt = SymmetricFactor::cholesky(&ks.symbolic, &a).ok()??;
+        let llt = ks.factor(&a, false).ok()??;
         ShiftedInverse::new(llt, &metric, n, mu * s)
     })?;
     let (lambda, vecs) = subspace_iteration(&ks.lower, &inverse, &metric, n)?;
@@ -418,8 +418,8 @@ mod tests {
     /// The search as the network runs it: the symmetric part, its factor's inertia, the modes.
     fn search(asm: &Assembly, lay: &Layout) -> Option<UnstableModes> {
         let ks = SymmetricPart::new(asm).unwrap();
-        let f0 = SymmetricFactor::any(&ks.symbolic, &ks.lower).unwrap();
-        let negative = f0.inertia(ks.zero_pivot).negative;
+        let f0 = ks.factor(&ks.lower, true).unwrap().unwrap();
+        let negative = f0.inertia().negative;
         unstable_modes(asm, &ks, negative, lay, 2, 1e5)
     }
 

@@ -62,11 +62,12 @@ pub(super) struct Inertia {
 enum Factor {
     /// `L Lᵀ`: the matrix is positive definite.
     Llt,
-    /// `L B Lᵀ` with the intranode pivoting permutation.
+    /// `L B Lᵀ` with the intranode pivoting permutation, and the inertia its `B` gives.
     Lblt {
         subdiag: Vec<f64>,
         fwd: Vec<usize>,
         inv: Vec<usize>,
+        inertia: Inertia,
     },
 }
 
@@ -108,10 +109,12 @@ impl<'s> SymmetricFactor<'s> {
         }))
     }
 
-    /// `L B Lᵀ` of `lower`, whatever its inertia.
+    /// `L B Lᵀ` of `lower`, whatever its inertia, which is counted with pivots of magnitude
+    /// up to `zero_pivot` as zero.
     pub(super) fn lblt(
         symbolic: &'s Symbolic,
         lower: &SparseColMat<usize, f64>,
+        zero_pivot: f64,
     ) -> Result<SymmetricFactor<'s>> {
         let s = &symbolic.inner;
         let n = s.nrows();
@@ -131,22 +134,45 @@ impl<'s> SymmetricFactor<'s> {
             MemStack::new(&mut mem),
             Default::default(),
         );
+        let inertia = count_inertia(s, &values, &subdiag, (&fwd, &inv), zero_pivot)?;
         Ok(SymmetricFactor {
             symbolic,
             values,
-            factor: Factor::Lblt { subdiag, fwd, inv },
+            factor: Factor::Lblt {
+                subdiag,
+                fwd,
+                inv,
+                inertia,
+            },
             par,
         })
     }
 
-    /// Cholesky where it succeeds, else `L B Lᵀ`.
+    /// Cholesky where it succeeds, else `L B Lᵀ` (see [`Self::lblt`] for `zero_pivot`).
     pub(super) fn any(
         symbolic: &'s Symbolic,
         lower: &SparseColMat<usize, f64>,
+        zero_pivot: f64,
     ) -> Result<SymmetricFactor<'s>> {
         match Self::cholesky(symbolic, lower)? {
             Some(f) => Ok(f),
-            None => Self::lblt(symbolic, lower),
+            None => Self::lblt(symbolic, lower, zero_pivot),
+        }
+    }
+
+    /// [`Self::any`] when the matrix may be indefinite, else Cholesky alone (`None` when it
+    /// fails: a matrix positive semi-definite by construction then has floppy modes, not
+    /// negative ones, and needs no `L B Lᵀ` to say so).
+    pub(super) fn of(
+        symbolic: &'s Symbolic,
+        lower: &SparseColMat<usize, f64>,
+        zero_pivot: f64,
+        indefinite: bool,
+    ) -> Result<Option<SymmetricFactor<'s>>> {
+        if indefinite {
+            Self::any(symbolic, lower, zero_pivot).map(Some)
+        } else {
+            Self::cholesky(symbolic, lower)
         }
     }
 
@@ -172,7 +198,9 @@ impl<'s> SymmetricFactor<'s> {
                 self.par,
                 stack,
             ),
-            Factor::Lblt { subdiag, fwd, inv } => IntranodeLbltRef::new(
+            Factor::Lblt {
+                subdiag, fwd, inv, ..
+            } => IntranodeLbltRef::new(
                 s,
                 &self.values,
                 subdiag,
@@ -183,57 +211,65 @@ impl<'s> SymmetricFactor<'s> {
         x
     }
 
-    /// The inertia of the factored matrix: all positive for Cholesky, from `B` otherwise,
-    /// pivots of magnitude up to `tol` counted as zero.
-    pub(super) fn inertia(&self, tol: f64) -> Inertia {
-        let n = self.symbolic.inner.nrows();
-        let (subdiag, fwd, inv) = match &self.factor {
-            Factor::Llt => {
-                return Inertia {
-                    negative: 0,
-                    zero: 0,
-                    positive: n,
-                };
-            }
-            Factor::Lblt { subdiag, fwd, inv } => (subdiag, fwd, inv),
-        };
-        let SymbolicCholeskyRaw::Supernodal(sym) = self.symbolic.inner.raw() else {
-            unreachable!("Symbolic::new forces the supernodal structure")
-        };
-        let lblt = supernodal::SupernodalIntranodeLbltRef::new(
-            sym,
-            &self.values,
-            subdiag,
-            PermRef::new_checked(fwd, inv, n),
-        );
-        let mut count = Inertia {
-            negative: 0,
-            zero: 0,
-            positive: 0,
-        };
-        for s in 0..sym.n_supernodes() {
-            let node = lblt.supernode(s);
-            let b = node.val();
-            let start = node.start();
-            let mut i = 0;
-            while i < b.ncols() {
-                let off = subdiag[start + i];
-                if off == 0.0 {
-                    count.add(b[(i, i)], tol);
-                    i += 1;
-                } else {
-                    // A 2×2 block [a off; off c]: its two eigenvalues.
-                    let (a, c) = (b[(i, i)], b[(i + 1, i + 1)]);
-                    let (mid, half) =
-                        (0.5 * (a + c), (0.25 * (a - c) * (a - c) + off * off).sqrt());
-                    count.add(mid - half, tol);
-                    count.add(mid + half, tol);
-                    i += 2;
-                }
+    /// The inertia of the factored matrix: all positive for Cholesky, from `B` otherwise.
+    pub(super) fn inertia(&self) -> Inertia {
+        match &self.factor {
+            Factor::Llt => Inertia {
+                negative: 0,
+                zero: 0,
+                positive: self.symbolic.inner.nrows(),
+            },
+            Factor::Lblt { inertia, .. } => *inertia,
+        }
+    }
+}
+
+/// The inertia of an `L B Lᵀ` factor from the eigenvalues of its 1×1 and 2×2 blocks, pivots
+/// of magnitude up to `tol` counted as zero.
+fn count_inertia(
+    s: &SymbolicCholesky<usize>,
+    values: &[f64],
+    subdiag: &[f64],
+    (fwd, inv): (&[usize], &[usize]),
+    tol: f64,
+) -> Result<Inertia> {
+    let SymbolicCholeskyRaw::Supernodal(sym) = s.raw() else {
+        return Err(Error::Invalid(
+            "the L B Lᵀ factor is not supernodal: its inertia cannot be read".into(),
+        ));
+    };
+    let lblt = supernodal::SupernodalIntranodeLbltRef::new(
+        sym,
+        values,
+        subdiag,
+        PermRef::new_checked(fwd, inv, fwd.len()),
+    );
+    let mut count = Inertia {
+        negative: 0,
+        zero: 0,
+        positive: 0,
+    };
+    for sn in 0..sym.n_supernodes() {
+        let node = lblt.supernode(sn);
+        let b = node.val();
+        let start = node.start();
+        let mut i = 0;
+        while i < b.ncols() {
+            let off = subdiag[start + i];
+            if off == 0.0 {
+                count.add(b[(i, i)], tol);
+                i += 1;
+            } else {
+                // A 2×2 block [a off; off c]: its two eigenvalues.
+                let (a, c) = (b[(i, i)], b[(i + 1, i + 1)]);
+                let (mid, half) = (0.5 * (a + c), (0.25 * (a - c) * (a - c) + off * off).sqrt());
+                count.add(mid - half, tol);
+                count.add(mid + half, tol);
+                i += 2;
             }
         }
-        count
     }
+    Ok(count)
 }
 
 impl Inertia {
@@ -300,8 +336,8 @@ mod tests {
             let s = eig.S();
             let expect = (0..n).filter(|&i| s[i] < 0.0).count();
             let sym = Symbolic::new(&lower(&a)).unwrap();
-            let f = SymmetricFactor::any(&sym, &lower(&a)).unwrap();
-            let i = f.inertia(1e-12);
+            let f = SymmetricFactor::any(&sym, &lower(&a), 1e-12).unwrap();
+            let i = f.inertia();
             assert_eq!(i.negative, expect, "n {n}");
             assert_eq!(i.negative + i.positive, n);
             assert_eq!(f.is_cholesky(), expect == 0);

@@ -6,7 +6,7 @@
 //! preconditioner of the refinement against the non-symmetric `K`.
 
 use super::assembly::Assembly;
-use super::symmetric_factor::Symbolic;
+use super::symmetric_factor::{Symbolic, SymmetricFactor};
 use crate::error::{Error, Result};
 use faer::sparse::{SparseColMat, Triplet};
 
@@ -29,6 +29,8 @@ pub(super) struct SymmetricPart {
     /// The magnitude below which a pivot counts as zero in the inertia: rounding's share of
     /// the median diagonal entry.
     pub zero_pivot: f64,
+    /// Where each row's diagonal entry sits among `lower`'s values.
+    diag_at: Vec<usize>,
 }
 
 impl SymmetricPart {
@@ -58,29 +60,35 @@ impl SymmetricPart {
         let mut sorted = row_diag.clone();
         sorted.sort_by(f64::total_cmp);
         let zero_pivot = ZERO_PIVOT * sorted.get(n / 2).copied().unwrap_or(0.0).abs();
+        // Rows are sorted within a column, and a lower triangle's first row is the diagonal,
+        // which the explicit zeros above made present.
+        let diag_at = lower.symbolic().col_ptr()[..n].to_vec();
         Ok(SymmetricPart {
             lower,
             symbolic,
             row_diag,
             zero_pivot,
+            diag_at,
         })
     }
 
     /// `K_s + diag(add(i))`, same structure.
     pub(super) fn shifted(&self, add: impl Fn(usize) -> f64) -> SparseColMat<usize, f64> {
         let mut a = self.lower.clone();
-        let n = a.ncols();
-        let col_ptr: Vec<usize> = a.symbolic().col_ptr().to_vec();
-        let rows: Vec<usize> = a.symbolic().row_idx().to_vec();
         let vals = a.val_mut();
-        for j in 0..n {
-            // Rows are sorted within a column, and a lower triangle's first row is the
-            // diagonal, which `new` made present.
-            let k = col_ptr[j];
-            if k < col_ptr[j + 1] && rows[k] == j {
-                vals[k] += add(j);
-            }
+        for (i, &k) in self.diag_at.iter().enumerate() {
+            vals[k] += add(i);
         }
         a
+    }
+
+    /// The factor of `a` (`K_s` or a shifted copy) on this structure: see
+    /// [`SymmetricFactor::of`].
+    pub(super) fn factor(
+        &self,
+        a: &SparseColMat<usize, f64>,
+        indefinite: bool,
+    ) -> Result<Option<SymmetricFactor<'_>>> {
+        SymmetricFactor::of(&self.symbolic, a, self.zero_pivot, indefinite)
     }
 }
