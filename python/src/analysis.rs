@@ -349,14 +349,7 @@ impl PyAnalysis {
     /// ...) by name, when `analyze(..., fields=True)` kept them; else an empty dict.
     #[getter]
     fn fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        for f in self.fields.iter().flatten() {
-            d.set_item(
-                &f.name,
-                arrays::shaped(py, f.values.clone(), &[f.values.len()])?,
-            )?;
-        }
-        Ok(d)
+        arrays::field_dict(py, self.fields.iter().flatten())
     }
 
     /// What was done to keep the numbers finite (the report's notes).

@@ -4,6 +4,7 @@
 use crate::errors;
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 /// An array-like as a contiguous `f64` array: its shape and its values in C order.
 pub fn f64_array(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<usize>, Vec<f64>)> {
@@ -92,6 +93,18 @@ pub fn shaped<'py, T: numpy::Element>(
     shape: &[usize],
 ) -> PyResult<Bound<'py, PyAny>> {
     Ok(PyArray1::from_vec(py, v).reshape(shape)?.into_any())
+}
+
+/// Named per-particle fields as a dict of 1-D arrays, name by name.
+pub fn field_dict<'py, 'f>(
+    py: Python<'py>,
+    fields: impl IntoIterator<Item = &'f granmod::packing::Field>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for f in fields {
+        d.set_item(&f.name, shaped(py, f.values.clone(), &[f.values.len()])?)?;
+    }
+    Ok(d)
 }
 
 /// Rows of three as an `(N, 3)` array.

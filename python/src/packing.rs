@@ -253,14 +253,7 @@ impl PyPacking {
     /// The dump's other columns by name, as arrays.
     #[getter]
     fn fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        for f in &self.inner.fields {
-            d.set_item(
-                &f.name,
-                arrays::shaped(py, f.values.clone(), &[f.values.len()])?,
-            )?;
-        }
-        Ok(d)
+        arrays::field_dict(py, &self.inner.fields)
     }
 
     /// What the reader noticed (low printed precision, ...).

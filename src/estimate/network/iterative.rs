@@ -59,6 +59,12 @@ fn dots_any(a: &[f64], c: &[f64], m: usize) -> Vec<f64> {
             s
         })
         .collect();
+    sum_in_order(parts, m)
+}
+
+/// The per-column sums of the chunks' partial sums, added in chunk order (the order that keeps
+/// the bits independent of the thread count).
+fn sum_in_order(parts: Vec<Vec<f64>>, m: usize) -> Vec<f64> {
     let mut out = vec![0.0; m];
     for s in parts {
         for b in 0..m {
@@ -313,11 +319,5 @@ fn axpy_pair(
             s
         })
         .collect();
-    let mut out = vec![0.0; m];
-    for s in parts {
-        for b in 0..m {
-            out[b] += s[b];
-        }
-    }
-    out
+    sum_in_order(parts, m)
 }
