@@ -60,5 +60,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         iso.shear,
         common::peak_rss_bytes() / (1024.0 * 1024.0)
     );
+    if let Some(u) = &r.report.unstable {
+        println!(
+            "worst mode: lowest/kn {:.9e} shift {:e} factorizations {} block solves {} particles_90 {} rotational {:.4}",
+            u.lowest_relative,
+            u.shift,
+            u.attempts,
+            u.solves,
+            u.particles_90.len(),
+            u.rotational_share
+        );
+    }
     Ok(())
 }

@@ -1,28 +1,22 @@
 //! Unstable modes of a prestressed network, named: the negative eigenvalues of the symmetric
 //! part of the stiffness `K_s = (K + Kᵀ)/2` (the second-order work `dqᵀ K dq` is negative along
 //! them). How many there are is the inertia of the `L B Lᵀ` factor the solve uses anyway
-//! (exact, by Sylvester's law). The worst of them is found by subspace inverse iteration on the
-//! factor of `K_s + μ s I` with the smallest `μ` of a ladder for which Cholesky succeeds (`s`
-//! the median diagonal entry), so that the most negative eigenvalues are the ones iterated to,
-//! measured in a length that does not depend on which particle pins the translations (see
-//! [`Metric`]). The report says how many there are, the most negative relative to the typical
-//! contact stiffness, and where the worst one lives.
+//! (exact, by Sylvester's law). The worst of them is found by LOBPCG ([`lobpcg`]) preconditioned
+//! by the Cholesky factor of `K_s + σ I`, `σ` the first of [`mode_shift`]'s shifts that factors
+//! (just above the most negative eigenvalue's magnitude), so that the most negative
+//! eigenvalues are the ones converged to, measured in a length that does not depend on which
+//! particle pins the translations (see [`GaugeMetric`]). The report says how many there are,
+//! the most negative relative to the typical contact stiffness, and where the worst one lives.
 
 use super::assembly::Assembly;
 use super::element::Layout;
+use super::lobpcg;
+use super::mode_shift;
 use super::symmetric_factor::SymmetricFactor;
 use super::symmetric_part::SymmetricPart;
+use faer::Mat;
 use faer::linalg::solvers::Solve;
-use faer::sparse::SparseColMat;
-use faer::{Accum, Mat, Par};
 use serde::Serialize;
-
-/// Eigenvectors iterated at once.
-pub const MODE_BLOCK: usize = 6;
-/// Inverse iterations at most.
-pub const MODE_ITERATIONS: usize = 30;
-/// Ladder of relative shifts `μ` tried for the factorization of `K_s + μ s I`.
-const LADDER: [f64; 8] = [1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2];
 
 /// The negative modes of the symmetric part of the stiffness.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -31,6 +25,13 @@ pub struct UnstableModes {
     pub count: usize,
     /// The eigenvectors iterated together to find the worst mode.
     pub searched: usize,
+    /// The shift `σ` over the median diagonal entry `s` of the first `K_s + σ I` that factored
+    /// by Cholesky ([`mode_shift`](super::mode_shift)): the search's preconditioner.
+    pub shift: f64,
+    /// The shifted Cholesky factorizations tried, the successful one included.
+    pub attempts: usize,
+    /// The block solves (with the shifted factor) the search took.
+    pub solves: usize,
     /// The most negative eigenvalue over the median contact normal stiffness.
     pub lowest_relative: f64,
     /// Particles (indices into the packing) carrying 90% of the worst mode's squared
@@ -59,15 +60,15 @@ fn median(mut v: Vec<f64>) -> f64 {
 /// `x - t̄`, `t̄` the mean translation over the particles. The eigenvalues of `K_s x = λ M x`
 /// with `xᵀ M x = |x - t̄|²` are therefore those of the unpinned stiffness on displacements
 /// without a mean translation, whichever particle was pinned; without a gauge `M = I`.
-struct Metric {
+struct GaugeMetric {
     /// Per direction: the solved translation rows and `1/N`, `N` counting the pinned particle.
     sets: Vec<(Vec<usize>, f64)>,
 }
 
-impl Metric {
-    fn new(asm: &Assembly, lay: &Layout, n_particles: usize) -> Metric {
+impl GaugeMetric {
+    fn new(asm: &Assembly, lay: &Layout, n_particles: usize) -> GaugeMetric {
         if asm.gauge.is_none() {
-            return Metric { sets: Vec::new() };
+            return GaugeMetric { sets: Vec::new() };
         }
         let sets = (0..lay.d)
             .map(|q| {
@@ -79,7 +80,7 @@ impl Metric {
                 (rows, w)
             })
             .collect();
-        Metric { sets }
+        GaugeMetric { sets }
     }
 
     /// The mean translation `t̄` of a displacement, per direction.
@@ -90,6 +91,19 @@ impl Metric {
             .collect()
     }
 
+    /// `U` with `M = I - U Uᵀ`: one column per direction, `√(1/N)` on its translation rows.
+    fn low_rank(&self, n: usize) -> Mat<f64> {
+        let mut u = Mat::<f64>::zeros(n, self.sets.len());
+        for (q, (rows, w)) in self.sets.iter().enumerate() {
+            for &g in rows {
+                u[(g, q)] = w.sqrt();
+            }
+        }
+        u
+    }
+}
+
+impl lobpcg::Metric for GaugeMetric {
     fn dot(&self, a: faer::ColRef<'_, f64>, b: faer::ColRef<'_, f64>) -> f64 {
         let plain: f64 = (0..a.nrows()).map(|r| a[r] * b[r]).sum();
         let (ta, tb) = (self.means(a), self.means(b));
@@ -102,7 +116,6 @@ impl Metric {
         plain - mean
     }
 
-    /// `M w`.
     fn apply(&self, w: &Mat<f64>) -> Mat<f64> {
         let mut out = w.clone();
         for c in 0..w.ncols() {
@@ -114,17 +127,6 @@ impl Metric {
             }
         }
         out
-    }
-
-    /// `U` with `M = I - U Uᵀ`: one column per direction, `√(1/N)` on its translation rows.
-    fn low_rank(&self, n: usize) -> Mat<f64> {
-        let mut u = Mat::<f64>::zeros(n, self.sets.len());
-        for (q, (rows, w)) in self.sets.iter().enumerate() {
-            for &g in rows {
-                u[(g, q)] = w.sqrt();
-            }
-        }
-        u
     }
 }
 
@@ -140,7 +142,7 @@ struct ShiftedInverse<'s> {
 }
 
 impl<'s> ShiftedInverse<'s> {
-    fn new(llt: SymmetricFactor<'s>, metric: &Metric, n: usize, sigma: f64) -> Option<Self> {
+    fn new(llt: SymmetricFactor<'s>, metric: &GaugeMetric, n: usize, sigma: f64) -> Option<Self> {
         let u = metric.low_rank(n);
         if u.ncols() == 0 {
             return Some(ShiftedInverse {
@@ -189,21 +191,31 @@ pub(super) fn unstable_modes(
         return None;
     }
     let s = median(ks.row_diag.clone());
-    let metric = Metric::new(asm, lay, n_particles);
-    let inverse = LADDER.iter().find_map(|&mu| {
-        let a = ks.shifted(|_| mu * s);
-        let llt = ks.factor(&a, false).ok()??;
-        ShiftedInverse::new(llt, &metric, n, mu * s)
-    })?;
-    let (lambda, vecs) = subspace_iteration(&ks.lower, &inverse, &metric, n)?;
+    let metric = GaugeMetric::new(asm, lay, n_particles);
+    let (attempts, sigma, inverse) = mode_shift::shifts(asm, ks, lay, s)
+        .into_iter()
+        .enumerate()
+        .find_map(|(k, sigma)| {
+            let a = ks.shifted(|_| sigma);
+            let llt = ks.factor(&a, false).ok()??;
+            Some((k + 1, sigma, ShiftedInverse::new(llt, &metric, n, sigma)?))
+        })?;
+    let (lambda, vecs, solves) =
+        lobpcg::lowest_eigenpairs(&ks.lower, |w| inverse.solve(w), &metric, n)?;
     let mode = particle_mode(asm, lay, &metric, vecs.col(0), n_particles);
-    Some(describe(
+    let (particles_90, rotational_share) = participation(&mode, lay);
+    Some(UnstableModes {
+        count: negative,
+        searched: lobpcg::BLOCK.min(n),
+        shift: sigma / s,
+        attempts,
+        solves,
+        lowest_relative: lambda[0].min(0.0) / kn_typical,
+        particles_90,
+        rotational_share,
+        rolling: rotational_share > 0.5,
         mode,
-        lay,
-        negative,
-        MODE_BLOCK.min(n),
-        lambda[0].min(0.0) / kn_typical,
-    ))
+    })
 }
 
 /// The mode per particle (translation, arc-length rotation in slots 3-5, 2D rotation in 5),
@@ -211,7 +223,7 @@ pub(super) fn unstable_modes(
 fn particle_mode(
     asm: &Assembly,
     lay: &Layout,
-    metric: &Metric,
+    metric: &GaugeMetric,
     x: faer::ColRef<'_, f64>,
     n_particles: usize,
 ) -> Vec<[f64; 6]> {
@@ -233,14 +245,9 @@ fn particle_mode(
     mode
 }
 
-/// Where the worst mode lives: the particles carrying 90% of it, its rotational share.
-fn describe(
-    mode: Vec<[f64; 6]>,
-    lay: &Layout,
-    count: usize,
-    searched: usize,
-    lowest_relative: f64,
-) -> UnstableModes {
+/// Where the worst mode lives: the particles carrying 90% of its squared amplitude (largest
+/// first) and the share of it in rotations.
+fn participation(mode: &[[f64; 6]], lay: &Layout) -> (Vec<usize>, f64) {
     let weight: Vec<f64> = mode.iter().map(|m| m.iter().map(|v| v * v).sum()).collect();
     let total: f64 = weight.iter().sum();
     let rot: f64 = mode
@@ -258,133 +265,14 @@ fn describe(
         acc += weight[p];
         particles_90.push(p);
     }
-    let rotational_share = if total > 0.0 { rot / total } else { 0.0 };
-    UnstableModes {
-        count,
-        searched,
-        lowest_relative,
-        particles_90,
-        rotational_share,
-        rolling: rotational_share > 0.5,
-        mode,
-    }
-}
-
-/// Orthonormalises the columns of `w` in place in the metric `M` (modified Gram-Schmidt).
-fn orthonormalize(w: &mut Mat<f64>, metric: &Metric) {
-    for j in 0..w.ncols() {
-        for i in 0..j {
-            let d = metric.dot(w.col(i), w.col(j));
-            for r in 0..w.nrows() {
-                let v = w[(r, i)];
-                w[(r, j)] -= d * v;
-            }
-        }
-        let nrm = metric.dot(w.col(j), w.col(j)).max(0.0).sqrt();
-        if nrm > 0.0 {
-            for r in 0..w.nrows() {
-                w[(r, j)] /= nrm;
-            }
-        }
-    }
-}
-
-/// `K_s x` from its lower triangle: `L x + Lᵀ x - diag x`.
-fn apply_symmetric(ks_lower: &SparseColMat<usize, f64>, x: &Mat<f64>) -> Mat<f64> {
-    let n = x.nrows();
-    let mut y = Mat::<f64>::zeros(n, x.ncols());
-    let a = ks_lower.as_ref();
-    faer::sparse::linalg::matmul::sparse_dense_matmul(
-        y.as_mut(),
-        Accum::Replace,
-        a,
-        x.as_ref(),
-        1.0,
-        Par::Seq,
-    );
-    faer::sparse::linalg::matmul::sparse_dense_matmul(
-        y.as_mut(),
-        Accum::Add,
-        a.transpose(),
-        x.as_ref(),
-        1.0,
-        Par::Seq,
-    );
-    for j in 0..n {
-        let rows = a.row_idx_of_col_raw(j);
-        let vals = a.val_of_col(j);
-        for (r, v) in rows.iter().zip(vals) {
-            if *r == j {
-                for c in 0..x.ncols() {
-                    y[(j, c)] -= v * x[(j, c)];
-                }
-            }
-        }
-    }
-    y
-}
-
-/// The lowest eigenvalues of `K_s x = λ M x` (ascending) and their Ritz vectors
-/// (`M`-orthonormal), by subspace iteration with the shifted inverse and a Rayleigh–Ritz
-/// step after each, until the lowest Ritz value has settled ([`MODE_SETTLED`]) or after
-/// [`MODE_ITERATIONS`].
-fn subspace_iteration(
-    ks_lower: &SparseColMat<usize, f64>,
-    inverse: &ShiftedInverse,
-    metric: &Metric,
-    n: usize,
-) -> Option<(Vec<f64>, Mat<f64>)> {
-    let b = MODE_BLOCK.min(n);
-    let mut w = Mat::from_fn(n, b, |i, j| {
-        1.0 + (((i + 1) * (7919 + 104_729 * j)) % 997) as f64 / 997.0
-    });
-    orthonormalize(&mut w, metric);
-    let mut previous = f64::INFINITY;
-    let mut ritz_pairs = None;
-    for _ in 0..MODE_ITERATIONS {
-        w = inverse.solve(&metric.apply(&w));
-        orthonormalize(&mut w, metric);
-        let (lambda, vecs) = rayleigh_ritz(ks_lower, &w)?;
-        let settled = (lambda[0] - previous).abs() <= MODE_SETTLED * lambda[0].abs();
-        previous = lambda[0];
-        w = vecs.clone();
-        ritz_pairs = Some((lambda, vecs));
-        if settled {
-            break;
-        }
-    }
-    ritz_pairs
-}
-
-/// The lowest Ritz value's relative change between two iterations below which the search
-/// stops: the eigenvalue's error is the square of the vector's, so its mode is then settled
-/// to about `1e-5`, far below what the participation and the field show.
-pub const MODE_SETTLED: f64 = 1e-10;
-
-/// The Ritz values (ascending) and vectors of `K_s` on the `M`-orthonormal block `w`.
-fn rayleigh_ritz(
-    ks_lower: &SparseColMat<usize, f64>,
-    w: &Mat<f64>,
-) -> Option<(Vec<f64>, Mat<f64>)> {
-    let (n, b) = (w.nrows(), w.ncols());
-    let kw = apply_symmetric(ks_lower, w);
-    let small = Mat::from_fn(b, b, |i, j| {
-        (0..n).map(|r| w[(r, i)] * kw[(r, j)]).sum::<f64>()
-    });
-    let eig = small.self_adjoint_eigen(faer::Side::Lower).ok()?;
-    let mut order: Vec<usize> = (0..b).collect();
-    order.sort_by(|&i, &j| eig.S()[i].total_cmp(&eig.S()[j]));
-    let lambda: Vec<f64> = order.iter().map(|&i| eig.S()[i]).collect();
-    let u = eig.U();
-    let sorted = Mat::from_fn(b, b, |r, c| u[(r, order[c])]);
-    Some((lambda, w * sorted))
+    (particles_90, if total > 0.0 { rot / total } else { 0.0 })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::cell::Dim;
-    use faer::sparse::Triplet;
+    use faer::sparse::{SparseColMat, Triplet};
 
     /// An assembly of `K` (dense, symmetric) on two particles' 12 unknowns, all solved.
     fn assembly(k: &Mat<f64>) -> Assembly {

@@ -1,0 +1,145 @@
+//! The shifts `σ` at which the mode search tries to factor `K_s + σ I` by Cholesky: the first
+//! that succeeds lies above the most negative eigenvalue's magnitude, and the closer it lies
+//! to it, the better its inverse preconditions the search. Every attempt below `|λ_min|` is
+//! a wasted (if partial) factorization, so the sequence starts where the matrix itself says
+//! `λ_min` cannot be above: the lowest eigenvalue of any particle's diagonal block of `K_s`.
+//!
+//! By Cauchy's interlacing theorem a principal submatrix's lowest eigenvalue is not below the
+//! matrix's, so that block value `β` bounds `λ_min ≤ β` (and the gauge metric `M ≤ I` only
+//! makes a negative Rayleigh quotient more negative). Where the worst mode is one particle
+//! rolling, as on the engines' packings, `β` is close to `λ_min` and the first shift
+//! `1.25 |β|` factors; where it is collective, the shifts grow by 4 until one does.
+
+use super::assembly::Assembly;
+use super::element::Layout;
+use super::symmetric_part::SymmetricPart;
+use faer::Mat;
+
+/// The first shift over `|β|`.
+const MARGIN: f64 = 1.25;
+/// The growth of the shift after a failed factorization.
+const GROWTH: f64 = 4.0;
+/// The largest shift tried, relative to the median diagonal entry `s`.
+const LARGEST: f64 = 1e-2;
+/// Without a negative block, the relative shifts tried (the negative modes are collective).
+const LADDER: [f64; 8] = [1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2];
+
+/// The shifts to try, ascending, for `K_s` of median diagonal entry `s`.
+pub(super) fn shifts(asm: &Assembly, ks: &SymmetricPart, lay: &Layout, s: f64) -> Vec<f64> {
+    let beta = lowest_block_eigenvalue(asm, ks, lay);
+    if beta >= 0.0 || !beta.is_finite() {
+        return LADDER.iter().map(|mu| mu * s).collect();
+    }
+    let mut out = Vec::new();
+    let mut sigma = MARGIN * beta.abs();
+    while sigma < LARGEST * s {
+        out.push(sigma);
+        sigma *= GROWTH;
+    }
+    out.push(sigma.min(LARGEST * s).max(MARGIN * beta.abs()));
+    out
+}
+
+/// `β`: the lowest eigenvalue over the particles of the lowest eigenvalue of each one's block
+/// of `K_s` on its solved unknowns.
+fn lowest_block_eigenvalue(asm: &Assembly, ks: &SymmetricPart, lay: &Layout) -> f64 {
+    let per = lay.per;
+    let mut owner = vec![(usize::MAX, 0usize); asm.nfree];
+    for (g, &row) in asm.map.iter().enumerate() {
+        if row != usize::MAX {
+            owner[row] = (g / per, g % per);
+        }
+    }
+    let n_particles = asm.map.len() / per;
+    let mut blocks = vec![[0.0f64; 36]; n_particles];
+    let lower = ks.lower.as_ref();
+    for (col, &(p, qc)) in owner.iter().enumerate() {
+        let rows = lower.row_idx_of_col_raw(col);
+        for (&row, &v) in rows.iter().zip(lower.val_of_col(col)) {
+            let (pr, qr) = owner[row];
+            if pr == p {
+                blocks[p][qr * 6 + qc] = v;
+                blocks[p][qc * 6 + qr] = v;
+            }
+        }
+    }
+    let solved = |p: usize| -> Vec<usize> {
+        (0..per)
+            .filter(|&q| asm.map[p * per + q] != usize::MAX)
+            .collect()
+    };
+    (0..n_particles)
+        .filter_map(|p| {
+            let q = solved(p);
+            let a = Mat::from_fn(q.len(), q.len(), |i, j| blocks[p][q[i] * 6 + q[j]]);
+            let s = a.self_adjoint_eigenvalues(faer::Side::Lower).ok()?;
+            s.into_iter().reduce(f64::min)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cell::Dim;
+    use faer::sparse::{SparseColMat, Triplet};
+
+    #[test]
+    fn the_block_bound_lies_above_the_lowest_eigenvalue_and_below_every_block_value() {
+        // Two particles with six unknowns each and a coupling: β is the lower of the two
+        // blocks' lowest eigenvalues (dense reference), and not below the matrix's lowest
+        // (interlacing), for a few couplings.
+        for c in [0.0, 3.0, 30.0] {
+            let n = 12;
+            let k = Mat::from_fn(n, n, |i, j| match (i == j, i / 6 == j / 6) {
+                (true, _) if i == 4 => -20.0,
+                (true, _) => 100.0 + i as f64,
+                (false, true) => ((i * 3 + j * 3) % 5) as f64 - 2.0,
+                (false, false) => c * (((i + 2 * j) % 3) as f64 - 1.0) * 0.1,
+            });
+            let k = (&k + k.transpose()) * faer::Scale(0.5);
+            let trip: Vec<_> = (0..n)
+                .flat_map(|i| (0..n).map(move |j| (i, j)))
+                .filter(|&(i, j)| k[(i, j)] != 0.0)
+                .map(|(i, j)| Triplet::new(i, j, k[(i, j)]))
+                .collect();
+            let asm = Assembly {
+                kff: SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &trip).unwrap(),
+                trip,
+                rhs: Mat::zeros(n, 6),
+                lhs: None,
+                kee: Mat::zeros(6, 6),
+                diag: (0..n).map(|i| k[(i, i)].abs()).collect(),
+                map: (0..n).collect(),
+                nfree: n,
+                dof_empty: 0,
+                dof_fixed: 0,
+                boundary_particles: 0,
+                gauge: None,
+                lower_nnz: 0,
+            };
+            let ks = SymmetricPart::new(&asm).unwrap();
+            let beta = lowest_block_eigenvalue(&asm, &ks, &Layout::new(Dim::Three, true));
+            let lowest = |a: Mat<f64>| {
+                a.self_adjoint_eigenvalues(faer::Side::Lower)
+                    .unwrap()
+                    .into_iter()
+                    .fold(f64::INFINITY, f64::min)
+            };
+            let blocks = (0..2)
+                .map(|p| lowest(k.submatrix(6 * p, 6 * p, 6, 6).to_owned()))
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                (beta - blocks).abs() < 1e-12 * blocks.abs(),
+                "{beta} vs {blocks}"
+            );
+            assert!(beta >= lowest(k.clone()) - 1e-12, "coupling {c}");
+            // The first shift is above |β| and the shifts ascend.
+            let s = shifts(&asm, &ks, &Layout::new(Dim::Three, true), 100.0);
+            assert!(
+                s[0] > beta.abs() && s.windows(2).all(|w| w[0] < w[1]),
+                "{s:?}"
+            );
+        }
+    }
+}
