@@ -16,7 +16,7 @@ use super::assembly::Assembly;
 use super::conditioning::condition_estimate;
 use super::gmres::gmres;
 use super::modes::UnstableModes;
-use super::symmetric_factor::SymmetricFactor;
+use super::symmetric_factor::{Expect, SymmetricFactor};
 use super::symmetric_part::SymmetricPart;
 use crate::error::{Error, Result};
 use faer::linalg::solvers::Solve;
@@ -80,7 +80,7 @@ pub(super) fn solve_assembly(
     indefinite: bool,
 ) -> Result<Solved> {
     let ks = SymmetricPart::new(asm)?;
-    let f0 = ks.factor(&ks.lower, indefinite)?;
+    let f0 = ks.factor(&ks.lower, Expect::may_be_indefinite(indefinite))?;
     solve_direct(asm, &ks, f0.as_ref(), m, symmetric, None)
 }
 
@@ -102,7 +102,11 @@ fn solve_shifted(
     let mut worst = f64::INFINITY;
     for mu in SHIFTS {
         let a = ks.shifted(|i| mu * ks.row_diag[i]);
-        let Some(f) = ks.factor(&a, indefinite).ok().flatten() else {
+        let Some(f) = ks
+            .factor(&a, Expect::may_be_indefinite(indefinite))
+            .ok()
+            .flatten()
+        else {
             continue;
         };
         match iterate(asm, m, &f, symmetric) {

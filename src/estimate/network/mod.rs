@@ -13,8 +13,11 @@
 //! solve and reported.
 //!
 //! The work is split by stage: `element` builds each contact's stiffness block. The direct
-//! solver gathers them into a sparse matrix (`assembly`) and factors it (`direct`;
-//! `conditioning` estimates the condition number it reports). The CG solver stores no matrix:
+//! solver gathers them into a sparse matrix (`assembly`), takes its symmetric part
+//! (`symmetric_part`) and factors it (`symmetric_factor`, `direct`; `gmres` where the
+//! prestress makes it non-symmetric; `conditioning` estimates the condition number it
+//! reports); with prestress, `modes` names the unstable modes (`mode_shift` picks the shift,
+//! `lobpcg` iterates). The CG solver stores no matrix:
 //! `matrix_free` streams the elements (`stream`) for the right-hand sides and the block-Jacobi
 //! preconditioner (`block_jacobi`), applies the stiffness over the contact list (`operator`)
 //! and runs all strain columns in lockstep (`iterative`).
@@ -49,6 +52,7 @@ use assembly::Assembly;
 use element::Layout;
 use faer::Mat;
 use serde::{Deserialize, Serialize};
+use symmetric_factor::Expect;
 
 /// Which linear solver.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -249,11 +253,27 @@ pub fn network_prestressed(
         ));
     }
     let ks = symmetric_part::SymmetricPart::new(&asm)?;
-    // Without prestress the stiffness is positive semi-definite by construction.
-    let f0 = ks.factor(&ks.lower, prestress.is_some())?;
+    // Without prestress the stiffness is positive semi-definite by construction; with it, a
+    // particle block with a negative eigenvalue proves it indefinite (interlacing).
+    let beta = prestress.map(|_| mode_shift::lowest_block_eigenvalue(&asm, &ks, &lay));
+    let expect = match beta {
+        None => Expect::Semidefinite,
+        Some(b) if b < -ks.zero_pivot => Expect::Indefinite,
+        Some(_) => Expect::Unknown,
+    };
+    let f0 = ks.factor(&ks.lower, expect)?;
     let negative = f0.as_ref().map_or(0, |f| f.inertia().negative);
-    let unstable =
-        modes::unstable_modes(&asm, &ks, negative, &lay, net.n_particles, median_kn(net));
+    let unstable = beta.and_then(|b| {
+        modes::unstable_modes(
+            &asm,
+            &ks,
+            negative,
+            b,
+            &lay,
+            net.n_particles,
+            median_kn(net),
+        )
+    });
     let solved = direct::solve_direct(&asm, &ks, f0.as_ref(), lay.m, symmetric, unstable.as_ref())?;
     let residuals = true_residuals(&asm, &solved.x, lay.m);
     let (stiffness, voigt) = moduli(net, &asm, &solved.x, lay.m);

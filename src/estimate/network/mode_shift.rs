@@ -24,9 +24,9 @@ const LARGEST: f64 = 1e-2;
 /// Without a negative block, the relative shifts tried (the negative modes are collective).
 const LADDER: [f64; 8] = [1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2];
 
-/// The shifts to try, ascending, for `K_s` of median diagonal entry `s`.
-pub(super) fn shifts(asm: &Assembly, ks: &SymmetricPart, lay: &Layout, s: f64) -> Vec<f64> {
-    let beta = lowest_block_eigenvalue(asm, ks, lay);
+/// The shifts to try, ascending, for `K_s` of median diagonal entry `s` and block bound
+/// `beta` ([`lowest_block_eigenvalue`]).
+pub(super) fn shifts(beta: f64, s: f64) -> Vec<f64> {
     if beta >= 0.0 || !beta.is_finite() {
         return LADDER.iter().map(|mu| mu * s).collect();
     }
@@ -41,8 +41,8 @@ pub(super) fn shifts(asm: &Assembly, ks: &SymmetricPart, lay: &Layout, s: f64) -
 }
 
 /// `β`: the lowest eigenvalue over the particles of the lowest eigenvalue of each one's block
-/// of `K_s` on its solved unknowns.
-fn lowest_block_eigenvalue(asm: &Assembly, ks: &SymmetricPart, lay: &Layout) -> f64 {
+/// of `K_s` on its solved unknowns. Below zero it proves `K_s` indefinite.
+pub(super) fn lowest_block_eigenvalue(asm: &Assembly, ks: &SymmetricPart, lay: &Layout) -> f64 {
     let per = lay.per;
     let mut owner = vec![(usize::MAX, 0usize); asm.nfree];
     for (g, &row) in asm.map.iter().enumerate() {
@@ -135,7 +135,7 @@ mod tests {
             );
             assert!(beta >= lowest(k.clone()) - 1e-12, "coupling {c}");
             // The first shift is above |β| and the shifts ascend.
-            let s = shifts(&asm, &ks, &Layout::new(Dim::Three, true), 100.0);
+            let s = shifts(beta, 100.0);
             assert!(
                 s[0] > beta.abs() && s.windows(2).all(|w| w[0] < w[1]),
                 "{s:?}"

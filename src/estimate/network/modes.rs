@@ -12,7 +12,7 @@ use super::assembly::Assembly;
 use super::element::Layout;
 use super::lobpcg;
 use super::mode_shift;
-use super::symmetric_factor::SymmetricFactor;
+use super::symmetric_factor::{Expect, SymmetricFactor};
 use super::symmetric_part::SymmetricPart;
 use faer::Mat;
 use faer::linalg::solvers::Solve;
@@ -176,12 +176,13 @@ impl<'s> ShiftedInverse<'s> {
 }
 
 /// Finds the unstable modes of `K_s`, which has `negative` negative eigenvalues (the inertia of
-/// its factor), or `None` when it has none or the search fails. `kn_typical` scales the
-/// eigenvalue.
+/// its factor) and the block bound `beta` ([`mode_shift::lowest_block_eigenvalue`]), or `None`
+/// when it has none or the search fails. `kn_typical` scales the eigenvalue.
 pub(super) fn unstable_modes(
     asm: &Assembly,
     ks: &SymmetricPart,
     negative: usize,
+    beta: f64,
     lay: &Layout,
     n_particles: usize,
     kn_typical: f64,
@@ -192,12 +193,12 @@ pub(super) fn unstable_modes(
     }
     let s = median(ks.row_diag.clone());
     let metric = GaugeMetric::new(asm, lay, n_particles);
-    let (attempts, sigma, inverse) = mode_shift::shifts(asm, ks, lay, s)
+    let (attempts, sigma, inverse) = mode_shift::shifts(beta, s)
         .into_iter()
         .enumerate()
         .find_map(|(k, sigma)| {
             let a = ks.shifted(|_| sigma);
-            let llt = ks.factor(&a, false).ok()??;
+            let llt = ks.factor(&a, Expect::Semidefinite).ok()??;
             Some((k + 1, sigma, ShiftedInverse::new(llt, &metric, n, sigma)?))
         })?;
     let (lambda, vecs, solves) =
@@ -306,9 +307,10 @@ mod tests {
     /// The search as the network runs it: the symmetric part, its factor's inertia, the modes.
     fn search(asm: &Assembly, lay: &Layout) -> Option<UnstableModes> {
         let ks = SymmetricPart::new(asm).unwrap();
-        let f0 = ks.factor(&ks.lower, true).unwrap().unwrap();
+        let f0 = ks.factor(&ks.lower, Expect::Unknown).unwrap().unwrap();
         let negative = f0.inertia().negative;
-        unstable_modes(asm, &ks, negative, lay, 2, 1e5)
+        let beta = mode_shift::lowest_block_eigenvalue(asm, &ks, lay);
+        unstable_modes(asm, &ks, negative, beta, lay, 2, 1e5)
     }
 
     #[test]

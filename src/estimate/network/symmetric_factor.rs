@@ -45,6 +45,32 @@ impl Symbolic {
     }
 }
 
+/// What is known of a symmetric matrix's definiteness before it is factored, which decides the
+/// factorizations tried.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Expect {
+    /// Positive semi-definite by construction: Cholesky alone; where it fails the matrix has
+    /// floppy modes, not negative ones, and needs no `L B Lᵀ` to say so.
+    Semidefinite,
+    /// Perhaps indefinite: Cholesky, else `L B Lᵀ`.
+    Unknown,
+    /// Certainly indefinite (a principal submatrix has a negative eigenvalue): `L B Lᵀ` at
+    /// once, since a Cholesky attempt could only fail, after up to a whole factorization's
+    /// work.
+    Indefinite,
+}
+
+impl Expect {
+    /// [`Expect::Unknown`] when the matrix may have negative modes, else semi-definite.
+    pub(super) fn may_be_indefinite(indefinite: bool) -> Expect {
+        if indefinite {
+            Expect::Unknown
+        } else {
+            Expect::Semidefinite
+        }
+    }
+}
+
 /// The numbers of negative, zero and positive eigenvalues of a factored matrix, from the
 /// eigenvalues of its `B` (a pivot within the tolerance of zero counts as zero: a floppy mode
 /// factors to a rounding-sized pivot of either sign).
@@ -160,19 +186,18 @@ impl<'s> SymmetricFactor<'s> {
         }
     }
 
-    /// [`Self::any`] when the matrix may be indefinite, else Cholesky alone (`None` when it
-    /// fails: a matrix positive semi-definite by construction then has floppy modes, not
-    /// negative ones, and needs no `L B Lᵀ` to say so).
+    /// The factorizations that `expect` calls for (`None` when a semi-definite matrix's
+    /// Cholesky fails).
     pub(super) fn of(
         symbolic: &'s Symbolic,
         lower: &SparseColMat<usize, f64>,
         zero_pivot: f64,
-        indefinite: bool,
+        expect: Expect,
     ) -> Result<Option<SymmetricFactor<'s>>> {
-        if indefinite {
-            Self::any(symbolic, lower, zero_pivot).map(Some)
-        } else {
-            Self::cholesky(symbolic, lower)
+        match expect {
+            Expect::Semidefinite => Self::cholesky(symbolic, lower),
+            Expect::Unknown => Self::any(symbolic, lower, zero_pivot).map(Some),
+            Expect::Indefinite => Self::lblt(symbolic, lower, zero_pivot).map(Some),
         }
     }
 

@@ -6,7 +6,7 @@
 //! preconditioner of the refinement against the non-symmetric `K`.
 
 use super::assembly::Assembly;
-use super::symmetric_factor::{Symbolic, SymmetricFactor};
+use super::symmetric_factor::{Expect, Symbolic, SymmetricFactor};
 use crate::error::{Error, Result};
 use faer::sparse::{SparseColMat, Triplet};
 
@@ -87,8 +87,8 @@ impl SymmetricPart {
     pub(super) fn factor(
         &self,
         a: &SparseColMat<usize, f64>,
-        indefinite: bool,
+        expect: Expect,
     ) -> Result<Option<SymmetricFactor<'_>>> {
-        SymmetricFactor::of(&self.symbolic, a, self.zero_pivot, indefinite)
+        SymmetricFactor::of(&self.symbolic, a, self.zero_pivot, expect)
     }
 }
