@@ -98,10 +98,12 @@ fn network_meets_the_liggghts_mesh_lid_probes() {
         assert_eq!(w.walls.len(), 2);
         assert!(w.walls[1].moves && !w.walls[0].moves, "the lid moves");
         let m = w.moduli.as_ref().expect("two flat meshes normal to z");
-        assert_eq!(m.axis, 2);
-        assert!((m.gap - lid_z()).abs() < 1e-12 && (m.area - 36.0).abs() < 1e-12);
+        assert_eq!(m.axes.len(), 1);
+        let z = m.axes[0];
+        assert_eq!(z.axis, granmod::wall::moduli::Axis::Z);
+        assert!((z.gap - lid_z()).abs() < 1e-12 && (z.area - 36.0).abs() < 1e-12);
         for name in ["C_zzzz", "C_xzxz", "C_yzyz"] {
-            let mine = m.get(name).unwrap();
+            let mine = m.get(name.parse().unwrap()).unwrap();
             let theirs = dem["moduli"][name]["C"].as_f64().unwrap();
             let rel = (mine - theirs) / theirs;
             println!(
@@ -159,7 +161,7 @@ fn mesh_contacts_are_the_engine_s_and_the_rest_stress_agrees() {
     let a = analyze(&p, &engine_contacts(&p), &config(false, mesh_walls())).unwrap();
     let rest = a.walls.unwrap().rest.unwrap();
     println!("rest: {rest:?}");
-    assert!(rest.engine_pair_forces && rest.traction[2] < 0.0);
+    assert!(rest.engine_pair_forces && rest.traction[0].1[2] < 0.0);
     assert!(rest.normal_difference < 1e-5, "{rest:?}");
 }
 
@@ -184,11 +186,11 @@ fn flat_meshes_give_the_moduli_of_planes() {
         assert_eq!(m.contacts_per_wall, q.contacts_per_wall);
         let (mm, qm) = (m.moduli.unwrap(), q.moduli.unwrap());
         for (a, b) in mm.moduli.iter().zip(&qm.moduli) {
-            assert_eq!(a.name, b.name);
+            assert_eq!(a.component, b.component);
             assert!(
                 (a.value - b.value).abs() <= 1e-6 * qm.moduli[0].value,
                 "{}: mesh {} plane {}",
-                a.name,
+                a.component,
                 a.value,
                 b.value
             );
@@ -227,7 +229,7 @@ fn the_geometric_term_of_edge_and_vertex_contacts_is_the_contact_geometry_s_deri
             normal: c[0].normal,
             kn: KN,
             kt: KT,
-            moving: false,
+            wall: 0,
             geometric: Some(turn.matrix(c[0].normal).map(|row| row.map(|v| -f * v))),
         };
         let block = spring.translation_block();
@@ -312,7 +314,7 @@ fn a_cylinder_contact_s_geometric_term_is_its_geometry_s_derivative() {
         normal: c[0].normal,
         kn: KN,
         kt: KT,
-        moving: false,
+        wall: 0,
         geometric: Some(turn.matrix(c[0].normal).map(|row| row.map(|v| -f * v))),
     };
     let block = spring.translation_block();
@@ -377,7 +379,7 @@ fn a_sphere_in_a_cylinder_between_floor_and_lid_has_the_closed_form_oedometric_m
         let m = w.moduli.expect("a lid inside a cylinder along z");
         assert_eq!(m.moduli.len(), 1);
         let want = 0.5 * KN * h / (std::f64::consts::PI * rc * rc);
-        let got = m.get("C_zzzz").unwrap();
+        let got = m.get("C_zzzz".parse().unwrap()).unwrap();
         assert!(
             (got - want).abs() < 1e-9 * want,
             "prestress {prestress}: {got} vs {want}"
@@ -520,8 +522,8 @@ fn network_meets_the_lammps_cylinder_oedometer_probe() {
             1,
             "only the oedometric modulus in a cylinder"
         );
-        assert!((m.area - area).abs() < 1e-12 && (m.gap - gap).abs() < 1e-12);
-        let mine = m.get("C_zzzz").unwrap();
+        assert!((m.axes[0].area - area).abs() < 1e-12 && (m.axes[0].gap - gap).abs() < 1e-12);
+        let mine = m.get("C_zzzz".parse().unwrap()).unwrap();
         let rel = (mine - dem) / dem;
         println!(
             "prestress {prestress}: C_zzzz network {mine:.6e} DEM {dem:.6e} ({rel:+.3e}); probe drift {drift:.2e}"

@@ -11,14 +11,19 @@ use granmod::analysis::analyze;
 use granmod::config::{AnalysisConfig, Estimates};
 use granmod::contact::{Contacts, DetectOptions, detect, from_list};
 use granmod::estimate::FrameView;
-use granmod::estimate::network::walled::{WallSpring, walled_response};
+use granmod::estimate::network::walled::{WallLoad, WallSpring, walled_response};
 use granmod::io::{FrameSelection, LocalLayout, ReadOptions, read_contacts, read_packing};
+use granmod::wall::moduli::{Axis, Component};
 use granmod::wall::{WallSpec, build_walls, wall_contacts};
 use granmod::{Cell, ContactLaw, Dim, Packing, Tangential};
 use std::path::PathBuf;
 
 const KN: f64 = 1e5;
 const KT: f64 = 28571.428571428572;
+
+fn zzzz() -> Component {
+    Component::normal(Axis::Z, Axis::Z)
+}
 
 fn dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/lmp_walls")
@@ -89,9 +94,10 @@ fn network_meets_the_lammps_wall_probes() {
             .as_ref()
             .expect("walls as bodies: the box's own z axis is f");
         let m = w.moduli.as_ref().unwrap();
-        assert_eq!(m.axis, 2);
+        assert_eq!(m.axes.len(), 1);
+        assert_eq!(m.axes[0].axis, Axis::Z);
         for name in ["C_zzzz", "C_xzxz", "C_yzyz"] {
-            let mine = m.get(name).unwrap();
+            let mine = m.get(name.parse().unwrap()).unwrap();
             let theirs = dem["mean"][name].as_f64().unwrap();
             let rel = (mine - theirs) / theirs;
             println!(
@@ -104,7 +110,7 @@ fn network_meets_the_lammps_wall_probes() {
             }
         }
         for name in ["C_xxzz", "C_yyzz"] {
-            let mine = m.get(name).unwrap();
+            let mine = m.get(name.parse().unwrap()).unwrap();
             let theirs = dem["mean"][name].as_f64().unwrap();
             // Judged against the oedometric modulus: a coupling, smaller than it.
             let rel = (mine - theirs) / dem["mean"]["C_zzzz"].as_f64().unwrap();
@@ -193,7 +199,8 @@ fn wall_traction_and_full_virial_agree_at_rest() {
     let a = analyze(&p, &c, &config(false)).unwrap();
     let rest = a.walls.unwrap().rest.unwrap();
     assert!(rest.normal_difference < 1e-6, "{rest:?}");
-    assert!((rest.traction[2] - t[2]).abs() < 1e-6 * t[2].abs());
+    assert_eq!(rest.traction.len(), 1);
+    assert!((rest.traction[0].1[2] - t[2]).abs() < 1e-6 * t[2].abs());
 }
 
 /// One sphere between two walls, no pairs: the normal springs act in series (`kn/2`); in
@@ -218,7 +225,7 @@ fn a_sphere_between_two_walls_has_the_closed_form_response() {
             normal: [0.0, 0.0, 1.0],
             kn: KN,
             kt: KT,
-            moving: false,
+            wall: 0,
             geometric: None,
         },
         WallSpring {
@@ -226,27 +233,45 @@ fn a_sphere_between_two_walls_has_the_closed_form_response() {
             normal: [0.0, 0.0, -1.0],
             kn: KN,
             kt: KT,
-            moving: true,
+            wall: 1,
             geometric: None,
         },
     ];
-    let turning = walled_response(&net, &p.radii, &springs, true, None, &p.positions).unwrap();
+    let turning = walled_response(
+        &net,
+        &p.radii,
+        &springs,
+        &WallLoad::unit_axes(1),
+        true,
+        None,
+        &p.positions,
+    )
+    .unwrap();
     assert!(
-        (turning.force[2][2] - KN / 2.0).abs() < 1e-9 * KN,
+        (turning.force[2][1][2] - KN / 2.0).abs() < 1e-9 * KN,
         "{:?}",
         turning.force
     );
-    assert!(turning.force[0][0].abs() < 1e-9 * KT && turning.force[1][1].abs() < 1e-9 * KT);
-    let sliding = walled_response(&net, &p.radii, &springs, false, None, &p.positions).unwrap();
+    assert!(turning.force[0][1][0].abs() < 1e-9 * KT && turning.force[1][1][1].abs() < 1e-9 * KT);
+    let sliding = walled_response(
+        &net,
+        &p.radii,
+        &springs,
+        &WallLoad::unit_axes(1),
+        false,
+        None,
+        &p.positions,
+    )
+    .unwrap();
     assert!(
-        (sliding.force[0][0] - KT / 2.0).abs() < 1e-9 * KT,
+        (sliding.force[0][1][0] - KT / 2.0).abs() < 1e-9 * KT,
         "{:?}",
         sliding.force
     );
-    assert!((sliding.force[1][1] - KT / 2.0).abs() < 1e-9 * KT);
-    assert!((sliding.force[2][2] - KN / 2.0).abs() < 1e-9 * KN);
+    assert!((sliding.force[1][1][1] - KT / 2.0).abs() < 1e-9 * KT);
+    assert!((sliding.force[2][1][2] - KN / 2.0).abs() < 1e-9 * KN);
     // Off-diagonal: a normal displacement pulls nothing sideways.
-    assert!(sliding.force[2][0].abs() < 1e-9 * KN && turning.force[0][2].abs() < 1e-9 * KN);
+    assert!(sliding.force[2][1][0].abs() < 1e-9 * KN && turning.force[0][1][2].abs() < 1e-9 * KN);
 }
 
 /// A declared wall no particle touches gives a warning with the gap, not a crash.
@@ -281,7 +306,7 @@ fn a_wall_no_particle_touches_is_a_warning() {
         warned[0]
     );
     let m = a.walls.unwrap().moduli.unwrap();
-    assert_eq!(m.get("C_zzzz"), Some(0.0));
+    assert_eq!(m.get(zzzz()), Some(0.0));
 }
 
 /// A wall file that does not parse names the file and the line; a periodic axis forced on

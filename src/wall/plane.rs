@@ -196,8 +196,9 @@ const AXES: [char; 3] = ['x', 'y', 'z'];
 /// The walls of a packing: the scene's `specs` when it declares some (a mesh without a
 /// declared normal is probed along its mean normal turned towards the particles), else the two faces of
 /// every axis that `periodic` leaves open (an orthogonal box; for a triclinic one only the
-/// faces normal to z are planes of constant coordinate). The upper face of the last open
-/// axis is the one a probe moves, unless a declared wall says `moves = true`.
+/// faces normal to z are planes of constant coordinate). The upper face of every open axis
+/// is one a probe moves (one moving wall per pair); declared walls move where they say
+/// `moves = true`, or else the first wall facing down each axis does.
 pub fn build_walls(
     packing: &Packing,
     periodic: [bool; 3],
@@ -230,7 +231,7 @@ pub fn build_walls(
                 shape: Shape::Plane,
                 law: WallLaw::Pair,
                 source: WallSource::BoxFace { axis: k, upper },
-                moves: upper && Some(&k) == open.last(),
+                moves: upper,
             });
         }
     }
@@ -254,10 +255,12 @@ fn declared(packing: &Packing, specs: &[WallSpec]) -> Result<Vec<Wall>> {
         });
     }
     if !out.iter().any(|p| p.moves) {
-        // The upper wall of the first axis a wall is normal to: the one whose inward normal
-        // points down that axis.
-        if let Some(p) = out.iter_mut().find(|p| p.normal.iter().any(|v| *v < -0.5)) {
-            p.moves = true;
+        // Per axis, the first wall whose inward normal points down it: the upper wall of
+        // each pair.
+        for k in 0..3 {
+            if let Some(p) = out.iter_mut().find(|p| !p.moves && p.normal[k] < -0.5) {
+                p.moves = true;
+            }
         }
     }
     Ok(out)

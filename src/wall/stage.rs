@@ -1,12 +1,13 @@
 //! The network stage with walls as bodies: the planes, their contacts, the checks, the
 //! walled solve and the moduli and rest stresses it reports.
 
+use super::moduli::{Axis, LoadCase, WalledAxis, load_cases};
 use super::springs::{wall_normal_force, wall_stiffness};
 use super::stress::{traction, virial};
 use super::{Shape, Wall, WallContact, WallModuli, build_walls, wall_contacts};
 use crate::analysis::PreparedFrame;
 use crate::error::Result;
-use crate::estimate::network::walled::{WallSpring, WalledReport, walled_response};
+use crate::estimate::network::walled::{WallLoad, WallSpring, WalledReport, walled_response};
 use crate::packing::Packing;
 use crate::plan::{NetworkPlan, Plan};
 use serde::Serialize;
@@ -18,8 +19,8 @@ pub struct WallAnalysis {
     pub walls: Vec<Wall>,
     /// Touching particles per wall.
     pub contacts_per_wall: Vec<usize>,
-    /// The moduli the walls impose (absent when the walls are not two parallel planes normal
-    /// to an axis with the other two periodic).
+    /// The moduli the walls impose (absent when the walls are not pairs of parallel planes
+    /// normal to axes, each other axis periodic or walled, or inside a cylinder).
     pub moduli: Option<WallModuli>,
     /// The stress at rest, two ways.
     pub rest: Option<RestStress>,
@@ -27,15 +28,18 @@ pub struct WallAnalysis {
     pub report: WalledReport,
 }
 
-/// The stress at rest from the moving wall's traction and from the full virial (the law's
+/// The stress at rest from the moving walls' tractions and from the full virial (the law's
 /// normal forces on the walls; the engine's pair forces where the contact dump had them).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+/// With side walls (a triaxial cell) the two differ by the side walls' friction moments
+/// `(1/V) Σ f_k x_k`, which the traction of one wall does not see.
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RestStress {
-    /// `σ_ik` (`i` = x, y, z; `k` the walls' axis) from the moving wall's traction.
-    pub traction: [f64; 3],
+    /// Per walled axis `k` (the probe's order), `σ_ik` (`i` = x, y, z) from its moving wall's
+    /// traction.
+    pub traction: Vec<(Axis, [f64; 3])>,
     /// The full virial `(1/V)[Σ_pairs f⊗l + Σ_walls f⊗(x_c - x_p)]`.
     pub virial: [[f64; 3]; 3],
-    /// `|σ_kk(traction) - σ_kk(virial)| / |σ_kk(traction)|`.
+    /// The largest `|σ_kk(traction) - σ_kk(virial)| / |σ_kk(traction)|` over the walled axes.
     pub normal_difference: f64,
     /// Whether the pair forces are the engine's (a contact dump with forces); otherwise the
     /// law's normal forces, and the virial lacks the tangential pair forces.
@@ -55,15 +59,11 @@ pub fn wall_counts(plan: &Plan, packing: &Packing) -> Option<Vec<u32>> {
     Some(counts)
 }
 
-/// The geometry of a wall probe: the moving wall, its axis, the gap and the area.
+/// The geometry of a wall probe: the walled axes, their load cases and the volume.
 struct Probe {
-    axis: usize,
-    upper: bool,
-    gap: f64,
-    area: f64,
-    /// Inside a cylinder along the axis (the area is its cross-section): only the
-    /// oedometric modulus means anything there.
-    confined: bool,
+    axes: Vec<WalledAxis>,
+    loads: Vec<LoadCase>,
+    volume: f64,
 }
 
 /// Run the walled network stage on one frame.
@@ -96,7 +96,7 @@ pub fn run(
                 normal: c.normal,
                 kn,
                 kt,
-                moving: plane.moves,
+                wall: c.wall,
                 geometric,
             });
         }
@@ -114,26 +114,42 @@ pub fn run(
         None
     };
     let view = prestress.as_ref().map(|p| p.view());
+    let probe = probe_geometry(packing, &walls, notes);
+    let loads = match &probe {
+        Some(p) => p
+            .loads
+            .iter()
+            .map(|l| WallLoad {
+                wall: p.axes[l.walled].wall,
+                displacement: unit(l.direction.index()),
+            })
+            .collect(),
+        // No moduli: the moving walls' unit displacements, for the solve's report.
+        None => (0..walls.len())
+            .filter(|w| walls[*w].moves)
+            .flat_map(|w| {
+                (0..3).map(move |j| WallLoad {
+                    wall: w,
+                    displacement: unit(j),
+                })
+            })
+            .collect::<Vec<_>>(),
+    };
     let resp = walled_response(
         &frame.view(),
         &packing.radii,
         &springs,
+        &loads,
         np.rotations,
         view.as_ref(),
         &packing.positions,
     )?;
-    let probe = probe_geometry(packing, &walls, notes);
-    let moduli = probe.as_ref().map(|p| {
-        let mut m =
-            WallModuli::from_response(&resp, p.axis, p.upper, p.area, p.gap, p.area * p.gap);
-        if p.confined {
-            m.confine();
-        }
-        m
-    });
+    let moduli = probe
+        .as_ref()
+        .map(|p| WallModuli::from_response(&resp, &p.axes, &p.loads, p.volume));
     let rest = probe
         .as_ref()
-        .map(|p| rest_stress(law, packing, frame, &walls, &contacts, &normal_forces, p));
+        .map(|p| rest_stress(law, packing, frame, &contacts, &normal_forces, p));
     let mut contacts_per_wall = vec![0; walls.len()];
     for c in &contacts {
         contacts_per_wall[c.wall] += 1;
@@ -150,62 +166,114 @@ pub fn run(
     })
 }
 
-/// The moving wall, its axis, the gap to the parallel wall facing it and the area of the
-/// periodic cell along it (or of the cylinder around the axis that holds the sample);
-/// `None` (with a note) when the walls do not make such a probe.
-fn probe_geometry(packing: &Packing, walls: &[Wall], notes: &mut Vec<String>) -> Option<Probe> {
-    let moving = walls.iter().find(|w| w.moves)?;
+fn unit(j: usize) -> [f64; 3] {
+    let mut d = [0.0; 3];
+    d[j] = 1.0;
+    d
+}
+
+/// A moving wall normal to an axis, with the gap to the flat parallel wall facing it: the
+/// axis, the wall, whether it is the upper one and the gap (`None`: no such pair).
+fn wall_pair(walls: &[Wall], w: usize, notes: &mut Vec<String>) -> Option<(Axis, bool, f64)> {
+    let moving = &walls[w];
     let Some(axis) = moving.axis() else {
-        notes.push(
-            "walls as bodies: the moving wall is not normal to an axis; no wall moduli".into(),
-        );
+        notes.push(format!(
+            "walls as bodies: the moving wall {} is not normal to an axis; no wall moduli",
+            w + 1
+        ));
         return None;
     };
-    let facing = walls.iter().find(|w| {
-        w.axis() == Some(axis) && w.normal[axis] * moving.normal[axis] < 0.0 && w.flat()
-    })?;
     if !moving.flat() {
-        notes.push("walls as bodies: the moving wall is not flat; no wall moduli".into());
-        return None;
-    }
-    let gap = moving.distance(facing.point);
-    let periodic = packing.cell.periodic();
-    let widths = packing.cell.widths();
-    let others: Vec<usize> = (0..3).filter(|k| *k != axis).collect();
-    let sleeve = walls.iter().find_map(|w| match w.shape {
-        Shape::Cylinder { axis: a, radius } if (a[axis].abs() - 1.0).abs() < 1e-12 => Some(radius),
-        _ => None,
-    });
-    if let (Some(rc), true) = (sleeve, gap > 0.0) {
-        return Some(Probe {
-            axis,
-            upper: moving.normal[axis] < 0.0,
-            gap,
-            area: std::f64::consts::PI * rc * rc,
-            confined: true,
-        });
-    }
-    if !others.iter().all(|k| periodic[*k]) || !(gap > 0.0) {
         notes.push(format!(
-            "walls as bodies: the axes along the walls are not both periodic (or the gap {gap} is not positive); no wall moduli"
+            "walls as bodies: the moving wall {} is not flat; no wall moduli",
+            w + 1
         ));
         return None;
     }
+    let facing = walls.iter().find(|f| {
+        f.axis() == Some(axis) && f.normal[axis] * moving.normal[axis] < 0.0 && f.flat()
+    })?;
+    let gap = moving.distance(facing.point);
+    if !(gap > 0.0) {
+        notes.push(format!(
+            "walls as bodies: the gap {gap} of the walls normal to {} is not positive; no wall moduli",
+            Axis::from_index(axis)?
+        ));
+        return None;
+    }
+    Some((Axis::from_index(axis)?, moving.normal[axis] < 0.0, gap))
+}
+
+/// The walled axes (each moving wall normal to an axis with a flat wall facing it), their
+/// areas (the extents along the other two axes: the gap where walled, the periodic cell's
+/// width where periodic; or the section of a cylinder around the axis that holds the
+/// sample), and the load cases; `None` (with a note) when the walls do not make such a
+/// probe.
+fn probe_geometry(packing: &Packing, walls: &[Wall], notes: &mut Vec<String>) -> Option<Probe> {
+    let mut pairs: Vec<(Axis, usize, bool, f64)> = Vec::new();
+    for w in (0..walls.len()).filter(|w| walls[*w].moves) {
+        let (axis, upper, gap) = wall_pair(walls, w, notes)?;
+        if pairs.iter().any(|(a, ..)| *a == axis) {
+            notes.push(format!(
+                "walls as bodies: two moving walls normal to {axis}; no wall moduli"
+            ));
+            return None;
+        }
+        pairs.push((axis, w, upper, gap));
+    }
+    if pairs.is_empty() {
+        return None;
+    }
+    let periodic = packing.cell.periodic();
+    let widths = packing.cell.widths();
+    let extent = |k: Axis| {
+        if periodic[k.index()] {
+            Some(widths[k.index()])
+        } else {
+            pairs.iter().find(|p| p.0 == k).map(|p| p.3)
+        }
+    };
+    let mut axes = Vec::with_capacity(pairs.len());
+    for &(axis, wall, upper, gap) in &pairs {
+        let sleeve = walls.iter().find_map(|w| match w.shape {
+            Shape::Cylinder { axis: a, radius } if (a[axis.index()].abs() - 1.0).abs() < 1e-12 => {
+                Some(radius)
+            }
+            _ => None,
+        });
+        let others: Vec<Axis> = Axis::ALL.into_iter().filter(|k| *k != axis).collect();
+        let area = match (sleeve, extent(others[0]), extent(others[1])) {
+            (Some(rc), ..) => std::f64::consts::PI * rc * rc,
+            (None, Some(a), Some(b)) => a * b,
+            _ => {
+                notes.push(format!(
+                    "walls as bodies: the axes along the walls normal to {axis} are neither periodic nor walled; no wall moduli"
+                ));
+                return None;
+            }
+        };
+        axes.push(WalledAxis {
+            axis,
+            wall,
+            upper,
+            gap,
+            area,
+            confined: sleeve.is_some(),
+        });
+    }
+    let volume = axes[0].area * axes[0].gap;
     Some(Probe {
-        axis,
-        upper: moving.normal[axis] < 0.0,
-        gap,
-        area: widths[others[0]] * widths[others[1]],
-        confined: false,
+        loads: load_cases(&axes, periodic),
+        axes,
+        volume,
     })
 }
 
-/// The rest stress from the moving wall's traction and from the full virial.
+/// The rest stress from the moving walls' tractions and from the full virial.
 fn rest_stress(
     law: &crate::contact::ContactLaw,
     packing: &Packing,
     frame: &PreparedFrame,
-    walls: &[Wall],
     contacts: &[WallContact],
     normal_forces: &[f64],
     p: &Probe,
@@ -215,14 +283,20 @@ fn rest_stress(
         .zip(normal_forces)
         .map(|(c, f)| c.normal.map(|n| n * f))
         .collect();
-    let moving: Vec<[f64; 3]> = contacts
+    let tractions: Vec<(Axis, [f64; 3])> = p
+        .axes
         .iter()
-        .zip(&wall_forces)
-        .filter(|(c, _)| walls[c.wall].moves)
-        .map(|(_, f)| *f)
+        .map(|a| {
+            let on: Vec<[f64; 3]> = contacts
+                .iter()
+                .zip(&wall_forces)
+                .filter(|(c, _)| c.wall == a.wall)
+                .map(|(_, f)| *f)
+                .collect();
+            let s = if a.upper { 1.0 } else { -1.0 };
+            (a.axis, traction(&on, a.area).map(|v| s * v))
+        })
         .collect();
-    let s = if p.upper { 1.0 } else { -1.0 };
-    let t = traction(&moving, p.area).map(|v| s * v);
     let pair_forces: Vec<[f64; 3]> = match &frame.forces {
         Some(f) => f.clone(),
         None => frame
@@ -241,17 +315,23 @@ fn rest_stress(
         contacts,
         &wall_forces,
         &packing.positions,
-        p.area * p.gap,
+        p.volume,
     );
-    let k = p.axis;
+    let normal_difference = tractions
+        .iter()
+        .map(|(a, t)| {
+            let k = a.index();
+            if t[k] != 0.0 {
+                (t[k] - v[k][k]).abs() / t[k].abs()
+            } else {
+                0.0
+            }
+        })
+        .fold(0.0, f64::max);
     RestStress {
-        traction: t,
+        traction: tractions,
         virial: v,
-        normal_difference: if t[k] != 0.0 {
-            (t[k] - v[k][k]).abs() / t[k].abs()
-        } else {
-            0.0
-        },
+        normal_difference,
         engine_pair_forces: frame.forces.is_some(),
     }
 }

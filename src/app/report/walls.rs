@@ -17,37 +17,52 @@ pub fn lines(w: &WallAnalysis) -> String {
     }
     match &w.moduli {
         Some(m) => {
-            let _ = writeln!(
-                s,
-                "network (walls as bodies), over A = {:.6e} and gap H = {:.6e}:",
-                m.area, m.gap
-            );
+            let over: Vec<String> = m
+                .axes
+                .iter()
+                .map(|a| {
+                    format!(
+                        "{} walls: A = {:.6e}, gap H = {:.6e}",
+                        a.axis, a.area, a.gap
+                    )
+                })
+                .collect();
+            let _ = writeln!(s, "network (walls as bodies), {}:", over.join("; "));
             for c in &m.moduli {
-                let _ = writeln!(s, "  {:<8} {:>14.6e}   {}", c.name, c.value, c.measure);
+                let name = c.component.to_string();
+                let _ = writeln!(s, "  {name:<8} {:>14.6e}   {}", c.value, c.measure);
             }
         }
         None => s.push_str("network (walls as bodies): no wall moduli for these walls\n"),
     }
     if let Some(r) = &w.rest {
-        let k = w.moduli.as_ref().map_or(2, |m| m.axis);
+        let each: Vec<String> = r
+            .traction
+            .iter()
+            .map(|(a, t)| {
+                format!(
+                    "sigma_{a}{a} = {:.6e} from the wall traction, {:.6e} from the full virial (pairs and walls)",
+                    t[a.index()],
+                    r.virial[a.index()][a.index()]
+                )
+            })
+            .collect();
         let _ = writeln!(
             s,
-            "rest stress: wall traction sigma_{a}{a} = {:.6e}, full virial (pairs and walls) {:.6e}, relative difference {:.2e} ({})",
-            r.traction[k],
-            r.virial[k][k],
+            "rest stress: {}; largest relative difference {:.2e} ({})",
+            each.join("; "),
             r.normal_difference,
             if r.engine_pair_forces {
                 "the engine's pair forces, the law's normal wall forces"
             } else {
                 "the law's normal forces only: a contact dump with force columns adds the tangential pair forces"
-            },
-            a = ['x', 'y', 'z'][k]
+            }
         );
     }
     let r = &w.report;
     let _ = writeln!(
         s,
-        "network: {} DOFs ({} per particle), {} empty rows removed, {} fixed, {} solved; {} wall springs ({} on the moving wall); {}; residual {:.2e}{}",
+        "network: {} DOFs ({} per particle), {} empty rows removed, {} fixed, {} solved; {} wall springs ({} on the moving walls), {} load cases; {}; residual {:.2e}{}",
         r.dof_total,
         r.dof_per_particle,
         r.dof_empty,
@@ -55,6 +70,7 @@ pub fn lines(w: &WallAnalysis) -> String {
         r.dof_solved,
         r.wall_springs,
         r.moving_springs,
+        r.loads,
         r.solver,
         r.residuals.iter().copied().fold(0.0, f64::max),
         if r.prestress {

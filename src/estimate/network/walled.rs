@@ -1,8 +1,10 @@
 //! The network held between rigid walls: every particle translates and rotates, the pair
 //! contacts are the elements of [`super::element`], and each sphere–wall contact is a spring
-//! (`kn`, `kt`, moment arm `R`) from the sphere's contact point to a rigid plane. One wall
-//! moves; the response to a unit displacement of it along each axis gives the wall's force
-//! change, and from it the moduli the walls impose (see [`crate::wall::moduli`]).
+//! (`kn`, `kt`, moment arm `R`) from the sphere's contact point to a rigid plane. Each load
+//! case moves one wall rigidly by a given displacement (the others stay); the response gives
+//! every wall's force change, and from it the moduli the walls impose (see
+//! [`crate::wall::moduli`]): as many load cases as the wall set has (one normal per pair of
+//! walls, one per periodic direction along them).
 //!
 //! At a wall contact with inward normal `n` (from the wall to the centre) the contact point
 //! sits at `-R n` from the centre, so its displacement is `u + n × φ` with the arc-length
@@ -37,8 +39,8 @@ pub struct WallSpring {
     pub kn: f64,
     /// Tangential stiffness.
     pub kt: f64,
-    /// Whether the spring's wall is the one that moves.
-    pub moving: bool,
+    /// The spring's wall (its index in the wall list).
+    pub wall: usize,
     /// The geometric stiffness `-f_n T` of a contact whose normal turns (prestress on),
     /// acting on the centre's displacement relative to the wall.
     pub geometric: Option<[[f64; 3]; 3]>,
@@ -60,15 +62,36 @@ impl WallSpring {
     }
 }
 
+/// One load case: wall `wall` moved rigidly by `displacement`, the other walls held.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WallLoad {
+    /// The wall that moves (its index in the wall list).
+    pub wall: usize,
+    /// Its displacement.
+    pub displacement: [f64; 3],
+}
+
+impl WallLoad {
+    /// Wall `wall` moved by a unit along x, y and z: three loads.
+    pub fn unit_axes(wall: usize) -> Vec<WallLoad> {
+        (0..3)
+            .map(|j| {
+                let mut displacement = [0.0; 3];
+                displacement[j] = 1.0;
+                WallLoad { wall, displacement }
+            })
+            .collect()
+    }
+}
+
 /// What the walled solve hands back.
 #[derive(Debug, Clone)]
 pub struct WalledResponse {
-    /// The force change of the moving wall on the particles per unit wall displacement:
-    /// `force[j][i]` = `ΔF_i` for a unit displacement along axis `j`.
-    pub force: [[f64; 3]; 3],
-    /// The change of the pair contacts' force sum `Σ f ⊗ l` per unit wall displacement along
-    /// axis `j` (`pair_virial[j][i][k]`).
-    pub pair_virial: [[[f64; 3]; 3]; 3],
+    /// The force change of every wall on the particles per load: `force[l][w][i]` = `ΔF_i`
+    /// of wall `w` for load `l` (walls without springs: zero).
+    pub force: Vec<Vec<[f64; 3]>>,
+    /// The change of the pair contacts' force sum `Σ f ⊗ l` per load (`pair_virial[l][i][k]`).
+    pub pair_virial: Vec<[[f64; 3]; 3]>,
     /// What the solve did.
     pub report: WalledReport,
 }
@@ -87,10 +110,12 @@ pub struct WalledReport {
     pub dof_fixed: usize,
     /// Unknowns solved for.
     pub dof_solved: usize,
-    /// Wall springs assembled, and those on the moving wall.
+    /// Wall springs assembled.
     pub wall_springs: usize,
-    /// Wall springs on the moving wall.
+    /// Wall springs on the walls the loads move.
     pub moving_springs: usize,
+    /// Load cases solved.
+    pub loads: usize,
     /// The solver's description.
     pub solver: String,
     /// Diagonal shift of the direct solver, if any.
@@ -209,17 +234,24 @@ fn elements(
     (trip, diag, elems)
 }
 
-/// The exact response of a walled network to unit displacements of the moving wall.
-/// `springs` are the wall contacts; the pair contacts come from `net` (periodic along the
-/// walls' plane, not across them). Needs 3D.
+/// The exact response of a walled network to the `loads` (rigid displacements of one wall
+/// each). `springs` are the wall contacts; the pair contacts come from `net` (periodic along
+/// the walls' planes, not across them). Needs 3D and at least one load.
+#[allow(clippy::too_many_arguments)]
 pub fn walled_response(
     net: &FrameView,
     radii: &[f64],
     springs: &[WallSpring],
+    loads: &[WallLoad],
     rotations: bool,
     prestress: Option<&Prestress>,
     positions: &[[f64; 3]],
 ) -> Result<WalledResponse> {
+    if loads.is_empty() {
+        return Err(Error::Invalid(
+            "walls as bodies: no load case (no wall moves)".into(),
+        ));
+    }
     if net.dim != crate::cell::Dim::Three {
         return Err(Error::Invalid(
             "walls as bodies are implemented for 3D packings only".into(),
@@ -260,7 +292,7 @@ pub fn walled_response(
         .collect();
     let kff = SparseColMat::<usize, f64>::try_new_from_triplets(nfree, nfree, &trip)
         .map_err(|e| Error::Invalid(format!("walled stiffness assembly failed: {e:?}")))?;
-    let rhs = loads(springs, &lay, &map, nfree);
+    let rhs = load_columns(springs, loads, &lay, &map, nfree);
     let lower_nnz = trip.iter().filter(|t| t.row >= t.col).count();
     let asm = Assembly {
         kff,
@@ -278,8 +310,9 @@ pub fn walled_response(
         lower_nnz,
     };
     let symmetric = !prestress.is_some_and(|p| p.non_symmetric());
-    let solved = super::direct::solve_assembly(&asm, 3, symmetric, prestress.is_some())?;
-    let residuals = super::true_residuals(&asm, &solved.x, 3);
+    let nl = loads.len();
+    let solved = super::direct::solve_assembly(&asm, nl, symmetric, prestress.is_some())?;
+    let residuals = super::true_residuals(&asm, &solved.x, nl);
     let q = |g: usize, col: usize| {
         let m = asm.map[g];
         if m == usize::MAX {
@@ -288,8 +321,9 @@ pub fn walled_response(
             solved.x[(m, col)]
         }
     };
-    let force = wall_force(springs, &lay, &q);
-    let pair_virial = pair_virial(net, &lay, &elems, &q);
+    let force = wall_force(springs, loads, &lay, &q);
+    let pair_virial = pair_virial(net, nl, &lay, &elems, &q);
+    let loaded = |s: &&WallSpring| loads.iter().any(|l| l.wall == s.wall);
     Ok(WalledResponse {
         force,
         pair_virial,
@@ -300,7 +334,8 @@ pub fn walled_response(
             dof_fixed: asm.dof_fixed,
             dof_solved: nfree,
             wall_springs: springs.len(),
-            moving_springs: springs.iter().filter(|s| s.moving).count(),
+            moving_springs: springs.iter().filter(loaded).count(),
+            loads: nl,
             solver: solved.solver,
             shift: solved.shift,
             residuals,
@@ -309,15 +344,20 @@ pub fn walled_response(
     })
 }
 
-/// The loads `Gᵀ K d` of the moving wall's springs for `d` = each unit axis.
-fn loads(springs: &[WallSpring], lay: &Layout, map: &[usize], nfree: usize) -> Mat<f64> {
-    let mut rhs = Mat::<f64>::zeros(nfree, 3);
-    for s in springs.iter().filter(|s| s.moving) {
-        let cols = wall_kinematics(s.normal, lay.r == 3);
-        let km = wall_matrix(s);
-        for j in 0..3 {
-            let mut d = [0.0; 3];
-            d[j] = 1.0;
+/// The loads `Gᵀ K d` of each load's wall's springs for its displacement `d`.
+fn load_columns(
+    springs: &[WallSpring],
+    loads: &[WallLoad],
+    lay: &Layout,
+    map: &[usize],
+    nfree: usize,
+) -> Mat<f64> {
+    let mut rhs = Mat::<f64>::zeros(nfree, loads.len());
+    for (j, load) in loads.iter().enumerate() {
+        let d = load.displacement;
+        for s in springs.iter().filter(|s| s.wall == load.wall) {
+            let cols = wall_kinematics(s.normal, lay.r == 3);
+            let km = wall_matrix(s);
             let kd = mat_vec(&km, d);
             let gd = s.geometric.map_or([0.0; 3], |g| mat_vec(&g, d));
             for (p, cp) in cols.iter().enumerate() {
@@ -331,19 +371,27 @@ fn loads(springs: &[WallSpring], lay: &Layout, map: &[usize], nfree: usize) -> M
     rhs
 }
 
-/// `ΔF = -Σ K (G q - d)` over the moving wall's springs, per load.
+/// `ΔF = -Σ K (G q - d)` over each wall's springs, per load (`d` the wall's displacement in
+/// that load: zero but for the loaded wall).
 fn wall_force(
     springs: &[WallSpring],
+    loads: &[WallLoad],
     lay: &Layout,
     q: &impl Fn(usize, usize) -> f64,
-) -> [[f64; 3]; 3] {
-    let mut out = [[0.0; 3]; 3];
-    for s in springs.iter().filter(|s| s.moving) {
+) -> Vec<Vec<[f64; 3]>> {
+    let nw = springs.iter().map(|s| s.wall + 1).max().unwrap_or(0);
+    let mut out = vec![vec![[0.0; 3]; nw]; loads.len()];
+    for s in springs {
         let cols = wall_kinematics(s.normal, lay.r == 3);
         let km = wall_matrix(s);
-        for (j, f) in out.iter_mut().enumerate() {
-            let mut delta = [0.0; 3];
-            delta[j] = -1.0;
+        for (j, (per_wall, load)) in out.iter_mut().zip(loads).enumerate() {
+            let f = &mut per_wall[s.wall];
+            let d = if load.wall == s.wall {
+                load.displacement
+            } else {
+                [0.0; 3]
+            };
+            let mut delta = d.map(|v| -v);
             for (p, cp) in cols.iter().enumerate() {
                 let v = q(s.particle * lay.per + p, j);
                 for i in 0..3 {
@@ -352,8 +400,7 @@ fn wall_force(
             }
             let kd = mat_vec(&km, delta);
             // The geometric part acts on the centre's translation relative to the wall.
-            let rel =
-                [0, 1, 2].map(|i| q(s.particle * lay.per + i, j) - f64::from(u8::from(i == j)));
+            let rel = [0, 1, 2].map(|i| q(s.particle * lay.per + i, j) - d[i]);
             let gd = s.geometric.map_or([0.0; 3], |g| mat_vec(&g, rel));
             for i in 0..3 {
                 f[i] -= kd[i] + gd[i];
@@ -367,13 +414,14 @@ fn wall_force(
 /// prestress), back in Cartesian components through the orthonormal strain basis.
 fn pair_virial(
     net: &FrameView,
+    nl: usize,
     lay: &Layout,
     elems: &[super::element::ContactElement],
     q: &impl Fn(usize, usize) -> f64,
-) -> [[[f64; 3]; 3]; 3] {
+) -> Vec<[[f64; 3]; 3]> {
     let basis = super::element::basis_tensors(net.dim);
     let (m, per, nloc) = (lay.m, lay.per, lay.nloc());
-    let mut out = [[[0.0; 3]; 3]; 3];
+    let mut out = vec![[[0.0; 3]; 3]; nl];
     for (j, o) in out.iter_mut().enumerate() {
         let mut coef = vec![0.0; m];
         for (c, e) in elems.iter().enumerate() {
@@ -446,7 +494,7 @@ mod tests {
             normal: n,
             kn: 1e5,
             kt: 2.9e4,
-            moving: true,
+            wall: 0,
             geometric: None,
         };
         let radius = 0.7;
