@@ -111,3 +111,100 @@ fn a_sphere_between_x_and_y_walls_has_the_closed_form_shear() {
     }
 }
 
+fn dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/lmp_triaxial")
+}
+
+fn packing() -> Packing {
+    read_packing(
+        &dir().join("packing.dump"),
+        FrameSelection::Last,
+        &ReadOptions::default(),
+    )
+    .unwrap()
+}
+
+/// The engine's contact list, with its force on `b` per contact (normal plus tangential).
+fn engine_contacts(p: &Packing) -> Contacts {
+    let path = dir().join("contacts.dump");
+    let list = read_contacts(&path, None, &LocalLayout::Spec("id1=2,id2=3".into())).unwrap();
+    let pairs = list.indices(p, &path).unwrap();
+    let mut c = from_list(p, &pairs).unwrap();
+    let src = c.source.clone().unwrap();
+    let forces = src
+        .iter()
+        .zip(&c.list)
+        .map(|(&k, ct)| {
+            let mut f = [0.0; 3];
+            for g in [5, 8] {
+                for (x, v) in f.iter_mut().enumerate() {
+                    *v += list.columns[g - 1 + x].values[k];
+                }
+            }
+            let s = if pairs[k].0 == ct.a { -1.0 } else { 1.0 };
+            f.map(|v| s * v)
+        })
+        .collect();
+    c.forces = Some(forces);
+    c
+}
+
+fn probe() -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir().join("moduli.json")).unwrap()).unwrap()
+}
+
+/// The network row's block `C_iikk` over the three walled axes against the DEM probes (each
+/// upper wall moved normally, the traction on every upper wall recorded; the mean of both
+/// amplitudes of the central differences): within 4% by default and 1% with the pair
+/// prestress, for the diagonal and for the couplings alike.
+#[test]
+fn network_meets_the_lammps_triaxial_probes() {
+    let p = packing();
+    let dem = probe();
+    let mut failed = Vec::new();
+    for (prestress, tol) in [(false, 0.04), (true, 0.01)] {
+        let m = moduli(&p, &engine_contacts(&p), &config(prestress));
+        assert_eq!(
+            m.axes.iter().map(|a| a.axis).collect::<Vec<_>>(),
+            Axis::ALL,
+            "the box's six faces are the walls"
+        );
+        for k in Axis::ALL {
+            for i in Axis::ALL {
+                let c = Component::normal(i, k);
+                let mine = m.get(c).unwrap();
+                let theirs = dem["mean"][c.to_string()].as_f64().unwrap();
+                let rel = (mine - theirs) / theirs;
+                println!(
+                    "prestress {prestress}: {c} network {mine:.6e} DEM {theirs:.6e} ({rel:+.3e})"
+                );
+                if rel.abs() >= tol {
+                    failed.push(format!(
+                        "{c}: {mine} vs DEM {theirs} ({rel:+.3e}), prestress {prestress}"
+                    ));
+                }
+            }
+        }
+    }
+    assert!(failed.is_empty(), "{failed:#?}");
+}
+
+/// Without prestress the stiffness is symmetric, so the force on one wall per unit
+/// displacement of another is the force on the other per unit displacement of the one
+/// (Betti): `C_iikk = C_kkii`, to the solver's precision.
+#[test]
+fn the_couplings_are_reciprocal() {
+    let p = packing();
+    let m = moduli(&p, &engine_contacts(&p), &config(false));
+    for (i, k) in [(Axis::X, Axis::Y), (Axis::X, Axis::Z), (Axis::Y, Axis::Z)] {
+        let (a, b) = (
+            m.get(Component::normal(i, k)).unwrap(),
+            m.get(Component::normal(k, i)).unwrap(),
+        );
+        let scale = m.get(Component::normal(k, k)).unwrap();
+        assert!(
+            a > 0.0 && (a - b).abs() < 1e-8 * scale,
+            "C_{i}{i}{k}{k} {a} vs C_{k}{k}{i}{i} {b}"
+        );
+    }
+}
