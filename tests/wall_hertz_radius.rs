@@ -18,7 +18,11 @@ fn engine_forces() -> Vec<(String, f64, f64)> {
         .lines()
         .map(|l| {
             let t: Vec<&str> = l.split_whitespace().collect();
-            (t[0].to_string(), t[1].parse().unwrap(), t[2].parse().unwrap())
+            (
+                t[0].to_string(),
+                t[1].parse().unwrap(),
+                t[2].parse().unwrap(),
+            )
         })
         .collect()
 }

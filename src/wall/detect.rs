@@ -77,8 +77,9 @@ pub fn wall_contacts(
         match &wall.shape {
             Shape::Plane => plane_contacts(packing, w, wall, tolerance, &mut out)?,
             Shape::Mesh(mesh) => {
+                let shifts = image_shifts(packing);
                 for (i, (x, r)) in packing.positions.iter().zip(&packing.radii).enumerate() {
-                    for h in mesh.contacts(*x, *r, tolerance)? {
+                    for h in mesh.contacts_with_images(*x, *r, tolerance, &shifts)? {
                         let turn = match h.feature {
                             Feature::Face => None,
                             Feature::Edge(e) => Some(Turn {
@@ -125,6 +126,29 @@ pub fn wall_contacts(
         }
     }
     Ok(out)
+}
+
+/// The shifts of a mesh's periodic images: every combination of -1, 0, +1 cell edges along
+/// the cell's periodic axes (the zero shift first). A mesh in a cell periodic along its plane
+/// (a floor in `p p f`) is then seen across the periodic faces.
+fn image_shifts(packing: &Packing) -> Vec<[f64; 3]> {
+    let cell = &packing.cell;
+    let periodic = cell.periodic();
+    let mut out = vec![[0.0; 3]];
+    for k in 0..cell.dim.n() {
+        if !periodic[k] {
+            continue;
+        }
+        let edge = cell.edges[k];
+        let mut more = Vec::with_capacity(out.len() * 2);
+        for s in &out {
+            for m in [-1.0, 1.0] {
+                more.push([0, 1, 2].map(|c| s[c] + m * edge[c]));
+            }
+        }
+        out.extend(more);
+    }
+    out
 }
 
 fn plane_contacts(

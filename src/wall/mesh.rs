@@ -148,6 +148,52 @@ impl MeshWall {
     /// The contacts of a sphere of radius `r` at `x` whose overlap `r - distance` is above
     /// `-tolerance`, nearest first. A centre on the mesh itself (no normal) is an error.
     pub fn contacts(&self, x: [f64; 3], r: f64, tolerance: f64) -> Result<Vec<MeshHit>> {
+        self.contacts_with_images(x, r, tolerance, &[[0.0; 3]])
+    }
+
+    /// The contacts of a sphere with the mesh and its periodic images `mesh + s` for each
+    /// shift `s` (the zero shift for the mesh itself), as one surface: the images' hits
+    /// (points in the sphere's frame) go through the same one-contact-per-point rule, so a
+    /// sphere over the seam of a mesh that tiles the periodic cell touches it once.
+    pub fn contacts_with_images(
+        &self,
+        x: [f64; 3],
+        r: f64,
+        tolerance: f64,
+        shifts: &[[f64; 3]],
+    ) -> Result<Vec<MeshHit>> {
+        let mut hits = Vec::new();
+        for s in shifts {
+            for mut h in self.raw_hits(sub(x, *s), r, tolerance)? {
+                h.point = [0, 1, 2].map(|k| h.point[k] + s[k]);
+                hits.push((h, *s));
+            }
+        }
+        // Faces first (a centre over a triangle's interior is always a contact), then edges
+        // and vertices, nearest first within each.
+        hits.sort_by(|(a, _), (b, _)| {
+            (a.feature != Feature::Face)
+                .cmp(&(b.feature != Feature::Face))
+                .then(a.distance.total_cmp(&b.distance))
+                .then(a.triangle.cmp(&b.triangle))
+        });
+        let eps = 1e-9 * r;
+        let mut kept: Vec<(MeshHit, [f64; 3])> = Vec::with_capacity(hits.len());
+        for (h, s) in hits {
+            let shadowed = kept.iter().any(|(k, ks)| {
+                norm(sub(h.point, k.point)) <= eps
+                    || (h.feature != Feature::Face
+                        && self.on_triangle(sub(h.point, *ks), k.triangle, eps))
+            });
+            if !shadowed {
+                kept.push((h, s));
+            }
+        }
+        Ok(kept.into_iter().map(|(h, _)| h).collect())
+    }
+
+    /// Every triangle's nearest point within reach of the sphere, unsorted.
+    fn raw_hits(&self, x: [f64; 3], r: f64, tolerance: f64) -> Result<Vec<MeshHit>> {
         let reach = r + tolerance;
         let aabb = Aabb::new(v3(x.map(|c| c - reach)), v3(x.map(|c| c + reach)));
         let mut hits = Vec::new();
@@ -174,26 +220,7 @@ impl MeshWall {
                 triangle: t as usize,
             });
         }
-        // Faces first (a centre over a triangle's interior is always a contact), then edges
-        // and vertices, nearest first within each.
-        hits.sort_by(|a, b| {
-            (a.feature != Feature::Face)
-                .cmp(&(b.feature != Feature::Face))
-                .then(a.distance.total_cmp(&b.distance))
-                .then(a.triangle.cmp(&b.triangle))
-        });
-        let eps = 1e-9 * r;
-        let mut kept: Vec<MeshHit> = Vec::with_capacity(hits.len());
-        for h in hits {
-            let shadowed = kept.iter().any(|k| {
-                norm(sub(h.point, k.point)) <= eps
-                    || (h.feature != Feature::Face && self.on_triangle(h.point, k.triangle, eps))
-            });
-            if !shadowed {
-                kept.push(h);
-            }
-        }
-        Ok(kept)
+        Ok(hits)
     }
 
     fn on_triangle(&self, p: [f64; 3], t: usize, eps: f64) -> bool {
