@@ -59,6 +59,6 @@ pub fn bodies(b: &WallBodies, config: &AnalysisConfig) -> String {
         _ => "the box's non-periodic faces".into(),
     };
     format!(
-        "; walls as rigid bodies ({why}): {planes}; every particle translates and rotates, wall contacts are springs (kn, kt, moment arm R) to the walls (with prestress, the normal force turning with the normal on mesh edges, vertices and cylinders); the network row reports the moduli the walls impose (oedometric and shear from the moving wall's traction, lateral from the pair force sum) instead of the periodic tensor"
+        "; walls as rigid bodies ({why}): {planes}; every particle translates and rotates, wall contacts are springs (kn, kt, moment arm R) to the walls (with prestress, the normal force turning with the normal on mesh edges, vertices and cylinders); the network row reports the moduli the walls impose (per pair of walls, one moving: the normal modulus and the shears along periodic axes from its traction, the couplings from the traction on the other walls or, along periodic axes, the pair force sum) instead of the periodic tensor"
     )
 }
