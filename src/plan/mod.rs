@@ -226,9 +226,9 @@ pub struct NetworkPlan {
 /// Why and where the walls are bodies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct WallBodies {
-    /// The non-periodic axis whose box faces are the walls (`None` when the scene declares
-    /// them).
-    pub box_axis: Option<usize>,
+    /// The non-periodic axes whose box faces are the walls, ascending (none when the scene
+    /// declares them).
+    pub box_axes: [bool; 3],
     /// Walls the scene declares (`[[walls]]`, or a wall file).
     pub declared: usize,
     /// Whether the configuration asked for bodies (`walls = "bodies"`) rather than the plan
@@ -237,7 +237,8 @@ pub struct WallBodies {
 }
 
 /// Walls as bodies when asked for, or (for `auto`) when walls are present: declared ones, or
-/// exactly one axis of a 3D box that the box's own flags and the plan both leave open.
+/// the faces of every axis of a 3D box that the box's own flags and the plan both leave open
+/// (a slab between two walls, a triaxial cell of six).
 fn wall_bodies(
     config: &AnalysisConfig,
     data: &DataShape,
@@ -246,11 +247,14 @@ fn wall_bodies(
     let open: Vec<usize> = (0..data.dim.n())
         .filter(|k| !periodic[*k] && !data.periodic[*k])
         .collect();
-    let box_axis = (open.len() == 1 && config.walls.is_empty()).then(|| open[0]);
-    let present = data.dim == Dim::Three && (!config.walls.is_empty() || box_axis.is_some());
+    let mut box_axes = [false; 3];
+    if config.walls.is_empty() {
+        open.iter().for_each(|&k| box_axes[k] = true);
+    }
+    let present = data.dim == Dim::Three && (!config.walls.is_empty() || !open.is_empty());
     let asked = config.effects.walls == Walls::Bodies;
     (asked || (config.effects.walls == Walls::Auto && present)).then_some(WallBodies {
-        box_axis,
+        box_axes,
         declared: config.walls.len(),
         asked,
     })

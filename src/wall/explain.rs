@@ -17,10 +17,10 @@ pub fn bodies(b: &WallBodies, config: &AnalysisConfig) -> String {
         "the pair law ({}) with the wall as a particle of infinite radius, moment arm R",
         config.law.describe()
     );
-    let planes = match b.box_axis {
-        Some(k) if b.declared == 0 => format!(
-            "the box's lower and upper {a} faces (its own non-periodic {a} axis), both with {law}; the upper {a} face moves",
-            a = AXES[k]
+    let box_axes: String = (0..3).filter(|&k| b.box_axes[k]).map(|k| AXES[k]).collect();
+    let planes = match box_axes.len() {
+        1.. if b.declared == 0 => format!(
+            "the box's lower and upper faces normal to {box_axes} (its own non-periodic axes), all with {law}; the upper face of each axis moves"
         ),
         _ if b.declared > 0 => {
             let list: Vec<String> = config
