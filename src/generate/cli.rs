@@ -36,6 +36,13 @@ pub struct GenerateArgs {
     /// Packing fraction of the random start.
     #[arg(long)]
     pub start_fraction: Option<f64>,
+    /// Verlet skin in units of the mean diameter.
+    #[arg(long, default_value_t = 0.3)]
+    pub skin: f64,
+    /// Pressure of the first (jamming) stage of a pressure target; default 1e-2 with
+    /// `--control cell`, 5e-2 with `--control fraction` (see docs/generate.md).
+    #[arg(long)]
+    pub first_pressure: Option<f64>,
     /// How a pressure target is reached: the cell size as a FIRE coordinate (`cell`), or
     /// fixed-fraction minimisations moved by a secant on the pressure (`fraction`: 2-3 times
     /// fewer steps, denser packings; see docs/generate.md).
@@ -68,6 +75,8 @@ impl GenerateArgs {
         o.pressure_tol = self.pressure_tol;
         o.max_steps = self.max_steps;
         o.control = self.control;
+        o.skin = self.skin;
+        o.first_pressure = self.first_pressure;
         if let Some(f) = self.start_fraction {
             o.start_fraction = f;
         }

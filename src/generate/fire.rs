@@ -20,8 +20,8 @@ const ALPHA0: f64 = 0.1;
 const F_ALPHA: f64 = 0.99;
 const DT0: f64 = 0.05;
 const DT_MAX: f64 = 0.35;
-/// Fixed chunk of the dot products: the partial sums do not depend on the thread count.
-const CHUNK: usize = 4096;
+/// Particles per parallel work item of the update.
+const CHUNK: usize = super::forces::CHUNK;
 
 /// What a minimisation reached.
 pub(crate) struct Run {
@@ -45,89 +45,99 @@ struct Motion {
     since_negative: usize,
 }
 
-/// `(F·v, |F|², |v|²)` over particles and the cell coordinate, in fixed-order chunks.
-fn powers(m: &Motion) -> (f64, f64, f64) {
-    let parts: Vec<[f64; 3]> =
-        m.f.par_chunks(CHUNK)
-            .zip(m.v.par_chunks(CHUNK))
-            .map(|(f, v)| {
-                let mut s = [0.0; 3];
-                for (a, b) in f.iter().zip(v) {
-                    for k in 0..3 {
-                        s[0] += a[k] * b[k];
-                        s[1] += a[k] * a[k];
-                        s[2] += b[k] * b[k];
-                    }
-                }
-                s
-            })
-            .collect();
-    let mut s = [m.fb * m.vb, m.fb * m.fb, m.vb * m.vb];
-    for p in parts {
-        for k in 0..3 {
-            s[k] += p[k];
-        }
-    }
-    (s[0], s[1], s[2])
+/// The coefficients of one step's fused particle update (see [`step`]).
+#[derive(Clone, Copy)]
+struct Update {
+    /// Back-off move `-dt/2` along the old velocities (zero without a back-off).
+    back: f64,
+    /// Weight of the old velocities in the new ones (zero after a back-off).
+    keep: f64,
+    dt: f64,
+    /// The mixing `(1 - α)` and `α |v|/|F|`.
+    one_minus_alpha: f64,
+    mix: f64,
+    /// Affine scalings of the cell after the back-off and after the move.
+    s_back: f64,
+    s_move: f64,
 }
 
-/// One FIRE step after the forces of the current positions are known.
-fn step(sys: &mut System, m: &mut Motion, box_scale: Option<f64>) {
-    let (power, _, _) = powers(m);
-    if power > 0.0 {
+/// One FIRE step after the forces of the current positions (and the power sums `t`) are
+/// known; returns the largest squared displacement since the last neighbour build.
+///
+/// The step is one pass over the particles: `|v + dt F|²`, which the mixing needs before any
+/// velocity is updated, is `|v|² + 2 dt F·v + dt² |F|²` from the force pass's sums.
+fn step(sys: &mut System, m: &mut Motion, t: &Totals, box_scale: Option<f64>) -> f64 {
+    let power = t.fv + m.fb * m.vb;
+    let backoff = !(power > 0.0);
+    if backoff {
+        m.since_negative = 0;
+        m.dt *= F_DEC;
+        m.alpha = ALPHA0;
+    } else {
         m.since_negative += 1;
         if m.since_negative > N_MIN {
             m.dt = (m.dt * F_INC).min(DT_MAX);
             m.alpha *= F_ALPHA;
         }
-    } else {
-        m.since_negative = 0;
-        m.dt *= F_DEC;
-        m.alpha = ALPHA0;
-        // Back off half a step: the last move overshot the valley floor.
-        let h = -0.5 * m.dt;
-        move_by(sys, m, h, box_scale);
-        m.v.par_iter_mut().for_each(|v| *v = [0.0; 3]);
-        m.vb = 0.0;
     }
     let dt = m.dt;
-    m.v.par_iter_mut().zip(&m.f).for_each(|(v, f)| {
-        for k in 0..3 {
-            v[k] += dt * f[k];
-        }
-    });
-    m.vb += dt * m.fb;
+    let cell_scale = |h: f64, vb: f64| box_scale.map_or(1.0, |c| (h * vb / c).exp());
+    // Back off half a step (the last move overshot the valley floor) and stop.
+    let (back, s_back, keep, vv, fv) = if backoff {
+        (-0.5 * dt, cell_scale(-0.5 * dt, m.vb), 0.0, 0.0, 0.0)
+    } else {
+        (0.0, 1.0, 1.0, t.vv, t.fv)
+    };
+    let vb = keep * m.vb + dt * m.fb;
     // Mix after the velocity update (the semi-implicit Euler form of Guénolé et al.).
-    let (_, f2, v2) = powers(m);
-    if f2 > 0.0 {
-        let a = m.alpha;
-        let scale = a * (v2 / f2).sqrt();
-        m.v.par_iter_mut().zip(&m.f).for_each(|(v, f)| {
-            for k in 0..3 {
-                v[k] = (1.0 - a) * v[k] + scale * f[k];
-            }
-        });
-        m.vb = (1.0 - a) * m.vb + scale * m.fb;
-    }
-    move_by(sys, m, dt, box_scale);
+    let f2 = t.ff + m.fb * m.fb;
+    let v2 = (vv + 2.0 * dt * fv + dt * dt * t.ff).max(0.0) + vb * vb;
+    let (one_minus_alpha, mix) = if f2 > 0.0 {
+        (1.0 - m.alpha, m.alpha * (v2 / f2).sqrt())
+    } else {
+        (1.0, 0.0)
+    };
+    m.vb = one_minus_alpha * vb + mix * m.fb;
+    let u = Update {
+        back,
+        keep,
+        dt,
+        one_minus_alpha,
+        mix,
+        s_back,
+        s_move: cell_scale(dt, m.vb),
+    };
+    sys.edge *= u.s_back * u.s_move;
+    advance(sys, m, u)
 }
 
-/// Positions `x += h v`; the cell (if it moves) by `ε += h vb / c`, scaling every centre.
-fn move_by(sys: &mut System, m: &Motion, h: f64, box_scale: Option<f64>) {
-    sys.x.par_iter_mut().zip(&m.v).for_each(|(x, v)| {
-        for k in 0..3 {
-            x[k] += h * v[k];
-        }
-    });
-    if let Some(c) = box_scale {
-        let s = (h * m.vb / c).exp();
-        sys.edge *= s;
-        sys.x.par_iter_mut().for_each(|x| {
-            for v in x.iter_mut() {
-                *v *= s;
+/// The particle part of a step: velocities and positions, in one pass; returns the largest
+/// squared displacement since the last neighbour build.
+fn advance(sys: &mut System, m: &mut Motion, u: Update) -> f64 {
+    let (x_ref, edge_ref) = sys.neighbours.reference();
+    let s_ref = sys.edge / edge_ref;
+    sys.x
+        .par_chunks_mut(CHUNK)
+        .zip(m.v.par_chunks_mut(CHUNK))
+        .zip(m.f.par_chunks(CHUNK))
+        .zip(x_ref.par_chunks(CHUNK))
+        .map(|(((x, v), f), r)| {
+            let mut drift2 = 0.0f64;
+            for (((x, v), f), r) in x.iter_mut().zip(v.iter_mut()).zip(f).zip(r) {
+                let mut d2 = 0.0;
+                for k in 0..3 {
+                    let w = u.one_minus_alpha * (u.keep * v[k] + u.dt * f[k]) + u.mix * f[k];
+                    let y = ((x[k] + u.back * v[k]) * u.s_back + u.dt * w) * u.s_move;
+                    let d = y - s_ref * r[k];
+                    d2 += d * d;
+                    x[k] = y;
+                    v[k] = w;
+                }
+                drift2 = drift2.max(d2);
             }
-        });
-    }
+            drift2
+        })
+        .reduce(|| 0.0, f64::max)
 }
 
 /// Minimise to the target of `opts`.
@@ -149,11 +159,17 @@ pub(crate) fn minimise(sys: &mut System, opts: &GenerateOptions) -> Result<Run> 
     };
     let mut rebuilds = 0;
     let mut steps = 0;
+    // Unknown at the start (the caller may have moved the particles): measured.
+    let mut drift2 = None;
     loop {
-        if sys.refresh()? {
+        let rebuilt = match drift2 {
+            Some(d2) => sys.refresh_after(d2)?,
+            None => sys.refresh()?,
+        };
+        if rebuilt {
             rebuilds += 1;
         }
-        let t = sys.forces(&mut m.f);
+        let t = sys.forces(&mut m.f, &m.v);
         let pressure = sys.reduced_pressure(&t);
         if let (Some(c), Target::Pressure(p)) = (box_scale, opts.target) {
             let p_raw = p / sys.d_mean.powi(d as i32 - 2);
@@ -171,7 +187,7 @@ pub(crate) fn minimise(sys: &mut System, opts: &GenerateOptions) -> Result<Run> 
                 rebuilds,
             });
         }
-        step(sys, &mut m, box_scale);
+        drift2 = Some(step(sys, &mut m, &t, box_scale));
         steps += 1;
     }
 }

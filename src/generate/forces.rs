@@ -2,7 +2,7 @@
 //! centre line for every overlap `δ = r_i + r_j - |l| > 0` (kn = 1), the energy `kn δ² / 2`
 //! and the contact virial `Σ f |l|` that gives the pressure.
 
-use super::neighbours::{Neighbours, minimum_image};
+use super::neighbours::{Neighbours, image_offsets, minimum_image};
 use crate::cell::Dim;
 use crate::error::Result;
 use crate::packing::Packing;
@@ -33,6 +33,29 @@ pub(crate) struct Totals {
     pub contacts: usize,
     /// Largest `|F_i|`.
     pub max_force: f64,
+    /// `Σ F_i·v_i` over particles, for the velocities passed to [`System::forces`].
+    pub fv: f64,
+    /// `Σ |F_i|²`.
+    pub ff: f64,
+    /// `Σ |v_i|²`.
+    pub vv: f64,
+}
+
+/// Particles per parallel work item of a force evaluation: every sum is formed per chunk in
+/// particle order and the chunks are added in order, so no result depends on the thread count.
+pub(crate) const CHUNK: usize = 1024;
+
+/// One chunk's sums: energy, virial, force sum, F·v, |F|², |v|², contact ends, max |F|².
+#[derive(Clone, Copy, Default)]
+struct Partial {
+    energy: f64,
+    virial: f64,
+    force_sum: f64,
+    fv: f64,
+    ff: f64,
+    vv: f64,
+    ends: usize,
+    max_f2: f64,
 }
 
 impl Totals {
@@ -70,10 +93,26 @@ impl System {
 
     /// Rebuild the neighbour lists if they may have gone stale; returns whether it did.
     pub fn refresh(&mut self) -> Result<bool> {
-        let d = self.dim.n();
-        if !self.neighbours.stale(&self.x, self.edge, d) {
+        if !self.neighbours.stale(&self.x, self.edge) {
             return Ok(false);
         }
+        self.rebuild()?;
+        Ok(true)
+    }
+
+    /// Rebuild the neighbour lists if the largest squared displacement since the last build
+    /// (`drift2`, measured by the caller) may have used up the skin; returns whether it did.
+    pub fn refresh_after(&mut self, drift2: f64) -> Result<bool> {
+        if !self.neighbours.stale_after(drift2, self.edge) {
+            return Ok(false);
+        }
+        self.rebuild()?;
+        Ok(true)
+    }
+
+    /// Fold the positions into the cell and build the lists afresh.
+    fn rebuild(&mut self) -> Result<()> {
+        let d = self.dim.n();
         let edge = self.edge;
         for p in self.x.iter_mut() {
             for v in p.iter_mut().take(d) {
@@ -84,7 +123,7 @@ impl System {
             }
         }
         self.neighbours = Neighbours::build(&self.x, &self.radii, edge, d, self.skin)?;
-        Ok(true)
+        Ok(())
     }
 
     /// Branch vector from `i` to the nearest image of `j`.
@@ -98,46 +137,81 @@ impl System {
         )
     }
 
-    /// Net contact force on every particle (into `f`) and the sums over contacts.
-    pub fn forces(&self, f: &mut [[f64; 3]]) -> Totals {
-        // Per particle: energy, virial, force sum, contact count, each contact seen from both
-        // ends and halved, so every sum below is over particles in index order.
-        let mut per = vec![[0.0f64; 4]; self.x.len()];
-        f.par_iter_mut()
-            .zip(per.par_iter_mut())
+    /// Net contact force on every particle (into `f`) and the sums over contacts, with the
+    /// power sums against the velocities `v`.
+    pub fn forces(&self, f: &mut [[f64; 3]], v: &[[f64; 3]]) -> Totals {
+        let offsets = image_offsets(self.edge);
+        let parts: Vec<Partial> = f
+            .par_chunks_mut(CHUNK)
+            .zip(v.par_chunks(CHUNK))
             .enumerate()
-            .for_each(|(i, (fi, pi))| {
-                let mut acc = [0.0; 3];
-                let mut s = [0.0; 4];
-                for &j in self.neighbours.of(i) {
-                    let l = self.branch(i, j as usize);
-                    let dist = norm(l);
-                    let delta = self.radii[i] + self.radii[j as usize] - dist;
-                    if delta > 0.0 && dist > 0.0 {
-                        let fm = delta / dist;
-                        for k in 0..3 {
-                            acc[k] -= fm * l[k];
-                        }
-                        s[0] += 0.25 * delta * delta;
-                        s[1] += 0.5 * delta * dist;
-                        s[2] += 0.5 * delta;
-                        s[3] += 0.5;
-                    }
-                }
-                *fi = acc;
-                *pi = s;
-            });
+            .map(|(c, (fc, vc))| self.chunk_forces(c * CHUNK, fc, vc, &offsets))
+            .collect();
         let mut t = Totals::default();
-        let mut contacts2 = 0.0;
-        for (i, s) in per.iter().enumerate() {
-            t.energy += s[0];
-            t.virial += s[1];
-            t.force_sum += s[2];
-            contacts2 += s[3];
-            t.max_force = t.max_force.max(norm(f[i]));
+        let (mut ends, mut max_f2) = (0, 0.0f64);
+        for p in parts {
+            t.energy += p.energy;
+            t.virial += p.virial;
+            t.force_sum += p.force_sum;
+            t.fv += p.fv;
+            t.ff += p.ff;
+            t.vv += p.vv;
+            ends += p.ends;
+            max_f2 = max_f2.max(p.max_f2);
         }
-        t.contacts = contacts2.round() as usize;
+        // Every contact is seen from both ends, and every end adds half of it above.
+        t.contacts = ends / 2;
+        t.max_force = max_f2.sqrt();
         t
+    }
+
+    /// The forces on particles `first..first + f.len()`: the hot loop, over
+    /// every entry branch-free (see below).
+    fn chunk_forces(
+        &self,
+        first: usize,
+        f: &mut [[f64; 3]],
+        v: &[[f64; 3]],
+        offsets: &[[f64; 3]; 27],
+    ) -> Partial {
+        let (x, radii) = (&self.x[..], &self.radii[..]);
+        let mut s = Partial::default();
+        for (k, (fi, vi)) in f.iter_mut().zip(v).enumerate() {
+            let i = first + k;
+            let (xi, ri) = (x[i], radii[i]);
+            let (js, codes) = self.neighbours.of(i);
+            let mut acc = [0.0; 3];
+            for (&j, &code) in js.iter().zip(codes) {
+                let (xj, o) = (x[j as usize], offsets[code as usize]);
+                let l = [
+                    xj[0] + o[0] - xi[0],
+                    xj[1] + o[1] - xi[1],
+                    xj[2] + o[2] - xi[2],
+                ];
+                let r2 = l[0] * l[0] + l[1] * l[1] + l[2] * l[2];
+                let sigma = ri + radii[j as usize];
+                // Branch-free: about half the entries touch, so a branch here mispredicts
+                // often; a pair out of contact adds exact zeros. (A coincident pair has
+                // `l = 0` and so no force either way.)
+                let dist = r2.sqrt();
+                let delta = (sigma - dist).max(0.0);
+                let fm = delta / dist.max(1e-300);
+                acc[0] -= fm * l[0];
+                acc[1] -= fm * l[1];
+                acc[2] -= fm * l[2];
+                s.energy += 0.25 * delta * delta;
+                s.virial += 0.5 * delta * dist;
+                s.force_sum += 0.5 * delta;
+                s.ends += usize::from(delta > 0.0);
+            }
+            *fi = acc;
+            let f2 = acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2];
+            s.max_f2 = s.max_f2.max(f2);
+            s.ff += f2;
+            s.fv += acc[0] * vi[0] + acc[1] * vi[1] + acc[2] * vi[2];
+            s.vv += vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2];
+        }
+        s
     }
 
     /// Pressure `Σ f |l| / (d V)` reduced by `kn / d̄` (3D) or `kn` (2D).
@@ -151,7 +225,7 @@ impl System {
     pub fn touching_pairs(&self) -> Vec<(usize, usize, [f64; 3], [i32; 3])> {
         let mut out = Vec::new();
         for i in 0..self.x.len() {
-            for &j in self.neighbours.of(i) {
+            for &j in self.neighbours.of(i).0 {
                 let j = j as usize;
                 if j <= i {
                     continue;

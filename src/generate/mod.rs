@@ -110,6 +110,9 @@ pub struct GenerateOptions {
     pub skin: f64,
     /// How a pressure target is reached.
     pub control: PressureControl,
+    /// Pressure of the first (jamming) stage of a pressure target; `None`: the control's
+    /// default ([`FIRST_STAGE_PRESSURE`], [`FIRST_STAGE_PRESSURE_FRACTION`]).
+    pub first_pressure: Option<f64>,
 }
 
 impl GenerateOptions {
@@ -130,6 +133,7 @@ impl GenerateOptions {
             max_steps: 2_000_000,
             skin: 0.3,
             control: PressureControl::Cell,
+            first_pressure: None,
         }
     }
 
@@ -147,6 +151,11 @@ impl GenerateOptions {
         }
         if !(self.force_tol > 0.0) || !(self.pressure_tol > 0.0) {
             return bad("tolerances must be positive".into());
+        }
+        if let Some(q) = self.first_pressure
+            && !(q.is_finite() && q > 0.0 && q < 1.0)
+        {
+            return bad(format!("first pressure {q}: expected a value in (0, 1)"));
         }
         if !(self.skin > 0.0 && self.skin <= 2.0) {
             return bad(format!("skin {}: expected a value in (0, 2]", self.skin));
@@ -272,10 +281,10 @@ fn stages(opts: &GenerateOptions) -> Vec<GenerateOptions> {
         return vec![opts.clone()];
     };
     let mut out = Vec::new();
-    let mut q = match opts.control {
+    let mut q = opts.first_pressure.unwrap_or(match opts.control {
         PressureControl::Cell => FIRST_STAGE_PRESSURE,
         PressureControl::Fraction => FIRST_STAGE_PRESSURE_FRACTION,
-    };
+    });
     while q > 10.0 * p * (1.0 + 1e-9) {
         out.push(GenerateOptions {
             target: Target::Pressure(q),
