@@ -40,7 +40,7 @@ pub struct GenerateArgs {
     #[arg(long, default_value_t = 0.3)]
     pub skin: f64,
     /// Pressure of the first (jamming) stage of a pressure target; default 1e-2 with
-    /// `--control cell`, 5e-2 with `--control fraction` (see docs/generate.md).
+    /// `--control cell`, 3e-2 with `--control fraction` (see docs/generate.md).
     #[arg(long)]
     pub first_pressure: Option<f64>,
     /// How a pressure target is reached: the cell size as a FIRE coordinate (`cell`), or

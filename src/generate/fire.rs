@@ -19,7 +19,11 @@ const F_DEC: f64 = 0.5;
 const ALPHA0: f64 = 0.1;
 const F_ALPHA: f64 = 0.99;
 const DT0: f64 = 0.05;
-const DT_MAX: f64 = 0.35;
+/// Measured on 2000 spheres at p = 1e-3 (fraction control, seeds 1-8, mean FIRE steps):
+/// 0.35: 19 366; 0.5: 14 832; 0.6: 12 550; 0.8: 10^5 and more (unstable; seeds 1-4). 0.5
+/// keeps a margin below the instability, whose onset moves down with the stiffest local
+/// configuration a larger packing may hold.
+const DT_MAX: f64 = 0.5;
 /// Particles per parallel work item of the update.
 const CHUNK: usize = super::forces::CHUNK;
 

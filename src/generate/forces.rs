@@ -191,8 +191,8 @@ impl System {
                 let r2 = l[0] * l[0] + l[1] * l[1] + l[2] * l[2];
                 let sigma = ri + radii[j as usize];
                 // Branch-free: about half the entries touch, so a branch here mispredicts
-                // often; a pair out of contact adds exact zeros. (A coincident pair has
-                // `l = 0` and so no force either way.)
+                // often; a pair out of contact adds exact zeros. (A coincident pair, `l = 0`,
+                // gets no force; the contact list refuses it in the end.)
                 let dist = r2.sqrt();
                 let delta = (sigma - dist).max(0.0);
                 let fm = delta / dist.max(1e-300);

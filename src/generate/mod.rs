@@ -263,11 +263,11 @@ pub fn generate(opts: &GenerateOptions) -> Result<Generated> {
 /// where it is quick.
 const FIRST_STAGE_PRESSURE: f64 = 1e-2;
 /// Pressure of the first stage of a fraction-controlled run. Measured on 2000 spheres at
-/// p = 2.18e-3 (4 seeds, docs/generate.md): jamming first at 5e-2 took 12 474 FIRE steps in
-/// all (1e-1: 16 052; 2e-2: 32 001, as slow as the cell coordinate throughout, 29 262), but the
-/// quick quench leaves denser packings (phi 0.6506 against 0.6427 from 2e-2 or the cell
-/// coordinate).
-const FIRST_STAGE_PRESSURE_FRACTION: f64 = 5e-2;
+/// p = 2.18e-3 (seeds 1-4, docs/generate.md): jamming first at 3e-2 took 16 252 FIRE steps
+/// in all and gave phi = 0.6492 (5e-2: 16 677 steps, phi 0.6507, the quick quench leaving the
+/// packing denser than the LAMMPS fixture's 0.6450 by more than 0.005; 1e-2: 32 304 steps,
+/// phi 0.6434, as slow as the cell coordinate throughout, 31 775).
+const FIRST_STAGE_PRESSURE_FRACTION: f64 = 3e-2;
 /// Tolerance of the intermediate stages (the last stage uses the user's).
 const STAGE_TOL: f64 = 1e-3;
 
