@@ -110,6 +110,9 @@ pub struct GenerateOptions {
     pub skin: f64,
     /// How a pressure target is reached.
     pub control: PressureControl,
+    /// Pressure of the first (jamming) stage of a pressure target; `None`: the control's
+    /// default ([`FIRST_STAGE_PRESSURE`], [`FIRST_STAGE_PRESSURE_FRACTION`]).
+    pub first_pressure: Option<f64>,
 }
 
 impl GenerateOptions {
@@ -130,6 +133,7 @@ impl GenerateOptions {
             max_steps: 2_000_000,
             skin: 0.3,
             control: PressureControl::Cell,
+            first_pressure: None,
         }
     }
 
@@ -147,6 +151,11 @@ impl GenerateOptions {
         }
         if !(self.force_tol > 0.0) || !(self.pressure_tol > 0.0) {
             return bad("tolerances must be positive".into());
+        }
+        if let Some(q) = self.first_pressure
+            && !(q.is_finite() && q > 0.0 && q < 1.0)
+        {
+            return bad(format!("first pressure {q}: expected a value in (0, 1)"));
         }
         if !(self.skin > 0.0 && self.skin <= 2.0) {
             return bad(format!("skin {}: expected a value in (0, 2]", self.skin));
@@ -254,11 +263,11 @@ pub fn generate(opts: &GenerateOptions) -> Result<Generated> {
 /// where it is quick.
 const FIRST_STAGE_PRESSURE: f64 = 1e-2;
 /// Pressure of the first stage of a fraction-controlled run. Measured on 2000 spheres at
-/// p = 2.18e-3 (4 seeds, docs/generate.md): jamming first at 5e-2 took 12 474 FIRE steps in
-/// all (1e-1: 16 052; 2e-2: 32 001, as slow as the cell coordinate throughout, 29 262), but the
-/// quick quench leaves denser packings (phi 0.6506 against 0.6427 from 2e-2 or the cell
-/// coordinate).
-const FIRST_STAGE_PRESSURE_FRACTION: f64 = 5e-2;
+/// p = 2.18e-3 (seeds 1-4, docs/generate.md): jamming first at 3e-2 took 16 252 FIRE steps
+/// in all and gave phi = 0.6492 (5e-2: 16 677 steps, phi 0.6507, the quick quench leaving the
+/// packing denser than the LAMMPS fixture's 0.6450 by more than 0.005; 1e-2: 32 304 steps,
+/// phi 0.6434, as slow as the cell coordinate throughout, 31 775).
+const FIRST_STAGE_PRESSURE_FRACTION: f64 = 3e-2;
 /// Tolerance of the intermediate stages (the last stage uses the user's).
 const STAGE_TOL: f64 = 1e-3;
 
@@ -272,10 +281,10 @@ fn stages(opts: &GenerateOptions) -> Vec<GenerateOptions> {
         return vec![opts.clone()];
     };
     let mut out = Vec::new();
-    let mut q = match opts.control {
+    let mut q = opts.first_pressure.unwrap_or(match opts.control {
         PressureControl::Cell => FIRST_STAGE_PRESSURE,
         PressureControl::Fraction => FIRST_STAGE_PRESSURE_FRACTION,
-    };
+    });
     while q > 10.0 * p * (1.0 + 1e-9) {
         out.push(GenerateOptions {
             target: Target::Pressure(q),
