@@ -45,6 +45,7 @@ fn bench(c: &mut Criterion) {
                 Solver::Cg {
                     tol: 1e-8,
                     max_iter: 1_000_000,
+                    precond: Default::default(),
                 },
             ),
         ] {
@@ -80,6 +81,7 @@ fn bench(c: &mut Criterion) {
             solver: Solver::Cg {
                 tol: 1e-6,
                 max_iter: 100_000,
+                precond: Default::default(),
             },
         };
         g.bench_with_input(

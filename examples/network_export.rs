@@ -46,6 +46,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         solver: Solver::Cg {
             tol: 1e-6,
             max_iter: 1_000_000,
+            precond: Default::default(),
         },
     };
     let r = network(&net, &p.radii, &boundary, &opts, None)?;

@@ -2,15 +2,17 @@
 //! process (so that the peak resident memory belongs to that run alone):
 //!
 //! ```sh
-//! cargo run --release --example network_scaling -- K direct|cg [TOL] [frictional]
+//! cargo run --release --example network_scaling -- K|DUMP direct|cg [TOL] [frictional] [two-level]
 //! ```
 //!
 //! tiles the frictionless fixture (or, with `frictional`, the frictional one) K×K×K times
-//! (2000·K³ spheres) and prints one line.
+//! (2000·K³ spheres), or reads the last frame of the dump DUMP (e.g. one `granmod generate`
+//! wrote; the fixture argument is then ignored), and prints one line. The contacts get
+//! kn = 1e5, ks = 2/7 kn; CG's preconditioner is block Jacobi unless `two-level` is given.
 
 use granmod::contact::law::Tangential;
 use granmod::contact::{ContactLaw, DetectOptions, detect};
-use granmod::estimate::network::{NetworkOptions, Solver, network};
+use granmod::estimate::network::{NetworkOptions, Preconditioner, Solver, network};
 use granmod::io::{FrameSelection, ReadOptions, read_packing};
 use std::time::Instant;
 
@@ -24,11 +26,16 @@ fn peak_rss_mb() -> f64 {
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
-    let k: usize = args.get(1).map_or(Ok(1), |s| s.parse())?;
+    let source = args.get(1).map_or("1", String::as_str);
+    let precond = match args.get(5).map(String::as_str) {
+        Some("two-level") => Preconditioner::TwoLevel,
+        _ => Preconditioner::BlockJacobi,
+    };
     let solver = match args.get(2).map(String::as_str) {
         Some("cg") => Solver::Cg {
             tol: args.get(3).map_or(Ok(1e-8), |s| s.parse())?,
             max_iter: 1_000_000,
+            precond,
         },
         _ => Solver::Direct,
     };
@@ -38,8 +45,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join(format!("fixtures/{fixture}/packing.dump.gz"));
-    let base = read_packing(&path, FrameSelection::Last, &ReadOptions::default())?;
-    let p = granmod::tile::tile(&base, [k, k, k])?;
+    let p = match source.parse::<usize>() {
+        Ok(k) => {
+            let base = read_packing(&path, FrameSelection::Last, &ReadOptions::default())?;
+            granmod::tile::tile(&base, [k, k, k])?
+        }
+        Err(_) => read_packing(
+            std::path::Path::new(source),
+            FrameSelection::Last,
+            &ReadOptions::default(),
+        )?,
+    };
     let c = detect(&p, &DetectOptions::default())?;
     let law = ContactLaw::Linear {
         kn: 1e5,

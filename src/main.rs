@@ -214,6 +214,11 @@ struct AnalyzeFlags {
     /// Relative residual of the CG solver.
     #[arg(long, default_value_t = granmod::config::DEFAULT_TOL)]
     tol: f64,
+    /// Preconditioner of the CG solver: block-jacobi, or two-level (block-Jacobi smoothing
+    /// and a coarse space of rigid cluster motions, whose iteration count does not grow with
+    /// the packing's size).
+    #[arg(long, value_enum, default_value_t = granmod::estimate::network::Preconditioner::default())]
+    precond: granmod::estimate::network::Preconditioner,
     /// Leave out particle rotations in the network row (they enter only when ks > 0).
     #[arg(long)]
     no_rotations: bool,
@@ -311,7 +316,12 @@ impl AnalyzeFlags {
                 .estimates
                 .as_deref()
                 .map_or_else(Estimates::default, Estimates::only),
-            network: Solver::from_kind(self.solver, self.tol, granmod::config::DEFAULT_MAX_ITER)?,
+            network: Solver::from_kind_with(
+                self.solver,
+                self.tol,
+                granmod::config::DEFAULT_MAX_ITER,
+                self.precond,
+            )?,
             policies: Policies {
                 local_fabric: self.local_policy,
                 soft_contacts: self.soft_contacts,

@@ -175,6 +175,7 @@ fn direct_and_cg_agree_on_a_fixture_with_rattlers_and_with_ks_zero() {
             Solver::Cg {
                 tol,
                 max_iter: 200_000,
+                precond: Default::default(),
             },
         ] {
             let mut o = options(ratio);

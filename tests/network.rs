@@ -126,6 +126,7 @@ fn direct_and_cg_agree_to_the_cg_tolerance() {
             Solver::Cg {
                 tol,
                 max_iter: 20_000,
+                precond: Default::default(),
             },
             true,
         );

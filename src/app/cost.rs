@@ -138,6 +138,7 @@ pub fn cost(p: &Packing, contacts: &Contacts, opts: &CostOptions) -> Result<Vec<
             solve(Solver::Cg {
                 tol,
                 max_iter: 1_000_000,
+                precond: Default::default(),
             })
         })?;
         push(format!("network cg tol {tol:.0e}"), r, exact, "exact");

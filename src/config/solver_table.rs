@@ -1,8 +1,9 @@
 //! The `[network]` table: a [`Solver`] written flat, as `solver = "direct" | "cg"` with CG's
-//! `tol` and `max_iter` beside it (the keys the command line's `--solver` and `--tol` set).
+//! `tol`, `max_iter` and `precond` (`"block-jacobi" | "two-level"`) beside it (the keys the
+//! command line's `--solver`, `--tol` and `--precond` set).
 //! Reading it validates the settings.
 
-use crate::estimate::network::Solver;
+use crate::estimate::network::{Preconditioner, Solver};
 use serde::{Deserialize, Deserializer, Serialize, Serializer, de};
 
 /// The name of a network solver, as a scene and `--solver` write it.
@@ -24,9 +25,23 @@ pub const DEFAULT_MAX_ITER: usize = 100_000;
 impl Solver {
     /// The solver a kind names, with CG's settings (ignored by the direct solver), validated.
     pub fn from_kind(kind: SolverKind, tol: f64, max_iter: usize) -> crate::Result<Solver> {
+        Self::from_kind_with(kind, tol, max_iter, Preconditioner::default())
+    }
+
+    /// [`Self::from_kind`] with CG's preconditioner.
+    pub fn from_kind_with(
+        kind: SolverKind,
+        tol: f64,
+        max_iter: usize,
+        precond: Preconditioner,
+    ) -> crate::Result<Solver> {
         let s = match kind {
             SolverKind::Direct => Solver::Direct,
-            SolverKind::Cg => Solver::Cg { tol, max_iter },
+            SolverKind::Cg => Solver::Cg {
+                tol,
+                max_iter,
+                precond,
+            },
         };
         validate(&s)?;
         Ok(s)
@@ -36,7 +51,7 @@ impl Solver {
 /// Check CG's settings.
 pub fn validate(s: &Solver) -> crate::Result<()> {
     match *s {
-        Solver::Cg { tol, max_iter } if !(tol > 0.0 && tol < 1.0 && max_iter > 0) => {
+        Solver::Cg { tol, max_iter, .. } if !(tol > 0.0 && tol < 1.0 && max_iter > 0) => {
             Err(crate::Error::Invalid(format!(
                 "network: tol = {tol} and max_iter = {max_iter}: expected 0 < tol < 1 and max_iter > 0"
             )))
@@ -54,6 +69,8 @@ struct SolverTable {
     tol: f64,
     #[serde(default = "default_max_iter")]
     max_iter: usize,
+    #[serde(default)]
+    precond: Preconditioner,
 }
 
 fn default_tol() -> f64 {
@@ -71,11 +88,17 @@ pub fn serialize<S: Serializer>(solver: &Solver, s: S) -> Result<S::Ok, S::Error
             solver: SolverKind::Direct,
             tol: DEFAULT_TOL,
             max_iter: DEFAULT_MAX_ITER,
+            precond: Preconditioner::default(),
         },
-        Solver::Cg { tol, max_iter } => SolverTable {
+        Solver::Cg {
+            tol,
+            max_iter,
+            precond,
+        } => SolverTable {
             solver: SolverKind::Cg,
             tol,
             max_iter,
+            precond,
         },
     };
     t.serialize(s)
@@ -84,5 +107,5 @@ pub fn serialize<S: Serializer>(solver: &Solver, s: S) -> Result<S::Ok, S::Error
 /// Read a table and validate the solver it names.
 pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Solver, D::Error> {
     let t = SolverTable::deserialize(d)?;
-    Solver::from_kind(t.solver, t.tol, t.max_iter).map_err(de::Error::custom)
+    Solver::from_kind_with(t.solver, t.tol, t.max_iter, t.precond).map_err(de::Error::custom)
 }

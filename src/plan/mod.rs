@@ -11,7 +11,7 @@ mod explain;
 use crate::cell::Dim;
 use crate::config::{AnalysisConfig, Switch, Walls};
 use crate::estimate::EstimateKind;
-use crate::estimate::network::Solver;
+use crate::estimate::network::{Preconditioner, Solver};
 use crate::io::FrameSelection;
 use crate::packing::Packing;
 use serde::Serialize;
@@ -29,6 +29,10 @@ pub const NETWORK_AUTO_LIMIT: usize = 20_000;
 /// (docs/performance.md, "Network solve at scale").
 pub const NETWORK_CG_AUTO_LIMIT: usize = 150_000;
 
+/// The preconditioner of the CG an automatic network row switches to above
+/// [`NETWORK_AUTO_LIMIT`] (docs/performance.md, "Two-level preconditioner").
+pub const AUTO_PRECONDITIONER: Preconditioner = Preconditioner::BlockJacobi;
+
 /// The solver of an automatic network row: the scene's, except that a direct solver above
 /// [`NETWORK_AUTO_LIMIT`] particles becomes CG at the default tolerance (the direct solve
 /// grows as N² in time and needs ~200 kB per particle; CG runs in a few hundred bytes). An
@@ -38,6 +42,7 @@ pub fn auto_solver(scene: Solver, switch: Switch, particles: usize) -> Solver {
         Solver::Direct if switch == Switch::Auto && particles > NETWORK_AUTO_LIMIT => Solver::Cg {
             tol: crate::config::DEFAULT_TOL,
             max_iter: crate::config::DEFAULT_MAX_ITER,
+            precond: AUTO_PRECONDITIONER,
         },
         s => s,
     }

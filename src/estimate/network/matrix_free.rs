@@ -15,6 +15,8 @@ use super::element::Layout;
 use super::iterative::{Translations, block_cg, dots};
 use super::operator::ContactOperator;
 use super::stream::Elements;
+use super::two_level::TwoLevel;
+use super::Preconditioner;
 use super::{NetworkReport, NetworkResponse};
 use crate::error::Result;
 use crate::tensor::SymTensor4;
@@ -23,12 +25,13 @@ use faer::Mat;
 /// Restarts from the true residual allowed after the first run of CG.
 const RESTARTS: usize = 2;
 
-/// The network response by matrix-free block-Jacobi CG to relative residual `tol`.
+/// The network response by matrix-free preconditioned CG to relative residual `tol`.
 pub(super) fn solve_cg(
     elems: &Elements,
     boundary: &[bool],
     tol: f64,
     max_iter: usize,
+    kind: Preconditioner,
 ) -> Result<NetworkResponse> {
     let (net, lay) = (elems.net, elems.lay);
     let (n, per, m) = (net.n_particles, lay.per, lay.m);
@@ -47,7 +50,8 @@ pub(super) fn solve_cg(
     drop(setup.blocks);
     let op = ContactOperator::new(net, elems.radii, &lay, elems.prestress.map(|p| p.normal))?;
     let apply = |v: &[f64], out: &mut [f64]| op.apply(v, out, &free);
-    let precond = |v: &[f64], out: &mut [f64]| jacobi.apply(v, out);
+    let pre = Precond::new(kind, elems, &free, jacobi, &apply)?;
+    let precond = |v: &[f64], out: &mut [f64]| pre.apply(v, out, &apply);
     let mut x = vec![0.0; r.len()];
     let mut iterations = vec![0; m];
     let mut restarts = 0;
@@ -91,7 +95,7 @@ pub(super) fn solve_cg(
             dof_fixed: dofs.dof_fixed,
             dof_solved: dofs.nfree,
             nonzeros: 0,
-            solver: solver_name(m, tol, restarts),
+            solver: solver_name(m, tol, restarts, &pre),
             shift: 0.0,
             iterations,
             residuals,
@@ -132,9 +136,10 @@ fn true_residual(
     (corr, residuals)
 }
 
-fn solver_name(m: usize, tol: f64, restarts: usize) -> String {
+fn solver_name(m: usize, tol: f64, restarts: usize, pre: &Precond) -> String {
     format!(
-        "cg (matrix-free, block Jacobi, {m} strain columns in lockstep, tol {tol:e}{})",
+        "cg (matrix-free, {}, {m} strain columns in lockstep, tol {tol:e}{})",
+        pre.name(),
         if restarts > 0 {
             format!(", {restarts} restarts from the true residual")
         } else {
@@ -208,6 +213,49 @@ fn shift_gauge(x: &mut [f64], pg: usize, null: &Translations, lay: &Layout) {
         if k > 0 {
             for (v, t) in x[g * m..(g + 1) * m].iter_mut().zip(&s[k as usize - 1]) {
                 *v -= t;
+            }
+        }
+    }
+}
+
+/// The preconditioner of one solve.
+enum Precond {
+    Jacobi(BlockJacobi),
+    TwoLevel(Box<TwoLevel>),
+}
+
+impl Precond {
+    fn new(
+        kind: Preconditioner,
+        elems: &Elements,
+        free: &[bool],
+        jacobi: BlockJacobi,
+        apply: &dyn Fn(&[f64], &mut [f64]),
+    ) -> Result<Precond> {
+        Ok(match kind {
+            Preconditioner::BlockJacobi => Precond::Jacobi(jacobi),
+            Preconditioner::TwoLevel => {
+                Precond::TwoLevel(Box::new(TwoLevel::new(elems, free, jacobi, apply)?))
+            }
+        })
+    }
+
+    fn apply(&self, r: &[f64], z: &mut [f64], apply: &dyn Fn(&[f64], &mut [f64])) {
+        match self {
+            Precond::Jacobi(j) => j.apply(r, z),
+            Precond::TwoLevel(t) => t.apply(r, z, apply),
+        }
+    }
+
+    fn name(&self) -> String {
+        match self {
+            Precond::Jacobi(_) => "block Jacobi".into(),
+            Precond::TwoLevel(t) => {
+                let s = t.stats();
+                format!(
+                    "two-level: block-Jacobi smoothing (omega {:.3}), rigid-body coarse space of {} aggregates, {} coarse unknowns",
+                    s.omega, s.aggregates, s.coarse
+                )
             }
         }
     }

@@ -17,10 +17,14 @@
 //! `conditioning` estimates the condition number it reports). The CG solver stores no matrix:
 //! `matrix_free` streams the elements (`stream`) for the right-hand sides and the block-Jacobi
 //! preconditioner (`block_jacobi`), applies the stiffness over the contact list (`operator`)
-//! and runs all strain columns in lockstep (`iterative`).
+//! and runs all strain columns in lockstep (`iterative`); the two-level preconditioner
+//! (`two_level`) adds a coarse space of rigid cluster motions (`aggregates`, `prolongator`,
+//! `coarse`).
 
 mod assembly;
+mod aggregates;
 mod block_jacobi;
+mod coarse;
 mod conditioning;
 mod direct;
 mod element;
@@ -31,9 +35,11 @@ mod iterative;
 mod matrix_free;
 mod modes;
 mod operator;
+mod prolongator;
 mod stream;
 mod symmetric_factor;
 mod symmetric_part;
+mod two_level;
 pub mod walled;
 
 pub use conditioning::CONDITION_ITERATIONS;
@@ -64,7 +70,26 @@ pub enum Solver {
         tol: f64,
         /// Iteration limit per right-hand side.
         max_iter: usize,
+        /// The preconditioner.
+        #[serde(default)]
+        precond: Preconditioner,
     },
+}
+
+/// The preconditioner of the CG solver.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum Preconditioner {
+    /// Each particle's diagonal block, inverted: cheap, but its iteration count grows with the
+    /// size of a (non-tiled) packing, about as `N^(1/3)`.
+    #[default]
+    BlockJacobi,
+    /// Two levels (`two_level.rs`): damped block-Jacobi smoothing and an exact coarse
+    /// correction on the rigid-body motions of clusters of touching particles. Each iteration
+    /// costs about three products; the iteration count does not grow with `N`.
+    TwoLevel,
 }
 
 /// What the network solve is asked to include.
@@ -227,7 +252,12 @@ pub fn network_prestressed(
                     ..IncrementalTerms::default()
                 }
     };
-    if let Solver::Cg { tol, max_iter } = opts.solver {
+    if let Solver::Cg {
+        tol,
+        max_iter,
+        precond,
+    } = opts.solver
+    {
         if prestress.is_none_or(normal_only) {
             let elems = stream::Elements {
                 net,
@@ -236,7 +266,7 @@ pub fn network_prestressed(
                 basis: &basis,
                 prestress,
             };
-            return matrix_free::solve_cg(&elems, boundary, tol, max_iter);
+            return matrix_free::solve_cg(&elems, boundary, tol, max_iter, precond);
         }
     }
     let asm = assembly::assemble(net, radii, boundary, &lay, &basis, prestress)?;

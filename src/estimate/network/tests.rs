@@ -160,6 +160,7 @@ fn cg_has_the_same_bits_on_one_and_two_threads_and_meets_the_direct_solve() {
     let cg = Solver::Cg {
         tol: 1e-10,
         max_iter: 100_000,
+        precond: Default::default(),
     };
     let (one, two) = (run(1, cg), run(2, cg));
     assert_eq!(one.report.iterations, two.report.iterations);
