@@ -1,8 +1,8 @@
 //! The aggregates of the two-level preconditioner: clusters of particles that touch, found on
 //! the contact graph by greedy aggregation (a particle whose neighbours are all unaggregated
-//! starts an aggregate with them; the particles left join a neighbour's aggregate), done twice
-//! (once on the particles, once on the graph of the first aggregates), so an aggregate is a
-//! cluster two or three contacts across, a few tens of particles in a 3D packing. Every pass
+//! starts an aggregate with them; the particles left join a neighbour's aggregate), then, on the
+//! graph of those aggregates, each joined with a few of its most strongly connected neighbours,
+//! so an aggregate is a cluster a few contacts across, some 40-60 spheres of a 3D packing. Every pass
 //! runs in index order, so the aggregates do not depend on the thread count.
 
 /// No aggregate (a particle without solved unknowns).
@@ -23,6 +23,8 @@ pub(super) struct Aggregates {
 struct Graph {
     start: Vec<usize>,
     adj: Vec<u32>,
+    /// How many edges join each pair (contacts between two aggregates).
+    weight: Vec<u32>,
 }
 
 impl Graph {
@@ -51,13 +53,19 @@ impl Graph {
         // Sorted, repeats removed: the passes then read neighbours in index order.
         let mut out_start = vec![0usize; n + 1];
         let mut out = Vec::with_capacity(adj.len());
+        let mut weight: Vec<u32> = Vec::with_capacity(adj.len());
         for i in 0..n {
             let row = &mut adj[start[i]..start[i + 1]];
             row.sort_unstable();
             let mut last = None;
             for &j in row.iter() {
-                if last != Some(j) {
+                if last == Some(j) {
+                    if let Some(w) = weight.last_mut() {
+                        *w += 1;
+                    }
+                } else {
                     out.push(j);
+                    weight.push(1);
                     last = Some(j);
                 }
             }
@@ -66,30 +74,66 @@ impl Graph {
         Graph {
             start: out_start,
             adj: out,
+            weight,
         }
     }
 
     fn neighbours(&self, i: usize) -> &[u32] {
         &self.adj[self.start[i]..self.start[i + 1]]
     }
+
+    fn weights(&self, i: usize) -> &[u32] {
+        &self.weight[self.start[i]..self.start[i + 1]]
+    }
 }
 
 /// One greedy pass over the active nodes of `g`: the aggregate of each node ([`NONE`] for the
-/// inactive ones) and the number of aggregates.
-fn greedy(g: &Graph, active: &[bool]) -> (Vec<u32>, usize) {
+/// inactive ones) and the number of aggregates. Without `cap`, a node whose neighbours are all
+/// unaggregated starts an aggregate with all of them; with `cap`, every unaggregated node
+/// starts one with at most `cap` of its unaggregated neighbours, the most strongly connected
+/// first (on the graph of first-pass aggregates, whose degree is high, the uncapped rule
+/// would merge some twenty of them).
+fn greedy(g: &Graph, active: &[bool], cap: Option<usize>) -> (Vec<u32>, usize) {
     let n = active.len();
     let mut of = vec![NONE; n];
     let mut count = 0u32;
+    let mut pick: Vec<(u32, u32)> = Vec::new();
     for i in 0..n {
+        if !active[i] || of[i] != NONE {
+            continue;
+        }
         let free = |j: u32| !active[j as usize] || of[j as usize] == NONE;
-        if active[i] && of[i] == NONE && g.neighbours(i).iter().all(|&j| free(j)) {
-            of[i] = count;
-            for &j in g.neighbours(i) {
-                if active[j as usize] {
-                    of[j as usize] = count;
+        match cap {
+            None => {
+                if g.neighbours(i).iter().all(|&j| free(j)) {
+                    of[i] = count;
+                    for &j in g.neighbours(i) {
+                        if active[j as usize] {
+                            of[j as usize] = count;
+                        }
+                    }
+                    count += 1;
                 }
             }
-            count += 1;
+            Some(cap) => {
+                pick.clear();
+                pick.extend(
+                    g.neighbours(i)
+                        .iter()
+                        .zip(g.weights(i))
+                        .filter(|(j, _)| active[**j as usize] && of[**j as usize] == NONE)
+                        .map(|(j, w)| (*w, *j)),
+                );
+                // Heaviest first, ties by index: deterministic.
+                pick.sort_by(|x, y| y.0.cmp(&x.0).then(x.1.cmp(&y.1)));
+                if !pick.is_empty() {
+                    of[i] = count;
+                    for &(_, j) in pick.iter().take(cap) {
+                        of[j as usize] = count;
+                    }
+                    count += 1;
+                }
+            }
         }
     }
     // A node left has an aggregated neighbour (else it would have started an aggregate): it
@@ -114,22 +158,24 @@ fn greedy(g: &Graph, active: &[bool]) -> (Vec<u32>, usize) {
 impl Aggregates {
     /// The aggregates of `n` particles joined by `edges` (the contacts' ends); particles with
     /// `active[p] == false` (no solved unknowns) belong to none. `passes` greedy passes (1:
-    /// a particle and its neighbours; 2: the same on the graph of those aggregates).
+    /// a particle and its neighbours; each further one joins an aggregate with at most `cap`
+    /// of its neighbouring aggregates).
     pub fn new(
         n: usize,
         edges: impl Iterator<Item = (usize, usize)> + Clone,
         active: &[bool],
         passes: usize,
+        cap: usize,
     ) -> Aggregates {
         let g = Graph::new(n, edges.clone());
-        let (mut of, mut count) = greedy(&g, active);
+        let (mut of, mut count) = greedy(&g, active, None);
         for _ in 1..passes {
             let coarse_edges = edges.clone().filter_map(|(a, b)| {
                 let (x, y) = (of[a], of[b]);
                 (x != NONE && y != NONE && x != y).then_some((x as usize, y as usize))
             });
             let gc = Graph::new(count, coarse_edges);
-            let (up, c2) = greedy(&gc, &vec![true; count]);
+            let (up, c2) = greedy(&gc, &vec![true; count], Some(cap));
             for a in of.iter_mut().filter(|a| **a != NONE) {
                 *a = up[*a as usize];
             }
@@ -176,7 +222,7 @@ mod tests {
         let edges = (0..n - 1).map(|i| (i, i + 1));
         let mut active = vec![true; n];
         active[7] = false;
-        let agg = Aggregates::new(n, edges, &active, 1);
+        let agg = Aggregates::new(n, edges, &active, 1, 3);
         assert_eq!(agg.of[7], NONE);
         let total: usize = (0..agg.len()).map(|a| agg.members(a).len()).sum();
         assert_eq!(total, n - 1);
@@ -211,9 +257,9 @@ mod tests {
             }
         }
         let active = vec![true; nx * ny];
-        let one = Aggregates::new(nx * ny, e.iter().copied(), &active, 1);
-        let two = Aggregates::new(nx * ny, e.iter().copied(), &active, 2);
-        assert!(two.len() * 3 <= one.len(), "{} vs {}", two.len(), one.len());
+        let one = Aggregates::new(nx * ny, e.iter().copied(), &active, 1, 3);
+        let two = Aggregates::new(nx * ny, e.iter().copied(), &active, 2, 3);
+        assert!(two.len() * 2 <= one.len(), "{} vs {}", two.len(), one.len());
         for a in 0..one.len() {
             let m = one.members(a);
             assert!(m.iter().all(|&p| two.of[p as usize] == two.of[m[0] as usize]));

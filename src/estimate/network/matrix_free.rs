@@ -50,8 +50,8 @@ pub(super) fn solve_cg(
     drop(setup.blocks);
     let op = ContactOperator::new(net, elems.radii, &lay, elems.prestress.map(|p| p.normal))?;
     let apply = |v: &[f64], out: &mut [f64]| op.apply(v, out, &free);
-    let pre = Precond::new(kind, elems, &free, jacobi, &apply)?;
-    let precond = |v: &[f64], out: &mut [f64]| pre.apply(v, out, &apply);
+    let pre = Precond::new(kind, elems, &free, jacobi)?;
+    let precond = |v: &[f64], out: &mut [f64]| pre.apply(v, out);
     let mut x = vec![0.0; r.len()];
     let mut iterations = vec![0; m];
     let mut restarts = 0;
@@ -230,20 +230,19 @@ impl Precond {
         elems: &Elements,
         free: &[bool],
         jacobi: BlockJacobi,
-        apply: &dyn Fn(&[f64], &mut [f64]),
     ) -> Result<Precond> {
         Ok(match kind {
             Preconditioner::BlockJacobi => Precond::Jacobi(jacobi),
             Preconditioner::TwoLevel => {
-                Precond::TwoLevel(Box::new(TwoLevel::new(elems, free, jacobi, apply)?))
+                Precond::TwoLevel(Box::new(TwoLevel::new(elems, free, jacobi)?))
             }
         })
     }
 
-    fn apply(&self, r: &[f64], z: &mut [f64], apply: &dyn Fn(&[f64], &mut [f64])) {
+    fn apply(&self, r: &[f64], z: &mut [f64]) {
         match self {
             Precond::Jacobi(j) => j.apply(r, z),
-            Precond::TwoLevel(t) => t.apply(r, z, apply),
+            Precond::TwoLevel(t) => t.apply(r, z),
         }
     }
 
@@ -253,8 +252,8 @@ impl Precond {
             Precond::TwoLevel(t) => {
                 let s = t.stats();
                 format!(
-                    "two-level: block-Jacobi smoothing (omega {:.3}), rigid-body coarse space of {} aggregates, {} coarse unknowns",
-                    s.omega, s.aggregates, s.coarse
+                    "two-level additive: block Jacobi and a rigid-body coarse space of {} aggregates, {} coarse unknowns, {} coarse nonzeros, coarse shift {:e}",
+                    s.aggregates, s.coarse, s.nonzeros, s.shift
                 )
             }
         }

@@ -86,9 +86,10 @@ pub enum Preconditioner {
     /// size of a (non-tiled) packing, about as `N^(1/3)`.
     #[default]
     BlockJacobi,
-    /// Two levels (`two_level.rs`): damped block-Jacobi smoothing and an exact coarse
-    /// correction on the rigid-body motions of clusters of touching particles. Each iteration
-    /// costs about three products; the iteration count does not grow with `N`.
+    /// Two levels (`two_level.rs`, additive): block Jacobi plus an exact coarse correction on
+    /// the rigid-body motions of clusters of touching particles (some 50 spheres each). An
+    /// iteration costs one product, the block-Jacobi step and a coarse solve; the iteration
+    /// count stays flat with `N` on random packings.
     TwoLevel,
 }
 
