@@ -13,9 +13,15 @@ use granmod::io::{FrameSelection, ReadOptions, read_packing};
 use granmod::packing::Packing;
 
 fn fixture(name: &str) -> Packing {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures").join(name);
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures")
+        .join(name);
     let gz = dir.join("packing.dump.gz");
-    let path = if gz.exists() { gz } else { dir.join("packing.dump") };
+    let path = if gz.exists() {
+        gz
+    } else {
+        dir.join("packing.dump")
+    };
     read_packing(&path, FrameSelection::Last, &ReadOptions::default()).expect("fixture")
 }
 
@@ -56,14 +62,21 @@ fn two_level_cg_meets_the_direct_solve_on_the_fixtures() {
         let c = detect(&p, &DetectOptions::default()).expect("contacts");
         let direct = solve(&p, &c, ratio, Solver::Direct);
         let two = solve(&p, &c, ratio, cg(1e-10, Preconditioner::TwoLevel));
-        assert!(two.report.solver.contains("two-level"), "{}", two.report.solver);
+        assert!(
+            two.report.solver.contains("two-level"),
+            "{}",
+            two.report.solver
+        );
         assert!(
             two.report.residuals.iter().all(|r| *r <= 1e-10),
             "{name}: {:?}",
             two.report.residuals
         );
         let d = (&direct.stiffness.vd - &two.stiffness.vd).norm_max() / direct.voigt.vd.norm_max();
-        assert!(d < 1e-8, "{name} ks/kn {ratio}: two-level and direct differ by {d:e}");
+        assert!(
+            d < 1e-8,
+            "{name} ks/kn {ratio}: two-level and direct differ by {d:e}"
+        );
     }
 }
 
@@ -113,12 +126,19 @@ fn flat_from(n: usize) {
     let small = generated(n);
     let large = generated(8 * n);
     let ratio = |k: Preconditioner| {
-        let (a, b) = (iterations(&small.0, &small.1, k), iterations(&large.0, &large.1, k));
+        let (a, b) = (
+            iterations(&small.0, &small.1, k),
+            iterations(&large.0, &large.1, k),
+        );
         (b as f64 / a as f64, a, b)
     };
     let (tl, a, b) = ratio(Preconditioner::TwoLevel);
     let (bj, c, d) = ratio(Preconditioner::BlockJacobi);
-    assert!(tl <= 1.5, "two-level: {a} -> {b} iterations from {n} to {} spheres", 8 * n);
+    assert!(
+        tl <= 1.5,
+        "two-level: {a} -> {b} iterations from {n} to {} spheres",
+        8 * n
+    );
     assert!(
         tl < bj,
         "two-level {a} -> {b}, block Jacobi {c} -> {d}: the two-level count grows as fast"

@@ -262,7 +262,10 @@ mod tests {
         assert!(two.len() * 2 <= one.len(), "{} vs {}", two.len(), one.len());
         for a in 0..one.len() {
             let m = one.members(a);
-            assert!(m.iter().all(|&p| two.of[p as usize] == two.of[m[0] as usize]));
+            assert!(
+                m.iter()
+                    .all(|&p| two.of[p as usize] == two.of[m[0] as usize])
+            );
         }
     }
 }

@@ -9,6 +9,8 @@
 //! adds along them, CG projects out of the preconditioned residual. The factorization and the
 //! solves run sequentially, so the preconditioner has the same bits for any thread count.
 
+use super::super::FrameView;
+use super::aggregates::Aggregates;
 use super::prolongator::Prolongator;
 use super::stream::Elements;
 use crate::error::{Error, Result};
@@ -193,7 +195,9 @@ impl Coarse {
 
 /// The symbolic and numeric Cholesky factor of `lower`, sequential; `None` if the matrix is not
 /// positive definite.
-fn cholesky(lower: &SparseColMat<usize, f64>) -> Result<Option<(SymbolicCholesky<usize>, Vec<f64>)>> {
+fn cholesky(
+    lower: &SparseColMat<usize, f64>,
+) -> Result<Option<(SymbolicCholesky<usize>, Vec<f64>)>> {
     let symbolic = factorize_symbolic_cholesky(
         lower.symbolic(),
         Side::Lower,
@@ -217,4 +221,33 @@ fn cholesky(lower: &SparseColMat<usize, f64>) -> Result<Option<(SymbolicCholesky
         )
         .is_ok();
     Ok(ok.then_some((symbolic, values)))
+}
+
+/// The size (in numbers) the Cholesky factor of the coarse matrix of `agg` would take, from the
+/// symbolic factorization of its aggregate graph with `k × k` dense blocks: what decides
+/// whether the aggregates are coarse enough, before any element is streamed.
+pub(super) fn factor_size(net: &FrameView, agg: &Aggregates, k: usize) -> Result<usize> {
+    let na = agg.len();
+    let mut trip: Vec<Triplet<usize, usize, f64>> =
+        (0..na).map(|a| Triplet::new(a, a, 1.0)).collect();
+    let mut seen = std::collections::HashSet::new();
+    for c in net.contacts {
+        let (a, b) = (agg.of[c.a], agg.of[c.b]);
+        if a != super::aggregates::NONE && b != super::aggregates::NONE && a != b {
+            let (hi, lo) = (a.max(b) as usize, a.min(b) as usize);
+            if seen.insert((hi, lo)) {
+                trip.push(Triplet::new(hi, lo, 0.0));
+            }
+        }
+    }
+    let lower = SparseColMat::<usize, f64>::try_new_from_triplets(na, na, &trip)
+        .map_err(|e| Error::Invalid(format!("coarse pattern: {e:?}")))?;
+    let symbolic = factorize_symbolic_cholesky(
+        lower.symbolic(),
+        Side::Lower,
+        SymmetricOrdering::Amd,
+        Default::default(),
+    )
+    .map_err(|e| Error::Invalid(format!("coarse symbolic factorization failed: {e:?}")))?;
+    Ok(symbolic.len_val() * k * k)
 }

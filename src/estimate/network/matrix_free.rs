@@ -9,6 +9,7 @@
 //! sector of its base cell); the solution is shifted afterwards so that the particle the direct
 //! solver pins has zero fluctuation, which is the same solution.
 
+use super::Preconditioner;
 use super::assembly::free_dofs;
 use super::block_jacobi::BlockJacobi;
 use super::element::Layout;
@@ -16,7 +17,6 @@ use super::iterative::{Translations, block_cg, dots};
 use super::operator::ContactOperator;
 use super::stream::Elements;
 use super::two_level::TwoLevel;
-use super::Preconditioner;
 use super::{NetworkReport, NetworkResponse};
 use crate::error::Result;
 use crate::tensor::SymTensor4;

@@ -21,8 +21,8 @@
 //! (`two_level`) adds a coarse space of rigid cluster motions (`aggregates`, `prolongator`,
 //! `coarse`).
 
-mod assembly;
 mod aggregates;
+mod assembly;
 mod block_jacobi;
 mod coarse;
 mod conditioning;
@@ -77,9 +77,7 @@ pub enum Solver {
 }
 
 /// The preconditioner of the CG solver.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum Preconditioner {
     /// Each particle's diagonal block, inverted: cheap, but its iteration count grows with the

@@ -88,7 +88,8 @@ fn relative_positions(net: &FrameView, agg: &Aggregates) -> Vec<[f64; 3]> {
 /// Orthonormalises the columns of `v` (`rows × k`, row-major) by modified Gram–Schmidt, twice;
 /// returns the columns kept, moved to the front (the rest zeroed).
 fn orthonormalise(v: &mut [f64], rows: usize, k: usize) -> usize {
-    let col_dot = |v: &[f64], i: usize, j: usize| (0..rows).map(|r| v[r * k + i] * v[r * k + j]).sum::<f64>();
+    let col_dot =
+        |v: &[f64], i: usize, j: usize| (0..rows).map(|r| v[r * k + i] * v[r * k + j]).sum::<f64>();
     let mut kept = 0;
     for j in 0..k {
         let before = col_dot(v, j, j).sqrt();

@@ -17,7 +17,7 @@
 
 use super::aggregates::Aggregates;
 use super::block_jacobi::BlockJacobi;
-use super::coarse::Coarse;
+use super::coarse::{self, Coarse};
 use super::element::Layout;
 use super::prolongator::Prolongator;
 use super::stream::Elements;
@@ -27,6 +27,13 @@ use std::sync::Mutex;
 /// Greedy aggregation passes: the particle and its neighbours, then each such cluster joined
 /// with [`CAP`] of its neighbours (some 40-60 spheres an aggregate).
 const PASSES: usize = 2;
+/// The coarse factor may hold this many numbers a particle (512 bytes); beyond it the
+/// aggregates are coarsened by one more capped pass. Without it the factor grows faster than
+/// `N`: at 128 000 tiled spheres two passes gave a 0.7 GB factor whose solves took most of the
+/// time, and at 1 024 000 the process passed 19 GB.
+const FACTOR_BUDGET: usize = 64;
+/// The most aggregation passes.
+const MAX_PASSES: usize = 8;
 /// Neighbouring clusters an aggregate of the second pass takes at most. On generated
 /// packings (2000 and 16 000 spheres) 2, 3 and 5 gave 46-48, 49-51 and 51-55 iterations; one
 /// pass alone (13 spheres an aggregate) 38-39, with a coarse problem four times larger.
@@ -62,7 +69,15 @@ impl TwoLevel {
         let (net, lay) = (elems.net, elems.lay);
         let active = active_particles(free, &lay, net.n_particles);
         let edges = net.contacts.iter().map(|c| (c.a, c.b));
-        let agg = Aggregates::new(net.n_particles, edges, &active, PASSES, CAP);
+        let mut passes = PASSES;
+        let agg = loop {
+            let agg = Aggregates::new(net.n_particles, edges.clone(), &active, passes, CAP);
+            let size = coarse::factor_size(net, &agg, if lay.d == 3 { 6 } else { 3 })?;
+            if size <= FACTOR_BUDGET * net.n_particles || passes == MAX_PASSES {
+                break agg;
+            }
+            passes += 1;
+        };
         let prol = Prolongator::new(net, elems.radii, &lay, free, agg);
         let coarse = Coarse::new(elems, &prol, lay.m)?;
         let clen = prol.aggregates() * prol.k * lay.m;
@@ -103,3 +118,7 @@ fn active_particles(free: &[bool], lay: &Layout, n: usize) -> Vec<bool> {
         .map(|p| free[p * lay.per..(p + 1) * lay.per].iter().any(|f| *f))
         .collect()
 }
+
+#[cfg(test)]
+#[path = "two_level_tests.rs"]
+mod tests;
