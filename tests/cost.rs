@@ -4,6 +4,7 @@
 use granmod::app::cost::{CostOptions, cost};
 use granmod::contact::law::Tangential;
 use granmod::contact::{ContactLaw, DetectOptions, detect};
+use granmod::estimate::network::Preconditioner;
 use granmod::io::{FrameSelection, ReadOptions, read_packing};
 
 /// The cost rows of the disk fixture with the deck's law, for these CG tolerances and subset
@@ -19,6 +20,7 @@ fn disk_cost(tolerances: Vec<f64>, group_counts: Vec<usize>) -> Vec<granmod::app
             ks: Tangential::Ratio(0.2857142857142857),
         },
         tolerances,
+        preconditioners: vec![Preconditioner::BlockJacobi, Preconditioner::TwoLevel],
         group_counts,
         seed: 3,
     };
@@ -53,6 +55,14 @@ fn cost_table_on_the_disk_fixture() {
         r.error_bulk.abs().max(r.error_shear.abs())
     };
     assert!(err("1e-10") < 1e-10, "{}", err("1e-10"));
+    // The two-level preconditioner's rows meet the same bounds.
+    let err2 = |t: &str| {
+        let r = row(&format!("network cg two-level tol {t}"));
+        r.error_bulk.abs().max(r.error_shear.abs())
+    };
+    assert!(err2("1e-10") < 1e-10, "{}", err2("1e-10"));
+    assert!(err2("1e-8") < 1e-8);
+    assert!(err2("1e-2") > err2("1e-8"));
     assert!(err("1e-8") < 1e-8);
     assert!(err("1e-2") > err("1e-6"));
     assert!(err("1e-6") >= err("1e-10") * 0.99 || err("1e-6") < 1e-12);
@@ -77,7 +87,7 @@ fn cost_charts_hold_every_row() {
     let points: usize = time_error
         .series
         .iter()
-        .filter(|s| s.name != "network, CG (tol 1e-2 ... 1e-10)")
+        .filter(|s| !s.name.ends_with("(tol 1e-2 ... 1e-10)"))
         .map(|s| s.points.len())
         .sum();
     assert_eq!(
@@ -105,7 +115,13 @@ fn cost_charts_hold_every_row() {
         .filter(|n| n.has_tag_name("text"))
         .filter_map(|n| n.text().map(str::trim))
         .collect();
-    for name in ["voigt", "best_fit", "network direct", "network, CG points"] {
+    for name in [
+        "voigt",
+        "best_fit",
+        "network direct",
+        "network, CG block Jacobi, points",
+        "network, CG two-level, points",
+    ] {
         assert!(texts.contains(&name), "{name} not in {texts:?}");
     }
 }

@@ -9,7 +9,7 @@ use crate::config::AnalysisConfig;
 use crate::contact::{ContactLaw, Contacts, Coordination, RattlerCriterion};
 use crate::error::Result;
 use crate::estimate::fabric::{self, LocalPolicy};
-use crate::estimate::network::{NetworkOptions, Solver, network};
+use crate::estimate::network::{NetworkOptions, Preconditioner, Solver, network};
 use crate::estimate::piecewise::{PiecewiseForm, piecewise};
 use crate::estimate::{FrameView, best_fit::best_fit, voigt::voigt};
 use crate::packing::Packing;
@@ -42,6 +42,9 @@ pub struct CostOptions {
     pub law: ContactLaw,
     /// CG tolerances to try.
     pub tolerances: Vec<f64>,
+    /// CG preconditioners to try, each at every tolerance (rows `network cg tol T` for block
+    /// Jacobi, `network cg two-level tol T` for the two-level one).
+    pub preconditioners: Vec<Preconditioner>,
     /// Subset sizes for the piece-wise estimate from particle groups.
     pub group_counts: Vec<usize>,
     /// Seed of the random subsets.
@@ -56,9 +59,18 @@ impl Default for CostOptions {
                 ks: crate::contact::law::Tangential::Ratio(0.4),
             },
             tolerances: (2..=10).map(|k| 10f64.powi(-k)).collect(),
+            preconditioners: vec![Preconditioner::BlockJacobi, Preconditioner::TwoLevel],
             group_counts: vec![10, 30, 100, 300, 1000],
             seed: 1,
         }
+    }
+}
+
+/// The method name of a CG row.
+fn cg_method(precond: Preconditioner, tol: f64) -> String {
+    match precond {
+        Preconditioner::BlockJacobi => format!("network cg tol {tol:.0e}"),
+        Preconditioner::TwoLevel => format!("network cg two-level tol {tol:.0e}"),
     }
 }
 
@@ -133,15 +145,17 @@ pub fn cost(p: &Packing, contacts: &Contacts, opts: &CostOptions) -> Result<Vec<
         exact,
         "exact",
     );
-    for &tol in &opts.tolerances {
-        let r = timed(&mut || {
-            solve(Solver::Cg {
-                tol,
-                max_iter: 1_000_000,
-                precond: Default::default(),
-            })
-        })?;
-        push(format!("network cg tol {tol:.0e}"), r, exact, "exact");
+    for &precond in &opts.preconditioners {
+        for &tol in &opts.tolerances {
+            let r = timed(&mut || {
+                solve(Solver::Cg {
+                    tol,
+                    max_iter: 1_000_000,
+                    precond,
+                })
+            })?;
+            push(cg_method(precond, tol), r, exact, "exact");
+        }
     }
     push("network direct".into(), (t_exact, exact), exact, "exact");
     // Piece-wise from m random particle groups: the groups of a random subset S stand for the
@@ -237,17 +251,25 @@ fn shown_error(r: &CostRow) -> f64 {
 /// particle groups against `m`, with its time.
 pub fn charts(rows: &[CostRow]) -> [Chart; 2] {
     let mut series = Vec::new();
-    let cg: Vec<(f64, f64)> = rows
-        .iter()
-        .filter(|r| r.method.starts_with("network cg"))
-        .map(|r| (r.seconds, shown_error(r)))
-        .collect();
-    series.push(Series::new(
-        "network, CG (tol 1e-2 ... 1e-10)",
-        cg.clone(),
-        Style::Line,
-    ));
-    series.push(Series::new("network, CG points", cg, Style::Markers));
+    for (prefix, name) in [
+        ("network cg tol", "network, CG block Jacobi"),
+        ("network cg two-level", "network, CG two-level"),
+    ] {
+        let cg: Vec<(f64, f64)> = rows
+            .iter()
+            .filter(|r| r.method.starts_with(prefix))
+            .map(|r| (r.seconds, shown_error(r)))
+            .collect();
+        if cg.is_empty() {
+            continue;
+        }
+        series.push(Series::new(
+            &format!("{name} (tol 1e-2 ... 1e-10)"),
+            cg.clone(),
+            Style::Line,
+        ));
+        series.push(Series::new(&format!("{name}, points"), cg, Style::Markers));
+    }
     for r in rows
         .iter()
         .filter(|r| r.reference == "exact" && !r.method.starts_with("network cg"))
