@@ -81,6 +81,7 @@ network = "auto"
 solver = "cg"
 tol = 1e-7
 max_iter = 500
+precond = "two-level"
 [policies]
 local_fabric = "regularize:1e-3"
 remove_rattlers = true
