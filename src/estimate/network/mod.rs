@@ -62,9 +62,10 @@ pub enum Solver {
     /// still singular (floppy modes). With prestress, `L B Lᵀ` where the stiffness is
     /// indefinite, refinement against `K` where it is not symmetric (see `direct.rs`).
     Direct,
-    /// Conjugate gradients with a block-Jacobi preconditioner (one block per particle), to a
-    /// relative residual `tol`, matrix-free (nothing of the size of the matrix is stored), all
-    /// strain columns in lockstep, and checked against the true residual at the end.
+    /// Conjugate gradients with the preconditioner `precond` (block Jacobi, one block per
+    /// particle, or the two-level one), to a relative residual `tol`, matrix-free (nothing of
+    /// the size of the matrix is stored), all strain columns in lockstep, and checked against
+    /// the true residual at the end.
     Cg {
         /// Relative residual.
         tol: f64,
