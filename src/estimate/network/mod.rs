@@ -20,10 +20,14 @@
 //! `lobpcg` iterates). The CG solver stores no matrix:
 //! `matrix_free` streams the elements (`stream`) for the right-hand sides and the block-Jacobi
 //! preconditioner (`block_jacobi`), applies the stiffness over the contact list (`operator`)
-//! and runs all strain columns in lockstep (`iterative`).
+//! and runs all strain columns in lockstep (`iterative`); the two-level preconditioner
+//! (`two_level`) adds a coarse space of rigid cluster motions (`aggregates`, `prolongator`,
+//! `coarse`).
 
+mod aggregates;
 mod assembly;
 mod block_jacobi;
+mod coarse;
 mod conditioning;
 mod direct;
 mod element;
@@ -36,9 +40,11 @@ mod matrix_free;
 mod mode_shift;
 mod modes;
 mod operator;
+mod prolongator;
 mod stream;
 mod symmetric_factor;
 mod symmetric_part;
+mod two_level;
 pub mod walled;
 
 pub use conditioning::CONDITION_ITERATIONS;
@@ -62,15 +68,34 @@ pub enum Solver {
     /// still singular (floppy modes). With prestress, `L B Lᵀ` where the stiffness is
     /// indefinite, refinement against `K` where it is not symmetric (see `direct.rs`).
     Direct,
-    /// Conjugate gradients with a block-Jacobi preconditioner (one block per particle), to a
-    /// relative residual `tol`, matrix-free (nothing of the size of the matrix is stored), all
-    /// strain columns in lockstep, and checked against the true residual at the end.
+    /// Conjugate gradients with the preconditioner `precond` (block Jacobi, one block per
+    /// particle, or the two-level one), to a relative residual `tol`, matrix-free (nothing of
+    /// the size of the matrix is stored), all strain columns in lockstep, and checked against
+    /// the true residual at the end.
     Cg {
         /// Relative residual.
         tol: f64,
         /// Iteration limit per right-hand side.
         max_iter: usize,
+        /// The preconditioner.
+        #[serde(default)]
+        precond: Preconditioner,
     },
+}
+
+/// The preconditioner of the CG solver.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Preconditioner {
+    /// Each particle's diagonal block, inverted: cheap, but its iteration count grows with the
+    /// size of a (non-tiled) packing, about as `N^(1/3)`.
+    #[default]
+    BlockJacobi,
+    /// Two levels (`two_level.rs`, additive): block Jacobi plus an exact coarse correction on
+    /// the rigid-body motions of clusters of touching particles (some 50 spheres each). An
+    /// iteration costs one product, the block-Jacobi step and a coarse solve; the iteration
+    /// count stays flat with `N` on random packings.
+    TwoLevel,
 }
 
 /// What the network solve is asked to include.
@@ -233,7 +258,12 @@ pub fn network_prestressed(
                     ..IncrementalTerms::default()
                 }
     };
-    if let Solver::Cg { tol, max_iter } = opts.solver {
+    if let Solver::Cg {
+        tol,
+        max_iter,
+        precond,
+    } = opts.solver
+    {
         if prestress.is_none_or(normal_only) {
             let elems = stream::Elements {
                 net,
@@ -242,7 +272,7 @@ pub fn network_prestressed(
                 basis: &basis,
                 prestress,
             };
-            return matrix_free::solve_cg(&elems, boundary, tol, max_iter);
+            return matrix_free::solve_cg(&elems, boundary, tol, max_iter, precond);
         }
     }
     let asm = assembly::assemble(net, radii, boundary, &lay, &basis, prestress)?;
