@@ -6,6 +6,8 @@
 //! geometric term on mesh edges and vertices against finite differences of the contact
 //! geometry itself.
 
+mod common;
+
 use granmod::analysis::analyze;
 use granmod::config::{AnalysisConfig, Estimates};
 use granmod::contact::{Contacts, from_list};
@@ -16,21 +18,21 @@ use granmod::wall::{WallSpec, build_walls, wall_contacts};
 use granmod::{Cell, ContactLaw, Dim, Packing, Tangential};
 use std::path::PathBuf;
 
-const KN: f64 = 1e5;
-const KT: f64 = 28571.428571428572;
-
 fn dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/liggghts_mesh_walls")
+    common::engine::fixture_dir("liggghts_mesh_walls")
 }
 
 fn packing() -> Packing {
-    read_packing(
-        &dir().join("packing.dump"),
-        FrameSelection::Last,
-        &ReadOptions::default(),
-    )
-    .unwrap()
+    common::engine::last_frame(&dir().join("packing.dump"))
 }
+
+/// The engine's contact list, with its force on `b` per contact.
+fn engine_contacts(p: &Packing) -> Contacts {
+    common::engine::engine_contacts(p, &dir().join("contacts.dump.gz"), "id1=7,id2=8", &[10])
+}
+
+const KN: f64 = 1e5;
+const KT: f64 = 28571.428571428572;
 
 /// The lid's height when the state was dumped (the deck's `state.txt`).
 fn lid_z() -> f64 {
@@ -38,27 +40,6 @@ fn lid_z() -> f64 {
     let t: Vec<&str> = s.split_whitespace().collect();
     assert_eq!(t[1], "lid_z");
     t[2].parse().unwrap()
-}
-
-/// The engine's pair contacts with its force on `b` (pair/gran/local: force at 10-12, on
-/// the entry's first particle).
-fn engine_contacts(p: &Packing) -> Contacts {
-    let path = dir().join("contacts.dump.gz");
-    let list = read_contacts(&path, None, &LocalLayout::Spec("id1=7,id2=8".into())).unwrap();
-    let pairs = list.indices(p, &path).unwrap();
-    let mut c = from_list(p, &pairs).unwrap();
-    let src = c.source.clone().unwrap();
-    let forces = src
-        .iter()
-        .zip(&c.list)
-        .map(|(&k, ct)| {
-            let f: [f64; 3] = std::array::from_fn(|x| list.columns[9 + x].values[k]);
-            let s = if pairs[k].0 == ct.a { -1.0 } else { 1.0 };
-            f.map(|v| s * v)
-        })
-        .collect();
-    c.forces = Some(forces);
-    c
 }
 
 fn mesh_walls() -> Vec<WallSpec> {

@@ -10,12 +10,13 @@
 //! Both probes are compared in their `virial_over_V0` variant, the rate of the contact virial
 //! over the reference volume: what the network row's tangent is with prestress on.
 
+mod common;
+
 use granmod::analysis::{AnalysisResult as Analysis, analyze};
 use granmod::config::{AnalysisConfig, Estimates};
 use granmod::contact::law::{Material, Tangential};
-use granmod::contact::{ContactLaw, Contacts, from_list};
+use granmod::contact::{ContactLaw, Contacts};
 use granmod::estimate::network::MomentArms;
-use granmod::io::{FrameSelection, LocalLayout, ReadOptions, read_contacts, read_packing};
 use granmod::packing::Packing;
 use std::path::{Path, PathBuf};
 
@@ -27,32 +28,10 @@ fn root() -> PathBuf {
 /// the sum of the column groups `groups` (1-based first columns of x, y, z triples), which the
 /// engines write as the force on the entry's first particle.
 fn frame(fixture: &str, ids: &str, groups: &[usize]) -> (Packing, Contacts, Vec<[f64; 3]>) {
-    let dir = root().join(fixture);
-    let p = read_packing(
-        &dir.join("packing.dump.gz"),
-        FrameSelection::Last,
-        &ReadOptions::default(),
-    )
-    .unwrap();
-    let path = dir.join("contacts.dump.gz");
-    let list = read_contacts(&path, None, &LocalLayout::Spec(ids.into())).unwrap();
-    let pairs = list.indices(&p, &path).unwrap();
-    let c = from_list(&p, &pairs).unwrap();
-    let src = c.source.clone().unwrap();
-    let forces = src
-        .iter()
-        .zip(&c.list)
-        .map(|(&k, ct)| {
-            let mut f = [0.0; 3];
-            for g in groups {
-                for (x, v) in f.iter_mut().enumerate() {
-                    *v += list.columns[g - 1 + x].values[k];
-                }
-            }
-            let s = if pairs[k].0 == ct.a { -1.0 } else { 1.0 };
-            f.map(|v| s * v)
-        })
-        .collect();
+    let dir = common::engine::fixture_dir(fixture);
+    let p = common::engine::last_frame(&dir.join("packing.dump.gz"));
+    let mut c = common::engine::engine_contacts(&p, &dir.join("contacts.dump.gz"), ids, groups);
+    let forces = c.forces.take().unwrap_or_default();
     (p, c, forces)
 }
 

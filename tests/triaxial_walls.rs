@@ -5,13 +5,27 @@
 //! gap and relaxed to rest, every wall force recorded; `moduli.json` holds the measured
 //! moduli).
 
+mod common;
+
 use granmod::analysis::analyze;
 use granmod::config::{AnalysisConfig, Estimates, Walls};
 use granmod::contact::{Contacts, from_list};
-use granmod::io::{FrameSelection, LocalLayout, ReadOptions, read_contacts, read_packing};
 use granmod::wall::moduli::{Axis, Component, WallModuli};
 use granmod::{Cell, ContactLaw, Dim, Packing, Tangential};
 use std::path::PathBuf;
+
+fn dir() -> PathBuf {
+    common::engine::fixture_dir("lmp_triaxial")
+}
+
+fn packing() -> Packing {
+    common::engine::last_frame(&dir().join("packing.dump"))
+}
+
+/// The engine's contact list, with its force on `b` per contact.
+fn engine_contacts(p: &Packing) -> Contacts {
+    common::engine::engine_contacts(p, &dir().join("contacts.dump"), "id1=2,id2=3", &[5, 8])
+}
 
 const KN: f64 = 1e5;
 const KT: f64 = 28571.428571428572;
@@ -109,44 +123,6 @@ fn a_sphere_between_x_and_y_walls_has_the_closed_form_shear() {
         // The lateral coupling to the periodic axis: no pair contacts, zero.
         assert_eq!(m.get(Component::normal(Axis::Z, Axis::X)), Some(0.0));
     }
-}
-
-fn dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/lmp_triaxial")
-}
-
-fn packing() -> Packing {
-    read_packing(
-        &dir().join("packing.dump"),
-        FrameSelection::Last,
-        &ReadOptions::default(),
-    )
-    .unwrap()
-}
-
-/// The engine's contact list, with its force on `b` per contact (normal plus tangential).
-fn engine_contacts(p: &Packing) -> Contacts {
-    let path = dir().join("contacts.dump");
-    let list = read_contacts(&path, None, &LocalLayout::Spec("id1=2,id2=3".into())).unwrap();
-    let pairs = list.indices(p, &path).unwrap();
-    let mut c = from_list(p, &pairs).unwrap();
-    let src = c.source.clone().unwrap();
-    let forces = src
-        .iter()
-        .zip(&c.list)
-        .map(|(&k, ct)| {
-            let mut f = [0.0; 3];
-            for g in [5, 8] {
-                for (x, v) in f.iter_mut().enumerate() {
-                    *v += list.columns[g - 1 + x].values[k];
-                }
-            }
-            let s = if pairs[k].0 == ct.a { -1.0 } else { 1.0 };
-            f.map(|v| s * v)
-        })
-        .collect();
-    c.forces = Some(forces);
-    c
 }
 
 fn probe() -> serde_json::Value {

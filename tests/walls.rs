@@ -7,60 +7,36 @@
 //! infinite radius with the pair style's kn, kt; the tangential force's moment arm is the
 //! particle's radius. The probe deck gives the walls the pair law's kn, kt.
 
+mod common;
+
 use granmod::analysis::analyze;
 use granmod::config::{AnalysisConfig, Estimates};
-use granmod::contact::{Contacts, DetectOptions, detect, from_list};
+use granmod::contact::{Contacts, DetectOptions, detect};
 use granmod::estimate::FrameView;
 use granmod::estimate::network::walled::{WallLoad, WallSpring, walled_response};
-use granmod::io::{FrameSelection, LocalLayout, ReadOptions, read_contacts, read_packing};
 use granmod::wall::moduli::{Axis, Component};
 use granmod::wall::{WallSpec, build_walls, wall_contacts};
 use granmod::{Cell, ContactLaw, Dim, Packing, Tangential};
 use std::path::PathBuf;
+
+fn dir() -> PathBuf {
+    common::engine::fixture_dir("lmp_walls")
+}
+
+fn packing() -> Packing {
+    common::engine::last_frame(&dir().join("packing.dump.gz"))
+}
+
+/// The engine's contact list, with its force on `b` per contact.
+fn engine_contacts(p: &Packing) -> Contacts {
+    common::engine::engine_contacts(p, &dir().join("contacts.dump.gz"), "id1=2,id2=3", &[5, 8])
+}
 
 const KN: f64 = 1e5;
 const KT: f64 = 28571.428571428572;
 
 fn zzzz() -> Component {
     Component::normal(Axis::Z, Axis::Z)
-}
-
-fn dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/lmp_walls")
-}
-
-fn packing() -> Packing {
-    read_packing(
-        &dir().join("packing.dump.gz"),
-        FrameSelection::Last,
-        &ReadOptions::default(),
-    )
-    .unwrap()
-}
-
-/// The engine's contact list, with its force on `b` per contact (normal plus tangential).
-fn engine_contacts(p: &Packing) -> Contacts {
-    let path = dir().join("contacts.dump.gz");
-    let list = read_contacts(&path, None, &LocalLayout::Spec("id1=2,id2=3".into())).unwrap();
-    let pairs = list.indices(p, &path).unwrap();
-    let mut c = from_list(p, &pairs).unwrap();
-    let src = c.source.clone().unwrap();
-    let forces = src
-        .iter()
-        .zip(&c.list)
-        .map(|(&k, ct)| {
-            let mut f = [0.0; 3];
-            for g in [5, 8] {
-                for (x, v) in f.iter_mut().enumerate() {
-                    *v += list.columns[g - 1 + x].values[k];
-                }
-            }
-            let s = if pairs[k].0 == ct.a { -1.0 } else { 1.0 };
-            f.map(|v| s * v)
-        })
-        .collect();
-    c.forces = Some(forces);
-    c
 }
 
 fn config(prestress: bool) -> AnalysisConfig {

@@ -3,6 +3,8 @@
 
 #![allow(dead_code)]
 
+pub mod engine;
+
 use granmod::cell::{Cell, Dim};
 use granmod::config::{AnalysisConfig, Estimates, Switch};
 use granmod::contact::ContactLaw;

@@ -82,7 +82,6 @@ pub(super) fn lowest_block_eigenvalue(asm: &Assembly, ks: &SymmetricPart, lay: &
 mod tests {
     use super::*;
     use crate::cell::Dim;
-    use faer::sparse::{SparseColMat, Triplet};
 
     #[test]
     fn the_block_bound_lies_above_the_lowest_eigenvalue_and_below_every_block_value() {
@@ -98,26 +97,7 @@ mod tests {
                 (false, false) => c * (((i + 2 * j) % 3) as f64 - 1.0) * 0.1,
             });
             let k = (&k + k.transpose()) * faer::Scale(0.5);
-            let trip: Vec<_> = (0..n)
-                .flat_map(|i| (0..n).map(move |j| (i, j)))
-                .filter(|&(i, j)| k[(i, j)] != 0.0)
-                .map(|(i, j)| Triplet::new(i, j, k[(i, j)]))
-                .collect();
-            let asm = Assembly {
-                kff: SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &trip).unwrap(),
-                trip,
-                rhs: Mat::zeros(n, 6),
-                lhs: None,
-                kee: Mat::zeros(6, 6),
-                diag: (0..n).map(|i| k[(i, i)].abs()).collect(),
-                map: (0..n).collect(),
-                nfree: n,
-                dof_empty: 0,
-                dof_fixed: 0,
-                boundary_particles: 0,
-                gauge: None,
-                lower_nnz: 0,
-            };
+            let asm = super::super::modes::tests::assembly(&k);
             let ks = SymmetricPart::new(&asm).unwrap();
             let beta = lowest_block_eigenvalue(&asm, &ks, &Layout::new(Dim::Three, true));
             let lowest = |a: Mat<f64>| {

@@ -270,13 +270,13 @@ fn participation(mode: &[[f64; 6]], lay: &Layout) -> (Vec<usize>, f64) {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::cell::Dim;
     use faer::sparse::{SparseColMat, Triplet};
 
     /// An assembly of `K` (dense, symmetric) on two particles' 12 unknowns, all solved.
-    fn assembly(k: &Mat<f64>) -> Assembly {
+    pub(in crate::estimate::network) fn assembly(k: &Mat<f64>) -> Assembly {
         let n = k.nrows();
         let mut trip = Vec::new();
         for i in 0..n {
