@@ -193,18 +193,23 @@ impl Coarse {
     }
 }
 
-/// The symbolic and numeric Cholesky factor of `lower`, sequential; `None` if the matrix is not
-/// positive definite.
-fn cholesky(
-    lower: &SparseColMat<usize, f64>,
-) -> Result<Option<(SymbolicCholesky<usize>, Vec<f64>)>> {
-    let symbolic = factorize_symbolic_cholesky(
+/// The symbolic Cholesky analysis (AMD ordering) of a coarse lower triangle.
+fn symbolic_amd(lower: &SparseColMat<usize, f64>) -> Result<SymbolicCholesky<usize>> {
+    factorize_symbolic_cholesky(
         lower.symbolic(),
         Side::Lower,
         SymmetricOrdering::Amd,
         Default::default(),
     )
-    .map_err(|e| Error::Invalid(format!("coarse symbolic factorization failed: {e:?}")))?;
+    .map_err(|e| Error::Invalid(format!("coarse symbolic factorization failed: {e:?}")))
+}
+
+/// The symbolic and numeric Cholesky factor of `lower`, sequential; `None` if the matrix is not
+/// positive definite.
+fn cholesky(
+    lower: &SparseColMat<usize, f64>,
+) -> Result<Option<(SymbolicCholesky<usize>, Vec<f64>)>> {
+    let symbolic = symbolic_amd(lower)?;
     let mut values = vec![0.0; symbolic.len_val()];
     let req = symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default());
     let mut mem = MemBuffer::try_new(req)
@@ -242,12 +247,6 @@ pub(super) fn factor_size(net: &FrameView, agg: &Aggregates, k: usize) -> Result
     }
     let lower = SparseColMat::<usize, f64>::try_new_from_triplets(na, na, &trip)
         .map_err(|e| Error::Invalid(format!("coarse pattern: {e:?}")))?;
-    let symbolic = factorize_symbolic_cholesky(
-        lower.symbolic(),
-        Side::Lower,
-        SymmetricOrdering::Amd,
-        Default::default(),
-    )
-    .map_err(|e| Error::Invalid(format!("coarse symbolic factorization failed: {e:?}")))?;
+    let symbolic = symbolic_amd(&lower)?;
     Ok(symbolic.len_val() * k * k)
 }
