@@ -30,13 +30,12 @@ pub(super) fn shifts(beta: f64, s: f64) -> Vec<f64> {
     if beta >= 0.0 || !beta.is_finite() {
         return LADDER.iter().map(|mu| mu * s).collect();
     }
-    let mut out = Vec::new();
-    let mut sigma = MARGIN * beta.abs();
-    while sigma < LARGEST * s {
-        out.push(sigma);
-        sigma *= GROWTH;
-    }
-    out.push(sigma.min(LARGEST * s).max(MARGIN * beta.abs()));
+    let first = MARGIN * beta.abs();
+    let mut out: Vec<f64> = std::iter::successors(Some(first), |sigma| Some(sigma * GROWTH))
+        .take_while(|&sigma| sigma < LARGEST * s)
+        .collect();
+    // The largest shift closes the sequence (or is the only one, when `first` is beyond it).
+    out.push(first.max(LARGEST * s));
     out
 }
 

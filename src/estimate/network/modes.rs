@@ -46,14 +46,6 @@ pub struct UnstableModes {
     pub mode: Vec<[f64; 6]>,
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    if v.is_empty() {
-        return 0.0;
-    }
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
 /// The length the modes are measured in. Pinning one particle's translations (the gauge) does
 /// not change the energy of a displacement (a rigid translation costs nothing) but does change
 /// its length: the pinned representative `x` of a mode is longer than the shortest one,
@@ -191,7 +183,7 @@ pub(super) fn unstable_modes(
     if n == 0 || kn_typical <= 0.0 || negative == 0 {
         return None;
     }
-    let s = median(ks.row_diag.clone());
+    let s = ks.median_diag;
     let metric = GaugeMetric::new(asm, lay, n_particles);
     let (attempts, sigma, inverse) = mode_shift::shifts(beta, s)
         .into_iter()

@@ -26,6 +26,8 @@ pub(super) struct SymmetricPart {
     /// The diagonal of the full stiffness on each solved row (the scale of the shifts
     /// `μ diag(K)`).
     pub row_diag: Vec<f64>,
+    /// The median of `row_diag`: the scale of the mode search's shifts and of `zero_pivot`.
+    pub median_diag: f64,
     /// The magnitude below which a pivot counts as zero in the inertia: rounding's share of
     /// the median diagonal entry.
     pub zero_pivot: f64,
@@ -59,7 +61,8 @@ impl SymmetricPart {
         }
         let mut sorted = row_diag.clone();
         sorted.sort_by(f64::total_cmp);
-        let zero_pivot = ZERO_PIVOT * sorted.get(n / 2).copied().unwrap_or(0.0).abs();
+        let median_diag = sorted.get(n / 2).copied().unwrap_or(0.0);
+        let zero_pivot = ZERO_PIVOT * median_diag.abs();
         // Rows are sorted within a column, and a lower triangle's first row is the diagonal,
         // which the explicit zeros above made present.
         let diag_at = lower.symbolic().col_ptr()[..n].to_vec();
@@ -67,6 +70,7 @@ impl SymmetricPart {
             lower,
             symbolic,
             row_diag,
+            median_diag,
             zero_pivot,
             diag_at,
         })
