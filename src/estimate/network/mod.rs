@@ -16,8 +16,9 @@
 //! solver gathers them into a sparse matrix (`assembly`), takes its symmetric part
 //! (`symmetric_part`) and factors it (`symmetric_factor`, `direct`; `gmres` where the
 //! prestress makes it non-symmetric; `conditioning` estimates the condition number it
-//! reports); with prestress, `modes` names the unstable modes (`mode_shift` picks the shift,
-//! `lobpcg` iterates). The CG solver stores no matrix:
+//! reports); with prestress, `modes` names the unstable modes (`particle_blocks` bounds them
+//! and starts the search, `mode_shift` picks the shift of a factored
+//! preconditioner, `lobpcg` iterates). The CG solver stores no matrix:
 //! `matrix_free` streams the elements (`stream`) for the right-hand sides and the block-Jacobi
 //! preconditioner (`block_jacobi`), applies the stiffness over the contact list (`operator`)
 //! and runs all strain columns in lockstep (`iterative`); the two-level preconditioner
@@ -40,6 +41,7 @@ mod matrix_free;
 mod mode_shift;
 mod modes;
 mod operator;
+mod particle_blocks;
 mod prolongator;
 mod stream;
 mod symmetric_factor;
@@ -57,6 +59,7 @@ use crate::tensor::SymTensor4;
 use assembly::Assembly;
 use element::Layout;
 use faer::Mat;
+use particle_blocks::ParticleBlocks;
 use serde::{Deserialize, Serialize};
 use symmetric_factor::Expect;
 
@@ -285,15 +288,15 @@ pub fn network_prestressed(
     let ks = symmetric_part::SymmetricPart::new(&asm)?;
     // Without prestress the stiffness is positive semi-definite by construction; with it, a
     // particle block with a negative eigenvalue proves it indefinite (interlacing).
-    let beta = prestress.map(|_| mode_shift::lowest_block_eigenvalue(&asm, &ks, &lay));
-    let expect = match beta {
+    let blocks = prestress.map(|_| ParticleBlocks::new(&asm, &ks, &lay));
+    let expect = match blocks.as_ref().map(ParticleBlocks::lowest_eigenvalue) {
         None => Expect::Semidefinite,
         Some(b) if b < -ks.zero_pivot => Expect::Indefinite,
         Some(_) => Expect::Unknown,
     };
     let f0 = ks.factor(&ks.lower, expect)?;
     let negative = f0.as_ref().map_or(0, |f| f.inertia().negative);
-    let unstable = beta.and_then(|b| {
+    let unstable = blocks.as_ref().and_then(|b| {
         modes::unstable_modes(
             &asm,
             &ks,

@@ -10,13 +10,8 @@
 //! rolling, as on the engines' packings, `β` is close to `λ_min` and the first shift
 //! `1.25 |β|` factors; where it is collective, the shifts grow by 4 until one does.
 
-use super::assembly::Assembly;
-use super::element::Layout;
-use super::symmetric_part::SymmetricPart;
-use faer::Mat;
-
 /// The first shift over `|β|`.
-const MARGIN: f64 = 1.25;
+pub(super) const MARGIN: f64 = 1.25;
 /// The growth of the shift after a failed factorization.
 const GROWTH: f64 = 4.0;
 /// The largest shift tried, relative to the median diagonal entry `s`.
@@ -25,7 +20,7 @@ const LARGEST: f64 = 1e-2;
 const LADDER: [f64; 8] = [1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2];
 
 /// The shifts to try, ascending, for `K_s` of median diagonal entry `s` and block bound
-/// `beta` ([`lowest_block_eigenvalue`]).
+/// `beta` ([`ParticleBlocks::lowest_eigenvalue`](super::particle_blocks::ParticleBlocks::lowest_eigenvalue)).
 pub(super) fn shifts(beta: f64, s: f64) -> Vec<f64> {
     if beta >= 0.0 || !beta.is_finite() {
         return LADDER.iter().map(|mu| mu * s).collect();
@@ -39,48 +34,14 @@ pub(super) fn shifts(beta: f64, s: f64) -> Vec<f64> {
     out
 }
 
-/// `β`: the lowest eigenvalue over the particles of the lowest eigenvalue of each one's block
-/// of `K_s` on its solved unknowns. Below zero it proves `K_s` indefinite.
-pub(super) fn lowest_block_eigenvalue(asm: &Assembly, ks: &SymmetricPart, lay: &Layout) -> f64 {
-    let per = lay.per;
-    let mut owner = vec![(usize::MAX, 0usize); asm.nfree];
-    for (g, &row) in asm.map.iter().enumerate() {
-        if row != usize::MAX {
-            owner[row] = (g / per, g % per);
-        }
-    }
-    let n_particles = asm.map.len() / per;
-    let mut blocks = vec![[0.0f64; 36]; n_particles];
-    let lower = ks.lower.as_ref();
-    for (col, &(p, qc)) in owner.iter().enumerate() {
-        let rows = lower.row_idx_of_col_raw(col);
-        for (&row, &v) in rows.iter().zip(lower.val_of_col(col)) {
-            let (pr, qr) = owner[row];
-            if pr == p {
-                blocks[p][qr * 6 + qc] = v;
-                blocks[p][qc * 6 + qr] = v;
-            }
-        }
-    }
-    let solved = |p: usize| -> Vec<usize> {
-        (0..per)
-            .filter(|&q| asm.map[p * per + q] != usize::MAX)
-            .collect()
-    };
-    (0..n_particles)
-        .filter_map(|p| {
-            let q = solved(p);
-            let a = Mat::from_fn(q.len(), q.len(), |i, j| blocks[p][q[i] * 6 + q[j]]);
-            let s = a.self_adjoint_eigenvalues(faer::Side::Lower).ok()?;
-            s.into_iter().reduce(f64::min)
-        })
-        .fold(f64::INFINITY, f64::min)
-}
-
 #[cfg(test)]
 mod tests {
+    use super::super::element::Layout;
+    use super::super::particle_blocks::ParticleBlocks;
+    use super::super::symmetric_part::SymmetricPart;
     use super::*;
     use crate::cell::Dim;
+    use faer::Mat;
 
     #[test]
     fn the_block_bound_lies_above_the_lowest_eigenvalue_and_below_every_block_value() {
@@ -98,7 +59,8 @@ mod tests {
             let k = (&k + k.transpose()) * faer::Scale(0.5);
             let asm = super::super::modes::tests::assembly(&k);
             let ks = SymmetricPart::new(&asm).unwrap();
-            let beta = lowest_block_eigenvalue(&asm, &ks, &Layout::new(Dim::Three, true));
+            let lay = Layout::new(Dim::Three, true);
+            let beta = ParticleBlocks::new(&asm, &ks, &lay).lowest_eigenvalue();
             let lowest = |a: Mat<f64>| {
                 a.self_adjoint_eigenvalues(faer::Side::Lower)
                     .unwrap()

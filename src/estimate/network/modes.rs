@@ -1,17 +1,19 @@
 //! Unstable modes of a prestressed network, named: the negative eigenvalues of the symmetric
 //! part of the stiffness `K_s = (K + Kᵀ)/2` (the second-order work `dqᵀ K dq` is negative along
 //! them). How many there are is the inertia of the `L B Lᵀ` factor the solve uses anyway
-//! (exact, by Sylvester's law). The worst of them is found by LOBPCG ([`lobpcg`]) preconditioned
-//! by the Cholesky factor of `K_s + σ I`, `σ` the first of [`mode_shift`]'s shifts that factors
-//! (just above the most negative eigenvalue's magnitude), so that the most negative
-//! eigenvalues are the ones converged to, measured in a length that does not depend on which
-//! particle pins the translations (see [`GaugeMetric`]). The report says how many there are,
+//! (exact, by Sylvester's law). The worst of them is found by LOBPCG ([`lobpcg`]) from the
+//! lowest eigenvectors of the most negative particle blocks ([`particle_blocks`](super::particle_blocks)),
+//! preconditioned by the Cholesky factor of `K_s + σ I`, `σ` the first of [`mode_shift`]'s
+//! shifts that factors (just above the most negative eigenvalue's magnitude), so that the most
+//! negative eigenvalues are the ones converged to, measured in a length that does not depend
+//! on which particle pins the translations (see [`GaugeMetric`]). The report says how many there are,
 //! the most negative relative to the typical contact stiffness, and where the worst one lives.
 
 use super::assembly::Assembly;
 use super::element::Layout;
 use super::lobpcg;
 use super::mode_shift;
+use super::particle_blocks::ParticleBlocks;
 use super::symmetric_factor::{Expect, SymmetricFactor};
 use super::symmetric_part::SymmetricPart;
 use faer::Mat;
@@ -32,6 +34,9 @@ pub struct UnstableModes {
     pub attempts: usize,
     /// The block solves (with the shifted factor) the search took.
     pub solves: usize,
+    /// The worst mode's residual `‖K_s x - λ M x‖ / |λ|` (`‖x‖_M = 1`): how far it is from
+    /// an eigenvector.
+    pub residual: f64,
     /// The most negative eigenvalue over the median contact normal stiffness.
     pub lowest_relative: f64,
     /// Particles (indices into the packing) carrying 90% of the worst mode's squared
@@ -96,18 +101,6 @@ impl GaugeMetric {
 }
 
 impl lobpcg::Metric for GaugeMetric {
-    fn dot(&self, a: faer::ColRef<'_, f64>, b: faer::ColRef<'_, f64>) -> f64 {
-        let plain: f64 = (0..a.nrows()).map(|r| a[r] * b[r]).sum();
-        let (ta, tb) = (self.means(a), self.means(b));
-        let mean: f64 = self
-            .sets
-            .iter()
-            .zip(ta.iter().zip(&tb))
-            .map(|((_, w), (x, y))| x * y / w)
-            .sum();
-        plain - mean
-    }
-
     fn apply(&self, w: &Mat<f64>) -> Mat<f64> {
         let mut out = w.clone();
         for c in 0..w.ncols() {
@@ -168,13 +161,13 @@ impl<'s> ShiftedInverse<'s> {
 }
 
 /// Finds the unstable modes of `K_s`, which has `negative` negative eigenvalues (the inertia of
-/// its factor) and the block bound `beta` ([`mode_shift::lowest_block_eigenvalue`]), or `None`
-/// when it has none or the search fails. `kn_typical` scales the eigenvalue.
+/// its factor), from its particle blocks, or `None` when it has none or the search fails.
+/// `kn_typical` scales the eigenvalue.
 pub(super) fn unstable_modes(
     asm: &Assembly,
     ks: &SymmetricPart,
     negative: usize,
-    beta: f64,
+    blocks: &ParticleBlocks,
     lay: &Layout,
     n_particles: usize,
     kn_typical: f64,
@@ -183,32 +176,47 @@ pub(super) fn unstable_modes(
     if n == 0 || kn_typical <= 0.0 || negative == 0 {
         return None;
     }
-    let s = ks.median_diag;
     let metric = GaugeMetric::new(asm, lay, n_particles);
-    let (attempts, sigma, inverse) = mode_shift::shifts(beta, s)
-        .into_iter()
-        .enumerate()
-        .find_map(|(k, sigma)| {
-            let a = ks.shifted(|_| sigma);
-            let llt = ks.factor(&a, Expect::Semidefinite).ok()??;
-            Some((k + 1, sigma, ShiftedInverse::new(llt, &metric, n, sigma)?))
-        })?;
-    let (lambda, vecs, solves) =
-        lobpcg::lowest_eigenpairs(&ks.lower, |w| inverse.solve(w), &metric, n)?;
-    let mode = particle_mode(asm, lay, &metric, vecs.col(0), n_particles);
+    let start = blocks.start(n, lobpcg::BLOCK.min(n));
+    let (attempts, sigma, found) =
+        shifted_cholesky_search(asm, ks, &metric, blocks.lowest_eigenvalue(), &start)?;
+    let mode = particle_mode(asm, lay, &metric, found.vectors.col(0), n_particles);
     let (particles_90, rotational_share) = participation(&mode, lay);
     Some(UnstableModes {
         count: negative,
         searched: lobpcg::BLOCK.min(n),
-        shift: sigma / s,
+        shift: sigma / ks.median_diag,
         attempts,
-        solves,
-        lowest_relative: lambda[0].min(0.0) / kn_typical,
+        solves: found.iterations,
+        residual: found.residual,
+        lowest_relative: found.values[0].min(0.0) / kn_typical,
         particles_90,
         rotational_share,
         rolling: rotational_share > 0.5,
         mode,
     })
+}
+
+/// The search preconditioned by the Cholesky factor of `K_s + σ I`, `σ` the first of
+/// [`mode_shift::shifts`] that factors: the factorizations tried, `σ` and the pairs found.
+fn shifted_cholesky_search(
+    asm: &Assembly,
+    ks: &SymmetricPart,
+    metric: &GaugeMetric,
+    beta: f64,
+    start: &Mat<f64>,
+) -> Option<(usize, f64, lobpcg::Eigenpairs)> {
+    let n = asm.nfree;
+    let (attempts, sigma, inverse) = mode_shift::shifts(beta, ks.median_diag)
+        .into_iter()
+        .enumerate()
+        .find_map(|(k, sigma)| {
+            let a = ks.shifted(|_| sigma);
+            let llt = ks.factor(&a, Expect::Semidefinite).ok()??;
+            Some((k + 1, sigma, ShiftedInverse::new(llt, metric, n, sigma)?))
+        })?;
+    let found = lobpcg::lowest_eigenpairs(&ks.lower, |r| inverse.solve(r), metric, start)?;
+    Some((attempts, sigma, found))
 }
 
 /// The mode per particle (translation, arc-length rotation in slots 3-5, 2D rotation in 5),
@@ -301,8 +309,8 @@ pub(super) mod tests {
         let ks = SymmetricPart::new(asm).unwrap();
         let f0 = ks.factor(&ks.lower, Expect::Unknown).unwrap().unwrap();
         let negative = f0.inertia().negative;
-        let beta = mode_shift::lowest_block_eigenvalue(asm, &ks, lay);
-        unstable_modes(asm, &ks, negative, beta, lay, 2, 1e5)
+        let blocks = ParticleBlocks::new(asm, &ks, lay);
+        unstable_modes(asm, &ks, negative, &blocks, lay, 2, 1e5)
     }
 
     #[test]
