@@ -62,7 +62,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ks: Tangential::Ratio(0.2857142857142857),
     };
     let plan = granmod::Plan::for_packing(&granmod::AnalysisConfig::new(law.clone()), &p);
-    let frame = granmod::PreparedFrame::new(&plan, &p, &c)?;
+    let frame = granmod::PreparedFrame::new_owned(&plan, &p, c)?;
     let net = frame.view();
     let before = peak_rss_mb();
     let t = Instant::now();

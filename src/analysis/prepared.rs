@@ -65,6 +65,28 @@ impl PreparedFrame<'static> {
     }
 }
 
+impl PreparedFrame<'static> {
+    /// Like [`PreparedFrame::new`], taking the contacts over: for a caller that keeps the
+    /// frame and not the contacts, which then exist once (rattlers are removed in place),
+    /// where a borrowed list is copied by the rattler removal.
+    pub fn new_owned(
+        plan: &Plan,
+        packing: &Packing,
+        contacts: Contacts,
+    ) -> Result<PreparedFrame<'static>> {
+        let vols = volumes(packing, plan.config.policies.volume)?;
+        let stiffness = stiffness(plan, packing, &contacts)?;
+        let coordination = coordination(plan, packing, &contacts, &stiffness);
+        Ok(PreparedFrame::assemble_owned(
+            plan,
+            contacts,
+            vols,
+            stiffness,
+            coordination,
+        ))
+    }
+}
+
 impl<'a> PreparedFrame<'a> {
     /// Prepare a packing and its contacts as the plan says: volumes by the plan's method,
     /// stiffness by its law, tangential springs only if it keeps them, rattlers removed if its
@@ -196,15 +218,27 @@ impl<'a> PreparedFrame<'a> {
                 .map(|(x, _)| *x)
                 .collect()
         });
-        let kept: Vec<Contact> = self
-            .contacts
-            .iter()
-            .zip(&keep)
-            .filter(|(_, k)| **k)
-            .map(|(c, _)| *c)
-            .collect();
-        self.removed_contacts = self.contacts.len() - kept.len();
-        self.contacts = Cow::Owned(kept);
+        let removed = keep.iter().filter(|k| !**k).count();
+        self.removed_contacts = removed;
+        if removed == 0 {
+            // Nothing to drop: a borrowed list stays borrowed (no copy of every contact).
+            return;
+        }
+        match &mut self.contacts {
+            Cow::Owned(list) => {
+                let mut k = keep.iter();
+                list.retain(|_| k.next().copied().unwrap_or(true));
+            }
+            Cow::Borrowed(list) => {
+                let kept: Vec<Contact> = list
+                    .iter()
+                    .zip(&keep)
+                    .filter(|(_, k)| **k)
+                    .map(|(c, _)| *c)
+                    .collect();
+                self.contacts = Cow::Owned(kept);
+            }
+        }
     }
 
     /// The contact network as the estimates read it.

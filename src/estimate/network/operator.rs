@@ -1,5 +1,6 @@
 //! `K_ff` as an operator over the contact list, never stored as a matrix: each contact keeps
-//! its normal, its two arm ratios and its springs (72 bytes), and a product visits every
+//! its normal, its arm ratio and its springs (48 bytes, 8 more with prestress for the
+//! geometric stiffness), and a product visits every
 //! particle's contacts. The product runs in parallel over particles, each row summed in a fixed
 //! order, so its bits do not depend on the number of threads; a contact is evaluated once from
 //! each end, which costs twice the arithmetic of a scatter but needs no locks and no buffer.
@@ -18,12 +19,12 @@ use rayon::prelude::*;
 struct Term {
     /// The unit normal.
     n: [f64; 3],
-    /// `ρ_a / r_a` and `ρ_b / r_b` (spins are arc lengths).
-    arm: [f64; 2],
+    /// `ρ_a / r_a`, which is `ρ_b / r_b` too: the branch splits as the radii do
+    /// (`ρ_a = |l| r_a / (r_a + r_b)`), so both ends' arm over radius is `|l| / (r_a + r_b)`
+    /// (spins are arc lengths). One number instead of two is 8 bytes a contact.
+    arm: f64,
     /// Normal and tangential stiffness.
     k: [f64; 2],
-    /// The geometric stiffness `-f/|l|` (zero without prestress).
-    kg: f64,
 }
 
 /// The stiffness operator of a network, acting on `m` strain columns at once. Vectors are
@@ -32,6 +33,9 @@ pub(super) struct ContactOperator {
     lay: Layout,
     ends: Vec<[u32; 2]>,
     terms: Vec<Term>,
+    /// The geometric stiffness `-f/|l|` per contact with prestress; empty without, so that a
+    /// solve without prestress neither stores nor reads it.
+    kg: Vec<f64>,
     /// Per particle, its contacts as `2 c + side` (side 0: it is `a`; 1: it is `b`), in
     /// contact order.
     start: Vec<usize>,
@@ -57,16 +61,19 @@ impl ContactOperator {
             .into_par_iter()
             .map(|c| {
                 let k = &net.contacts[c];
-                let len = k.length();
-                let (ra, rb) = (radii[k.a], radii[k.b]);
                 Term {
                     n: k.n(),
-                    arm: [len * ra / (ra + rb) / ra, len * rb / (ra + rb) / rb],
+                    arm: k.length() / (radii[k.a] + radii[k.b]),
                     k: [net.kn[c], net.ks[c]],
-                    kg: prestress.map_or(0.0, |f| -f[c].max(0.0) / len),
                 }
             })
             .collect();
+        let kg: Vec<f64> = prestress.map_or_else(Vec::new, |f| {
+            (0..nc)
+                .into_par_iter()
+                .map(|c| -f[c].max(0.0) / net.contacts[c].length())
+                .collect()
+        });
         let ends: Vec<[u32; 2]> = net
             .contacts
             .iter()
@@ -92,6 +99,7 @@ impl ContactOperator {
             lay: *lay,
             ends,
             terms,
+            kg,
             start,
             incident,
         })
@@ -144,8 +152,8 @@ impl ContactOperator {
             }
         }
         let mut delta = du;
-        for (arm, v) in [(t.arm[0], xa), (t.arm[1], xb)] {
-            rolling::<M>(&mut delta, arm, n, v, r);
+        for v in [xa, xb] {
+            rolling::<M>(&mut delta, t.arm, n, v, r);
         }
         let (mut nd, mut nu) = ([0.0; M], [0.0; M]);
         for i in 0..d {
@@ -161,13 +169,15 @@ impl ContactOperator {
             }
         }
         let sign = if side == 0 { -1.0 } else { 1.0 };
+        // The geometric stiffness acts on the translations alone (no moment).
+        let kg = self.kg.get(c).copied().unwrap_or(0.0);
         for i in 0..d {
             let out = &mut row[i * M..(i + 1) * M];
             for j in 0..M {
-                out[j] += sign * (f[i][j] + t.kg * (du[i][j] - nu[j] * n[i]));
+                out[j] += sign * (f[i][j] + kg * (du[i][j] - nu[j] * n[i]));
             }
         }
-        let own = t.arm[side];
+        let own = t.arm;
         if r == 3 {
             for i in 0..3 {
                 let (i1, i2) = ((i + 1) % 3, (i + 2) % 3);
