@@ -3,8 +3,11 @@
 //! volume (area), `r` the particle radius, `Kn`, `Ks` the contact stiffnesses.
 
 use crate::cell::Dim;
+use crate::chunked;
 use crate::tensor::Isotropic;
+use rayon::prelude::*;
 use serde::Serialize;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The inputs of a closed form.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -124,30 +127,50 @@ impl ContactSetStats {
             return None;
         }
         let n = contacts.len() as f64;
-        let mut touched = vec![false; radii.len()];
-        for c in contacts {
-            touched[c.a] = true;
-            touched[c.b] = true;
-        }
-        let (r_sum, r_n) = radii
-            .iter()
-            .zip(&touched)
-            .filter(|(_, t)| **t)
-            .fold((0.0, 0usize), |(s, k), (r, _)| (s + r, k + 1));
-        let same = |v: &[f64]| v.iter().all(|x| *x == v[0]);
+        // Every pass runs on all cores in fixed chunks (`crate::chunked`): the same bits for
+        // any thread count, and a serial loop's bits for sets within one chunk.
+        let touched: Vec<AtomicBool> = (0..radii.len())
+            .into_par_iter()
+            .map(|_| AtomicBool::new(false))
+            .collect();
+        contacts.par_iter().for_each(|c| {
+            touched[c.a].store(true, Ordering::Relaxed);
+            touched[c.b].store(true, Ordering::Relaxed);
+        });
+        let (r_sum, r_n) = chunked::reduce_indices(
+            radii.len(),
+            || (0.0, 0usize),
+            |(s, k), i| {
+                if touched[i].load(Ordering::Relaxed) {
+                    (s + radii[i], k + 1)
+                } else {
+                    (s, k)
+                }
+            },
+            |a, b| (a.0 + b.0, a.1 + b.1),
+        );
+        let same = |v: &[f64]| {
+            let first = v[0];
+            chunked::reduce(v, || true, |a, x| a && *x == first, |a, b| a && b)
+        };
+        // Each contact's length once: its half and its squared quarter, summed apart.
+        let (half, quarter) = chunked::reduce(
+            contacts,
+            || (0.0, 0.0),
+            |(h, q), c| {
+                let len = c.length();
+                (h + len / 2.0, q + len.powi(2) / 4.0)
+            },
+            |a, b| (a.0 + b.0, a.1 + b.1),
+        );
         Some(ContactSetStats {
             n_contacts: contacts.len(),
-            kn_mean: kn.iter().sum::<f64>() / n,
-            ks_mean: ks.iter().sum::<f64>() / n,
+            kn_mean: chunked::sum_by(kn, |x| *x) / n,
+            ks_mean: chunked::sum_by(ks, |x| *x) / n,
             uniform: same(kn) && same(ks),
             nominal_radius: r_sum / r_n as f64,
-            mean_half_branch: contacts.iter().map(|c| c.length() / 2.0).sum::<f64>() / n,
-            rms_half_branch: (contacts
-                .iter()
-                .map(|c| c.length().powi(2) / 4.0)
-                .sum::<f64>()
-                / n)
-                .sqrt(),
+            mean_half_branch: half / n,
+            rms_half_branch: (quarter / n).sqrt(),
         })
     }
 

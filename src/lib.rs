@@ -45,6 +45,7 @@
 pub mod analysis;
 pub mod app;
 pub mod cell;
+mod chunked;
 pub mod closed_form;
 pub mod config;
 pub mod contact;

@@ -71,12 +71,20 @@ impl Stats {
             };
         }
         let n = v.len() as f64;
-        let mean = v.iter().sum::<f64>() / n;
-        let var = v.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n;
+        // On every core in fixed chunks (`crate::chunked`): a contact's stiffnesses are
+        // millions of values, and a serial loop's bits are kept within one chunk.
+        let (sum, min, max) = crate::chunked::reduce(
+            v,
+            || (0.0, f64::INFINITY, f64::NEG_INFINITY),
+            |(s, lo, hi), x| (s + x, lo.min(*x), hi.max(*x)),
+            |a, b| (a.0 + b.0, a.1.min(b.1), a.2.max(b.2)),
+        );
+        let mean = sum / n;
+        let var = crate::chunked::sum_by(v, |x| (x - mean) * (x - mean)) / n;
         Stats {
             n: v.len(),
-            min: v.iter().copied().fold(f64::INFINITY, f64::min),
-            max: v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            min,
+            max,
             mean,
             std: var.sqrt(),
         }

@@ -11,14 +11,19 @@ use crate::plan::{Plan, Stage};
 /// The radii over the used contacts, and the closed forms beside each of the paper's
 /// estimates, each evaluated on the contact set that estimate used (its `N`, mean `kn`, `ks`
 /// and radii). An estimate that used no contact has no closed form, and a note says why.
+/// `known`: the statistics of the frame's contacts, when the caller has them already.
 pub(super) fn closed_forms(
     plan: &Plan,
     packing: &Packing,
     frame: &PreparedFrame,
+    known: Option<Option<ContactSetStats>>,
     estimates: &[Estimate],
     rec: &mut Record,
 ) -> (Radii, Vec<(EstimateKind, ClosedFormComparison)>) {
-    let radii = ContactSetStats::of(&frame.contacts, &frame.kn, &frame.ks, &packing.radii).map_or(
+    let stats = known.unwrap_or_else(|| {
+        ContactSetStats::of(&frame.contacts, &frame.kn, &frame.ks, &packing.radii)
+    });
+    let radii = stats.map_or(
         Radii {
             nominal: packing.radius_stats().mean,
             mean_half_branch: 0.0,

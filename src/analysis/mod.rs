@@ -79,12 +79,12 @@ pub fn execute(plan: &Plan, packing: &Packing, contacts: &Contacts) -> Result<An
     let net = frame.view();
     // Voigt and the network read every contact; best fit and piece-wise one selection under
     // the soft-contact policy. Each estimate records the set it used.
-    let all_used = soft::select(&net, &packing.radii, None).report;
-    let flex = soft::select(
-        &net,
-        &packing.radii,
-        Some(plan.config.policies.soft_contacts),
-    );
+    let (all, flex) = soft::select_both(&net, &packing.radii, plan.config.policies.soft_contacts);
+    // The statistics of the frame's whole contact set, when the Voigt selection kept it.
+    let frame_stats =
+        matches!(all.contacts, std::borrow::Cow::Borrowed(_)).then_some(all.report.stats);
+    let all_used = all.report;
+    drop(all);
     let fnet = flex.network(&net);
     let mut estimates = Vec::new();
     if plan.runs(Stage::Voigt) {
@@ -134,7 +134,8 @@ pub fn execute(plan: &Plan, packing: &Packing, contacts: &Contacts) -> Result<An
     rec.notes.extend(soft::note(&flex.report, flexibilities));
     let (kn, ks) = (Stats::of(&frame.kn), Stats::of(&frame.ks));
     let uniform = kn.min == kn.max && ks.min == ks.max;
-    let (radii, closed_forms) = compare::closed_forms(plan, packing, &frame, &estimates, &mut rec);
+    let (radii, closed_forms) =
+        compare::closed_forms(plan, packing, &frame, frame_stats, &estimates, &mut rec);
     let below_voigt = compare::below_voigt(&estimates);
     let particle_data = local.kept.map(|local| ParticleData {
         contacts: fnet.contacts.to_vec(),

@@ -121,9 +121,11 @@ pub struct DetectOptions {
 
 /// A point in a search tree: a particle or one of its periodic images.
 #[derive(Debug, Clone, Copy)]
-struct Site {
-    particle: u32,
-    image: [i32; 3],
+pub(super) struct Site {
+    /// The particle.
+    pub particle: u32,
+    /// Its image.
+    pub image: [i32; 3],
 }
 
 /// The tree of one radius class, with ghosts.
@@ -168,12 +170,15 @@ type Found = (Vec<Contact>, Vec<(usize, usize)>, usize);
 
 /// The geometry every search reads: positions folded into the primary cell, relative to the
 /// cell origin, and the image shifts.
-struct Folded<'a> {
+pub(super) struct Folded<'a> {
     cell: &'a crate::cell::Cell,
     dim: Dim,
-    wrapped: Vec<[f64; 3]>,
-    radii: &'a [f64],
-    tol: f64,
+    /// Positions folded into the primary cell, relative to its origin.
+    pub wrapped: Vec<[f64; 3]>,
+    /// Radii.
+    pub radii: &'a [f64],
+    /// The contact tolerance.
+    pub tol: f64,
 }
 
 impl Folded<'_> {
@@ -376,13 +381,10 @@ pub fn detect_with(packing: &Packing, opts: &DetectOptions, search: Search) -> R
     Ok(gather(packing, &f, found, sites - n, trees, sorted))
 }
 
-/// The one-class search: a cell list over the particles and their ghosts. Each particle
-/// keeps the pairs it forms with higher indices (and its positive self-images), so a block of
-/// particles taken in index order yields its contacts already in `(a, b, image)` order once
-/// each particle's few are sorted: no sort of the whole list. Dumps list the particles in
-/// the engine's memory order, which LAMMPS keeps spatially sorted, so consecutive queries
-/// read neighbouring cells. Where no grid can be built (positions that are not finite) the
-/// fractional positions come back for the kd-trees to take over.
+/// The one-class search: a cell list over the particles and their ghosts, searched by
+/// `grid_search` (the list comes out sorted, as one block). Where no grid can be built
+/// (positions that are not finite) the fractional positions come back for the kd-trees to
+/// take over.
 fn search_grid(
     f: &Folded,
     geom: &CellGeometry,
@@ -407,41 +409,12 @@ fn search_grid(
         .par_iter()
         .map(|s| f.radii[s.particle as usize])
         .collect();
-    let found = (0..n.div_ceil(BLOCK))
-        .into_par_iter()
-        .map(|blk| {
-            // Room for three contacts a particle (packings have about two: z/2) from the
-            // start: growing by doubling copied each block a dozen times. Capacity never
-            // written takes no memory, and the block is freed once gathered.
-            let mut found: Found = (Vec::with_capacity(3 * BLOCK), Vec::new(), 0);
-            for i in blk * BLOCK..((blk + 1) * BLOCK).min(n) {
-                let xi = f.wrapped[i];
-                let reach = f.radii[i] + r_max + f.tol;
-                if reach < 0.0 {
-                    continue;
-                }
-                // The squared test with a margin for its rounding; `consider` decides.
-                let r2 = reach * reach * (1.0 + 1e-12);
-                let first = found.0.len();
-                for run in grid.near(&xi) {
-                    for ((p, site), rj) in grid.points[run.clone()]
-                        .iter()
-                        .zip(&sorted[run.clone()])
-                        .zip(&sorted_r[run])
-                    {
-                        let d = [p[0] - xi[0], p[1] - xi[1], p[2] - xi[2]];
-                        if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] <= r2 {
-                            found.2 += 1;
-                            f.consider(i, *site, *p, *rj, true, &mut found);
-                        }
-                    }
-                }
-                found.0[first..].sort_unstable_by_key(|x| (x.b, x.image));
-            }
-            found
-        })
-        .collect();
-    Ok((found, count, 1))
+    let found = super::grid_search::search(f, &grid, &sorted, &sorted_r, r_max);
+    Ok((
+        vec![(found.list, found.coincident, found.candidates)],
+        count,
+        1,
+    ))
 }
 
 /// The search over radius classes: one kd-tree per class with the ghosts a search from any
@@ -527,12 +500,17 @@ fn search_trees(
 fn gather(
     packing: &Packing,
     f: &Folded,
-    found: Vec<Found>,
+    mut found: Vec<Found>,
     ghosts: usize,
     trees: usize,
     sorted: bool,
 ) -> Contacts {
-    let mut list: Vec<Contact> = Vec::with_capacity(found.iter().map(|f| f.0.len()).sum());
+    let mut list: Vec<Contact> = if found.len() == 1 {
+        // One block (the grid's whole list) is taken as it is.
+        std::mem::take(&mut found[0].0)
+    } else {
+        Vec::with_capacity(found.iter().map(|f| f.0.len()).sum())
+    };
     let mut coincident = Vec::new();
     let mut candidates = 0;
     // Each block is freed as soon as it is copied: the blocks are large enough to live in

@@ -5,6 +5,7 @@
 pub mod coordination;
 pub mod detect;
 mod grid;
+mod grid_search;
 pub mod law;
 
 pub use coordination::{Coordination, RattlerCriterion};

@@ -144,15 +144,22 @@ impl ConditionStats {
     /// The statistics from the condition numbers of the fabrics used (any order), the largest
     /// among the regular ones and the largest residual.
     pub fn from_conditions(mut c: Vec<f64>, max_regular: f64, max_residual: f64) -> ConditionStats {
-        c.sort_by(f64::total_cmp);
+        // The median is the element a sort would put at `len / 2`: a selection finds it in
+        // linear time (the sort of 10^6 conditions was a serial pass of every analysis).
+        let mid = c.len() / 2;
+        let median = if c.is_empty() {
+            0.0
+        } else {
+            *c.select_nth_unstable_by(mid, f64::total_cmp).1
+        };
         ConditionStats {
             count: c.len(),
-            median: c.get(c.len() / 2).copied().unwrap_or(0.0),
+            median,
             max_finite: c
-                .iter()
+                .par_iter()
                 .copied()
                 .filter(|x| x.is_finite())
-                .fold(0.0, f64::max),
+                .reduce(|| 0.0, f64::max),
             max_regular,
             max_residual,
         }
@@ -225,6 +232,17 @@ impl LocalCounts {
             LocalStatus::Singular => self.singular += 1,
             LocalStatus::IllConditioned => self.ill_conditioned += 1,
             LocalStatus::NonFinite => self.non_finite += 1,
+        }
+    }
+
+    /// The counts of two sets of fabrics together.
+    pub fn merged(self, o: LocalCounts) -> LocalCounts {
+        LocalCounts {
+            regular: self.regular + o.regular,
+            no_contacts: self.no_contacts + o.no_contacts,
+            singular: self.singular + o.singular,
+            ill_conditioned: self.ill_conditioned + o.ill_conditioned,
+            non_finite: self.non_finite + o.non_finite,
         }
     }
 }

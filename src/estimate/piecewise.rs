@@ -16,6 +16,8 @@ use super::assemble::{Acc, Layout, assemble};
 use super::best_fit::flexibility_terms;
 use super::fabric::{self, ConditionStats, LocalCounts, LocalFabrics, LocalPolicy, LocalStatus};
 use super::{Estimate, EstimateKind, FrameView};
+use crate::chunked;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicU8, AtomicU64, Ordering};
 
@@ -107,9 +109,13 @@ pub fn piecewise_streamed(net: &FrameView, policy: LocalPolicy) -> (Estimate, Lo
     let worst = AtomicU64::new(0f64.to_bits());
     let max_residual = AtomicU64::new(0f64.to_bits());
     let conditions: Vec<AtomicU64> = (0..net.n_particles)
+        .into_par_iter()
         .map(|_| AtomicU64::new(UNUSED))
         .collect();
-    let classes: Vec<AtomicU8> = (0..net.n_particles).map(|_| AtomicU8::new(0)).collect();
+    let classes: Vec<AtomicU8> = (0..net.n_particles)
+        .into_par_iter()
+        .map(|_| AtomicU8::new(0))
+        .collect();
     let sums = assemble(
         net.dim,
         Layout::Flexibility,
@@ -136,15 +142,26 @@ pub fn piecewise_streamed(net: &FrameView, policy: LocalPolicy) -> (Estimate, Lo
             }
         },
     );
-    let mut counts = LocalCounts::default();
-    let mut excluded = 0.0;
-    for (code, v) in classes.into_iter().zip(net.local_volume) {
-        let status = STATUSES[usize::from(code.into_inner())];
-        counts.add(status);
-        if policy.excludes(status) {
-            excluded += v;
-        }
-    }
+    // In particle order, in fixed chunks on every core (`crate::chunked`).
+    let (counts, excluded) = chunked::reduce_indices(
+        net.n_particles,
+        || (LocalCounts::default(), 0.0),
+        |(mut counts, excluded), a| {
+            let status = STATUSES[usize::from(classes[a].load(Ordering::Relaxed))];
+            counts.add(status);
+            let v = net.local_volume[a];
+            (
+                counts,
+                if policy.excludes(status) {
+                    excluded + v
+                } else {
+                    excluded
+                },
+            )
+        },
+        |x, y| (x.0.merged(y.0), x.1 + y.1),
+    );
+    drop(classes);
     let sums = sums.scaled(1.0 / fabric::used_volume(net.volume, excluded));
     (
         Estimate::from_flexibility(EstimateKind::Piecewise, sums),
@@ -152,7 +169,7 @@ pub fn piecewise_streamed(net: &FrameView, policy: LocalPolicy) -> (Estimate, Lo
             counts,
             conditions: ConditionStats::from_conditions(
                 conditions
-                    .into_iter()
+                    .into_par_iter()
                     .map(AtomicU64::into_inner)
                     .filter(|&b| b != UNUSED)
                     .map(f64::from_bits)

@@ -10,9 +10,11 @@
 //! The Voigt sum (a stiffness sum) needs neither rule: a soft contact adds little there.
 
 use super::FrameView;
+use crate::chunked;
 use crate::closed_form::ContactSetStats;
 use crate::contact::Contact;
 use crate::error::{Error, Result};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
 
@@ -131,12 +133,28 @@ impl Selected<'_> {
     }
 }
 
-/// The median of the positive values (0 if none).
+/// The median of the positive values (0 if none). The positives are gathered on every core;
+/// a set whose positive values are all equal (one linear law) needs no selection.
 pub fn positive_median(v: &[f64]) -> f64 {
-    let mut p: Vec<f64> = v.iter().copied().filter(|k| *k > 0.0).collect();
-    if p.is_empty() {
+    let (lo, hi) = chunked::reduce(
+        v,
+        || (f64::INFINITY, f64::NEG_INFINITY),
+        |(lo, hi), k| {
+            if *k > 0.0 {
+                (lo.min(*k), hi.max(*k))
+            } else {
+                (lo, hi)
+            }
+        },
+        |a, b| (a.0.min(b.0), a.1.max(b.1)),
+    );
+    if lo > hi {
         return 0.0;
     }
+    if lo == hi {
+        return lo;
+    }
+    let mut p: Vec<f64> = v.par_iter().copied().filter(|k| *k > 0.0).collect();
     let mid = p.len() / 2;
     let (_, m, _) = p.select_nth_unstable_by(mid, f64::total_cmp);
     *m
@@ -145,18 +163,52 @@ pub fn positive_median(v: &[f64]) -> f64 {
 /// The contacts of `net` that the flexibility estimates use under `policy` (see the module
 /// docs); `None` applies only the `kn = 0` rule, as the Voigt estimate reports it.
 pub fn select<'a>(net: &FrameView<'a>, radii: &[f64], policy: Option<SoftPolicy>) -> Selected<'a> {
+    select_at(net, radii, policy, positive_median(net.kn), None)
+}
+
+/// The two selections every analysis makes, at the cost of one: every contact under the
+/// `kn = 0` rule alone (what Voigt and the network report) and the flexibility estimates'
+/// under `policy`. The median is found once, and the statistics of the contact set once
+/// when both selections keep every contact (the common case).
+pub fn select_both<'a>(
+    net: &FrameView<'a>,
+    radii: &[f64],
+    policy: SoftPolicy,
+) -> (Selected<'a>, Selected<'a>) {
     let median = positive_median(net.kn);
+    let all = select_at(net, radii, None, median, None);
+    let known = matches!(all.contacts, Cow::Borrowed(_)).then_some(all.report.stats);
+    let flex = select_at(net, radii, Some(policy), median, known);
+    (all, flex)
+}
+
+/// [`select`] with the median given; `known`: the statistics of the whole set of `net`, if
+/// already computed.
+fn select_at<'a>(
+    net: &FrameView<'a>,
+    radii: &[f64],
+    policy: Option<SoftPolicy>,
+    median: f64,
+    known: Option<Option<ContactSetStats>>,
+) -> Selected<'a> {
     let floor = policy.and_then(|p| p.floor()).map_or(0.0, |f| f * median);
     let below = |k: f64| k > 0.0 && k < floor;
-    let zero = net.kn.iter().filter(|k| **k == 0.0).count();
-    let n_below = net.kn.iter().filter(|k| below(**k)).count();
     let dropping = matches!(policy, Some(SoftPolicy::Drop(_)));
-    let min_relative_kn = net
-        .kn
-        .iter()
-        .filter(|k| **k > 0.0 && !(dropping && below(**k)))
-        .map(|k| k / median)
-        .fold(1.0, f64::min);
+    // One pass on every core: the zero and soft counts and the smallest relative stiffness
+    // used (counts and a minimum do not depend on the order).
+    let (zero, n_below, min_relative_kn) = chunked::reduce(
+        net.kn,
+        || (0usize, 0usize, 1.0f64),
+        |(z, b, m), &k| {
+            let m = if k > 0.0 && !(dropping && below(k)) {
+                m.min(k / median)
+            } else {
+                m
+            };
+            (z + usize::from(k == 0.0), b + usize::from(below(k)), m)
+        },
+        |x, y| (x.0 + y.0, x.1 + y.1, x.2.min(y.2)),
+    );
     let mut report = ContactUse {
         used: net.contacts.len() - zero,
         zero_stiffness: zero,
@@ -169,7 +221,8 @@ pub fn select<'a>(net: &FrameView<'a>, radii: &[f64], policy: Option<SoftPolicy>
     };
     let clamping = matches!(policy, Some(SoftPolicy::Clamp(_)));
     if zero == 0 && (n_below == 0 || !(dropping || clamping)) {
-        report.stats = ContactSetStats::of(net.contacts, net.kn, net.ks, radii);
+        report.stats =
+            known.unwrap_or_else(|| ContactSetStats::of(net.contacts, net.kn, net.ks, radii));
         return Selected {
             contacts: Cow::Borrowed(net.contacts),
             kn: Cow::Borrowed(net.kn),
