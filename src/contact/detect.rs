@@ -402,14 +402,16 @@ fn search_grid(
         return Err(frac);
     };
     drop(frac);
+    let mut grid = grid;
     let sorted: Vec<Site> = grid.order.par_iter().map(|&s| sites[s as usize]).collect();
     drop(sites);
+    grid.order = Vec::new();
     // The radii in the grid's order too: the search then reads memory in runs only.
     let sorted_r: Vec<f64> = sorted
         .par_iter()
         .map(|s| f.radii[s.particle as usize])
         .collect();
-    let found = super::grid_search::search(f, &grid, &sorted, &sorted_r, r_max);
+    let found = super::grid_search::search(f, grid, &sorted, &sorted_r, r_max);
     Ok((
         vec![(found.list, found.coincident, found.candidates)],
         count,

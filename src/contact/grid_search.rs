@@ -49,10 +49,11 @@ pub(super) struct GridFound {
 }
 
 /// Search every particle of `f` against `grid`, whose points are the particles and their
-/// ghosts, `sites` and `radii` in the grid's order; `r_max` the largest radius.
+/// ghosts, `sites` and `radii` in the grid's order; `r_max` the largest radius. The grid is
+/// taken so that its cells are freed before the list is written (the run's peak memory).
 pub(super) fn search(
     f: &Folded,
-    grid: &Grid,
+    mut grid: Grid,
     sites: &[Site],
     radii: &[f64],
     r_max: f64,
@@ -70,12 +71,14 @@ pub(super) fn search(
             };
             let mut buf: Vec<u32> = Vec::new();
             for i in blk * BLOCK..((blk + 1) * BLOCK).min(n) {
-                query(f, grid, sites, radii, &owner, r_max, i, &mut buf, &mut out);
+                query(f, &grid, sites, radii, &owner, r_max, i, &mut buf, &mut out);
             }
             out
         })
         .collect();
     drop(owner);
+    let points = std::mem::take(&mut grid.points);
+    drop(grid);
     let candidates = blocks.iter().map(|b| b.candidates).sum();
     let mut records = Vec::with_capacity(blocks.iter().map(|b| b.records.len()).sum());
     let mut coincident = Vec::new();
@@ -87,7 +90,7 @@ pub(super) fn search(
         .par_iter()
         .map(|&(i, s)| {
             let (i, s) = (i as usize, s as usize);
-            let p = grid.points[s];
+            let p = points[s];
             let xi = f.wrapped[i];
             let l = [p[0] - xi[0], p[1] - xi[1], p[2] - xi[2]];
             let len = norm(l);

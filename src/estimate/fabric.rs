@@ -8,6 +8,7 @@ use crate::error::{Error, Result};
 use nalgebra::{Matrix2, Matrix3, SymmetricEigen};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicU32, Ordering};
 
 /// A second-order tensor as a plain array (row-major), `[[0.0; 3]; 3]`-padded in 2D.
 pub type Mat3 = [[f64; 3]; 3];
@@ -480,9 +481,30 @@ fn invert_regular(dim: Dim, f: Mat3, policy: LocalPolicy) -> Option<Fabric> {
 /// The global fabric `F = (1/V) Σ_c l⊗l` and its inverse. An error if the contacts do not
 /// span the space (no best-fit estimate exists then).
 pub fn global(net: &FrameView) -> Result<Fabric> {
+    // On every core in fixed chunks (`crate::chunked`): a serial loop's sum within a chunk.
+    let d = net.dim.n();
+    let sum = crate::chunked::reduce(
+        net.contacts,
+        || [[0.0; 3]; 3],
+        |mut f, c| {
+            for i in 0..d {
+                for j in 0..d {
+                    f[i][j] += c.l[i] * c.l[j];
+                }
+            }
+            f
+        },
+        |mut a, b| {
+            for (x, y) in a.iter_mut().flatten().zip(b.iter().flatten()) {
+                *x += y;
+            }
+            a
+        },
+    );
+    let scale = 1.0 / net.volume;
     let fab = invert(
         net.dim,
-        outer_sum(net.dim, net.contacts.iter().map(|c| c.l), 1.0 / net.volume),
+        sum.map(|row| row.map(|x| x * scale)),
         LocalPolicy::PseudoInverse,
     );
     match fab.status {
@@ -497,28 +519,64 @@ pub fn global(net: &FrameView) -> Result<Fabric> {
     }
 }
 
-/// For each particle, the indices of its contacts (CSR layout: `offsets[a]..offsets[a+1]`).
+/// For each particle, the indices of its contacts in ascending order (CSR layout:
+/// `offsets[a]..offsets[a+1]`; a self-image contact is listed twice).
+///
+/// Built on every core: the degrees and the slots are claimed with atomic counters, so the
+/// contacts land in each particle's segment in no fixed order, and each segment (about four
+/// entries) is then sorted, which gives the one ascending order whatever the thread count.
+/// The indices are 32-bit (a contact list of 2^32 entries would take 256 GB).
 pub fn incidence(
     n_particles: usize,
     contacts: &[crate::contact::Contact],
-) -> (Vec<usize>, Vec<usize>) {
-    let mut count = vec![0usize; n_particles + 1];
-    for c in contacts {
-        count[c.a + 1] += 1;
-        count[c.b + 1] += 1;
+) -> (Vec<usize>, Vec<u32>) {
+    let degree: Vec<AtomicU32> = (0..n_particles)
+        .into_par_iter()
+        .map(|_| AtomicU32::new(0))
+        .collect();
+    contacts.par_iter().for_each(|c| {
+        degree[c.a].fetch_add(1, Ordering::Relaxed);
+        degree[c.b].fetch_add(1, Ordering::Relaxed);
+    });
+    let mut offsets = Vec::with_capacity(n_particles + 1);
+    let mut total = 0usize;
+    offsets.push(0);
+    for d in &degree {
+        total += d.swap(0, Ordering::Relaxed) as usize;
+        offsets.push(total);
     }
-    for i in 0..n_particles {
-        count[i + 1] += count[i];
+    let slots: Vec<AtomicU32> = (0..total)
+        .into_par_iter()
+        .map(|_| AtomicU32::new(0))
+        .collect();
+    contacts.par_iter().enumerate().for_each(|(k, c)| {
+        for p in [c.a, c.b] {
+            let at = offsets[p] + degree[p].fetch_add(1, Ordering::Relaxed) as usize;
+            slots[at].store(k as u32, Ordering::Relaxed);
+        }
+    });
+    drop(degree);
+    // The same layout: collected in place, without a second array.
+    let mut idx: Vec<u32> = slots.into_iter().map(AtomicU32::into_inner).collect();
+    // Sort each particle's segment, in blocks of particles split off the array in order.
+    const SORT_BLOCK: usize = 4096;
+    let mut pieces = Vec::with_capacity(n_particles.div_ceil(SORT_BLOCK));
+    let mut rest: &mut [u32] = &mut idx;
+    let mut p0 = 0;
+    while p0 < n_particles {
+        let p1 = (p0 + SORT_BLOCK).min(n_particles);
+        let (head, tail) = std::mem::take(&mut rest).split_at_mut(offsets[p1] - offsets[p0]);
+        pieces.push((p0, p1, head));
+        rest = tail;
+        p0 = p1;
     }
-    let mut fill = count.clone();
-    let mut idx = vec![0usize; count[n_particles]];
-    for (k, c) in contacts.iter().enumerate() {
-        idx[fill[c.a]] = k;
-        fill[c.a] += 1;
-        idx[fill[c.b]] = k;
-        fill[c.b] += 1;
-    }
-    (count, idx)
+    pieces.into_par_iter().for_each(|(p0, p1, seg)| {
+        let base = offsets[p0];
+        for p in p0..p1 {
+            seg[offsets[p] - base..offsets[p + 1] - base].sort_unstable();
+        }
+    });
+    (offsets, idx)
 }
 
 /// The local fabric of every particle, eqn 16.
@@ -530,7 +588,7 @@ pub fn local(net: &FrameView, policy: LocalPolicy) -> LocalFabrics {
             let scale = 1.0 / (2.0 * net.local_volume[a]);
             let l = idx[offsets[a]..offsets[a + 1]]
                 .iter()
-                .map(|&k| net.contacts[k].l);
+                .map(|&k| net.contacts[k as usize].l);
             invert(net.dim, outer_sum(net.dim, l, scale), policy)
         })
         .collect();

@@ -125,7 +125,7 @@ pub fn piecewise_streamed(net: &FrameView, policy: LocalPolicy) -> (Estimate, Lo
             let mine = &idx[offsets[a]..offsets[a + 1]];
             let f = fabric::outer_sum(
                 net.dim,
-                mine.iter().map(|&c| net.contacts[c].l),
+                mine.iter().map(|&c| net.contacts[c as usize].l),
                 1.0 / (2.0 * net.local_volume[a]),
             );
             let fab = fabric::invert_fast(net.dim, f, policy);
@@ -137,7 +137,7 @@ pub fn piecewise_streamed(net: &FrameView, policy: LocalPolicy) -> (Estimate, Lo
                 conditions[a].store(fab.condition.to_bits(), Ordering::Relaxed);
                 max_residual.fetch_max(fab.residual.to_bits(), Ordering::Relaxed);
                 for &c in mine {
-                    flexibility_terms(net, c, &fab.a, 0.5, acc);
+                    flexibility_terms(net, c as usize, &fab.a, 0.5, acc);
                 }
             }
         },
