@@ -7,12 +7,11 @@
 //! engine's memory order, which LAMMPS keeps spatially sorted, so consecutive queries read
 //! neighbouring cells.
 //!
-//! How the loop is kept cheap:
-//! - The candidate test is branch-free: every point of a run is written to a small buffer and
-//!   the buffer's length advances only when the point is within the search radius and is not
-//!   a lower index (about one point in seven passes, in no predictable pattern, so a branch
-//!   there was mispredicted often). Lower-index particles are rejected by a 32-bit index kept
-//!   beside the points, before the exact test: each pair is then tested exactly once.
+//! How it is kept cheap:
+//! - The candidates within the search radius of a particle are gathered first (indices into
+//!   the grid's points), then tested exactly, the lower indices rejected there. A branch-free
+//!   gathering (every point written, the count advanced by the test) was tried: it ran twice
+//!   the instructions of this loop (callgrind, 128 000 spheres) for the branches it saved.
 //! - The blocks record a contact as two 32-bit indices (the particle and the grid point), 8
 //!   bytes instead of the 64 of a [`Contact`], and the list is written once, on every core,
 //!   from those records: the blocks no longer hold the contacts a second time in fresh pages
@@ -59,8 +58,6 @@ pub(super) fn search(
     r_max: f64,
 ) -> GridFound {
     let n = f.wrapped.len();
-    // The particle of each grid point, for the branch-free rejection of lower indices.
-    let owner: Vec<u32> = sites.par_iter().map(|s| s.particle).collect();
     let blocks: Vec<BlockFound> = (0..n.div_ceil(BLOCK))
         .into_par_iter()
         .map(|blk| {
@@ -71,12 +68,11 @@ pub(super) fn search(
             };
             let mut buf: Vec<u32> = Vec::new();
             for i in blk * BLOCK..((blk + 1) * BLOCK).min(n) {
-                query(f, &grid, sites, radii, &owner, r_max, i, &mut buf, &mut out);
+                query(f, &grid, sites, radii, r_max, i, &mut buf, &mut out);
             }
             out
         })
         .collect();
-    drop(owner);
     let points = std::mem::take(&mut grid.points);
     drop(grid);
     let candidates = blocks.iter().map(|b| b.candidates).sum();
@@ -120,7 +116,6 @@ fn query(
     grid: &Grid,
     sites: &[Site],
     radii: &[f64],
-    owner: &[u32],
     r_max: f64,
     i: usize,
     buf: &mut Vec<u32>,
@@ -134,31 +129,22 @@ fn query(
     // The squared test with a margin for its rounding; the exact test decides.
     let r2 = reach * reach * (1.0 + 1e-12);
     let me = i as u32;
-    let mut kept = 0;
+    buf.clear();
     for run in grid.near(&xi) {
-        if buf.len() < kept + run.len() {
-            buf.resize(kept + run.len(), 0);
-        }
-        let pts = &grid.points[run.clone()];
-        let own = &owner[run.clone()];
-        let slots = &mut buf[kept..kept + run.len()];
-        let mut k = 0;
-        let mut near = 0;
-        for (t, (p, &j)) in pts.iter().zip(own).enumerate() {
+        for (t, p) in grid.points[run.clone()].iter().enumerate() {
             let d = [p[0] - xi[0], p[1] - xi[1], p[2] - xi[2]];
-            let inside = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] <= r2;
-            near += usize::from(inside);
-            slots[k] = (run.start + t) as u32;
-            k += usize::from(inside & (j >= me));
+            if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] <= r2 {
+                buf.push((run.start + t) as u32);
+            }
         }
-        out.candidates += near;
-        kept += k;
     }
+    out.candidates += buf.len();
     let first = out.records.len();
-    for &s in &buf[..kept] {
+    for &s in buf.iter() {
         let s = s as usize;
         let site = sites[s];
-        if site.particle == me && site.image <= [0, 0, 0] {
+        // Each pair once, from its lower index (a self-image from its positive side).
+        if site.particle < me || (site.particle == me && site.image <= [0, 0, 0]) {
             continue;
         }
         let p = grid.points[s];

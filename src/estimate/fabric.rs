@@ -624,3 +624,51 @@ pub fn apply(a: &Mat3, v: [f64; 3]) -> [f64; 3] {
         a[2][0] * v[0] + a[2][1] * v[1] + a[2][2] * v[2],
     ]
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::Contact;
+
+    /// The parallel incidence lists each particle's contacts in ascending index order (a
+    /// self-image twice), as the serial counting pass of the definition does, on a list that
+    /// is not sorted and spans many blocks of particles.
+    #[test]
+    fn incidence_matches_the_serial_definition() {
+        let n = 10_000;
+        let mut seed = 7u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 33) as usize
+        };
+        let contacts: Vec<Contact> = (0..40_000)
+            .map(|k| {
+                let (p, q) = (next() % n, next() % n);
+                let (a, b) = if k % 97 == 0 {
+                    (p, p)
+                } else {
+                    (p.min(q), p.max(q))
+                };
+                Contact {
+                    a,
+                    b,
+                    l: [1.0, 0.0, 0.0],
+                    overlap: 0.0,
+                    image: [0, 0, 0],
+                }
+            })
+            .collect();
+        let mut want: Vec<Vec<u32>> = vec![Vec::new(); n];
+        for (k, c) in contacts.iter().enumerate() {
+            want[c.a].push(k as u32);
+            want[c.b].push(k as u32);
+        }
+        let (offsets, idx) = incidence(n, &contacts);
+        assert_eq!(offsets.len(), n + 1);
+        for (p, w) in want.iter().enumerate() {
+            assert_eq!(&idx[offsets[p]..offsets[p + 1]], &w[..], "particle {p}");
+        }
+    }
+}
