@@ -8,6 +8,7 @@ use crate::error::{Error, Result};
 use nalgebra::{Matrix2, Matrix3, SymmetricEigen};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicU32, Ordering};
 
 /// A second-order tensor as a plain array (row-major), `[[0.0; 3]; 3]`-padded in 2D.
 pub type Mat3 = [[f64; 3]; 3];
@@ -144,15 +145,22 @@ impl ConditionStats {
     /// The statistics from the condition numbers of the fabrics used (any order), the largest
     /// among the regular ones and the largest residual.
     pub fn from_conditions(mut c: Vec<f64>, max_regular: f64, max_residual: f64) -> ConditionStats {
-        c.sort_by(f64::total_cmp);
+        // The median is the element a sort would put at `len / 2`: a selection finds it in
+        // linear time (the sort of 10^6 conditions was a serial pass of every analysis).
+        let mid = c.len() / 2;
+        let median = if c.is_empty() {
+            0.0
+        } else {
+            *c.select_nth_unstable_by(mid, f64::total_cmp).1
+        };
         ConditionStats {
             count: c.len(),
-            median: c.get(c.len() / 2).copied().unwrap_or(0.0),
+            median,
             max_finite: c
-                .iter()
+                .par_iter()
                 .copied()
                 .filter(|x| x.is_finite())
-                .fold(0.0, f64::max),
+                .reduce(|| 0.0, f64::max),
             max_regular,
             max_residual,
         }
@@ -225,6 +233,17 @@ impl LocalCounts {
             LocalStatus::Singular => self.singular += 1,
             LocalStatus::IllConditioned => self.ill_conditioned += 1,
             LocalStatus::NonFinite => self.non_finite += 1,
+        }
+    }
+
+    /// The counts of two sets of fabrics together.
+    pub fn merged(self, o: LocalCounts) -> LocalCounts {
+        LocalCounts {
+            regular: self.regular + o.regular,
+            no_contacts: self.no_contacts + o.no_contacts,
+            singular: self.singular + o.singular,
+            ill_conditioned: self.ill_conditioned + o.ill_conditioned,
+            non_finite: self.non_finite + o.non_finite,
         }
     }
 }
@@ -462,9 +481,30 @@ fn invert_regular(dim: Dim, f: Mat3, policy: LocalPolicy) -> Option<Fabric> {
 /// The global fabric `F = (1/V) Σ_c l⊗l` and its inverse. An error if the contacts do not
 /// span the space (no best-fit estimate exists then).
 pub fn global(net: &FrameView) -> Result<Fabric> {
+    // On every core in fixed chunks (`crate::chunked`): a serial loop's sum within a chunk.
+    let d = net.dim.n();
+    let sum = crate::chunked::reduce(
+        net.contacts,
+        || [[0.0; 3]; 3],
+        |mut f, c| {
+            for i in 0..d {
+                for j in 0..d {
+                    f[i][j] += c.l[i] * c.l[j];
+                }
+            }
+            f
+        },
+        |mut a, b| {
+            for (x, y) in a.iter_mut().flatten().zip(b.iter().flatten()) {
+                *x += y;
+            }
+            a
+        },
+    );
+    let scale = 1.0 / net.volume;
     let fab = invert(
         net.dim,
-        outer_sum(net.dim, net.contacts.iter().map(|c| c.l), 1.0 / net.volume),
+        sum.map(|row| row.map(|x| x * scale)),
         LocalPolicy::PseudoInverse,
     );
     match fab.status {
@@ -479,28 +519,64 @@ pub fn global(net: &FrameView) -> Result<Fabric> {
     }
 }
 
-/// For each particle, the indices of its contacts (CSR layout: `offsets[a]..offsets[a+1]`).
+/// For each particle, the indices of its contacts in ascending order (CSR layout:
+/// `offsets[a]..offsets[a+1]`; a self-image contact is listed twice).
+///
+/// Built on every core: the degrees and the slots are claimed with atomic counters, so the
+/// contacts land in each particle's segment in no fixed order, and each segment (about four
+/// entries) is then sorted, which gives the one ascending order whatever the thread count.
+/// The indices are 32-bit (a contact list of 2^32 entries would take 256 GB).
 pub fn incidence(
     n_particles: usize,
     contacts: &[crate::contact::Contact],
-) -> (Vec<usize>, Vec<usize>) {
-    let mut count = vec![0usize; n_particles + 1];
-    for c in contacts {
-        count[c.a + 1] += 1;
-        count[c.b + 1] += 1;
+) -> (Vec<usize>, Vec<u32>) {
+    let degree: Vec<AtomicU32> = (0..n_particles)
+        .into_par_iter()
+        .map(|_| AtomicU32::new(0))
+        .collect();
+    contacts.par_iter().for_each(|c| {
+        degree[c.a].fetch_add(1, Ordering::Relaxed);
+        degree[c.b].fetch_add(1, Ordering::Relaxed);
+    });
+    let mut offsets = Vec::with_capacity(n_particles + 1);
+    let mut total = 0usize;
+    offsets.push(0);
+    for d in &degree {
+        total += d.swap(0, Ordering::Relaxed) as usize;
+        offsets.push(total);
     }
-    for i in 0..n_particles {
-        count[i + 1] += count[i];
+    let slots: Vec<AtomicU32> = (0..total)
+        .into_par_iter()
+        .map(|_| AtomicU32::new(0))
+        .collect();
+    contacts.par_iter().enumerate().for_each(|(k, c)| {
+        for p in [c.a, c.b] {
+            let at = offsets[p] + degree[p].fetch_add(1, Ordering::Relaxed) as usize;
+            slots[at].store(k as u32, Ordering::Relaxed);
+        }
+    });
+    drop(degree);
+    // The same layout: collected in place, without a second array.
+    let mut idx: Vec<u32> = slots.into_iter().map(AtomicU32::into_inner).collect();
+    // Sort each particle's segment, in blocks of particles split off the array in order.
+    const SORT_BLOCK: usize = 4096;
+    let mut pieces = Vec::with_capacity(n_particles.div_ceil(SORT_BLOCK));
+    let mut rest: &mut [u32] = &mut idx;
+    let mut p0 = 0;
+    while p0 < n_particles {
+        let p1 = (p0 + SORT_BLOCK).min(n_particles);
+        let (head, tail) = std::mem::take(&mut rest).split_at_mut(offsets[p1] - offsets[p0]);
+        pieces.push((p0, p1, head));
+        rest = tail;
+        p0 = p1;
     }
-    let mut fill = count.clone();
-    let mut idx = vec![0usize; count[n_particles]];
-    for (k, c) in contacts.iter().enumerate() {
-        idx[fill[c.a]] = k;
-        fill[c.a] += 1;
-        idx[fill[c.b]] = k;
-        fill[c.b] += 1;
-    }
-    (count, idx)
+    pieces.into_par_iter().for_each(|(p0, p1, seg)| {
+        let base = offsets[p0];
+        for p in p0..p1 {
+            seg[offsets[p] - base..offsets[p + 1] - base].sort_unstable();
+        }
+    });
+    (offsets, idx)
 }
 
 /// The local fabric of every particle, eqn 16.
@@ -512,7 +588,7 @@ pub fn local(net: &FrameView, policy: LocalPolicy) -> LocalFabrics {
             let scale = 1.0 / (2.0 * net.local_volume[a]);
             let l = idx[offsets[a]..offsets[a + 1]]
                 .iter()
-                .map(|&k| net.contacts[k].l);
+                .map(|&k| net.contacts[k as usize].l);
             invert(net.dim, outer_sum(net.dim, l, scale), policy)
         })
         .collect();
@@ -547,4 +623,52 @@ pub fn apply(a: &Mat3, v: [f64; 3]) -> [f64; 3] {
         a[1][0] * v[0] + a[1][1] * v[1] + a[1][2] * v[2],
         a[2][0] * v[0] + a[2][1] * v[1] + a[2][2] * v[2],
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::Contact;
+
+    /// The parallel incidence lists each particle's contacts in ascending index order (a
+    /// self-image twice), as the serial counting pass of the definition does, on a list that
+    /// is not sorted and spans many blocks of particles.
+    #[test]
+    fn incidence_matches_the_serial_definition() {
+        let n = 10_000;
+        let mut seed = 7u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 33) as usize
+        };
+        let contacts: Vec<Contact> = (0..40_000)
+            .map(|k| {
+                let (p, q) = (next() % n, next() % n);
+                let (a, b) = if k % 97 == 0 {
+                    (p, p)
+                } else {
+                    (p.min(q), p.max(q))
+                };
+                Contact {
+                    a,
+                    b,
+                    l: [1.0, 0.0, 0.0],
+                    overlap: 0.0,
+                    image: [0, 0, 0],
+                }
+            })
+            .collect();
+        let mut want: Vec<Vec<u32>> = vec![Vec::new(); n];
+        for (k, c) in contacts.iter().enumerate() {
+            want[c.a].push(k as u32);
+            want[c.b].push(k as u32);
+        }
+        let (offsets, idx) = incidence(n, &contacts);
+        assert_eq!(offsets.len(), n + 1);
+        for (p, w) in want.iter().enumerate() {
+            assert_eq!(&idx[offsets[p]..offsets[p + 1]], &w[..], "particle {p}");
+        }
+    }
 }
