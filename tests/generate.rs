@@ -130,6 +130,34 @@ fn fraction_control_meets_the_target_for_any_thread_count() {
     assert_ne!(one.positions, cell.positions);
 }
 
+/// The generator works on particles relabelled in spatial order and maps them back: every id
+/// keeps the radius and type the size distribution gives it (species after species, the
+/// seed's order), although the relabelling mixes the species.
+#[test]
+fn ids_keep_the_seed_s_sizes_after_the_spatial_relabelling() {
+    for (dim, sizes) in [
+        (Dim::Two, Sizes::Bidisperse),
+        (
+            Dim::Three,
+            "1:0.3,1.2:0.4,1.5:0.3".parse::<Sizes>().unwrap(),
+        ),
+    ] {
+        let mut o = GenerateOptions::new(400, dim, Target::Pressure(1e-3));
+        o.sizes = sizes.clone();
+        o.control = PressureControl::Fraction;
+        let g = generate(&o).unwrap();
+        assert_eq!(g.packing.radii, sizes.radii(400).unwrap(), "{dim:?}");
+        assert_eq!(g.packing.types, sizes.types(400), "{dim:?}");
+        let c = detect(&g.packing, &DetectOptions::default()).unwrap();
+        let (pressure, balance) = pressure_and_balance(&g.packing, &c, g.protocol.mean_diameter);
+        assert!(
+            (pressure / 1e-3 - 1.0).abs() < 2e-6,
+            "{dim:?}: p {pressure}"
+        );
+        assert!(balance < 1.01e-6, "{dim:?}: residual {balance}");
+    }
+}
+
 #[test]
 fn the_result_does_not_depend_on_the_thread_count() {
     let at = |threads: usize| {

@@ -20,6 +20,9 @@ pub(crate) struct System {
     pub neighbours: Neighbours,
     pub skin: f64,
     pub d_mean: f64,
+    /// The seed's index of the particle in each slot (`order[slot] = id - 1`): slots are
+    /// kept in spatial order ([`System::reorder`]), the output in the seed's order.
+    pub order: Vec<usize>,
 }
 
 /// Sums over the contacts of one force evaluation, in particle-index order.
@@ -73,7 +76,8 @@ pub(crate) use crate::vec3::norm;
 
 impl System {
     pub fn new(dim: Dim, edge: f64, x: Vec<[f64; 3]>, radii: Vec<f64>, skin: f64) -> Result<Self> {
-        let d_mean = 2.0 * radii.iter().sum::<f64>() / radii.len() as f64;
+        let n = radii.len();
+        let d_mean = 2.0 * radii.iter().sum::<f64>() / n as f64;
         let neighbours = Neighbours::build(&x, &radii, edge, dim.n(), skin * d_mean)?;
         Ok(System {
             dim,
@@ -83,7 +87,19 @@ impl System {
             neighbours,
             skin: skin * d_mean,
             d_mean,
+            order: (0..n).collect(),
         })
+    }
+
+    /// Put the slots in Morton order of the positions (and rebuild the lists), so that
+    /// neighbours sit at nearby slots; the seed's indices follow in [`System::order`].
+    pub fn reorder(&mut self) -> Result<()> {
+        self.fold();
+        let perm = super::order::morton(&self.x, self.edge, self.dim.n());
+        self.x = super::order::gather(&self.x, &perm);
+        self.radii = super::order::gather(&self.radii, &perm);
+        self.order = super::order::gather(&self.order, &perm);
+        self.rebuild()
     }
 
     /// Cell volume (area in 2D).
@@ -257,11 +273,14 @@ impl System {
         }
     }
 
-    /// The packing: ids `1..N`, the given types, positions folded into the cell.
+    /// The packing in the seed's order: ids `1..N`, the given types (by id), positions
+    /// folded into the cell.
     pub fn packing(&mut self, types: Vec<u32>) -> Packing {
         self.fold();
         let cell = super::cell_of(self.dim, self.edge, self.d_mean);
-        let mut p = Packing::new(cell, self.x.clone(), self.radii.clone());
+        let x = super::order::scatter(&self.x, &self.order);
+        let radii = super::order::scatter(&self.radii, &self.order);
+        let mut p = Packing::new(cell, x, radii);
         p.types = types;
         p
     }

@@ -18,6 +18,7 @@ pub mod cli;
 mod fire;
 mod forces;
 mod neighbours;
+mod order;
 pub mod output;
 mod secant;
 mod sizes;
@@ -302,6 +303,9 @@ fn minimise_in_stages(sys: &mut forces::System, opts: &GenerateOptions) -> Resul
     let (mut steps, mut rebuilds) = (0, 0);
     let mut last = None;
     for (k, stage) in stages(opts).into_iter().enumerate() {
+        // The particles move by about a diameter on the way to jamming: keep the slots in
+        // spatial order for each stage (the seed's random start has none).
+        sys.reorder()?;
         let stage = GenerateOptions {
             max_steps: opts.max_steps.saturating_sub(steps),
             ..stage
@@ -342,19 +346,36 @@ fn jam_loosely(sys: &mut forces::System, stage: &GenerateOptions) -> Result<fire
     fire::minimise(sys, &loose)
 }
 
-/// The contacts in granmod's format, from the generator's neighbour list: no second search.
+/// The contacts in granmod's format, from the generator's neighbour list (no second search),
+/// between the seed's indices and sorted by them.
 fn contacts_of(sys: &forces::System, packing: &Packing) -> Result<Contacts> {
     let pairs = sys.touching_pairs();
-    let list: Vec<Contact> = pairs
+    let mut list: Vec<Contact> = pairs
         .into_iter()
-        .map(|(a, b, l, image)| Contact {
-            a,
-            b,
-            l,
-            overlap: sys.radii[a] + sys.radii[b] - crate::generate::forces::norm(l),
-            image,
+        .map(|(s, t, l, image)| {
+            let overlap = sys.radii[s] + sys.radii[t] - crate::generate::forces::norm(l);
+            let (a, b) = (sys.order[s], sys.order[t]);
+            // Seen from the other end, the branch vector and the image change sign.
+            if a < b {
+                Contact {
+                    a,
+                    b,
+                    l,
+                    overlap,
+                    image,
+                }
+            } else {
+                Contact {
+                    a: b,
+                    b: a,
+                    l: l.map(|v| -v),
+                    overlap,
+                    image: image.map(|v| -v),
+                }
+            }
         })
         .collect();
+    list.sort_unstable_by_key(|c| (c.a, c.b));
     let candidates = sys.neighbours.pairs();
     if list.iter().any(|c| c.length() == 0.0) {
         return Err(Error::Invalid("two particles at the same point".into()));
