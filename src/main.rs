@@ -483,7 +483,8 @@ enum Command {
         #[command(flatten)]
         faults: Faults,
     },
-    /// What accuracy costs in time: every estimate and CG tolerance against the exact response.
+    /// What accuracy costs in time: every estimate and CG tolerance against the exact response
+    /// (the direct solve up to 20 000 particles, CG to 1e-12 beyond).
     Cost {
         #[command(flatten)]
         input: Input,
@@ -614,6 +615,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             let c = spec.contacts_of_frame(&p)?.contacts;
             let opts = granmod::app::cost::CostOptions {
                 law: law.law()?,
+                exact_by: granmod::app::cost::ExactBy::for_particles(p.len()),
                 ..Default::default()
             };
             let rows = granmod::app::cost::cost(&p, &c, &opts)?;

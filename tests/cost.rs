@@ -1,7 +1,7 @@
 //! `granmod cost` on the small 2D fixture: every estimate and CG tolerance gets a time and an
 //! error against the exact response; the errors behave as they must.
 
-use granmod::app::cost::{CostOptions, cost};
+use granmod::app::cost::{CostOptions, ExactBy, Reference, cost};
 use granmod::contact::law::Tangential;
 use granmod::contact::{ContactLaw, DetectOptions, detect};
 use granmod::estimate::network::Preconditioner;
@@ -10,6 +10,15 @@ use granmod::io::{FrameSelection, ReadOptions, read_packing};
 /// The cost rows of the disk fixture with the deck's law, for these CG tolerances and subset
 /// sizes.
 fn disk_cost(tolerances: Vec<f64>, group_counts: Vec<usize>) -> Vec<granmod::app::cost::CostRow> {
+    disk_cost_by(tolerances, group_counts, ExactBy::Direct)
+}
+
+/// [`disk_cost`] with the exact response computed by `exact_by`.
+fn disk_cost_by(
+    tolerances: Vec<f64>,
+    group_counts: Vec<usize>,
+    exact_by: ExactBy,
+) -> Vec<granmod::app::cost::CostRow> {
     let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("fixtures/lmp_2d_disks/packing.dump");
     let p = read_packing(&path, FrameSelection::Last, &ReadOptions::default()).unwrap();
@@ -23,6 +32,7 @@ fn disk_cost(tolerances: Vec<f64>, group_counts: Vec<usize>) -> Vec<granmod::app
         preconditioners: vec![Preconditioner::BlockJacobi, Preconditioner::TwoLevel],
         group_counts,
         seed: 3,
+        exact_by,
     };
     cost(&p, &c, &opts).unwrap()
 }
@@ -68,7 +78,10 @@ fn cost_table_on_the_disk_fixture() {
     assert!(err("1e-6") >= err("1e-10") * 0.99 || err("1e-6") < 1e-12);
     // Subsets of particle groups are measured against the full piece-wise estimate.
     for m in [10, 100, 700] {
-        assert_eq!(row(&format!("piecewise {m} groups")).reference, "piecewise");
+        assert_eq!(
+            row(&format!("piecewise {m} groups")).reference,
+            Reference::Piecewise
+        );
     }
     let text = granmod::app::cost::table(&rows);
     assert_eq!(text.lines().count(), rows.len() + 1);
@@ -92,7 +105,9 @@ fn cost_charts_hold_every_row() {
         .sum();
     assert_eq!(
         points,
-        rows.iter().filter(|r| r.reference == "exact").count()
+        rows.iter()
+            .filter(|r| r.reference == Reference::Exact)
+            .count()
     );
     let voigt = rows.iter().find(|r| r.method == "voigt").unwrap();
     let s = time_error
@@ -123,5 +138,34 @@ fn cost_charts_hold_every_row() {
         "network, CG two-level, points",
     ] {
         assert!(texts.contains(&name), "{name} not in {texts:?}");
+    }
+}
+
+/// Beyond the direct solve's limit the exact response is CG to 1e-12: on the disk fixture, where
+/// both run, every row's error against it is its error against the direct solve, to far below
+/// the errors the table compares (the two references differ by the CG's own error).
+#[test]
+fn the_tight_cg_reference_gives_the_direct_references_errors() {
+    let tolerances = vec![1e-2, 1e-6];
+    let direct = disk_cost_by(tolerances.clone(), vec![], ExactBy::Direct);
+    let cg = disk_cost_by(tolerances, vec![], ExactBy::TightCg);
+    assert_eq!(direct.len(), cg.len());
+    let reference = |rows: &[granmod::app::cost::CostRow]| rows.last().unwrap().moduli;
+    let (d, c) = (reference(&direct), reference(&cg));
+    assert!((c.bulk - d.bulk).abs() < 1e-9 * d.bulk, "{c:?} vs {d:?}");
+    assert!((c.shear - d.shear).abs() < 1e-9 * d.shear, "{c:?} vs {d:?}");
+    assert_eq!(cg.last().unwrap().method, "network reference cg tol 1e-12");
+    for (a, b) in direct.iter().zip(&cg) {
+        assert_eq!(b.reference, Reference::Exact);
+        assert!(
+            (a.error_bulk - b.error_bulk).abs() < 1e-8,
+            "{}: {a:?} vs {b:?}",
+            a.method
+        );
+        assert!(
+            (a.error_shear - b.error_shear).abs() < 1e-8,
+            "{}: {a:?} vs {b:?}",
+            a.method
+        );
     }
 }

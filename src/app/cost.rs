@@ -1,7 +1,12 @@
 //! What accuracy costs in time: for one packing, every estimate and every network-solver
-//! setting with its wall time and its error in `B` and `G` against the exact response (the
-//! direct solve), and the piece-wise estimate from random subsets of particle groups (the
-//! paper's Sec. 5.4 represents a packing by its particle groups) against the full one.
+//! setting with its wall time and its error in `B` and `G` against the exact response, and
+//! the piece-wise estimate from random subsets of particle groups (the paper's Sec. 5.4
+//! represents a packing by its particle groups) against the full one.
+//!
+//! The exact response is the direct solve up to the automatic network limit
+//! ([`NETWORK_AUTO_LIMIT`]: its time grows as N² and its memory by ~200 kB a particle) and CG to
+//! [`REFERENCE_TOL`] beyond it, whose error against the direct solve is far below the
+//! tolerances the table compares (a test checks the two references' errors against each other).
 
 use crate::analysis::PreparedFrame;
 use crate::app::chart::{Chart, Legend, Series, Style};
@@ -13,7 +18,7 @@ use crate::estimate::network::{NetworkOptions, Preconditioner, Solver, network};
 use crate::estimate::piecewise::{PiecewiseForm, piecewise};
 use crate::estimate::{FrameView, best_fit::best_fit, voigt::voigt};
 use crate::packing::Packing;
-use crate::plan::Plan;
+use crate::plan::{NETWORK_AUTO_LIMIT, Plan};
 use crate::tensor::Isotropic;
 use serde::Serialize;
 use std::time::Instant;
@@ -31,9 +36,72 @@ pub struct CostRow {
     pub error_bulk: f64,
     /// `(G - G_ref) / G_ref`.
     pub error_shear: f64,
-    /// What the reference is: `exact` (the direct network solve) or `piecewise` (all groups).
-    pub reference: String,
+    /// What the error is measured against.
+    pub reference: Reference,
 }
+
+/// What a row's error is measured against.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Reference {
+    /// The exact network response (by [`ExactBy`]).
+    #[serde(rename = "exact")]
+    Exact,
+    /// The piece-wise estimate from all particle groups.
+    #[serde(rename = "piecewise")]
+    Piecewise,
+}
+
+impl std::fmt::Display for Reference {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Reference::Exact => "exact",
+            Reference::Piecewise => "piecewise",
+        })
+    }
+}
+
+/// How the exact network response is computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ExactBy {
+    /// The direct solve.
+    Direct,
+    /// Block-Jacobi CG to [`REFERENCE_TOL`].
+    TightCg,
+}
+
+impl ExactBy {
+    /// The direct solve up to [`NETWORK_AUTO_LIMIT`] particles, tight CG beyond.
+    pub fn for_particles(n: usize) -> ExactBy {
+        if n > NETWORK_AUTO_LIMIT {
+            ExactBy::TightCg
+        } else {
+            ExactBy::Direct
+        }
+    }
+
+    fn solver(self) -> Solver {
+        match self {
+            ExactBy::Direct => Solver::Direct,
+            ExactBy::TightCg => Solver::Cg {
+                tol: REFERENCE_TOL,
+                max_iter: 1_000_000,
+                precond: Preconditioner::BlockJacobi,
+            },
+        }
+    }
+
+    fn method(self) -> String {
+        match self {
+            ExactBy::Direct => "network direct".into(),
+            ExactBy::TightCg => format!("network reference cg tol {REFERENCE_TOL:.0e}"),
+        }
+    }
+}
+
+/// The tolerance of the CG that stands for the exact response where the direct solve does not
+/// run: two decades below the tightest tolerance compared (`1e-10`), so that the errors it
+/// shows are the compared solve's, not its own.
+pub const REFERENCE_TOL: f64 = 1e-12;
 
 /// The options of a cost run.
 #[derive(Debug, Clone)]
@@ -49,6 +117,8 @@ pub struct CostOptions {
     pub group_counts: Vec<usize>,
     /// Seed of the random subsets.
     pub seed: u64,
+    /// How the exact response is computed.
+    pub exact_by: ExactBy,
 }
 
 impl Default for CostOptions {
@@ -62,6 +132,7 @@ impl Default for CostOptions {
             preconditioners: vec![Preconditioner::BlockJacobi, Preconditioner::TwoLevel],
             group_counts: vec![10, 30, 100, 300, 1000],
             seed: 1,
+            exact_by: ExactBy::Direct,
         }
     }
 }
@@ -78,17 +149,36 @@ fn rel(x: f64, r: f64) -> f64 {
     if r != 0.0 { (x - r) / r } else { x - r }
 }
 
+/// Times `f`, returning its wall time and its moduli.
+fn timed(f: &mut dyn FnMut() -> Result<Isotropic>) -> Result<(f64, Isotropic)> {
+    let t = Instant::now();
+    let m = f()?;
+    Ok((t.elapsed().as_secs_f64(), m))
+}
+
+/// A row of `method`, timed at `seconds`, against `reference` (`of`).
+fn row(
+    method: String,
+    (seconds, m): (f64, Isotropic),
+    of: Isotropic,
+    reference: Reference,
+) -> CostRow {
+    CostRow {
+        method,
+        seconds,
+        moduli: m,
+        error_bulk: rel(m.bulk, of.bulk),
+        error_shear: rel(m.shear, of.shear),
+        reference,
+    }
+}
+
 /// Time every estimate and solver setting on one packing.
 pub fn cost(p: &Packing, contacts: &Contacts, opts: &CostOptions) -> Result<Vec<CostRow>> {
     let plan = Plan::for_packing(&AnalysisConfig::new(opts.law.clone()), p);
     let frame = PreparedFrame::new(&plan, p, contacts)?;
     let net = frame.view();
     let boundary = crate::analysis::boundary_particles(p);
-    let timed = |f: &mut dyn FnMut() -> Result<Isotropic>| -> Result<(f64, Isotropic)> {
-        let t = Instant::now();
-        let m = f()?;
-        Ok((t.elapsed().as_secs_f64(), m))
-    };
     let solve = |solver: Solver| -> Result<Isotropic> {
         let o = NetworkOptions {
             rotations: true,
@@ -98,53 +188,8 @@ pub fn cost(p: &Packing, contacts: &Contacts, opts: &CostOptions) -> Result<Vec<
             .stiffness
             .isotropic())
     };
-    let (t_exact, exact) = timed(&mut || solve(Solver::Direct))?;
-    let mut rows = Vec::new();
-    let mut push =
-        |method: String, (seconds, m): (f64, Isotropic), reference: Isotropic, name: &str| {
-            rows.push(CostRow {
-                method,
-                seconds,
-                moduli: m,
-                error_bulk: rel(m.bulk, reference.bulk),
-                error_shear: rel(m.shear, reference.shear),
-                reference: name.into(),
-            });
-        };
-    push(
-        "voigt".into(),
-        timed(&mut || Ok(voigt(&net).moduli))?,
-        exact,
-        "exact",
-    );
-    push(
-        "best_fit".into(),
-        timed(&mut || Ok(best_fit(&net, &fabric::global(&net)?).moduli))?,
-        exact,
-        "exact",
-    );
-    let mut local = None;
-    let pw = timed(&mut || {
-        let l = fabric::local(&net, LocalPolicy::default());
-        let m = piecewise(&net, &l, PiecewiseForm::Paper).moduli;
-        local = Some(l);
-        Ok(m)
-    })?;
-    let full_pw = pw.1;
-    push("piecewise".into(), pw, exact, "exact");
-    push(
-        "piecewise_energy".into(),
-        timed(&mut || {
-            Ok(piecewise(
-                &net,
-                &fabric::local(&net, LocalPolicy::default()),
-                PiecewiseForm::EnergyConsistent,
-            )
-            .moduli)
-        })?,
-        exact,
-        "exact",
-    );
+    let (t_exact, exact) = timed(&mut || solve(opts.exact_by.solver()))?;
+    let (mut rows, local) = estimate_rows(&net, exact)?;
     for &precond in &opts.preconditioners {
         for &tol in &opts.tolerances {
             let r = timed(&mut || {
@@ -154,50 +199,113 @@ pub fn cost(p: &Packing, contacts: &Contacts, opts: &CostOptions) -> Result<Vec<
                     precond,
                 })
             })?;
-            push(cg_method(precond, tol), r, exact, "exact");
+            rows.push(row(cg_method(precond, tol), r, exact, Reference::Exact));
         }
     }
-    push("network direct".into(), (t_exact, exact), exact, "exact");
-    // Piece-wise from m random particle groups: the groups of a random subset S stand for the
-    // packing, with V_S = Σ_{a∈S} V^a.
-    if let Some(l) = local {
-        let z = Coordination::new(contacts, RattlerCriterion::Iterative(1));
-        let candidates: Vec<usize> = (0..p.len())
-            .filter(|&a| l.included[a] && z.per_particle[a] > 0)
-            .collect();
-        let mut state = opts.seed | 1;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
-        for &m in opts.group_counts.iter().filter(|&&m| m < candidates.len()) {
-            let t = Instant::now();
-            // A random subset of m groups (partial Fisher-Yates).
-            let mut pool = candidates.clone();
-            for i in 0..m {
-                let j = i + (next() as usize) % (pool.len() - i);
-                pool.swap(i, j);
-            }
-            let mut sub = l.clone();
-            sub.included = vec![false; p.len()];
-            let mut v_s = 0.0;
-            for &a in &pool[..m] {
-                sub.included[a] = true;
-                v_s += frame.volumes.local[a];
-            }
-            let sub_net = FrameView { volume: v_s, ..net };
-            let moduli = piecewise(&sub_net, &sub, PiecewiseForm::Paper).moduli;
-            push(
-                format!("piecewise {m} groups"),
-                (t.elapsed().as_secs_f64(), moduli),
-                full_pw,
-                "piecewise",
-            );
-        }
+    rows.push(row(
+        opts.exact_by.method(),
+        (t_exact, exact),
+        exact,
+        Reference::Exact,
+    ));
+    let full_pw = rows
+        .iter()
+        .find(|r| r.method == "piecewise")
+        .map(|r| r.moduli);
+    if let Some(full_pw) = full_pw {
+        rows.extend(group_rows(p, contacts, &frame, &local, full_pw, opts));
     }
     Ok(rows)
+}
+
+/// The closed-form estimates' rows against the exact response, and the local fabrics the
+/// piece-wise estimate used.
+fn estimate_rows(
+    net: &FrameView,
+    exact: Isotropic,
+) -> Result<(Vec<CostRow>, fabric::LocalFabrics)> {
+    let mut rows = Vec::new();
+    let mut push = |method: &str, r: (f64, Isotropic)| {
+        rows.push(row(method.into(), r, exact, Reference::Exact));
+    };
+    push("voigt", timed(&mut || Ok(voigt(net).moduli))?);
+    push(
+        "best_fit",
+        timed(&mut || Ok(best_fit(net, &fabric::global(net)?).moduli))?,
+    );
+    let mut local = None;
+    push(
+        "piecewise",
+        timed(&mut || {
+            let l = fabric::local(net, LocalPolicy::default());
+            let m = piecewise(net, &l, PiecewiseForm::Paper).moduli;
+            local = Some(l);
+            Ok(m)
+        })?,
+    );
+    push(
+        "piecewise_energy",
+        timed(&mut || {
+            Ok(piecewise(
+                net,
+                &fabric::local(net, LocalPolicy::default()),
+                PiecewiseForm::EnergyConsistent,
+            )
+            .moduli)
+        })?,
+    );
+    let local = local.unwrap_or_else(|| fabric::local(net, LocalPolicy::default()));
+    Ok((rows, local))
+}
+
+/// Piece-wise from `m` random particle groups against all groups (`full_pw`): the groups of a
+/// random subset `S` stand for the packing, with `V_S = Σ_{a∈S} V^a`.
+fn group_rows(
+    p: &Packing,
+    contacts: &Contacts,
+    frame: &PreparedFrame,
+    l: &fabric::LocalFabrics,
+    full_pw: Isotropic,
+    opts: &CostOptions,
+) -> Vec<CostRow> {
+    let net = frame.view();
+    let z = Coordination::new(contacts, RattlerCriterion::Iterative(1));
+    let candidates: Vec<usize> = (0..p.len())
+        .filter(|&a| l.included[a] && z.per_particle[a] > 0)
+        .collect();
+    let mut state = opts.seed | 1;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let mut rows = Vec::new();
+    for &m in opts.group_counts.iter().filter(|&&m| m < candidates.len()) {
+        let t = Instant::now();
+        // A random subset of m groups (partial Fisher-Yates).
+        let mut pool = candidates.clone();
+        for i in 0..m {
+            let j = i + (next() as usize) % (pool.len() - i);
+            pool.swap(i, j);
+        }
+        let mut sub = l.clone();
+        sub.included = vec![false; p.len()];
+        let mut v_s = 0.0;
+        for &a in &pool[..m] {
+            sub.included[a] = true;
+            v_s += frame.volumes.local[a];
+        }
+        let sub_net = FrameView { volume: v_s, ..net };
+        let moduli = piecewise(&sub_net, &sub, PiecewiseForm::Paper).moduli;
+        rows.push(row(
+            format!("piecewise {m} groups"),
+            (t.elapsed().as_secs_f64(), moduli),
+            full_pw,
+            Reference::Piecewise,
+        ));
+    }
+    rows
 }
 
 /// The cost table as text.
@@ -272,7 +380,7 @@ pub fn charts(rows: &[CostRow]) -> [Chart; 2] {
     }
     for r in rows
         .iter()
-        .filter(|r| r.reference == "exact" && !r.method.starts_with("network cg"))
+        .filter(|r| r.reference == Reference::Exact && !r.method.starts_with("network cg"))
     {
         series.push(Series::new(
             &r.method,
