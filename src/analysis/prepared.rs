@@ -63,9 +63,7 @@ impl PreparedFrame<'static> {
             coordination,
         )
     }
-}
 
-impl PreparedFrame<'static> {
     /// Like [`PreparedFrame::new`], taking the contacts over: for a caller that keeps the
     /// frame and not the contacts, which then exist once (rattlers are removed in place),
     /// where a borrowed list is copied by the rattler removal.
@@ -74,9 +72,7 @@ impl PreparedFrame<'static> {
         packing: &Packing,
         contacts: Contacts,
     ) -> Result<PreparedFrame<'static>> {
-        let vols = volumes(packing, plan.config.policies.volume)?;
-        let stiffness = stiffness(plan, packing, &contacts)?;
-        let coordination = coordination(plan, packing, &contacts, &stiffness);
+        let (vols, stiffness, coordination) = stages(plan, packing, &contacts)?;
         Ok(PreparedFrame::assemble_owned(
             plan,
             contacts,
@@ -85,6 +81,18 @@ impl PreparedFrame<'static> {
             coordination,
         ))
     }
+}
+
+/// The stages a frame is prepared from: volumes, stiffness, coordination.
+fn stages(
+    plan: &Plan,
+    packing: &Packing,
+    contacts: &Contacts,
+) -> Result<(Volumes, Stiffness, Coordination)> {
+    let vols = volumes(packing, plan.config.policies.volume)?;
+    let stiffness = stiffness(plan, packing, contacts)?;
+    let coordination = coordination(plan, packing, contacts, &stiffness);
+    Ok((vols, stiffness, coordination))
 }
 
 impl<'a> PreparedFrame<'a> {
@@ -96,9 +104,7 @@ impl<'a> PreparedFrame<'a> {
         packing: &Packing,
         contacts: &'a Contacts,
     ) -> Result<PreparedFrame<'a>> {
-        let vols = volumes(packing, plan.config.policies.volume)?;
-        let stiffness = stiffness(plan, packing, contacts)?;
-        let coordination = coordination(plan, packing, contacts, &stiffness);
+        let (vols, stiffness, coordination) = stages(plan, packing, contacts)?;
         Ok(PreparedFrame::assemble(
             plan,
             contacts,
