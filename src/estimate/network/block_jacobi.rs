@@ -57,6 +57,48 @@ impl BlockJacobi {
 
     /// `z = M⁻¹ r`, every column.
     pub fn apply(&self, r: &[f64], z: &mut [f64]) {
+        match (self.per, self.m) {
+            (6, 6) => self.apply_k::<6, 6>(r, z),
+            (3, 6) => self.apply_k::<3, 6>(r, z),
+            (3, 3) => self.apply_k::<3, 3>(r, z),
+            (2, 3) => self.apply_k::<2, 3>(r, z),
+            _ => self.apply_any(r, z),
+        }
+    }
+
+    /// [`Self::apply`] with the block size `P` and the column count `M` known to the compiler:
+    /// each block is unpacked into a full `P × P` array and multiplied into the row with the
+    /// columns as SIMD lanes. The generic loop with its branch on the triangle took 25 ms an
+    /// iteration at 128 000 frictional spheres, a quarter of the CG's time.
+    fn apply_k<const P: usize, const M: usize>(&self, r: &[f64], z: &mut [f64]) {
+        z.par_chunks_mut(P * M)
+            .zip(r.par_chunks(P * M))
+            .zip(self.inv.par_chunks(packed(P)))
+            .with_min_len(256)
+            .for_each(|((zp, rp), inv)| {
+                let mut a = [[0.0; P]; P];
+                for q in 0..P {
+                    for s in 0..=q {
+                        a[q][s] = inv[packed(q) + s];
+                        a[s][q] = inv[packed(q) + s];
+                    }
+                }
+                let rows: [[f64; M]; P] =
+                    std::array::from_fn(|s| std::array::from_fn(|b| rp[s * M + b]));
+                for q in 0..P {
+                    let mut acc = [0.0; M];
+                    for s in 0..P {
+                        for b in 0..M {
+                            acc[b] += a[q][s] * rows[s][b];
+                        }
+                    }
+                    zp[q * M..(q + 1) * M].copy_from_slice(&acc);
+                }
+            });
+    }
+
+    /// [`Self::apply`] for any block size and column count.
+    fn apply_any(&self, r: &[f64], z: &mut [f64]) {
         let (per, m) = (self.per, self.m);
         z.par_chunks_mut(per * m)
             .zip(r.par_chunks(per * m))
@@ -65,15 +107,10 @@ impl BlockJacobi {
             .for_each(|((zp, rp), inv)| {
                 zp.fill(0.0);
                 for q in 0..per {
-                    for s in 0..=q {
-                        let w = inv[packed(q) + s];
+                    for s in 0..per {
+                        let w = inv[packed(q.max(s)) + q.min(s)];
                         for b in 0..m {
                             zp[q * m + b] += w * rp[s * m + b];
-                        }
-                        if s < q {
-                            for b in 0..m {
-                                zp[s * m + b] += w * rp[q * m + b];
-                            }
                         }
                     }
                 }

@@ -17,7 +17,7 @@ pub(super) fn dots(a: &[f64], c: &[f64], m: usize) -> Vec<f64> {
     match m {
         6 => dots_m::<6>(a, c).to_vec(),
         3 => dots_m::<3>(a, c).to_vec(),
-        _ => dots_any(a, c, m),
+        m => unreachable!("strain columns are 6 (3D) or 3 (2D), not {m}"),
     }
 }
 
@@ -39,35 +39,6 @@ fn dots_m<const M: usize>(a: &[f64], c: &[f64]) -> [f64; M] {
     let mut out = [0.0; M];
     for s in parts {
         for b in 0..M {
-            out[b] += s[b];
-        }
-    }
-    out
-}
-
-fn dots_any(a: &[f64], c: &[f64], m: usize) -> Vec<f64> {
-    let parts: Vec<Vec<f64>> = a
-        .par_chunks(ROWS * m)
-        .zip(c.par_chunks(ROWS * m))
-        .map(|(x, y)| {
-            let mut s = vec![0.0; m];
-            for (xr, yr) in x.chunks(m).zip(y.chunks(m)) {
-                for b in 0..m {
-                    s[b] += xr[b] * yr[b];
-                }
-            }
-            s
-        })
-        .collect();
-    sum_in_order(parts, m)
-}
-
-/// The per-column sums of the chunks' partial sums, added in chunk order (the order that keeps
-/// the bits independent of the thread count).
-fn sum_in_order(parts: Vec<Vec<f64>>, m: usize) -> Vec<f64> {
-    let mut out = vec![0.0; m];
-    for s in parts {
-        for b in 0..m {
             out[b] += s[b];
         }
     }
@@ -114,14 +85,22 @@ impl Translations {
 
     /// Removes the component along each translation from every column of `v`.
     pub fn project(&self, v: &mut [f64], m: usize) {
+        match m {
+            6 => self.project_m::<6>(v),
+            3 => self.project_m::<3>(v),
+            m => unreachable!("strain columns are 6 (3D) or 3 (2D), not {m}"),
+        }
+    }
+
+    fn project_m<const M: usize>(&self, v: &mut [f64]) {
         if self.is_empty() {
             return;
         }
-        let mean = self.means(&self.sums(v, v, m).1);
-        v.par_chunks_mut(ROWS * m)
+        let mean = self.means(&self.sums::<M>(v, v).1);
+        v.par_chunks_mut(ROWS * M)
             .zip(self.dir.par_chunks(ROWS))
             .for_each(|(vc, dc)| {
-                for (row, &k) in vc.chunks_mut(m).zip(dc) {
+                for (row, &k) in vc.chunks_exact_mut(M).zip(dc) {
                     if k > 0 {
                         for (x, s) in row.iter_mut().zip(&mean[k as usize - 1]) {
                             *x -= s;
@@ -133,20 +112,20 @@ impl Translations {
 
     /// `Σ_g a[g][b] z[g][b]` per column, and the sums of `z` and of `a` over each direction's
     /// rows (one pass over both vectors, fixed chunks: deterministic).
-    fn sums(&self, a: &[f64], z: &[f64], m: usize) -> (Vec<f64>, DirSums, DirSums) {
-        let parts: Vec<(Vec<f64>, DirSums, DirSums)> = a
-            .par_chunks(ROWS * m)
-            .zip(z.par_chunks(ROWS * m))
+    fn sums<const M: usize>(&self, a: &[f64], z: &[f64]) -> ([f64; M], DirSums, DirSums) {
+        let parts: Vec<([f64; M], DirSums, DirSums)> = a
+            .par_chunks(ROWS * M)
+            .zip(z.par_chunks(ROWS * M))
             .zip(self.dir.par_chunks(ROWS))
             .map(|((ac, zc), dc)| {
-                let (mut s, mut zs, mut as_) = (vec![0.0; m], [[0.0; 6]; 3], [[0.0; 6]; 3]);
-                for ((ar, zr), &k) in ac.chunks(m).zip(zc.chunks(m)).zip(dc) {
-                    for b in 0..m {
+                let (mut s, mut zs, mut as_) = ([0.0; M], [[0.0; 6]; 3], [[0.0; 6]; 3]);
+                for ((ar, zr), &k) in ac.chunks_exact(M).zip(zc.chunks_exact(M)).zip(dc) {
+                    for b in 0..M {
                         s[b] += ar[b] * zr[b];
                     }
                     if k > 0 {
                         let i = k as usize - 1;
-                        for b in 0..m {
+                        for b in 0..M {
                             zs[i][b] += zr[b];
                             as_[i][b] += ar[b];
                         }
@@ -155,9 +134,9 @@ impl Translations {
                 (s, zs, as_)
             })
             .collect();
-        let (mut s, mut zs, mut as_) = (vec![0.0; m], [[0.0; 6]; 3], [[0.0; 6]; 3]);
+        let (mut s, mut zs, mut as_) = ([0.0; M], [[0.0; 6]; 3], [[0.0; 6]; 3]);
         for (ps, pz, pa) in parts {
-            for b in 0..m {
+            for b in 0..M {
                 s[b] += ps[b];
             }
             for i in 0..3 {
@@ -172,11 +151,11 @@ impl Translations {
 
     /// `r · P z` per column and the means `P` removes, where `P` projects the translations
     /// out of `z` (without writing `P z`: the update of the directions applies the means).
-    fn projected_dot(&self, r: &[f64], z: &[f64], m: usize) -> (Vec<f64>, DirSums) {
-        let (mut rz, zs, rs) = self.sums(r, z, m);
+    fn projected_dot<const M: usize>(&self, r: &[f64], z: &[f64]) -> ([f64; M], DirSums) {
+        let (mut rz, zs, rs) = self.sums::<M>(r, z);
         let mean = self.means(&zs);
         for i in 0..3 {
-            for b in 0..m {
+            for b in 0..M {
                 rz[b] -= mean[i][b] * rs[i][b];
             }
         }
@@ -205,38 +184,57 @@ pub(super) fn block_cg(
     precond: &dyn Fn(&[f64], &mut [f64]),
     null: &Translations,
 ) -> CgOutcome {
-    let len = x.len();
-    let mut w = vec![0.0; len];
+    let iterations = match m {
+        6 => block_cg_m::<6>(x, r, bnorm, tol, max_iter, apply, precond, null).to_vec(),
+        3 => block_cg_m::<3>(x, r, bnorm, tol, max_iter, apply, precond, null).to_vec(),
+        m => unreachable!("strain columns are 6 (3D) or 3 (2D), not {m}"),
+    };
+    CgOutcome { iterations }
+}
+
+/// [`block_cg`] with the column count known to the compiler, so that every pass over the
+/// vectors runs over the columns as SIMD lanes (with the count a variable, the passes other
+/// than the product took 40% of the solve at 128 000 spheres).
+#[allow(clippy::too_many_arguments)]
+fn block_cg_m<const M: usize>(
+    x: &mut [f64],
+    r: &mut [f64],
+    bnorm: &[f64],
+    tol: f64,
+    max_iter: usize,
+    apply: &dyn Fn(&[f64], &mut [f64]),
+    precond: &dyn Fn(&[f64], &mut [f64]),
+    null: &Translations,
+) -> [usize; M] {
+    let mut w = vec![0.0; x.len()];
     precond(r, &mut w);
-    null.project(&mut w, m);
+    null.project(&mut w, M);
     let mut p = w.clone();
-    let mut rz = dots(r, &w, m);
-    let mut active: Vec<bool> = (0..m)
-        .map(|b| bnorm[b] > 0.0 && dots_col(r, m, b) > (tol * bnorm[b]).powi(2))
-        .collect();
-    let mut iterations = vec![0; m];
+    let mut rz = dots_m::<M>(r, &w);
+    let rr0 = dots_m::<M>(r, r);
+    let mut active: [bool; M] =
+        std::array::from_fn(|b| bnorm[b] > 0.0 && rr0[b] > (tol * bnorm[b]).powi(2));
+    let mut iterations = [0; M];
     for _ in 0..max_iter {
         if !active.iter().any(|a| *a) {
             break;
         }
         apply(&p, &mut w);
-        let pap = dots(&p, &w, m);
-        let alpha: Vec<f64> = (0..m)
-            .map(|b| {
-                if active[b] && pap[b] > 0.0 {
-                    rz[b] / pap[b]
-                } else {
-                    0.0
-                }
-            })
-            .collect();
-        for b in 0..m {
+        let pap = dots_m::<M>(&p, &w);
+        let alpha: [f64; M] = std::array::from_fn(|b| {
+            if active[b] && pap[b] > 0.0 {
+                rz[b] / pap[b]
+            } else {
+                0.0
+            }
+        });
+        for b in 0..M {
             if active[b] && pap[b] <= 0.0 {
                 active[b] = false;
             }
         }
-        let rr = axpy_pair(x, r, &p, &w, &alpha, m);
-        for b in 0..m {
+        let rr = axpy_pair::<M>(x, r, &p, &w, &alpha);
+        for b in 0..M {
             if active[b] {
                 iterations[b] += 1;
                 if rr[b].sqrt() <= tol * bnorm[b] {
@@ -245,37 +243,34 @@ pub(super) fn block_cg(
             }
         }
         precond(r, &mut w);
-        let (rz2, mean) = null.projected_dot(r, &w, m);
-        let beta: Vec<f64> = (0..m)
-            .map(|b| if active[b] { rz2[b] / rz[b] } else { 0.0 })
-            .collect();
+        let (rz2, mean) = null.projected_dot::<M>(r, &w);
+        let beta: [f64; M] = std::array::from_fn(|b| if active[b] { rz2[b] / rz[b] } else { 0.0 });
         rz = rz2;
-        update_directions(&mut p, &w, &null.dir, &mean, &beta, &active, m);
+        update_directions::<M>(&mut p, &w, &null.dir, &mean, &beta, &active);
     }
-    CgOutcome { iterations }
+    iterations
 }
 
 /// `p = P z + β p` on the active columns, `P z = z` less the translation means on their rows.
-fn update_directions(
+fn update_directions<const M: usize>(
     p: &mut [f64],
     z: &[f64],
     dir: &[u8],
     mean: &DirSums,
-    beta: &[f64],
-    active: &[bool],
-    m: usize,
+    beta: &[f64; M],
+    active: &[bool; M],
 ) {
-    p.par_chunks_mut(ROWS * m)
-        .zip(z.par_chunks(ROWS * m))
+    p.par_chunks_mut(ROWS * M)
+        .zip(z.par_chunks(ROWS * M))
         .zip(dir.par_chunks(ROWS))
         .for_each(|((pc, zc), dc)| {
-            for ((pr, zr), &k) in pc.chunks_mut(m).zip(zc.chunks(m)).zip(dc) {
+            for ((pr, zr), &k) in pc.chunks_exact_mut(M).zip(zc.chunks_exact(M)).zip(dc) {
                 let shift = if k > 0 {
                     mean[k as usize - 1]
                 } else {
                     [0.0; 6]
                 };
-                for b in 0..m {
+                for b in 0..M {
                     if active[b] {
                         pr[b] = (zr[b] - shift[b]) + beta[b] * pr[b];
                     }
@@ -284,33 +279,27 @@ fn update_directions(
         });
 }
 
-/// `Σ_g v[g][b]²` for one column (start-up only).
-fn dots_col(v: &[f64], m: usize, b: usize) -> f64 {
-    dots(v, v, m)[b]
-}
-
 /// `x += α p`, `r -= α w`, column by column; returns the new `Σ r²` per column (summed over the
 /// same fixed chunks as [`dots`], so it has the same bits as `dots(r, r)`).
-fn axpy_pair(
+fn axpy_pair<const M: usize>(
     x: &mut [f64],
     r: &mut [f64],
     p: &[f64],
     w: &[f64],
-    alpha: &[f64],
-    m: usize,
-) -> Vec<f64> {
-    let parts: Vec<Vec<f64>> = x
-        .par_chunks_mut(ROWS * m)
-        .zip(r.par_chunks_mut(ROWS * m))
-        .zip(p.par_chunks(ROWS * m).zip(w.par_chunks(ROWS * m)))
+    alpha: &[f64; M],
+) -> [f64; M] {
+    let parts: Vec<[f64; M]> = x
+        .par_chunks_mut(ROWS * M)
+        .zip(r.par_chunks_mut(ROWS * M))
+        .zip(p.par_chunks(ROWS * M).zip(w.par_chunks(ROWS * M)))
         .map(|((xc, rc), (pc, wc))| {
-            let mut s = vec![0.0; m];
+            let mut s = [0.0; M];
             for ((xr, rr), (pr, wr)) in xc
-                .chunks_mut(m)
-                .zip(rc.chunks_mut(m))
-                .zip(pc.chunks(m).zip(wc.chunks(m)))
+                .chunks_exact_mut(M)
+                .zip(rc.chunks_exact_mut(M))
+                .zip(pc.chunks_exact(M).zip(wc.chunks_exact(M)))
             {
-                for b in 0..m {
+                for b in 0..M {
                     xr[b] += alpha[b] * pr[b];
                     rr[b] -= alpha[b] * wr[b];
                     s[b] += rr[b] * rr[b];
@@ -319,5 +308,11 @@ fn axpy_pair(
             s
         })
         .collect();
-    sum_in_order(parts, m)
+    let mut out = [0.0; M];
+    for s in parts {
+        for b in 0..M {
+            out[b] += s[b];
+        }
+    }
+    out
 }
