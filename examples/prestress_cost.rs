@@ -62,10 +62,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     if let Some(u) = &r.report.unstable {
         println!(
-            "worst mode: lowest/kn {:.9e} shift {:e} factorizations {} block solves {} residual {:.1e} particles_90 {} rotational {:.4}",
+            "worst mode: lowest/kn {:.9e} shift {:e} factorizations {} neighbourhood {} block solves {} residual {:.1e} particles_90 {} rotational {:.4}",
             u.lowest_relative,
             u.shift,
             u.attempts,
+            u.neighbourhood
+                .map_or("whole network".to_string(), |p| format!("{p} particles")),
             u.solves,
             u.residual,
             u.particles_90.len(),

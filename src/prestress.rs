@@ -154,6 +154,21 @@ pub fn prestress_notes(r: &NetworkReport, ids: &[u64]) -> Vec<String> {
             },
             100.0 * u.rotational_share
         ));
+        notes.push(search_note(u));
     }
     notes
+}
+
+/// How the worst mode was found: the search's preconditioner and how far it converged.
+fn search_note(u: &crate::estimate::network::UnstableModes) -> String {
+    let preconditioner = match u.neighbourhood {
+        Some(p) => format!(
+            "the Cholesky factor of K_s + sigma I on the {p} particles around the most negative particle blocks, block Jacobi elsewhere"
+        ),
+        None => "the Cholesky factor of the whole K_s + sigma I".to_string(),
+    };
+    format!(
+        "network: the worst mode was found by LOBPCG in {} block solves preconditioned by {preconditioner} (sigma {:.2e} of the median diagonal entry), residual |K_s x - lambda x|/|lambda| {:.1e}",
+        u.solves, u.shift, u.residual
+    )
 }

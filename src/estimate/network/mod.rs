@@ -38,6 +38,7 @@ pub mod incremental;
 mod iterative;
 mod lobpcg;
 mod matrix_free;
+mod mode_neighbourhood;
 mod mode_shift;
 mod modes;
 mod operator;
@@ -246,6 +247,26 @@ pub fn network_prestressed(
     opts: &NetworkOptions,
     prestress: Option<&Prestress>,
 ) -> Result<NetworkResponse> {
+    prestressed_with(
+        net,
+        radii,
+        boundary,
+        opts,
+        prestress,
+        mode_neighbourhood::UNKNOWNS,
+    )
+}
+
+/// [`network_prestressed`] with the unknowns of the mode search's factored neighbourhood
+/// (`mode_neighbourhood`) given.
+fn prestressed_with(
+    net: &FrameView,
+    radii: &[f64],
+    boundary: &[bool],
+    opts: &NetworkOptions,
+    prestress: Option<&Prestress>,
+    mode_unknowns: usize,
+) -> Result<NetworkResponse> {
     let tangential = net.ks.iter().any(|k| *k > 0.0);
     let rot = opts.rotations && tangential;
     let lay = Layout::new(net.dim, rot);
@@ -305,6 +326,7 @@ pub fn network_prestressed(
             &lay,
             net.n_particles,
             median_kn(net),
+            mode_unknowns,
         )
     });
     let solved = direct::solve_direct(&asm, &ks, f0.as_ref(), lay.m, symmetric, unstable.as_ref())?;

@@ -12,6 +12,7 @@
 use super::assembly::Assembly;
 use super::element::Layout;
 use super::lobpcg;
+use super::mode_neighbourhood::{self, Restricted};
 use super::mode_shift;
 use super::particle_blocks::ParticleBlocks;
 use super::symmetric_factor::{Expect, SymmetricFactor};
@@ -32,6 +33,10 @@ pub struct UnstableModes {
     pub shift: f64,
     /// The shifted Cholesky factorizations tried, the successful one included.
     pub attempts: usize,
+    /// The particles whose `K_s + σ I` was factored when the search's preconditioner was a
+    /// neighbourhood of the most negative blocks (`mode_neighbourhood`), `None` when it was
+    /// the whole network.
+    pub neighbourhood: Option<usize>,
     /// The block solves (with the shifted factor) the search took.
     pub solves: usize,
     /// The worst mode's residual `‖K_s x - λ M x‖ / |λ|` (`‖x‖_M = 1`): how far it is from
@@ -162,7 +167,10 @@ impl<'s> ShiftedInverse<'s> {
 
 /// Finds the unstable modes of `K_s`, which has `negative` negative eigenvalues (the inertia of
 /// its factor), from its particle blocks, or `None` when it has none or the search fails.
-/// `kn_typical` scales the eigenvalue.
+/// `kn_typical` scales the eigenvalue; `unknowns` bounds the neighbourhood the search's
+/// preconditioner factors ([`mode_neighbourhood::UNKNOWNS`] for the solve; a network of more
+/// than twice as many unknowns is not factored whole unless the neighbourhood's search fails).
+#[allow(clippy::too_many_arguments)]
 pub(super) fn unstable_modes(
     asm: &Assembly,
     ks: &SymmetricPart,
@@ -171,6 +179,7 @@ pub(super) fn unstable_modes(
     lay: &Layout,
     n_particles: usize,
     kn_typical: f64,
+    unknowns: usize,
 ) -> Option<UnstableModes> {
     let n = asm.nfree;
     if n == 0 || kn_typical <= 0.0 || negative == 0 {
@@ -178,8 +187,15 @@ pub(super) fn unstable_modes(
     }
     let metric = GaugeMetric::new(asm, lay, n_particles);
     let start = blocks.start(n, lobpcg::BLOCK.min(n));
-    let (attempts, sigma, found) =
-        shifted_cholesky_search(asm, ks, &metric, blocks.lowest_eigenvalue(), &start)?;
+    let beta = blocks.lowest_eigenvalue();
+    let local = neighbourhood_search(ks, &metric, blocks, beta, &start, unknowns);
+    let (attempts, sigma, found, neighbourhood) = match local {
+        Some((a, s, f, p)) => (a, s, f, Some(p)),
+        None => {
+            let (a, s, f) = shifted_cholesky_search(asm, ks, &metric, beta, &start)?;
+            (a, s, f, None)
+        }
+    };
     let mode = particle_mode(asm, lay, &metric, found.vectors.col(0), n_particles);
     let (particles_90, rotational_share) = participation(&mode, lay);
     Some(UnstableModes {
@@ -187,6 +203,7 @@ pub(super) fn unstable_modes(
         searched: lobpcg::BLOCK.min(n),
         shift: sigma / ks.median_diag,
         attempts,
+        neighbourhood,
         solves: found.iterations,
         residual: found.residual,
         lowest_relative: found.values[0].min(0.0) / kn_typical,
@@ -195,6 +212,43 @@ pub(super) fn unstable_modes(
         rolling: rotational_share > 0.5,
         mode,
     })
+}
+
+/// The search preconditioned on a neighbourhood of the most negative blocks of at most
+/// `unknowns` unknowns ([`mode_neighbourhood`]): the factorizations tried, `σ`, the pairs found
+/// and the neighbourhood's particles; `None` when the network is small enough to factor
+/// whole, has no negative block, or the search did not settle to
+/// [`mode_neighbourhood::ACCEPT`].
+fn neighbourhood_search(
+    ks: &SymmetricPart,
+    metric: &GaugeMetric,
+    blocks: &ParticleBlocks,
+    beta: f64,
+    start: &Mat<f64>,
+    unknowns: usize,
+) -> Option<(usize, f64, lobpcg::Eigenpairs, usize)> {
+    if beta >= 0.0 {
+        return None;
+    }
+    let seeds = blocks.most_negative(start.ncols());
+    let restricted = Restricted::new(ks, blocks, &seeds, unknowns)?;
+    let (attempts, sigma, inverse) = mode_shift::shifts(beta, ks.median_diag)
+        .into_iter()
+        .enumerate()
+        .find_map(|(k, sigma)| Some((k + 1, sigma, restricted.inverse(blocks, sigma)?)))?;
+    let found = lobpcg::lowest_eigenpairs(
+        &ks.lower,
+        |r| inverse.solve(r),
+        metric,
+        start,
+        lobpcg::ITERATIONS,
+    )?;
+    (found.residual <= mode_neighbourhood::ACCEPT).then_some((
+        attempts,
+        sigma,
+        found,
+        inverse.particles,
+    ))
 }
 
 /// The search preconditioned by the Cholesky factor of `K_s + σ I`, `σ` the first of
@@ -215,7 +269,13 @@ fn shifted_cholesky_search(
             let llt = ks.factor(&a, Expect::Semidefinite).ok()??;
             Some((k + 1, sigma, ShiftedInverse::new(llt, metric, n, sigma)?))
         })?;
-    let found = lobpcg::lowest_eigenpairs(&ks.lower, |r| inverse.solve(r), metric, start)?;
+    let found = lobpcg::lowest_eigenpairs(
+        &ks.lower,
+        |r| inverse.solve(r),
+        metric,
+        start,
+        lobpcg::ITERATIONS,
+    )?;
     Some((attempts, sigma, found))
 }
 
@@ -310,7 +370,7 @@ pub(super) mod tests {
         let f0 = ks.factor(&ks.lower, Expect::Unknown).unwrap().unwrap();
         let negative = f0.inertia().negative;
         let blocks = ParticleBlocks::new(asm, &ks, lay);
-        unstable_modes(asm, &ks, negative, &blocks, lay, 2, 1e5)
+        unstable_modes(asm, &ks, negative, &blocks, lay, 2, 1e5, usize::MAX)
     }
 
     #[test]

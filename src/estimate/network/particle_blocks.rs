@@ -20,6 +20,7 @@ use super::assembly::Assembly;
 use super::element::Layout;
 use super::symmetric_part::SymmetricPart;
 use faer::Mat;
+use faer::linalg::solvers::DenseSolveCore;
 
 /// One particle's block: its solved rows and the block on them.
 struct Block {
@@ -81,19 +82,46 @@ impl ParticleBlocks {
             .fold(f64::INFINITY, f64::min)
     }
 
-    /// `k` start vectors of the search (`n × k`): the lowest eigenvectors of the `k` most
-    /// negative blocks, each on its particle's rows alone (orthogonal to one another), padded
-    /// by smooth vectors when fewer particles have a block.
-    pub(super) fn start(&self, n: usize, k: usize) -> Mat<f64> {
+    /// The number of particles (blocks, some perhaps without a solved unknown).
+    pub(super) fn len(&self) -> usize {
+        self.blocks.len()
+    }
+
+    /// Particle `p`'s solved rows.
+    pub(super) fn rows(&self, p: usize) -> &[usize] {
+        &self.blocks[p].rows
+    }
+
+    /// The inverse of particle `p`'s block shifted by `sigma`, or `None` when the shifted block
+    /// is not positive definite (or `p` has no solved unknown).
+    pub(super) fn shifted_inverse(&self, p: usize, sigma: f64) -> Option<Mat<f64>> {
+        let k = &self.blocks[p].k;
+        let shifted = Mat::from_fn(k.nrows(), k.ncols(), |i, j| {
+            k[(i, j)] + if i == j { sigma } else { 0.0 }
+        });
+        let llt = shifted.llt(faer::Side::Lower).ok()?;
+        Some(llt.inverse())
+    }
+
+    /// The `k` particles with the most negative blocks, most negative first (ties by index).
+    pub(super) fn most_negative(&self, k: usize) -> Vec<usize> {
         let mut order: Vec<usize> = (0..self.blocks.len())
             .filter(|&p| self.lowest[p].is_some())
             .collect();
         let value = |p: usize| self.lowest[p].as_ref().map_or(f64::INFINITY, |l| l.0);
         order.sort_by(|&a, &b| value(a).total_cmp(&value(b)).then(a.cmp(&b)));
+        order.truncate(k);
+        order
+    }
+
+    /// `k` start vectors of the search (`n × k`): the lowest eigenvectors of the `k` most
+    /// negative blocks, each on its particle's rows alone (orthogonal to one another), padded
+    /// by smooth vectors when fewer particles have a block.
+    pub(super) fn start(&self, n: usize, k: usize) -> Mat<f64> {
         let mut start = Mat::from_fn(n, k, |i, j| {
             1.0 + (((i + 1) * (7919 + 104_729 * j)) % 997) as f64 / 997.0
         });
-        for (j, &p) in order.iter().take(k).enumerate() {
+        for (j, p) in self.most_negative(k).into_iter().enumerate() {
             let Some((_, v)) = &self.lowest[p] else {
                 continue;
             };

@@ -194,3 +194,84 @@ fn cg_has_the_same_bits_on_one_and_two_threads_and_meets_the_direct_solve() {
         .fold(0.0, f64::max);
     assert!(worst <= 1e-6, "fluctuations differ by {worst}");
 }
+
+/// The mode search on a neighbourhood of the most negative blocks (`mode_neighbourhood`)
+/// against the search with the whole shifted factor, on the LIGGGHTS Hertz fixture (2000
+/// spheres, 11 000 unknowns) with the normal force's geometric term: a neighbourhood of 2000
+/// unknowns (333 spheres) must give the same worst eigenvalue to 1e-5, the same particle at its
+/// centre and the same mode to an overlap of 0.9999, while the solve itself is untouched.
+/// (Measured: 1.9e-6 and 0.99999998, although the neighbourhood's residual `‖K_s x - λ x‖/|λ|`
+/// is 4e-2 against 5e-6: the residual weighs the far tail by `k_n / |λ|`.)
+#[test]
+fn a_neighbourhood_search_finds_the_worst_mode_of_the_whole_factor() {
+    use super::{IncrementalTerms, Prestress, StressRate, prestressed_with};
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let p = crate::io::read_packing(
+        &root.join("fixtures/liggghts_hertz/packing.dump.gz"),
+        crate::io::FrameSelection::Last,
+        &crate::io::ReadOptions::default(),
+    )
+    .unwrap();
+    let contacts = crate::contact::detect(&p, &crate::contact::DetectOptions::default()).unwrap();
+    let law = crate::ContactLaw::HertzMindlin {
+        materials: vec![crate::contact::law::Material {
+            youngs_modulus: 1e7,
+            poisson_ratio: 0.3,
+        }],
+    };
+    let plan = crate::Plan::for_packing(&crate::AnalysisConfig::new(law.clone()), &p);
+    let frame = crate::PreparedFrame::new(&plan, &p, &contacts).unwrap();
+    let view = frame.view();
+    let normal: Vec<f64> = view
+        .contacts
+        .iter()
+        .zip(view.kn)
+        .map(|(c, k)| law.normal_force(*k, c.overlap))
+        .collect();
+    let pre = Prestress {
+        normal: &normal,
+        tangential: None,
+        terms: IncrementalTerms {
+            normal_geometric: true,
+            ..IncrementalTerms::default()
+        },
+        rate: StressRate::Virial,
+    };
+    let boundary = vec![false; p.len()];
+    let solve = |unknowns| {
+        prestressed_with(
+            &view,
+            &p.radii,
+            &boundary,
+            &NetworkOptions::default(),
+            Some(&pre),
+            unknowns,
+        )
+        .unwrap()
+    };
+    let (whole, local) = (solve(usize::MAX), solve(2000));
+    let (w, l) = (
+        whole.report.unstable.expect("negative modes"),
+        local.report.unstable.expect("negative modes"),
+    );
+    assert!(w.neighbourhood.is_none(), "{:?}", w.neighbourhood);
+    assert!(
+        l.neighbourhood.is_some_and(|n| n < p.len() / 4),
+        "{:?}",
+        l.neighbourhood
+    );
+    assert_eq!(l.count, w.count);
+    let rel = (l.lowest_relative - w.lowest_relative).abs() / w.lowest_relative.abs();
+    assert!(rel < 1e-5, "{} vs {}", l.lowest_relative, w.lowest_relative);
+    // The Rayleigh quotient is an upper bound: the neighbourhood's value is not below.
+    assert!(l.lowest_relative >= w.lowest_relative * (1.0 + 1e-12));
+    assert_eq!(l.particles_90[0], w.particles_90[0]);
+    let overlap: f64 = l
+        .mode
+        .iter()
+        .zip(&w.mode)
+        .map(|(a, b)| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>())
+        .sum();
+    assert!(overlap.abs() > 0.9999, "overlap {overlap}");
+    assert_eq!(local.stiffness, whole.stiffness);
+}
