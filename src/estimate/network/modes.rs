@@ -3,9 +3,10 @@
 //! them). How many there are is the inertia of the `L B Lᵀ` factor the solve uses anyway
 //! (exact, by Sylvester's law). The worst of them is found by LOBPCG ([`lobpcg`]) from the
 //! lowest eigenvectors of the most negative particle blocks ([`particle_blocks`](super::particle_blocks)),
-//! preconditioned by the Cholesky factor of `K_s + σ I`, `σ` the first of [`mode_shift`]'s
-//! shifts that factors (just above the most negative eigenvalue's magnitude), so that the most
-//! negative eigenvalues are the ones converged to, measured in a length that does not depend
+//! preconditioned by the Cholesky factor of `K_s + σ I` (on a large network, of its
+//! restriction to a neighbourhood of the most negative blocks: [`mode_neighbourhood`]), `σ` the
+//! first of [`mode_shift`]'s shifts that factors (just above the most negative eigenvalue's
+//! magnitude), so that the most negative eigenvalues are the ones converged to, measured in a length that does not depend
 //! on which particle pins the translations (see [`GaugeMetric`]). The report says how many there are,
 //! the most negative relative to the typical contact stiffness, and where the worst one lives.
 

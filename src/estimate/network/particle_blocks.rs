@@ -10,11 +10,12 @@
 //!   block's own eigenvector (on the 2000-sphere Hertz fixture the search then settles in 3
 //!   block solves, where a smooth start took 7).
 //!
-//! Their inverses, shifted by `σ > -β`, would precondition the search without factoring the
-//! whole matrix (block Jacobi). Tried on that fixture, the residual fell by only 0.92 an
-//! iteration (the mode's smooth tail is what block Jacobi cannot reach: the reason the CG
-//! needs a coarse space), to `6e-3` after 60 iterations, and the prestressed solve took 2.2 s
-//! of CPU against 1.05 s with the shifted Cholesky factor (one thread each).
+//! Their inverses, shifted by `σ > -β`, are positive definite. Alone they precondition the
+//! search poorly: tried on that fixture, the residual fell by only 0.92 an iteration (the
+//! mode's smooth tail is what block Jacobi cannot reach: the reason the CG needs a coarse
+//! space), and the prestressed solve took 2.2 s of CPU against 1.05 s with the shifted
+//! Cholesky factor (one thread each). Away from a factored neighbourhood of the mode they do
+//! the job ([`mode_neighbourhood`](super::mode_neighbourhood)).
 
 use super::assembly::Assembly;
 use super::element::Layout;
