@@ -233,17 +233,9 @@ fn neighbourhood_search(
     }
     let seeds = blocks.most_negative(start.ncols());
     let restricted = Restricted::new(ks, blocks, &seeds, unknowns)?;
-    let (attempts, sigma, inverse) = mode_shift::shifts(beta, ks.median_diag)
-        .into_iter()
-        .enumerate()
-        .find_map(|(k, sigma)| Some((k + 1, sigma, restricted.inverse(blocks, sigma)?)))?;
-    let found = lobpcg::lowest_eigenpairs(
-        &ks.lower,
-        |r| inverse.solve(r),
-        metric,
-        start,
-        lobpcg::ITERATIONS,
-    )?;
+    let (attempts, sigma, inverse) =
+        first_shift(beta, ks, |sigma| restricted.inverse(blocks, sigma))?;
+    let found = search(ks, metric, start, |r| inverse.solve(r))?;
     (found.residual <= mode_neighbourhood::ACCEPT).then_some((
         attempts,
         sigma,
@@ -261,23 +253,38 @@ fn shifted_cholesky_search(
     beta: f64,
     start: &Mat<f64>,
 ) -> Option<(usize, f64, lobpcg::Eigenpairs)> {
-    let n = asm.nfree;
-    let (attempts, sigma, inverse) = mode_shift::shifts(beta, ks.median_diag)
+    let (attempts, sigma, inverse) = first_shift(beta, ks, |sigma| {
+        let llt = ks
+            .factor(&ks.shifted(|_| sigma), Expect::Semidefinite)
+            .ok()??;
+        ShiftedInverse::new(llt, metric, asm.nfree, sigma)
+    })?;
+    let found = search(ks, metric, start, |r| inverse.solve(r))?;
+    Some((attempts, sigma, found))
+}
+
+/// LOBPCG on `K_s` from `start` with the preconditioner `solve`, at most
+/// [`lobpcg::ITERATIONS`] iterations.
+fn search(
+    ks: &SymmetricPart,
+    metric: &GaugeMetric,
+    start: &Mat<f64>,
+    solve: impl Fn(&Mat<f64>) -> Mat<f64>,
+) -> Option<lobpcg::Eigenpairs> {
+    lobpcg::lowest_eigenpairs(&ks.lower, solve, metric, start, lobpcg::ITERATIONS)
+}
+
+/// The first of [`mode_shift::shifts`] at which `make` gives the search's preconditioner (it
+/// fails below the most negative eigenvalue's magnitude): the shifts tried, `σ` and it.
+fn first_shift<T>(
+    beta: f64,
+    ks: &SymmetricPart,
+    make: impl Fn(f64) -> Option<T>,
+) -> Option<(usize, f64, T)> {
+    mode_shift::shifts(beta, ks.median_diag)
         .into_iter()
         .enumerate()
-        .find_map(|(k, sigma)| {
-            let a = ks.shifted(|_| sigma);
-            let llt = ks.factor(&a, Expect::Semidefinite).ok()??;
-            Some((k + 1, sigma, ShiftedInverse::new(llt, metric, n, sigma)?))
-        })?;
-    let found = lobpcg::lowest_eigenpairs(
-        &ks.lower,
-        |r| inverse.solve(r),
-        metric,
-        start,
-        lobpcg::ITERATIONS,
-    )?;
-    Some((attempts, sigma, found))
+        .find_map(|(k, sigma)| Some((k + 1, sigma, make(sigma)?)))
 }
 
 /// The mode per particle (translation, arc-length rotation in slots 3-5, 2D rotation in 5),
