@@ -62,7 +62,9 @@ impl BlockJacobi {
             (3, 6) => self.apply_k::<3, 6>(r, z),
             (3, 3) => self.apply_k::<3, 3>(r, z),
             (2, 3) => self.apply_k::<2, 3>(r, z),
-            _ => self.apply_any(r, z),
+            (p, m) => unreachable!(
+                "particle blocks are 2, 3 or 6 unknowns on 3 or 6 strain columns, not {p} on {m}"
+            ),
         }
     }
 
@@ -93,26 +95,6 @@ impl BlockJacobi {
                         }
                     }
                     zp[q * M..(q + 1) * M].copy_from_slice(&acc);
-                }
-            });
-    }
-
-    /// [`Self::apply`] for any block size and column count.
-    fn apply_any(&self, r: &[f64], z: &mut [f64]) {
-        let (per, m) = (self.per, self.m);
-        z.par_chunks_mut(per * m)
-            .zip(r.par_chunks(per * m))
-            .zip(self.inv.par_chunks(packed(per)))
-            .with_min_len(256)
-            .for_each(|((zp, rp), inv)| {
-                zp.fill(0.0);
-                for q in 0..per {
-                    for s in 0..per {
-                        let w = inv[packed(q.max(s)) + q.min(s)];
-                        for b in 0..m {
-                            zp[q * m + b] += w * rp[s * m + b];
-                        }
-                    }
                 }
             });
     }

@@ -36,6 +36,12 @@ fn dots_m<const M: usize>(a: &[f64], c: &[f64]) -> [f64; M] {
             s
         })
         .collect();
+    sum_in_order(parts)
+}
+
+/// The per-column sums of the chunks' partial sums, added in chunk order (the order that keeps
+/// the bits independent of the thread count).
+fn sum_in_order<const M: usize>(parts: Vec<[f64; M]>) -> [f64; M] {
     let mut out = [0.0; M];
     for s in parts {
         for b in 0..M {
@@ -308,11 +314,5 @@ fn axpy_pair<const M: usize>(
             s
         })
         .collect();
-    let mut out = [0.0; M];
-    for s in parts {
-        for b in 0..M {
-            out[b] += s[b];
-        }
-    }
-    out
+    sum_in_order(parts)
 }

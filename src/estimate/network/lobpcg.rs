@@ -44,7 +44,7 @@ pub(super) trait Metric {
 }
 
 /// The lowest [`BLOCK`] eigenpairs of `K_s x = λ M x` from the columns of `start`, in at most
-/// `limit` iterations; `inverse` applies `(K_s + σ M)⁻¹` or an approximation of it (any
+/// [`ITERATIONS`] iterations; `inverse` applies `(K_s + σ M)⁻¹` or an approximation of it (any
 /// positive definite one converges, the better the faster). `None` when a Rayleigh–Ritz step
 /// fails.
 pub(super) fn lowest_eigenpairs(
@@ -52,7 +52,6 @@ pub(super) fn lowest_eigenpairs(
     inverse: impl Fn(&Mat<f64>) -> Mat<f64>,
     metric: &impl Metric,
     start: &Mat<f64>,
-    limit: usize,
 ) -> Option<Eigenpairs> {
     let b = BLOCK.min(start.nrows());
     let start = svqb(start.subcols(0, b.min(start.ncols())).to_owned(), metric);
@@ -62,7 +61,7 @@ pub(super) fn lowest_eigenpairs(
     let mut kw = &ritz.kv * ritz.coef.subcols(0, w.ncols());
     let mut step: Option<Mat<f64>> = None;
     let mut iterations = 0;
-    while iterations < limit {
+    while iterations < ITERATIONS {
         iterations += 1;
         let mw = metric.apply(&w);
         let r = Mat::from_fn(w.nrows(), w.ncols(), |i, j| {
@@ -340,14 +339,7 @@ mod tests {
         let sigma = 1.25 * lam[0].abs();
         let shifted = &k + Mat::<f64>::identity(n, n) * faer::Scale(sigma);
         let llt = shifted.llt(faer::Side::Lower).unwrap();
-        let found = lowest_eigenpairs(
-            &lower,
-            |r| llt.solve(r),
-            &Plain,
-            &smooth_start(n),
-            ITERATIONS,
-        )
-        .unwrap();
+        let found = lowest_eigenpairs(&lower, |r| llt.solve(r), &Plain, &smooth_start(n)).unwrap();
         assert!(found.iterations < ITERATIONS, "{}", found.iterations);
         check(&k, &lam, &found, 1e-10);
         // Where the spectrum is not degenerate the other Ritz values are close to theirs too

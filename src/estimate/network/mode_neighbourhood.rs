@@ -44,7 +44,7 @@ pub(super) const ACCEPT: f64 = 0.1;
 /// `(K_s + σ I)⁻¹` on a neighbourhood, the shifted particle blocks' inverses elsewhere.
 pub(super) struct NeighbourhoodInverse<'s> {
     /// The neighbourhood's unknowns, ascending.
-    rows: Vec<usize>,
+    rows: &'s [usize],
     /// The Cholesky factor of `K_s + σ I` restricted to `rows`.
     factor: SymmetricFactor<'s>,
     /// Every other particle's rows and the inverse of its shifted block.
@@ -135,7 +135,7 @@ impl Restricted {
             .map(|p| Some((blocks.rows(p).to_vec(), blocks.shifted_inverse(p, sigma)?)))
             .collect::<Option<Vec<_>>>()?;
         Some(NeighbourhoodInverse {
-            rows: self.rows.clone(),
+            rows: &self.rows,
             factor,
             outside,
             particles: self.particles,
@@ -172,21 +172,15 @@ impl NeighbourhoodInverse<'_> {
 
 /// Each particle's neighbours in the pattern of `K_s` (sorted, without itself).
 fn adjacency(ks: &SymmetricPart, blocks: &ParticleBlocks) -> Vec<Vec<u32>> {
-    let n = ks.lower.nrows();
-    let mut owner = vec![u32::MAX; n];
-    for p in 0..blocks.len() {
-        for &g in blocks.rows(p) {
-            owner[g] = p as u32;
-        }
-    }
     let mut adj = vec![Vec::new(); blocks.len()];
     let lower = ks.lower.as_ref();
-    for (c, &pc) in owner.iter().enumerate() {
+    for c in 0..lower.ncols() {
+        let pc = blocks.owner(c);
         for &r in lower.row_idx_of_col_raw(c) {
-            let pr = owner[r];
-            if pr != pc && pr != u32::MAX && pc != u32::MAX {
-                adj[pc as usize].push(pr);
-                adj[pr as usize].push(pc);
+            let pr = blocks.owner(r);
+            if pr != pc {
+                adj[pc].push(pr as u32);
+                adj[pr].push(pc as u32);
             }
         }
     }

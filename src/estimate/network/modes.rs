@@ -235,7 +235,7 @@ fn neighbourhood_search(
     let restricted = Restricted::new(ks, blocks, &seeds, unknowns)?;
     let (attempts, sigma, inverse) =
         first_shift(beta, ks, |sigma| restricted.inverse(blocks, sigma))?;
-    let found = search(ks, metric, start, |r| inverse.solve(r))?;
+    let found = lobpcg::lowest_eigenpairs(&ks.lower, |r| inverse.solve(r), metric, start)?;
     (found.residual <= mode_neighbourhood::ACCEPT).then_some((
         attempts,
         sigma,
@@ -259,19 +259,8 @@ fn shifted_cholesky_search(
             .ok()??;
         ShiftedInverse::new(llt, metric, asm.nfree, sigma)
     })?;
-    let found = search(ks, metric, start, |r| inverse.solve(r))?;
+    let found = lobpcg::lowest_eigenpairs(&ks.lower, |r| inverse.solve(r), metric, start)?;
     Some((attempts, sigma, found))
-}
-
-/// LOBPCG on `K_s` from `start` with the preconditioner `solve`, at most
-/// [`lobpcg::ITERATIONS`] iterations.
-fn search(
-    ks: &SymmetricPart,
-    metric: &GaugeMetric,
-    start: &Mat<f64>,
-    solve: impl Fn(&Mat<f64>) -> Mat<f64>,
-) -> Option<lobpcg::Eigenpairs> {
-    lobpcg::lowest_eigenpairs(&ks.lower, solve, metric, start, lobpcg::ITERATIONS)
 }
 
 /// The first of [`mode_shift::shifts`] at which `make` gives the search's preconditioner (it

@@ -35,6 +35,8 @@ pub(super) struct ParticleBlocks {
     /// Each block's lowest eigenvalue and its eigenvector (`None` for a particle with no
     /// solved unknown).
     lowest: Vec<Option<(f64, Vec<f64>)>>,
+    /// The particle of each solved row.
+    owner: Vec<usize>,
 }
 
 impl ParticleBlocks {
@@ -71,7 +73,12 @@ impl ParticleBlocks {
             }
         }
         let lowest = blocks.iter().map(lowest_pair).collect();
-        ParticleBlocks { blocks, lowest }
+        let owner = owner.into_iter().map(|(p, _)| p).collect();
+        ParticleBlocks {
+            blocks,
+            lowest,
+            owner,
+        }
     }
 
     /// `β`: the lowest eigenvalue of any block (`+∞` when no particle has a solved unknown).
@@ -86,6 +93,11 @@ impl ParticleBlocks {
     /// The number of particles (blocks, some perhaps without a solved unknown).
     pub(super) fn len(&self) -> usize {
         self.blocks.len()
+    }
+
+    /// The particle whose unknown row `g` is.
+    pub(super) fn owner(&self, g: usize) -> usize {
+        self.owner[g]
     }
 
     /// Particle `p`'s solved rows.
