@@ -137,7 +137,7 @@ pub fn prestress_notes(r: &NetworkReport, ids: &[u64]) -> Vec<String> {
             .map(|&p| ids.get(p).map_or(p.to_string(), |i| i.to_string()))
             .collect();
         notes.push(format!(
-            "network: the stiffness's symmetric part has {} negative modes (the negative pivots of its L B Lᵀ factor); the most negative is {:.3e} of the median contact normal stiffness, carried 90% by {} particles (ids {}{}), {} (rotations carry {:.0}% of it); the load does not excite them (the solve converged)",
+            "network: the stiffness's symmetric part has {} negative modes (the negative pivots of its symmetric indefinite factor); the most negative is {:.3e} of the median contact normal stiffness, carried 90% by {} particles (ids {}{}), {} (rotations carry {:.0}% of it); the load does not excite them (the solve converged)",
             u.count,
             u.lowest_relative,
             u.particles_90.len(),

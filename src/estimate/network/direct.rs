@@ -1,8 +1,9 @@
 //! The direct solve. One symbolic analysis of the symmetric part `K_s = (K + Kᵀ)/2` serves
 //! every factorization ([`SymmetricPart`]). A positive definite symmetric stiffness is answered
 //! by its sparse Cholesky factor. An indefinite one (the normal-force term under compression)
-//! is factored as `L B Lᵀ` (Bunch–Kaufman pivoting within supernodes, about the cost of
-//! Cholesky) and refined against `K`; a non-symmetric one (the tangential terms) is solved by
+//! is factored as `L D Lᵀ` without pivoting where a probe of its backward error passes, else as
+//! `L B Lᵀ` with Bunch–Kaufman pivoting within supernodes (`symmetric_factor`), and refined
+//! against `K`; a non-symmetric one (the tangential terms) is solved by
 //! GMRES on `K` itself preconditioned by the factor of its symmetric part, since the
 //! non-symmetric part is of the order of the contact forces over the distances, small beside
 //! `K_s`. When the network has floppy modes the factors are of `K_s + μ diag(K)`. Sparse LU
@@ -71,7 +72,7 @@ pub(super) fn solve_direct(
 }
 
 /// [`solve_direct`] for a caller that names no unstable modes: the symmetric part and its
-/// unshifted factor made here (`L B Lᵀ` where Cholesky fails only when `indefinite` says the
+/// unshifted factor made here (an indefinite factor where Cholesky fails only when `indefinite` says the
 /// stiffness can have negative modes, i.e. with prestress).
 pub(super) fn solve_assembly(
     asm: &Assembly,
@@ -148,12 +149,12 @@ fn iterate(
 /// The answer of a refined solve, named by the factor it used.
 fn refined(x: Mat<f64>, steps: usize, mu: f64, f: &SymmetricFactor, symmetric: bool) -> Solved {
     let factor = if f.is_cholesky() {
-        "sparse Cholesky".to_string()
+        f.kind().name().to_string()
     } else {
-        let i = f.inertia();
         format!(
-            "sparse L B Lᵀ (Bunch-Kaufman pivoting within supernodes; {} negative pivots)",
-            i.negative
+            "{}, {} negative pivots",
+            f.kind().name(),
+            f.inertia().negative
         )
     };
     let how = if symmetric {

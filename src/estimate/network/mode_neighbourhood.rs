@@ -8,7 +8,7 @@
 //! (where the search starts), ring by ring up to a number of unknowns, factored by Cholesky at
 //! the shift; every other particle gets its own shifted block inverted (block Jacobi,
 //! positive definite since `σ > -β`, `β` the most negative block eigenvalue). At 16 000
-//! spheres the whole shifted factor cost as much as the `L B Lᵀ` factor the solve needs (20 s
+//! spheres the whole shifted factor cost as much as the pivoted `L B Lᵀ` factor the solve then needed (20 s
 //! of a 48 s prestressed solve); a neighbourhood of 12 000 unknowns costs a fraction of a
 //! second.
 //!

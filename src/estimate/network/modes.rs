@@ -1,6 +1,6 @@
 //! Unstable modes of a prestressed network, named: the negative eigenvalues of the symmetric
 //! part of the stiffness `K_s = (K + Kᵀ)/2` (the second-order work `dqᵀ K dq` is negative along
-//! them). How many there are is the inertia of the `L B Lᵀ` factor the solve uses anyway
+//! them). How many there are is the inertia of the `L D Lᵀ` (or `L B Lᵀ`) factor the solve uses anyway
 //! (exact, by Sylvester's law). The worst of them is found by LOBPCG ([`lobpcg`]) from the
 //! lowest eigenvectors of the most negative particle blocks ([`particle_blocks`](super::particle_blocks)),
 //! preconditioned by the Cholesky factor of `K_s + σ I` (on a large network, of its
@@ -25,7 +25,7 @@ use serde::Serialize;
 /// The negative modes of the symmetric part of the stiffness.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct UnstableModes {
-    /// Negative eigenvalues of `K_s` (the negative pivots of its `L B Lᵀ` factor).
+    /// Negative eigenvalues of `K_s` (the negative pivots of its `L D Lᵀ` or `L B Lᵀ` factor).
     pub count: usize,
     /// The eigenvectors iterated together to find the worst mode.
     pub searched: usize,

@@ -5,19 +5,29 @@
 //! succeeds, else faer's supernodal `L B Lᵀ` with Bunch–Kaufman pivoting inside each supernode
 //! (`B` block diagonal with 1×1 and 2×2 blocks).
 //!
-//! The `L B Lᵀ` factor costs about what Cholesky costs (the same structure, the same dense
-//! kernels), where sparse LU of the same matrix costs several times more, and its `B` gives the
-//! inertia for free: by Sylvester's law, `B` and the matrix have the same number of negative
-//! eigenvalues, so the factor counts the unstable modes exactly.
+//! An indefinite matrix is first factored as `L D Lᵀ` without pivoting, which is Cholesky's
+//! code with a signed diagonal and costs what Cholesky costs; at 16 000 spheres the pivoted
+//! `L B Lᵀ` took 1.7 times as long (25.6 s against 15.1 s), because its supernodal update
+//! goes through a scaled copy and its pivot search reads every column of a supernode once
+//! more. Without pivoting nothing bounds the growth of `L`, so the unpivoted factor is kept
+//! only when a probe of its backward error passes ([`PROBE_BACKWARD_ERROR`]); otherwise (or at
+//! an exactly zero pivot) the pivoted `L B Lᵀ` is made. The stiffnesses of prestressed
+//! packings are springs minus a small geometric term, so their pivots stay far from zero and
+//! the probe passes on every fixture.
+//!
+//! Either factor gives the inertia for free: by Sylvester's law `D` (or `B`) and the matrix
+//! have the same number of negative eigenvalues, so the factor counts the unstable modes
+//! exactly (up to the eigenvalues within the backward error of zero).
 
 use crate::error::{Error, Result};
 use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
 use faer::perm::PermRef;
 use faer::sparse::SparseColMat;
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::linalg::cholesky::{
-    CholeskySymbolicParams, IntranodeLbltRef, LltRef, SymbolicCholesky, SymbolicCholeskyRaw,
-    SymmetricOrdering, factorize_symbolic_cholesky, supernodal,
+    CholeskySymbolicParams, IntranodeLbltRef, LdltRef, LltRef, SymbolicCholesky,
+    SymbolicCholeskyRaw, SymmetricOrdering, factorize_symbolic_cholesky, supernodal,
 };
 use faer::{Conj, Mat, Par, Side};
 
@@ -52,11 +62,11 @@ pub(super) enum Expect {
     /// Positive semi-definite by construction: Cholesky alone; where it fails the matrix has
     /// floppy modes, not negative ones, and needs no `L B Lᵀ` to say so.
     Semidefinite,
-    /// Perhaps indefinite: Cholesky, else `L B Lᵀ`.
+    /// Perhaps indefinite: Cholesky, else `L D Lᵀ`, else `L B Lᵀ`.
     Unknown,
-    /// Certainly indefinite (a principal submatrix has a negative eigenvalue): `L B Lᵀ` at
-    /// once, since a Cholesky attempt could only fail, after up to a whole factorization's
-    /// work.
+    /// Certainly indefinite (a principal submatrix has a negative eigenvalue): `L D Lᵀ`, else
+    /// `L B Lᵀ`, at once, since a Cholesky attempt could only fail, after up to a whole
+    /// factorization's work.
     Indefinite,
 }
 
@@ -84,10 +94,41 @@ pub(super) struct Inertia {
     pub positive: usize,
 }
 
+/// Which factorization a [`SymmetricFactor`] holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum FactorKind {
+    /// `L Lᵀ`: the matrix is positive definite.
+    Cholesky,
+    /// `L D Lᵀ` without pivoting, its backward error probed.
+    Ldlt,
+    /// `L B Lᵀ`, Bunch–Kaufman pivoting within supernodes.
+    Lblt,
+}
+
+impl FactorKind {
+    /// What the solver's description calls it.
+    pub(super) fn name(self) -> &'static str {
+        match self {
+            FactorKind::Cholesky => "sparse Cholesky",
+            FactorKind::Ldlt => "sparse L D Lᵀ (no pivoting; backward error probed)",
+            FactorKind::Lblt => "sparse L B Lᵀ (Bunch-Kaufman pivoting within supernodes)",
+        }
+    }
+}
+
+/// An unpivoted `L D Lᵀ` is kept when the probe's normwise backward error
+/// `‖K x̃ - b‖ / (‖K‖ ‖x̃‖ + ‖b‖)` (infinity norms) is at most this. Bunch–Kaufman's is of the
+/// order of 1e-15 on the same matrices; the refinement against `K` that follows every indefinite
+/// solve recovers a factor this far off in a step or two, while a factor spoiled by growth
+/// misses by many orders more.
+const PROBE_BACKWARD_ERROR: f64 = 1e-10;
+
 /// How the numeric factor is held.
 enum Factor {
     /// `L Lᵀ`: the matrix is positive definite.
     Llt,
+    /// `L D Lᵀ`, and the inertia its `D` gives.
+    Ldlt { inertia: Inertia },
     /// `L B Lᵀ` with the intranode pivoting permutation, and the inertia its `B` gives.
     Lblt {
         subdiag: Vec<f64>,
@@ -174,7 +215,54 @@ impl<'s> SymmetricFactor<'s> {
         })
     }
 
-    /// Cholesky where it succeeds, else `L B Lᵀ` (see [`Self::lblt`] for `zero_pivot`).
+    /// `L D Lᵀ` of `lower` without pivoting, or `None` at an exactly zero pivot or when the
+    /// probe of its backward error fails ([`PROBE_BACKWARD_ERROR`]); the inertia is counted as
+    /// in [`Self::lblt`].
+    pub(super) fn ldlt(
+        symbolic: &'s Symbolic,
+        lower: &SparseColMat<usize, f64>,
+        zero_pivot: f64,
+    ) -> Result<Option<SymmetricFactor<'s>>> {
+        let s = &symbolic.inner;
+        let par = faer::get_global_parallelism();
+        let mut values = vec![0.0; s.len_val()];
+        let mut mem = scratch(s.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()))?;
+        let factored = s.factorize_numeric_ldlt(
+            &mut values,
+            lower.as_ref(),
+            Side::Lower,
+            LdltRegularization::default(),
+            par,
+            MemStack::new(&mut mem),
+            Default::default(),
+        );
+        if factored.is_err() {
+            return Ok(None);
+        }
+        let inertia = count_ldlt_inertia(s, &values, zero_pivot)?;
+        let f = SymmetricFactor {
+            symbolic,
+            values,
+            factor: Factor::Ldlt { inertia },
+            par,
+        };
+        Ok((probe_backward_error(&f, lower) <= PROBE_BACKWARD_ERROR).then_some(f))
+    }
+
+    /// An indefinite factor: `L D Lᵀ` where its probe passes, else `L B Lᵀ`.
+    fn indefinite(
+        symbolic: &'s Symbolic,
+        lower: &SparseColMat<usize, f64>,
+        zero_pivot: f64,
+    ) -> Result<SymmetricFactor<'s>> {
+        match Self::ldlt(symbolic, lower, zero_pivot)? {
+            Some(f) => Ok(f),
+            None => Self::lblt(symbolic, lower, zero_pivot),
+        }
+    }
+
+    /// Cholesky where it succeeds, else an indefinite factor (`L D Lᵀ`, else `L B Lᵀ`; see
+    /// [`Self::lblt`] for `zero_pivot`).
     pub(super) fn any(
         symbolic: &'s Symbolic,
         lower: &SparseColMat<usize, f64>,
@@ -182,7 +270,7 @@ impl<'s> SymmetricFactor<'s> {
     ) -> Result<SymmetricFactor<'s>> {
         match Self::cholesky(symbolic, lower)? {
             Some(f) => Ok(f),
-            None => Self::lblt(symbolic, lower, zero_pivot),
+            None => Self::indefinite(symbolic, lower, zero_pivot),
         }
     }
 
@@ -197,13 +285,22 @@ impl<'s> SymmetricFactor<'s> {
         match expect {
             Expect::Semidefinite => Self::cholesky(symbolic, lower),
             Expect::Unknown => Self::any(symbolic, lower, zero_pivot).map(Some),
-            Expect::Indefinite => Self::lblt(symbolic, lower, zero_pivot).map(Some),
+            Expect::Indefinite => Self::indefinite(symbolic, lower, zero_pivot).map(Some),
         }
     }
 
     /// Whether this is a Cholesky factor (the matrix is positive definite).
     pub(super) fn is_cholesky(&self) -> bool {
         matches!(self.factor, Factor::Llt)
+    }
+
+    /// Which factorization this is.
+    pub(super) fn kind(&self) -> FactorKind {
+        match self.factor {
+            Factor::Llt => FactorKind::Cholesky,
+            Factor::Ldlt { .. } => FactorKind::Ldlt,
+            Factor::Lblt { .. } => FactorKind::Lblt,
+        }
     }
 
     /// `A⁻¹ b` for every column of `b`.
@@ -218,6 +315,12 @@ impl<'s> SymmetricFactor<'s> {
         let stack = MemStack::new(&mut mem);
         match &self.factor {
             Factor::Llt => LltRef::new(s, &self.values).solve_in_place_with_conj(
+                Conj::No,
+                x.as_mut(),
+                self.par,
+                stack,
+            ),
+            Factor::Ldlt { .. } => LdltRef::new(s, &self.values).solve_in_place_with_conj(
                 Conj::No,
                 x.as_mut(),
                 self.par,
@@ -244,9 +347,68 @@ impl<'s> SymmetricFactor<'s> {
                 zero: 0,
                 positive: self.symbolic.inner.nrows(),
             },
-            Factor::Lblt { inertia, .. } => *inertia,
+            Factor::Ldlt { inertia } | Factor::Lblt { inertia, .. } => *inertia,
         }
     }
+}
+
+/// The normwise backward error `‖A x̃ - b‖∞ / (‖A‖∞ ‖x̃‖∞ + ‖b‖∞)` of one solve with `f`, `A`
+/// given by its lower triangle, for a right-hand side with entries of both signs and varied
+/// size (so that no structure of the matrix can hide a spoiled factor). Non-finite answers
+/// give infinity.
+fn probe_backward_error(f: &SymmetricFactor, lower: &SparseColMat<usize, f64>) -> f64 {
+    let n = lower.nrows();
+    let b = Mat::from_fn(n, 1, |i, _| {
+        let h = (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40;
+        (h as f64 / (1u64 << 24) as f64) - 0.5
+    });
+    let x = f.solve(&b);
+    let (mut ax, mut row_sum) = (vec![0.0; n], vec![0.0; n]);
+    let (cols, rows, vals) = (
+        lower.symbolic().col_ptr(),
+        lower.symbolic().row_idx(),
+        lower.val(),
+    );
+    for j in 0..n {
+        for k in cols[j]..cols[j + 1] {
+            let (i, a) = (rows[k], vals[k]);
+            ax[i] += a * x[(j, 0)];
+            row_sum[i] += a.abs();
+            if i != j {
+                ax[j] += a * x[(i, 0)];
+                row_sum[j] += a.abs();
+            }
+        }
+    }
+    let norm = |v: &mut dyn Iterator<Item = f64>| v.fold(0.0_f64, |m, e| m.max(e.abs()));
+    let residual = norm(&mut (0..n).map(|i| ax[i] - b[(i, 0)]));
+    let scale = norm(&mut row_sum.iter().copied()) * norm(&mut (0..n).map(|i| x[(i, 0)]))
+        + norm(&mut (0..n).map(|i| b[(i, 0)]));
+    let err = residual / scale;
+    if err.is_finite() { err } else { f64::INFINITY }
+}
+
+/// The inertia of an `L D Lᵀ` factor from the diagonal of each supernode's block, pivots of
+/// magnitude up to `tol` counted as zero.
+fn count_ldlt_inertia(s: &SymbolicCholesky<usize>, values: &[f64], tol: f64) -> Result<Inertia> {
+    let SymbolicCholeskyRaw::Supernodal(sym) = s.raw() else {
+        return Err(Error::Invalid(
+            "the L D Lᵀ factor is not supernodal: its inertia cannot be read".into(),
+        ));
+    };
+    let ldlt = supernodal::SupernodalLdltRef::new(sym, values);
+    let mut count = Inertia {
+        negative: 0,
+        zero: 0,
+        positive: 0,
+    };
+    for sn in 0..sym.n_supernodes() {
+        let d = ldlt.supernode(sn).val();
+        for i in 0..d.ncols() {
+            count.add(d[(i, i)], tol);
+        }
+    }
+    Ok(count)
 }
 
 /// The inertia of an `L B Lᵀ` factor from the eigenvalues of its 1×1 and 2×2 blocks, pivots
@@ -357,23 +519,85 @@ mod tests {
     fn the_inertia_is_that_of_the_dense_eigenvalues_and_the_solve_is_exact() {
         for (n, neg) in [(40, 0), (40, 3), (61, 9), (12, 12)] {
             let a = indefinite(n, neg);
-            let eig = a.self_adjoint_eigen(Side::Lower).unwrap();
-            let s = eig.S();
-            let expect = (0..n).filter(|&i| s[i] < 0.0).count();
+            let expect = dense_negative(&a);
             let sym = Symbolic::new(&lower(&a)).unwrap();
             let f = SymmetricFactor::any(&sym, &lower(&a), 1e-12).unwrap();
-            let i = f.inertia();
-            assert_eq!(i.negative, expect, "n {n}");
-            assert_eq!(i.negative + i.positive, n);
             assert_eq!(f.is_cholesky(), expect == 0);
-            let b = Mat::from_fn(n, 3, |i, j| ((i * 7 + j * 3) % 11) as f64 - 5.0);
-            let x = f.solve(&b);
-            let r = &a * &x - &b;
+            assert_inertia_and_solve(&f, &a, expect);
+        }
+    }
+
+    /// The count of negative eigenvalues and an exact solve (residual at rounding level).
+    fn assert_inertia_and_solve(f: &SymmetricFactor, a: &Mat<f64>, negative: usize) {
+        let n = a.nrows();
+        let i = f.inertia();
+        assert_eq!(i.negative, negative, "n {n}, {:?}", f.kind());
+        assert_eq!(i.negative + i.positive, n);
+        let b = Mat::from_fn(n, 3, |i, j| ((i * 7 + j * 3) % 11) as f64 - 5.0);
+        let x = f.solve(&b);
+        let r = a * &x - &b;
+        assert!(
+            r.norm_max() < 1e-10 * b.norm_max(),
+            "n {n}, {:?}: {}",
+            f.kind(),
+            r.norm_max()
+        );
+    }
+
+    /// The dense eigenvalue count of `a`'s negative eigenvalues.
+    fn dense_negative(a: &Mat<f64>) -> usize {
+        let eig = a.self_adjoint_eigen(Side::Lower).unwrap();
+        let s = eig.S();
+        (0..a.nrows()).filter(|&i| s[i] < 0.0).count()
+    }
+
+    /// A matrix whose pivots need no exchange (each diagonal entry outweighs its row's
+    /// couplings, so Gershgorin fixes the count; some of them negative) is factored as `L D Lᵀ`, with the dense count.
+    #[test]
+    fn a_diagonally_dominant_indefinite_matrix_takes_the_unpivoted_factor() {
+        for (n, neg) in [(40, 3), (61, 20)] {
+            let a = Mat::from_fn(n, n, |i, j| match i.abs_diff(j) {
+                0 if i < neg => -8.0 - (i % 3) as f64,
+                0 => 8.0 + (i % 7) as f64,
+                1 => 1.0 + (i.min(j) % 3) as f64 * 0.5,
+                3 => -0.7,
+                _ => 0.0,
+            });
+            let expect = dense_negative(&a);
+            assert_eq!(expect, neg, "the construction's count");
+            let sym = Symbolic::new(&lower(&a)).unwrap();
+            let f = SymmetricFactor::of(&sym, &lower(&a), 1e-12, Expect::Indefinite)
+                .unwrap()
+                .unwrap();
+            assert_eq!(f.kind(), FactorKind::Ldlt);
+            assert_inertia_and_solve(&f, &a, expect);
+        }
+    }
+
+    /// Without pivoting, `[ε 1; 1 ε]` grows `L` by `1/ε` (backward error about `u/ε`) and
+    /// `[0 1; 1 0]` stops at a zero pivot: both must fall back to `L B Lᵀ`, with the right
+    /// inertia (one negative eigenvalue per block) and an exact solve.
+    #[test]
+    fn growth_or_a_zero_pivot_falls_back_to_bunch_kaufman() {
+        for eps in [1e-14, 0.0] {
+            let n = 20;
+            let a = Mat::from_fn(n, n, |i, j| match (i == j, i / 2 == j / 2) {
+                (true, _) => eps,
+                (false, true) => 1.0,
+                _ => 0.0,
+            });
+            let sym = Symbolic::new(&lower(&a)).unwrap();
             assert!(
-                r.norm_max() < 1e-10 * b.norm_max(),
-                "n {n}: {}",
-                r.norm_max()
+                SymmetricFactor::ldlt(&sym, &lower(&a), 1e-12)
+                    .unwrap()
+                    .is_none(),
+                "eps {eps}: the unpivoted factor must be refused"
             );
+            let f = SymmetricFactor::of(&sym, &lower(&a), 1e-12, Expect::Indefinite)
+                .unwrap()
+                .unwrap();
+            assert_eq!(f.kind(), FactorKind::Lblt);
+            assert_inertia_and_solve(&f, &a, n / 2);
         }
     }
 }

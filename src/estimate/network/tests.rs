@@ -202,9 +202,9 @@ fn cg_has_the_same_bits_on_one_and_two_threads_and_meets_the_direct_solve() {
 /// centre and the same mode to an overlap of 0.9999, while the solve itself is untouched.
 /// (Measured: 1.9e-6 and 0.99999998, although the neighbourhood's residual `‖K_s x - λ x‖/|λ|`
 /// is 4e-2 against 5e-6: the residual weighs the far tail by `k_n / |λ|`.)
-#[test]
-fn a_neighbourhood_search_finds_the_worst_mode_of_the_whole_factor() {
-    use super::{IncrementalTerms, Prestress, StressRate, prestressed_with};
+/// The LIGGGHTS Hertz fixture (2000 spheres), prepared with its law, and the normal force of
+/// every contact the law gives.
+fn hertz_fixture() -> (crate::Packing, crate::PreparedFrame<'static>, Vec<f64>) {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let p = crate::io::read_packing(
         &root.join("fixtures/liggghts_hertz/packing.dump.gz"),
@@ -220,7 +220,7 @@ fn a_neighbourhood_search_finds_the_worst_mode_of_the_whole_factor() {
         }],
     };
     let plan = crate::Plan::for_packing(&crate::AnalysisConfig::new(law.clone()), &p);
-    let frame = crate::PreparedFrame::new(&plan, &p, &contacts).unwrap();
+    let frame = crate::PreparedFrame::new_owned(&plan, &p, contacts).unwrap();
     let view = frame.view();
     let normal: Vec<f64> = view
         .contacts
@@ -228,15 +228,57 @@ fn a_neighbourhood_search_finds_the_worst_mode_of_the_whole_factor() {
         .zip(view.kn)
         .map(|(c, k)| law.normal_force(*k, c.overlap))
         .collect();
-    let pre = Prestress {
-        normal: &normal,
+    (p, frame, normal)
+}
+
+/// The normal force's geometric term alone, with the virial rate.
+fn normal_term(normal: &[f64]) -> super::Prestress<'_> {
+    use super::{IncrementalTerms, Prestress, StressRate};
+    Prestress {
+        normal,
         tangential: None,
         terms: IncrementalTerms {
             normal_geometric: true,
             ..IncrementalTerms::default()
         },
         rate: StressRate::Virial,
-    };
+    }
+}
+
+/// On the prestressed Hertz fixture the unpivoted `L D Lᵀ` is taken (its backward-error probe
+/// passes), and it gives the same count of negative eigenvalues as Bunch–Kaufman's pivoted
+/// `L B Lᵀ` of the same matrix, an independent factorization, and the same solve to 1e-9.
+#[test]
+fn the_unpivoted_factor_of_a_prestressed_packing_counts_what_bunch_kaufman_counts() {
+    use super::symmetric_factor::{FactorKind, SymmetricFactor};
+    use super::symmetric_part::SymmetricPart;
+    let (p, frame, normal) = hertz_fixture();
+    let view = frame.view();
+    let lay = Layout::new(view.dim, true);
+    let basis = basis_tensors(view.dim);
+    let pre = normal_term(&normal);
+    let boundary = vec![false; p.len()];
+    let asm = assemble(&view, &p.radii, &boundary, &lay, &basis, Some(&pre)).unwrap();
+    let ks = SymmetricPart::new(&asm).unwrap();
+    let ldlt = SymmetricFactor::ldlt(&ks.symbolic, &ks.lower, ks.zero_pivot)
+        .unwrap()
+        .expect("the probe passes");
+    let lblt = SymmetricFactor::lblt(&ks.symbolic, &ks.lower, ks.zero_pivot).unwrap();
+    assert_eq!(ldlt.kind(), FactorKind::Ldlt);
+    let (a, b) = (ldlt.inertia(), lblt.inertia());
+    assert!(a.negative > 0, "{a:?}");
+    assert_eq!(a, b);
+    let (x, y) = (ldlt.solve(&asm.rhs), lblt.solve(&asm.rhs));
+    let diff = (&x - &y).norm_max() / y.norm_max();
+    assert!(diff < 1e-9, "{diff}");
+}
+
+#[test]
+fn a_neighbourhood_search_finds_the_worst_mode_of_the_whole_factor() {
+    use super::prestressed_with;
+    let (p, frame, normal) = hertz_fixture();
+    let view = frame.view();
+    let pre = normal_term(&normal);
     let boundary = vec![false; p.len()];
     let solve = |unknowns| {
         prestressed_with(
