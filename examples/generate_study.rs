@@ -4,8 +4,9 @@
 //! ```sh
 //! # z - z_iso and the network's G/B against p (N spheres, several seeds)
 //! cargo run --example generate_study -- scaling 1000 4 1e-5,1e-4,1e-3,1e-2
-//! # best fit against eqn 44 and the fabric anisotropy against N at p = 1e-3 (ks/kn = 0.5)
-//! cargo run --example generate_study -- sizes 1000,10000,100000
+//! # best fit against eqn 44 and the fabric anisotropy against N at p = 1e-3 (ks/kn = 0.5),
+//! # means and standard errors over SEEDS seeds (default 1)
+//! cargo run --example generate_study -- sizes 1000,3000,10000 4
 //! # LAMMPS packings (DIR/packing.dump[.gz] of the frictionless fixture's deck, kn = 1e5) and
 //! # generated ones at each one's pressure (SEEDS seeds, both pressure controls): z, phi, G/B
 //! cargo run --example generate_study -- fixture 4 fixtures/lmp_hooke_frictionless /tmp/s777
@@ -108,40 +109,65 @@ fn scaling(n: usize, seeds: u64, pressures: &[f64]) -> Res<()> {
     write("generate_scaling", &chart)
 }
 
-fn sizes(ns: &[usize]) -> Res<()> {
+/// Best fit's `E` against eqn 44 (relative deviation) and the fabric anisotropy (the largest
+/// deviation of a fabric eigenvalue from their mean, over the mean) of one generated packing.
+fn size_point(n: usize, seed: u64) -> Res<(f64, f64, f64)> {
+    let g = jammed(n, 1e-3, seed)?;
+    let mut opts = AnalysisConfig::new(ContactLaw::Linear {
+        kn: 1.0,
+        ks: Tangential::Ratio(0.5),
+    });
+    opts.estimates =
+        granmod::config::Estimates::only(&[EstimateKind::Voigt, EstimateKind::BestFit]);
+    let a = analyze(&g.packing, &g.contacts, &opts)?;
+    let cf = &a
+        .closed_forms
+        .iter()
+        .find(|(k, _)| *k == EstimateKind::BestFit)
+        .ok_or("no best fit")?
+        .1;
+    let f = a.fabric.as_ref().ok_or("no fabric")?;
+    let tr: f64 = f.eigenvalues.iter().sum::<f64>() / 3.0;
+    let aniso = f
+        .eigenvalues
+        .iter()
+        .map(|v| (v - tr).abs())
+        .fold(0.0, f64::max)
+        / tr;
+    eprintln!(
+        "  N {n} seed {seed}: E vs eqn 44 {:+.3e}, B {:+.3e}, anisotropy {aniso:.3e}, {:.1} s",
+        cf.deviation_youngs, cf.deviation_bulk, g.protocol.seconds
+    );
+    Ok((cf.deviation_youngs, aniso, g.protocol.seconds))
+}
+
+/// The mean and its standard error (zero for one value).
+fn mean_and_error(v: &[f64]) -> (f64, f64) {
+    let k = v.len() as f64;
+    let mean = v.iter().sum::<f64>() / k;
+    if v.len() < 2 {
+        return (mean, 0.0);
+    }
+    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (k - 1.0);
+    (mean, (var / k).sqrt())
+}
+
+fn sizes(ns: &[usize], seeds: u64) -> Res<()> {
     println!(
-        "| N | best fit E vs eqn 44 | best fit B vs eqn 44 | fabric anisotropy | seconds |\n|---|---|---|---|---|"
+        "| N | seeds | mean abs(E_best-fit / E_eqn44 - 1) | fabric anisotropy, mean | mean seconds |\n|---|---|---|---|---|"
     );
     let (mut de, mut an) = (Vec::new(), Vec::new());
     for &n in ns {
-        let g = jammed(n, 1e-3, 1)?;
-        let mut opts = AnalysisConfig::new(ContactLaw::Linear {
-            kn: 1.0,
-            ks: Tangential::Ratio(0.5),
-        });
-        opts.estimates =
-            granmod::config::Estimates::only(&[EstimateKind::Voigt, EstimateKind::BestFit]);
-        let a = analyze(&g.packing, &g.contacts, &opts)?;
-        let cf = &a
-            .closed_forms
-            .iter()
-            .find(|(k, _)| *k == EstimateKind::BestFit)
-            .ok_or("no best fit")?
-            .1;
-        let f = a.fabric.as_ref().ok_or("no fabric")?;
-        let tr: f64 = f.eigenvalues.iter().sum::<f64>() / 3.0;
-        let aniso = f
-            .eigenvalues
-            .iter()
-            .map(|v| (v - tr).abs())
-            .fold(0.0, f64::max)
-            / tr;
-        println!(
-            "| {n} | {:+.3e} | {:+.3e} | {aniso:.3e} | {:.1} |",
-            cf.deviation_youngs, cf.deviation_bulk, g.protocol.seconds
-        );
-        de.push((n as f64, cf.deviation_youngs.abs().max(1e-16)));
-        an.push((n as f64, aniso));
+        let points = (1..=seeds)
+            .map(|seed| size_point(n, seed))
+            .collect::<Res<Vec<_>>>()?;
+        let abs_dev: Vec<f64> = points.iter().map(|p| p.0.abs()).collect();
+        let aniso: Vec<f64> = points.iter().map(|p| p.1).collect();
+        let ((d, d_err), (a, a_err)) = (mean_and_error(&abs_dev), mean_and_error(&aniso));
+        let secs = points.iter().map(|p| p.2).sum::<f64>() / seeds as f64;
+        println!("| {n} | {seeds} | {d:.3e} ± {d_err:.1e} | {a:.3e} ± {a_err:.1e} | {secs:.1} |");
+        de.push((n as f64, d.max(1e-16)));
+        an.push((n as f64, a));
         // Written after every size, so a long run leaves the chart of the sizes done so far.
         write("generate_sizes", &sizes_chart(&de, &an))?;
     }
@@ -156,8 +182,12 @@ fn sizes_chart(de: &[(f64, f64)], an: &[(f64, f64)]) -> Chart {
         x_log: true,
         y_log: true,
         series: vec![
-            Series::new("|E_best-fit / E_eqn44 - 1|", de.to_vec(), Style::Markers),
-            Series::new("fabric anisotropy", an.to_vec(), Style::Markers),
+            Series::new(
+                "mean |E_best-fit / E_eqn44 - 1|",
+                de.to_vec(),
+                Style::Markers,
+            ),
+            Series::new("mean fabric anisotropy", an.to_vec(), Style::Markers),
         ],
         legend: Legend::LowerRight,
     }
@@ -244,13 +274,14 @@ fn main() -> Res<()> {
         Some("scaling") if args.len() == 4 => {
             scaling(args[1].parse()?, args[2].parse()?, &list(&args[3])?)
         }
-        Some("sizes") if args.len() == 2 => {
+        Some("sizes") if args.len() == 2 || args.len() == 3 => {
             let ns: Vec<usize> = list(&args[1])?.iter().map(|&n| n as usize).collect();
-            sizes(&ns)
+            let seeds = args.get(2).map_or(Ok(1), |s| s.parse())?;
+            sizes(&ns, seeds)
         }
         Some("fixture") if args.len() >= 3 => fixture(args[1].parse()?, &args[2..]),
         _ => Err(
-            "usage: generate_study scaling N SEEDS P1,P2,... | sizes N1,N2,... | fixture SEEDS DIR..."
+            "usage: generate_study scaling N SEEDS P1,P2,... | sizes N1,N2,... [SEEDS] | fixture SEEDS DIR..."
                 .into(),
         ),
     }

@@ -2,18 +2,20 @@
 //! fill-reducing ordering and the supernodal structure are computed once ([`Symbolic`]) and
 //! shared by every numeric factorization of the same pattern (each shift of the diagonal, the
 //! solve and the mode search), and each numeric factorization is Cholesky `L Lᵀ` where that
-//! succeeds, else faer's supernodal `L B Lᵀ` with Bunch–Kaufman pivoting inside each supernode
-//! (`B` block diagonal with 1×1 and 2×2 blocks).
+//! succeeds, else an indefinite factor: `L D Lᵀ` without pivoting, or faer's supernodal
+//! `L B Lᵀ` with Bunch–Kaufman pivoting inside each supernode (`B` block diagonal with 1×1 and
+//! 2×2 blocks).
 //!
 //! An indefinite matrix is first factored as `L D Lᵀ` without pivoting, which is Cholesky's
-//! code with a signed diagonal and costs what Cholesky costs; at 16 000 spheres the pivoted
-//! `L B Lᵀ` took 1.7 times as long (25.6 s against 15.1 s), because its supernodal update
-//! goes through a scaled copy and its pivot search reads every column of a supernode once
-//! more. Without pivoting nothing bounds the growth of `L`, so the unpivoted factor is kept
-//! only when a probe of its backward error passes ([`PROBE_BACKWARD_ERROR`]); otherwise (or at
-//! an exactly zero pivot) the pivoted `L B Lᵀ` is made. The stiffnesses of prestressed
-//! packings are springs minus a small geometric term, so their pivots stay far from zero and
-//! the probe passes on every fixture.
+//! code with a signed diagonal; at 16 000 spheres the pivoted `L B Lᵀ` took 1.7 times as long
+//! as Cholesky on the same structure (25.6 s against 15.1 s, one timed run of each, the
+//! LIGGGHTS Hertz fixture tiled 2³; in faer 0.24 its supernodal update goes through a copy of
+//! the panel scaled by `B`, and each column is searched for its pivot). Without pivoting
+//! nothing bounds the growth of `L`, so the unpivoted factor is kept only when a probe of its
+//! backward error passes ([`PROBE_BACKWARD_ERROR`]); otherwise (or at an exactly zero pivot)
+//! the pivoted `L B Lᵀ` is made. The stiffnesses of prestressed packings are springs minus a
+//! small geometric term, so their pivots stay far from zero: the probe passed on the three
+//! frictional LAMMPS fixtures and the LIGGGHTS Hertz one.
 //!
 //! Either factor gives the inertia for free: by Sylvester's law `D` (or `B`) and the matrix
 //! have the same number of negative eigenvalues, so the factor counts the unstable modes
