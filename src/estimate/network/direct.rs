@@ -72,8 +72,8 @@ pub(super) fn solve_direct(
 }
 
 /// [`solve_direct`] for a caller that names no unstable modes: the symmetric part and its
-/// unshifted factor made here (an indefinite factor where Cholesky fails only when `indefinite` says the
-/// stiffness can have negative modes, i.e. with prestress).
+/// unshifted factor made here (an indefinite factor where Cholesky fails only when
+/// `indefinite` says the stiffness can have negative modes, i.e. with prestress).
 pub(super) fn solve_assembly(
     asm: &Assembly,
     m: usize,

@@ -70,7 +70,8 @@ pub enum Solver {
     /// Sparse Cholesky with a fill-reducing ordering (faer), after removing empty rows and
     /// fixing the translation gauge; a small reported diagonal shift only if the matrix is
     /// still singular (floppy modes). With prestress, `L D Lᵀ` (or, where that is not
-    /// accurate, pivoted `L B Lᵀ`) where the stiffness is indefinite, refinement against `K` where it is not symmetric (see `direct.rs`).
+    /// accurate, pivoted `L B Lᵀ`) where the stiffness is indefinite, refinement against `K`
+    /// where it is not symmetric (see `direct.rs`).
     Direct,
     /// Conjugate gradients with the preconditioner `precond` (block Jacobi, one block per
     /// particle, or the two-level one), to a relative residual `tol`, matrix-free (nothing of

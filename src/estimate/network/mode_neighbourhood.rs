@@ -8,9 +8,9 @@
 //! (where the search starts), ring by ring up to a number of unknowns, factored by Cholesky at
 //! the shift; every other particle gets its own shifted block inverted (block Jacobi,
 //! positive definite since `σ > -β`, `β` the most negative block eigenvalue). At 16 000
-//! spheres the whole shifted factor cost as much as the pivoted `L B Lᵀ` factor the solve then needed (20 s
-//! of a 48 s prestressed solve); a neighbourhood of 12 000 unknowns costs a fraction of a
-//! second.
+//! spheres the whole shifted factor cost as much as the pivoted `L B Lᵀ` factor the solve
+//! then needed (20 s of a 48 s prestressed solve); a neighbourhood of 12 000 unknowns costs a
+//! fraction of a second.
 //!
 //! The preconditioner being positive definite, LOBPCG still converges to the lowest
 //! eigenpairs of the whole pencil: its speed, not its answer, depends on how much of the mode

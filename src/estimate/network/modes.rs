@@ -1,7 +1,7 @@
 //! Unstable modes of a prestressed network, named: the negative eigenvalues of the symmetric
 //! part of the stiffness `K_s = (K + Kᵀ)/2` (the second-order work `dqᵀ K dq` is negative along
-//! them). How many there are is the inertia of the `L D Lᵀ` (or `L B Lᵀ`) factor the solve uses anyway
-//! (exact, by Sylvester's law). The worst of them is found by LOBPCG ([`lobpcg`]) from the
+//! them). How many there are is the inertia of the `L D Lᵀ` (or `L B Lᵀ`) factor the solve
+//! uses anyway (exact, by Sylvester's law). The worst of them is found by LOBPCG ([`lobpcg`]) from the
 //! lowest eigenvectors of the most negative particle blocks ([`particle_blocks`](super::particle_blocks)),
 //! preconditioned by the Cholesky factor of `K_s + σ I` (on a large network, of its
 //! restriction to a neighbourhood of the most negative blocks: [`mode_neighbourhood`]), `σ` the

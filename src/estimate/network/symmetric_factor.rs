@@ -121,7 +121,7 @@ impl FactorKind {
 /// An unpivoted `L D Lᵀ` is kept when the probe's normwise backward error
 /// `‖K x̃ - b‖ / (‖K‖ ‖x̃‖ + ‖b‖)` (infinity norms) is at most this. Bunch–Kaufman's is of the
 /// order of 1e-15 on the same matrices; the refinement against `K` that follows every indefinite
-/// solve recovers a factor this far off in a step or two, while a factor spoiled by growth
+/// solve recovers a factor this far off in a few steps, while a factor spoiled by growth
 /// misses by many orders more.
 const PROBE_BACKWARD_ERROR: f64 = 1e-10;
 
