@@ -198,7 +198,7 @@ fn svqb_pass(y: Mat<f64>, metric: &impl Metric) -> Mat<f64> {
 }
 
 /// `K_s x` from its lower triangle: `L x + Lᵀ x - diag x`.
-fn apply_symmetric(ks_lower: &SparseColMat<usize, f64>, x: &Mat<f64>) -> Mat<f64> {
+pub(super) fn apply_symmetric(ks_lower: &SparseColMat<usize, f64>, x: &Mat<f64>) -> Mat<f64> {
     let n = x.nrows();
     let mut y = Mat::<f64>::zeros(n, x.ncols());
     let a = ks_lower.as_ref();

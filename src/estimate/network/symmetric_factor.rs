@@ -21,6 +21,7 @@
 //! have the same number of negative eigenvalues, so the factor counts the unstable modes
 //! exactly (up to the eigenvalues within the backward error of zero).
 
+use super::lobpcg::apply_symmetric;
 use crate::error::{Error, Result};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
@@ -86,7 +87,7 @@ impl Expect {
 /// The numbers of negative, zero and positive eigenvalues of a factored matrix, from the
 /// eigenvalues of its `B` (a pivot within the tolerance of zero counts as zero: a floppy mode
 /// factors to a rounding-sized pivot of either sign).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub(super) struct Inertia {
     /// Negative eigenvalues.
     pub negative: usize,
@@ -365,45 +366,48 @@ fn probe_backward_error(f: &SymmetricFactor, lower: &SparseColMat<usize, f64>) -
         (h as f64 / (1u64 << 24) as f64) - 0.5
     });
     let x = f.solve(&b);
-    let (mut ax, mut row_sum) = (vec![0.0; n], vec![0.0; n]);
-    let (cols, rows, vals) = (
-        lower.symbolic().col_ptr(),
-        lower.symbolic().row_idx(),
-        lower.val(),
-    );
-    for j in 0..n {
-        for k in cols[j]..cols[j + 1] {
-            let (i, a) = (rows[k], vals[k]);
-            ax[i] += a * x[(j, 0)];
+    if !x.col(0).iter().all(|v| v.is_finite()) {
+        return f64::INFINITY;
+    }
+    let residual = (apply_symmetric(lower, &x) - &b).norm_max();
+    let err = residual / (symmetric_inf_norm(lower) * x.norm_max() + b.norm_max());
+    if err.is_finite() { err } else { f64::INFINITY }
+}
+
+/// `‖A‖∞`, the largest absolute row sum, of a symmetric matrix given by its lower triangle.
+fn symmetric_inf_norm(lower: &SparseColMat<usize, f64>) -> f64 {
+    let mut row_sum = vec![0.0_f64; lower.nrows()];
+    for j in 0..lower.ncols() {
+        for (&i, a) in lower.row_idx_of_col_raw(j).iter().zip(lower.val_of_col(j)) {
             row_sum[i] += a.abs();
             if i != j {
-                ax[j] += a * x[(i, 0)];
                 row_sum[j] += a.abs();
             }
         }
     }
-    let norm = |v: &mut dyn Iterator<Item = f64>| v.fold(0.0_f64, |m, e| m.max(e.abs()));
-    let residual = norm(&mut (0..n).map(|i| ax[i] - b[(i, 0)]));
-    let scale = norm(&mut row_sum.iter().copied()) * norm(&mut (0..n).map(|i| x[(i, 0)]))
-        + norm(&mut (0..n).map(|i| b[(i, 0)]));
-    let err = residual / scale;
-    if err.is_finite() { err } else { f64::INFINITY }
+    row_sum.into_iter().fold(0.0, f64::max)
+}
+
+/// The supernodal structure of a factor whose pivots are to be read (`what` names it in the
+/// error): the symbolic analysis forces it, so the error is only a guard.
+fn supernodal_of<'a>(
+    s: &'a SymbolicCholesky<usize>,
+    what: &str,
+) -> Result<&'a supernodal::SymbolicSupernodalCholesky<usize>> {
+    match s.raw() {
+        SymbolicCholeskyRaw::Supernodal(sym) => Ok(sym),
+        SymbolicCholeskyRaw::Simplicial(_) => Err(Error::Invalid(format!(
+            "the {what} factor is not supernodal: its inertia cannot be read"
+        ))),
+    }
 }
 
 /// The inertia of an `L D Lᵀ` factor from the diagonal of each supernode's block, pivots of
 /// magnitude up to `tol` counted as zero.
 fn count_ldlt_inertia(s: &SymbolicCholesky<usize>, values: &[f64], tol: f64) -> Result<Inertia> {
-    let SymbolicCholeskyRaw::Supernodal(sym) = s.raw() else {
-        return Err(Error::Invalid(
-            "the L D Lᵀ factor is not supernodal: its inertia cannot be read".into(),
-        ));
-    };
+    let sym = supernodal_of(s, "L D Lᵀ")?;
     let ldlt = supernodal::SupernodalLdltRef::new(sym, values);
-    let mut count = Inertia {
-        negative: 0,
-        zero: 0,
-        positive: 0,
-    };
+    let mut count = Inertia::default();
     for sn in 0..sym.n_supernodes() {
         let d = ldlt.supernode(sn).val();
         for i in 0..d.ncols() {
@@ -422,22 +426,14 @@ fn count_inertia(
     (fwd, inv): (&[usize], &[usize]),
     tol: f64,
 ) -> Result<Inertia> {
-    let SymbolicCholeskyRaw::Supernodal(sym) = s.raw() else {
-        return Err(Error::Invalid(
-            "the L B Lᵀ factor is not supernodal: its inertia cannot be read".into(),
-        ));
-    };
+    let sym = supernodal_of(s, "L B Lᵀ")?;
     let lblt = supernodal::SupernodalIntranodeLbltRef::new(
         sym,
         values,
         subdiag,
         PermRef::new_checked(fwd, inv, fwd.len()),
     );
-    let mut count = Inertia {
-        negative: 0,
-        zero: 0,
-        positive: 0,
-    };
+    let mut count = Inertia::default();
     for sn in 0..sym.n_supernodes() {
         let node = lblt.supernode(sn);
         let b = node.val();

@@ -195,13 +195,6 @@ fn cg_has_the_same_bits_on_one_and_two_threads_and_meets_the_direct_solve() {
     assert!(worst <= 1e-6, "fluctuations differ by {worst}");
 }
 
-/// The mode search on a neighbourhood of the most negative blocks (`mode_neighbourhood`)
-/// against the search with the whole shifted factor, on the LIGGGHTS Hertz fixture (2000
-/// spheres, 11 000 unknowns) with the normal force's geometric term: a neighbourhood of 2000
-/// unknowns (333 spheres) must give the same worst eigenvalue to 1e-5, the same particle at its
-/// centre and the same mode to an overlap of 0.9999, while the solve itself is untouched.
-/// (Measured: 1.9e-6 and 0.99999998, although the neighbourhood's residual `‖K_s x - λ x‖/|λ|`
-/// is 4e-2 against 5e-6: the residual weighs the far tail by `k_n / |λ|`.)
 /// The LIGGGHTS Hertz fixture (2000 spheres), prepared with its law, and the normal force of
 /// every contact the law gives.
 fn hertz_fixture() -> (crate::Packing, crate::PreparedFrame<'static>, Vec<f64>) {
@@ -273,6 +266,13 @@ fn the_unpivoted_factor_of_a_prestressed_packing_counts_what_bunch_kaufman_count
     assert!(diff < 1e-9, "{diff}");
 }
 
+/// The mode search on a neighbourhood of the most negative blocks (`mode_neighbourhood`)
+/// against the search with the whole shifted factor, on the LIGGGHTS Hertz fixture (2000
+/// spheres, 11 000 unknowns) with the normal force's geometric term: a neighbourhood of 2000
+/// unknowns (333 spheres) must give the same worst eigenvalue to 1e-5, the same particle at its
+/// centre and the same mode to an overlap of 0.9999, while the solve itself is untouched.
+/// (Measured: 1.9e-6 and 0.99999998, although the neighbourhood's residual `‖K_s x - λ x‖/|λ|`
+/// is 4e-2 against 5e-6: the residual weighs the far tail by `k_n / |λ|`.)
 #[test]
 fn a_neighbourhood_search_finds_the_worst_mode_of_the_whole_factor() {
     use super::prestressed_with;
