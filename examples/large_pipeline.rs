@@ -49,7 +49,7 @@ impl Table {
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     // As the `granmod` command does, so that the peak is the command's.
-    granmod::app::memory::return_freed_memory();
+    granmod::app::memory::reuse_freed_memory();
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut tile = None;
     let mut via = None;

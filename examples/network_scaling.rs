@@ -26,7 +26,7 @@ fn peak_rss_mb() -> f64 {
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     // The allocator policy of the `granmod` process, so that the peak is the CLI's.
-    granmod::app::memory::return_freed_memory();
+    granmod::app::memory::reuse_freed_memory();
     let args: Vec<String> = std::env::args().collect();
     let source = args.get(1).map_or("1", String::as_str);
     let precond = match args.get(5).map(String::as_str) {

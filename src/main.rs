@@ -696,7 +696,7 @@ fn to_json<T: serde::Serialize>(v: &T) -> Result<String, Error> {
 }
 
 fn main() -> ExitCode {
-    granmod::app::memory::return_freed_memory();
+    granmod::app::memory::reuse_freed_memory();
     match run(Cli::parse()) {
         Ok(code) => code,
         Err(e) => {

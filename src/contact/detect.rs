@@ -411,7 +411,7 @@ fn search_grid(
         .par_iter()
         .map(|s| f.radii[s.particle as usize])
         .collect();
-    let found = super::grid_search::search(f, grid, &sorted, &sorted_r, r_max);
+    let found = super::grid_search::search(f, grid, &sorted, sorted_r, r_max);
     Ok((
         vec![(found.list, found.coincident, found.candidates)],
         count,

@@ -2,20 +2,23 @@
 //! memory and branch behaviour of 10^6-particle packings.
 //!
 //! Each particle keeps the pairs it forms with higher indices (and its positive self-images),
-//! so particles taken in index order yield the list in `(a, b, image)` order once each
-//! particle's few are sorted: no sort of the whole list. Dumps list the particles in the
-//! engine's memory order, which LAMMPS keeps spatially sorted, so consecutive queries read
-//! neighbouring cells.
+//! sorted by `(b, image)`, so the particles' records put in index order are the list in
+//! `(a, b, image)` order: no sort of the whole list.
 //!
 //! How it is kept cheap:
 //! - The candidates within the search radius of a particle are gathered first (indices into
 //!   the grid's points), then tested exactly, the lower indices rejected there. A branch-free
 //!   gathering (every point written, the count advanced by the test) was tried: it ran twice
 //!   the instructions of this loop (callgrind, 128 000 spheres) for the branches it saved.
-//! - The blocks record a contact as two 32-bit indices (the particle and the grid point), 8
-//!   bytes instead of the 64 of a [`Contact`], and the list is written once, on every core,
-//!   from those records: the blocks no longer hold the contacts a second time in fresh pages
-//!   that were copied serially into the list and unmapped.
+//! - The particles are queried in the grid's order, cell after cell, so that consecutive
+//!   queries read the same and neighbouring rows of points, whatever order the file gave the
+//!   particles in. (On the fixture tiled to 10^6, whose order is LAMMPS's spatial sort within
+//!   each tile, the query loop took 204-223 ms of wall time in grid order against 265 ms in
+//!   index order, single runs on 2 cores, 2026-12-22.)
+//! - The blocks record a contact as the 32-bit index of its grid point (4 bytes instead of
+//!   the 64 of a [`Contact`]), with each queried particle's count, and the list is written
+//!   once, on every core, from those records, each particle's where index order puts them:
+//!   the contacts are not held a second time, nor copied serially into the list.
 //!
 //! The contacts are those of the exact test of `detect::Folded::consider`, with the same
 //! arithmetic (the branch vector from the grid point, the same sum of radii), so the list is
@@ -26,13 +29,16 @@ use super::grid::Grid;
 use crate::vec3::norm;
 use rayon::prelude::*;
 
-/// Particles searched per parallel task.
+/// Grid points (particles and ghosts) searched per parallel task.
 const BLOCK: usize = 4096;
 
-/// What one block of particles found: each contact as (particle, grid point), coincident
-/// pairs, and the candidates within the search radius.
+/// What the queries of one block of grid points found: each contact as its grid point, the
+/// particles queried, coincident pairs, and the candidates within the search radius.
 struct BlockFound {
-    records: Vec<(u32, u32)>,
+    /// The grid point of each contact, particle by particle in the order queried.
+    records: Vec<u32>,
+    /// The particles queried, in the order queried, each with its count of records.
+    queried: Vec<(u32, u32)>,
     coincident: Vec<(usize, usize)>,
     candidates: usize,
 }
@@ -41,70 +47,133 @@ struct BlockFound {
 pub(super) struct GridFound {
     /// Contacts sorted by `(a, b, image)`.
     pub list: Vec<Contact>,
-    /// Coincident pairs, in the order found.
+    /// Coincident pairs, in the grid's order (the caller sorts them).
     pub coincident: Vec<(usize, usize)>,
     /// Candidates within the search radius (before the exact test).
     pub candidates: usize,
 }
 
 /// Search every particle of `f` against `grid`, whose points are the particles and their
-/// ghosts, `sites` and `radii` in the grid's order; `r_max` the largest radius. The grid is
-/// taken so that its cells are freed before the list is written (the run's peak memory).
+/// ghosts, `sites` and `radii` in the grid's order; `r_max` the largest radius. The grid and
+/// the sorted radii are taken so that they are freed before the list is written (the run's
+/// peak memory).
 pub(super) fn search(
     f: &Folded,
     mut grid: Grid,
     sites: &[Site],
-    radii: &[f64],
+    radii: Vec<f64>,
     r_max: f64,
 ) -> GridFound {
     let n = f.wrapped.len();
-    let blocks: Vec<BlockFound> = (0..n.div_ceil(BLOCK))
+    let m = sites.len();
+    let mut blocks: Vec<BlockFound> = (0..m.div_ceil(BLOCK))
         .into_par_iter()
         .map(|blk| {
             let mut out = BlockFound {
                 records: Vec::with_capacity(3 * BLOCK),
+                queried: Vec::with_capacity(BLOCK),
                 coincident: Vec::new(),
                 candidates: 0,
             };
             let mut buf: Vec<u32> = Vec::new();
-            for i in blk * BLOCK..((blk + 1) * BLOCK).min(n) {
-                query(f, &grid, sites, radii, r_max, i, &mut buf, &mut out);
+            for s in blk * BLOCK..((blk + 1) * BLOCK).min(m) {
+                if sites[s].image == [0, 0, 0] {
+                    let i = sites[s].particle as usize;
+                    let before = out.records.len();
+                    query(f, &grid, sites, &radii, r_max, i, &mut buf, &mut out);
+                    out.queried
+                        .push((i as u32, (out.records.len() - before) as u32));
+                }
             }
             out
         })
         .collect();
     let points = std::mem::take(&mut grid.points);
     drop(grid);
+    drop(radii);
     let candidates = blocks.iter().map(|b| b.candidates).sum();
-    let mut records = Vec::with_capacity(blocks.iter().map(|b| b.records.len()).sum());
-    let mut coincident = Vec::new();
-    for b in blocks {
-        records.extend_from_slice(&b.records);
-        coincident.extend(b.coincident);
-    }
-    let list = records
-        .par_iter()
-        .map(|&(i, s)| {
-            let (i, s) = (i as usize, s as usize);
-            let p = points[s];
-            let xi = f.wrapped[i];
-            let l = [p[0] - xi[0], p[1] - xi[1], p[2] - xi[2]];
-            let len = norm(l);
-            let reach = f.radii[i] + radii[s];
-            Contact {
-                a: i,
-                b: sites[s].particle as usize,
-                l,
-                overlap: reach - len,
-                image: sites[s].image,
-            }
-        })
+    let coincident = blocks
+        .iter()
+        .flat_map(|b| b.coincident.iter().copied())
         .collect();
+    let contact = |i: u32, s: u32| {
+        let (i, s) = (i as usize, s as usize);
+        let p = points[s];
+        let xi = f.wrapped[i];
+        let l = [p[0] - xi[0], p[1] - xi[1], p[2] - xi[2]];
+        let len = norm(l);
+        let b = sites[s].particle as usize;
+        // The same sum as the query's, whose sorted radii held `f.radii[b]`.
+        let reach = f.radii[i] + f.radii[b];
+        Contact {
+            a: i,
+            b,
+            l,
+            overlap: reach - len,
+            image: sites[s].image,
+        }
+    };
+    let list = in_index_order(n, &mut blocks, contact);
     GridFound {
         list,
         coincident,
         candidates,
     }
+}
+
+/// Particles whose contacts are written by one parallel task.
+const WRITE_CHUNK: usize = 16_384;
+
+/// The contacts `contact(i, s)` of the blocks' records, in particle order (each particle's
+/// records as its query sorted them), written once, on every core, straight into the list.
+fn in_index_order<C>(n: usize, blocks: &mut [BlockFound], contact: C) -> Vec<Contact>
+where
+    C: Fn(u32, u32) -> Contact + Sync,
+{
+    // Where each particle's records are: (block, first record, count).
+    let mut span = vec![(0u32, 0u32, 0u32); n];
+    for (b, blk) in blocks.iter_mut().enumerate() {
+        let mut at = 0u32;
+        for &(i, count) in &blk.queried {
+            span[i as usize] = (b as u32, at, count);
+            at += count;
+        }
+        blk.queried = Vec::new();
+    }
+    let blocks = &*blocks;
+    let mut pieces = Vec::with_capacity(n.div_ceil(WRITE_CHUNK));
+    let mut total = 0;
+    for lo in (0..n).step_by(WRITE_CHUNK) {
+        let hi = (lo + WRITE_CHUNK).min(n);
+        let len: usize = span[lo..hi].iter().map(|s| s.2 as usize).sum();
+        pieces.push((lo..hi, len));
+        total += len;
+    }
+    let mut list: Vec<Contact> = Vec::with_capacity(total);
+    let mut rest = &mut list.spare_capacity_mut()[..total];
+    let mut outs = Vec::with_capacity(pieces.len());
+    for (range, len) in pieces {
+        let (head, tail) = rest.split_at_mut(len);
+        outs.push((range, head));
+        rest = tail;
+    }
+    outs.into_par_iter().for_each(|(range, out)| {
+        let mut k = 0;
+        for (i, &(b, at, count)) in range.clone().zip(&span[range]) {
+            let records = &blocks[b as usize].records[at as usize..(at + count) as usize];
+            for &s in records {
+                let i = i as u32;
+                out[k].write(contact(i, s));
+                k += 1;
+            }
+        }
+        // The piece was cut to its particles' counts, so every slot is written.
+        assert_eq!(k, out.len(), "contact list piece not filled");
+    });
+    // SAFETY: the first `total` slots were split into the pieces, and every piece was
+    // written in full (asserted above) with initialised `Contact`s.
+    unsafe { list.set_len(total) };
+    list
 }
 
 /// The contacts of particle `i` with higher indices (and its positive self-images), added to
@@ -157,9 +226,9 @@ fn query(
             out.coincident.push((i, site.particle as usize));
             continue;
         }
-        out.records.push((me, s as u32));
+        out.records.push(s as u32);
     }
-    out.records[first..].sort_unstable_by_key(|&(_, s)| {
+    out.records[first..].sort_unstable_by_key(|&s| {
         let site = sites[s as usize];
         (site.particle, site.image)
     });

@@ -68,9 +68,10 @@ pub struct Acc {
     /// Raw tensor, row `3i + j`, column `3k + l`.
     raw: [[f64; 9]; 9],
     /// `M = Σ w vec(p⊗q) vec(p⊗q)ᵀ` of the [`Acc::outer`] terms (row `3i + j`, column
-    /// `3k + l`): both the raw tensor and the symmetric part are fixed linear maps of it,
-    /// applied once at the end (see [`Acc::fold_outer`]).
-    outer: [[f64; 9]; 9],
+    /// `3k + l`), its upper triangle packed row by row ([`PACKED`] entries): both the raw
+    /// tensor and the symmetric part are fixed linear maps of it, applied once at the end
+    /// (see [`Acc::fold_outer`]).
+    outer: [f64; PACKED],
     /// Symmetric part, volumetric-deviatoric coordinates (the first 3 in 2D).
     sym: [[f64; 6]; 6],
     /// Symmetric part of the infinite terms.
@@ -87,7 +88,7 @@ impl Acc {
         Acc {
             dim,
             raw: [[0.0; 9]; 9],
-            outer: [[0.0; 9]; 9],
+            outer: [0.0; PACKED],
             sym: [[0.0; 6]; 6],
             inf: [[0.0; 6]; 6],
             frame: [[0.0; 3]; 3],
@@ -123,11 +124,15 @@ impl Acc {
     /// Add `w (p⊗q)⊗(p⊗q)` in the pairing of the sum's layout, as [`Acc::rank_one`] does,
     /// without its symmetric part: the term is `w u uᵀ` with `u = vec(p⊗q)`, and both the raw
     /// tensor and the symmetric part are fixed linear maps of the sum of those, applied once
-    /// at the end. The raw tensor gets the very products [`Acc::rank_one`] adds (so its bits
-    /// are the same); the symmetric part is no longer summed term by term, and its volumetric
-    /// coordinate is then a sum of products rather than the dot product `p·q`, not exactly
-    /// small when `p ⟂ q`: terms whose vectors are orthogonal by construction (the tangential
-    /// terms of a stiffness) take [`Acc::rank_one`].
+    /// at the end. `w u uᵀ` is symmetric, so only its upper triangle is summed (45 products,
+    /// not 81: these sums were the largest single cost of the estimates at 10^6 spheres), and
+    /// the raw tensor is exactly major-symmetric. Its entries on and above the diagonal are
+    /// the very products [`Acc::rank_one`] adds (`(w p_i q_j)(p_k q_l)`); below it they are
+    /// their mirror images, which differ from `rank_one`'s own products by rounding. The
+    /// symmetric part is no longer summed term by term, and its volumetric coordinate is
+    /// then a sum of products rather than the dot product `p·q`, not exactly small when
+    /// `p ⟂ q`: terms whose vectors are orthogonal by construction (the tangential terms of a
+    /// stiffness) take [`Acc::rank_one`].
     #[inline(always)]
     pub fn outer(&mut self, w: f64, p: [f64; 3], q: [f64; 3]) {
         let mut left = [0.0; 9];
@@ -138,18 +143,34 @@ impl Acc {
                 u[3 * i + j] = p[i] * q[j];
             }
         }
-        for (row, l) in self.outer.iter_mut().zip(left) {
-            for (x, r) in row.iter_mut().zip(u) {
-                *x += l * r;
+        let mut at = 0;
+        for (r, l) in left.iter().enumerate() {
+            for x in &u[r..] {
+                self.outer[at] += l * x;
+                at += 1;
             }
         }
+    }
+
+    /// The full 9 × 9 `M` from its packed upper triangle.
+    fn outer_full(&self) -> [[f64; 9]; 9] {
+        let mut full = [[0.0; 9]; 9];
+        let mut at = 0;
+        for r in 0..9 {
+            for c in r..9 {
+                full[r][c] = self.outer[at];
+                full[c][r] = self.outer[at];
+                at += 1;
+            }
+        }
+        full
     }
 
     /// Add the [`Acc::outer`] sums to the raw tensor and the symmetric part: the raw
     /// stiffness pairs `C_ijkl = Σ w p_i q_j q_k p_l = M[3i+j][3l+k]`, the raw flexibility
     /// `H_ijkl = M[3i+j][3k+l]`, and the symmetric part is `P M Pᵀ` with `P u = vd_coords`.
     fn fold_outer(&mut self, layout: Layout) {
-        let full = self.outer;
+        let full = self.outer_full();
         for (r, row) in full.iter().enumerate() {
             for c in 0..9 {
                 let col = match layout {
@@ -218,12 +239,13 @@ impl Acc {
     }
 
     fn add(&mut self, o: &Acc) {
-        for (s, t) in [(&mut self.raw, &o.raw), (&mut self.outer, &o.outer)] {
-            for (a, b) in s.iter_mut().zip(t) {
-                for (x, y) in a.iter_mut().zip(b) {
-                    *x += y;
-                }
+        for (a, b) in self.raw.iter_mut().zip(&o.raw) {
+            for (x, y) in a.iter_mut().zip(b) {
+                *x += y;
             }
+        }
+        for (x, y) in self.outer.iter_mut().zip(&o.outer) {
+            *x += y;
         }
         for (s, t) in [(&mut self.sym, &o.sym), (&mut self.inf, &o.inf)] {
             for (a, b) in s.iter_mut().zip(t) {
@@ -280,6 +302,9 @@ fn expand_frame_sym(dim: Dim, g: &[[f64; 3]; 3], out: &mut [[f64; 6]; 6]) {
 }
 
 const CHUNK: usize = 1024;
+
+/// Entries of the packed upper triangle of a symmetric 9 × 9 matrix.
+const PACKED: usize = 45;
 
 /// A contact's stiffness (or flexibility) split as `(a - b) n⊗n + b I` loses the smaller part
 /// `a` to rounding in proportion to `b / a`: the split is used only while the two parts are

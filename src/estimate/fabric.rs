@@ -169,16 +169,9 @@ impl ConditionStats {
 
 /// `‖A G A - E‖_max / ‖A‖_max` in the leading `d × d` block, `E` what `A G A` should be
 /// (`A` itself for an exact inverse or pseudo-inverse).
+/// Both matrices are zero outside that block (see [`super::sym3::mul`]).
 fn penrose_residual(d: usize, g: &Mat3, a: &Mat3, expected: &Mat3) -> f64 {
-    let mul = |x: &Mat3, y: &Mat3| {
-        let mut z = [[0.0; 3]; 3];
-        for i in 0..d {
-            for j in 0..d {
-                z[i][j] = (0..d).map(|k| x[i][k] * y[k][j]).sum();
-            }
-        }
-        z
-    };
+    let mul = super::sym3::mul;
     let aga = mul(&mul(a, g), a);
     let mut num = 0.0f64;
     let mut den = 0.0f64;
@@ -449,9 +442,7 @@ fn invert_regular(dim: Dim, f: Mat3, policy: LocalPolicy) -> Option<Fabric> {
     let f_inv = super::sym3::inverse(dim, &f)?;
     let mu = top / LocalPolicy::condition_limit();
     let mu2 = mu * mu;
-    let mul = |x: &Mat3, y: &Mat3| -> Mat3 {
-        std::array::from_fn(|i| std::array::from_fn(|j| (0..d).map(|k| x[i][k] * y[k][j]).sum()))
-    };
+    let mul = super::sym3::mul;
     let (a, expected) = match policy {
         LocalPolicy::PseudoInverse => {
             let mut g = f;

@@ -131,11 +131,11 @@ pub fn piecewise_streamed(net: &FrameView, policy: LocalPolicy) -> (Estimate, Lo
             let fab = fabric::invert_fast(net.dim, f, policy);
             classes[a].store(status_code(fab.status), Ordering::Relaxed);
             if fab.status == LocalStatus::Regular {
-                worst.fetch_max(fab.condition.to_bits(), Ordering::Relaxed);
+                raise(&worst, fab.condition);
             }
             if policy.includes(fab.status) {
                 conditions[a].store(fab.condition.to_bits(), Ordering::Relaxed);
-                max_residual.fetch_max(fab.residual.to_bits(), Ordering::Relaxed);
+                raise(&max_residual, fab.residual);
                 for &c in mine {
                     flexibility_terms(net, c as usize, &fab.a, 0.5, acc);
                 }
@@ -179,6 +179,16 @@ pub fn piecewise_streamed(net: &FrameView, policy: LocalPolicy) -> (Estimate, Lo
             ),
         },
     )
+}
+
+/// Raise the running maximum `max` (the bits of a non-negative float) to `x`. The maximum
+/// rarely changes, so it is read first: an unconditional `fetch_max` is a locked
+/// read-modify-write on a line that every core then keeps taking from the others.
+fn raise(max: &AtomicU64, x: f64) {
+    let bits = x.to_bits();
+    if bits > max.load(Ordering::Relaxed) {
+        max.fetch_max(bits, Ordering::Relaxed);
+    }
 }
 
 /// The classes in the order of [`status_code`].

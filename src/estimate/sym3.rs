@@ -50,6 +50,16 @@ fn eigenvalues3(m: &Mat3) -> [f64; 3] {
     e
 }
 
+/// The product `x y` of two 3 × 3 arrays. On zero-padded `d × d` blocks it is the product of
+/// the blocks, zero-padded: the padding adds exact zeros. Written out for the fixed size, so
+/// that the compiler unrolls it (a loop over a run-time `d` was not).
+#[inline]
+pub fn mul(x: &Mat3, y: &Mat3) -> Mat3 {
+    std::array::from_fn(|i| {
+        std::array::from_fn(|j| x[i][0] * y[0][j] + x[i][1] * y[1][j] + x[i][2] * y[2][j])
+    })
+}
+
 /// The inverse of the leading `d × d` block of the symmetric `m` by the adjugate (zero-padded
 /// in 2D), or `None` when its determinant is zero or not finite. The relative error is about
 /// the condition number times 1e-16.
