@@ -135,12 +135,18 @@ struct ClassTree {
     r_max: f64,
 }
 
+/// The radius class of `r` for the smallest radius `r_min`: `floor(log2(r / r_min))`, at
+/// most 64 (0 where that is not a number).
+fn class_of(r: f64, r_min: f64) -> usize {
+    ((r / r_min).log2().floor().max(0.0) as usize).min(64)
+}
+
 /// Radius classes: particle `i` is in class `floor(log2(r_i / r_min))`.
 fn radius_classes(radii: &[f64]) -> Vec<Vec<usize>> {
     let r_min = radii.iter().copied().fold(f64::INFINITY, f64::min);
     let mut classes: Vec<Vec<usize>> = Vec::new();
     for (i, r) in radii.iter().enumerate() {
-        let c = ((r / r_min).log2().floor().max(0.0) as usize).min(64);
+        let c = class_of(*r, r_min);
         if classes.len() <= c {
             classes.resize(c + 1, Vec::new());
         }
@@ -148,6 +154,21 @@ fn radius_classes(radii: &[f64]) -> Vec<Vec<usize>> {
     }
     classes.retain(|c| !c.is_empty());
     classes
+}
+
+/// Whether [`radius_classes`] would make exactly one class, without listing the members: the
+/// class grows with the radius, so it is the largest radius's class that decides.
+fn one_radius_class(radii: &[f64]) -> bool {
+    if radii.is_empty() {
+        return false;
+    }
+    let (r_min, r_max) = crate::chunked::reduce(
+        radii,
+        || (f64::INFINITY, f64::NEG_INFINITY),
+        |(lo, hi), &r| (lo.min(r), hi.max(r)),
+        |a, b| (a.0.min(b.0), a.1.max(b.1)),
+    );
+    class_of(r_max, r_min) == 0
 }
 
 /// Image offsets `-m..=m` per axis that can bring a point within `halo` of the primary cell.
@@ -367,16 +388,16 @@ pub fn detect_with(packing: &Packing, opts: &DetectOptions, search: Search) -> R
         radii: &packing.radii,
         tol,
     };
-    let classes = radius_classes(f.radii);
+    // The grid needs no class lists: the classes are only made for the kd-trees.
     let grid = match search {
-        Search::Auto if classes.len() == 1 => search_grid(&f, &geom, frac),
+        Search::Auto if one_radius_class(f.radii) => search_grid(&f, &geom, frac),
         Search::Grid => search_grid(&f, &geom, frac),
         _ => Err(frac),
     };
     let sorted = grid.is_ok();
     let (found, sites, trees) = match grid {
         Ok(g) => g,
-        Err(frac) => search_trees(&f, &geom, frac, classes)?,
+        Err(frac) => search_trees(&f, &geom, frac, radius_classes(f.radii))?,
     };
     Ok(gather(packing, &f, found, sites - n, trees, sorted))
 }
@@ -606,4 +627,41 @@ pub fn from_list(packing: &Packing, pairs: &[(usize, usize)]) -> Result<Contacts
         trees: 0,
         forces: None,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The shortcut that picks the grid agrees with the class lists it stands for, on sets
+    /// within and across a factor of two, with zero, infinite and missing radii.
+    #[test]
+    fn one_radius_class_is_what_the_class_lists_say() {
+        let nan = f64::NAN;
+        let sets: [&[f64]; 10] = [
+            &[0.5; 7],
+            &[0.5, 0.6, 0.99],
+            &[0.5, 0.6, 1.0],
+            &[0.5, 1.0 - 1e-15],
+            &[0.0, 0.5],
+            &[0.0, 0.0],
+            &[0.5, f64::INFINITY],
+            &[nan, 0.5, 0.7],
+            &[nan, nan],
+            &[1e-3, 0.7, 1e3],
+        ];
+        for r in sets {
+            assert_eq!(one_radius_class(r), radius_classes(r).len() == 1, "{r:?}");
+        }
+        assert!(!one_radius_class(&[]));
+        // Many particles: the chunked reduction spans several chunks.
+        let many: Vec<f64> = (0..200_000)
+            .map(|i| 1.0 + (i % 97) as f64 / 100.0)
+            .collect();
+        assert!(one_radius_class(&many));
+        let mut wide = many.clone();
+        wide[150_000] = 2.0;
+        assert!(!one_radius_class(&wide));
+        assert_eq!(radius_classes(&wide).len(), 2);
+    }
 }

@@ -75,12 +75,12 @@ fn count_lines(chunk: &[u8]) -> usize {
 fn parse_chunk(chunk: &[u8], columns: &[String], out: &mut [f64]) -> Result<(), LineError> {
     let ncol = columns.len();
     let body = chunk.strip_suffix(b"\n").unwrap_or(chunk);
-    for (k, (line, row)) in body
-        .split(|b| *b == b'\n')
-        .zip(out.chunks_mut(ncol))
-        .enumerate()
-    {
-        parse_line(line, columns, row).map_err(|kind| (k, kind))?;
+    // The lines cut with `memchr` (`slice::split` looks for the newline a byte at a time).
+    let mut start = 0;
+    let ends = memchr::memchr_iter(b'\n', body).chain(std::iter::once(body.len()));
+    for (k, (end, row)) in ends.zip(out.chunks_mut(ncol)).enumerate() {
+        parse_line(&body[start..end], columns, row).map_err(|kind| (k, kind))?;
+        start = end + 1;
     }
     Ok(())
 }
@@ -110,13 +110,16 @@ fn parse_line(line: &[u8], columns: &[String], row: &mut [f64]) -> Result<(), Pa
             });
         }
         let rest = &line[p..];
-        let end = rest
-            .iter()
-            .position(|b| b.is_ascii_whitespace())
-            .unwrap_or(rest.len());
-        let v: f64 = match fast_float2::parse_partial(rest) {
-            Ok((v, used)) if used == end => v,
+        // A number never holds whitespace, so it ends the token exactly when the parse stops
+        // at whitespace or at the end of the line: the token's end is only looked for to
+        // name a bad one.
+        let (v, used): (f64, usize) = match fast_float2::parse_partial(rest) {
+            Ok((v, used)) if rest.get(used).is_none_or(u8::is_ascii_whitespace) => (v, used),
             _ => {
+                let end = rest
+                    .iter()
+                    .position(|b| b.is_ascii_whitespace())
+                    .unwrap_or(rest.len());
                 return Err(ParseErrorKind::NotANumber {
                     column: columns[n].clone(),
                     token: shorten(&String::from_utf8_lossy(&rest[..end])),
@@ -130,7 +133,7 @@ fn parse_line(line: &[u8], columns: &[String], row: &mut [f64]) -> Result<(), Pa
         }
         row[n] = v;
         n += 1;
-        p += end;
+        p += used;
     }
     if n != ncol {
         return Err(ParseErrorKind::ColumnCount {
