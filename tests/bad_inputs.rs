@@ -349,3 +349,24 @@ fn vtk_file_without_points() {
         "{e}"
     );
 }
+
+/// `last` reads past a bad earlier frame, whose parse it starts at once (in case it is the
+/// only one) and drops when another frame follows; `first` reports the bad token.
+#[test]
+fn the_last_frame_is_read_past_a_bad_first_one() {
+    let frame = |step: u32, z: &str| {
+        format!(
+            "ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS pp pp pp\n\
+             0 10\n0 10\n0 10\nITEM: ATOMS id type x y z radius\n\
+             1 1 1 1 {z} 0.5\n2 1 3 1 1 0.5\n"
+        )
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("two.dump");
+    std::fs::write(&p, frame(1, "oops") + &frame(2, "1.25")).unwrap();
+    let last = read_packing(&p, FrameSelection::Last, &ReadOptions::default()).unwrap();
+    assert_eq!(last.positions[0][2], 1.25);
+    let e = read_packing(&p, FrameSelection::First, &ReadOptions::default()).unwrap_err();
+    assert!(matches!(e.parse_kind(), Some(K::NotANumber { .. })), "{e}");
+    assert_eq!(e.line(), Some(10));
+}

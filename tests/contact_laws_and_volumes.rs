@@ -176,3 +176,49 @@ fn written_contact_lists_read_back() {
     assert_eq!(r.radii, t.radii);
     assert_eq!(r.cell.edges, t.cell.edges);
 }
+
+/// A Hertz-Mindlin law whose materials miss some particle types fails on the first contact
+/// in list order that touches one (the stiffness runs on every core in chunks; the error
+/// must still be the serial loop's), here over a list of many chunks.
+#[test]
+fn a_missing_material_is_reported_at_the_first_contact_in_list_order() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures/lmp_hooke_history/packing.dump.gz");
+    let base = granmod::io::read_packing(
+        &path,
+        granmod::io::FrameSelection::Last,
+        &granmod::io::ReadOptions::default(),
+    )
+    .unwrap();
+    let mut p = granmod::tile::tile(&base, [4, 4, 4]).unwrap();
+    p.types.iter_mut().for_each(|t| *t = 1);
+    let c = detect(&p, &DetectOptions::default()).unwrap();
+    assert!(c.len() > 100_000);
+    // Type 3 on a particle of a late contact, type 4 on one of an earlier contact.
+    let late = c.list[c.len() - 10].b;
+    let early = c.list[c.len() / 3].a;
+    p.types[late] = 3;
+    p.types[early] = 4;
+    let first = c
+        .list
+        .iter()
+        .find(|k| [k.a, k.b].iter().any(|&i| i == late || i == early))
+        .unwrap();
+    let want = if first.a == early || first.b == early {
+        4
+    } else {
+        3
+    };
+    let material = Material {
+        youngs_modulus: 7e10,
+        poisson_ratio: 0.3,
+    };
+    let law = ContactLaw::HertzMindlin {
+        materials: vec![material, material],
+    };
+    let e = law.stiffness(&p, &c).unwrap_err().to_string();
+    assert!(
+        e.contains(&format!("particle type {want} has no material")),
+        "{e}"
+    );
+}

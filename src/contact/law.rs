@@ -23,6 +23,7 @@
 use super::detect::Contacts;
 use crate::error::{Error, Result};
 use crate::packing::Packing;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// Young's modulus and Poisson ratio of one particle type.
@@ -225,58 +226,68 @@ impl ContactLaw {
         }
     }
 
-    /// `kn, ks` of every contact.
+    /// `kn, ks` of every contact, on every core. An error names the first contact, in list
+    /// order, whose particle type has no material.
     pub fn stiffness(&self, packing: &Packing, contacts: &Contacts) -> Result<Stiffness> {
         self.validate()?;
         let m = contacts.len();
-        let mut kn = Vec::with_capacity(m);
-        let mut ks = Vec::with_capacity(m);
-        let mut zero = 0;
-        let r = &packing.radii;
-        for c in &contacts.list {
-            let r_star = r[c.a] * r[c.b] / (r[c.a] + r[c.b]);
-            let (n, s) = match self {
-                ContactLaw::Linear { kn, ks } => (
-                    *kn,
-                    match ks {
-                        Tangential::Value(v) => *v,
-                        Tangential::Ratio(q) => q * kn,
-                    },
-                ),
-                ContactLaw::HertzLammps { kn, kt } => {
-                    let a = (r_star * c.overlap.max(0.0)).sqrt();
-                    (1.5 * kn * a, kt * a)
+        let (mut kn, mut ks) = (vec![0.0; m], vec![0.0; m]);
+        const CHUNK: usize = 1 << 14;
+        let firsts: Vec<Result<()>> = kn
+            .par_chunks_mut(CHUNK)
+            .zip(ks.par_chunks_mut(CHUNK))
+            .zip(contacts.list.par_chunks(CHUNK))
+            .map(|((kn, ks), cs)| {
+                for ((n, s), c) in kn.iter_mut().zip(ks.iter_mut()).zip(cs) {
+                    (*n, *s) = self.pair_stiffness(packing, c)?;
                 }
-                ContactLaw::HertzMindlin { materials } => {
-                    let mat = |i: usize| -> Result<Material> {
-                        let t = packing.types[i] as usize;
-                        if materials.len() == 1 {
-                            Ok(materials[0])
-                        } else {
-                            materials.get(t.wrapping_sub(1)).copied().ok_or_else(|| {
-                                Error::Invalid(format!(
-                                    "particle type {t} has no material ({} given)",
-                                    materials.len()
-                                ))
-                            })
-                        }
-                    };
-                    let (ma, mb) = (mat(c.a)?, mat(c.b)?);
-                    let (e_star, g_star) = hertz_moduli(ma, mb);
-                    let a = (r_star * c.overlap.max(0.0)).sqrt();
-                    (2.0 * e_star * a, 8.0 * g_star * a)
-                }
-            };
-            if n == 0.0 {
-                zero += 1;
-            }
-            kn.push(n);
-            ks.push(s);
-        }
+                Ok(())
+            })
+            .collect();
+        firsts.into_iter().collect::<Result<()>>()?;
+        let zero_stiffness = kn.par_iter().filter(|&&n| n == 0.0).count();
         Ok(Stiffness {
             kn,
             ks,
-            zero_stiffness: zero,
+            zero_stiffness,
+        })
+    }
+
+    /// `(kn, ks)` of one contact.
+    fn pair_stiffness(&self, packing: &Packing, c: &super::detect::Contact) -> Result<(f64, f64)> {
+        let r = &packing.radii;
+        let r_star = || r[c.a] * r[c.b] / (r[c.a] + r[c.b]);
+        Ok(match self {
+            ContactLaw::Linear { kn, ks } => (
+                *kn,
+                match ks {
+                    Tangential::Value(v) => *v,
+                    Tangential::Ratio(q) => q * kn,
+                },
+            ),
+            ContactLaw::HertzLammps { kn, kt } => {
+                let a = (r_star() * c.overlap.max(0.0)).sqrt();
+                (1.5 * kn * a, kt * a)
+            }
+            ContactLaw::HertzMindlin { materials } => {
+                let mat = |i: usize| -> Result<Material> {
+                    let t = packing.types[i] as usize;
+                    if materials.len() == 1 {
+                        Ok(materials[0])
+                    } else {
+                        materials.get(t.wrapping_sub(1)).copied().ok_or_else(|| {
+                            Error::Invalid(format!(
+                                "particle type {t} has no material ({} given)",
+                                materials.len()
+                            ))
+                        })
+                    }
+                };
+                let (ma, mb) = (mat(c.a)?, mat(c.b)?);
+                let (e_star, g_star) = hertz_moduli(ma, mb);
+                let a = (r_star() * c.overlap.max(0.0)).sqrt();
+                (2.0 * e_star * a, 8.0 * g_star * a)
+            }
         })
     }
 }

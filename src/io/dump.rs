@@ -409,6 +409,57 @@ impl DumpReader {
         }
     }
 
+    /// The last frame of a text dump. The first frame is read and parsed at once, so a dump of
+    /// one frame (the usual form of a large packing) is read once, its parse overlapping its
+    /// reading; if more frames follow, that parse is dropped (with any error it met), only the
+    /// newest frame's raw text is kept, and it is parsed at the end.
+    fn read_last(mut self, opts: &ReadOptions) -> Result<(usize, Packing)> {
+        let no_frame = |lines: &super::lines::LineReader| {
+            lines.error_at(
+                0,
+                ParseErrorKind::NoSuchFrame {
+                    requested: "last".into(),
+                    available: 0,
+                },
+            )
+        };
+        let Some(first) = frame::read_header(&mut self.lines, self.previous_count)? else {
+            return Err(no_frame(&self.lines));
+        };
+        let mut spare = Vec::new();
+        let parsed = super::streamed::read_and_parse(&mut self.lines, &first, &mut spare)?;
+        self.previous_count = Some(first.count);
+        self.index += 1;
+        let mut last: Option<(frame::FrameHeader, Vec<u8>)> = None;
+        while let Some(h) = frame::read_header(&mut self.lines, self.previous_count)? {
+            frame::read_block(&mut self.lines, &h, &mut spare)?;
+            self.previous_count = Some(h.count);
+            self.index += 1;
+            let old = last.replace((h, std::mem::take(&mut spare)));
+            if let Some((_, buf)) = old {
+                spare = buf;
+            }
+        }
+        drop(spare);
+        let raw = match last {
+            None => {
+                let (data, digits) = parsed?;
+                let mut header = first;
+                header.row_digits = digits;
+                RawFrame { header, data }
+            }
+            Some((mut h, block)) => {
+                drop(parsed);
+                h.row_digits = frame::first_row_digits(&block);
+                let data = frame::parse_block(&self.lines, &h, &block)?;
+                // The text is not needed once parsed: free it before the packing is built.
+                drop(block);
+                RawFrame { header: h, data }
+            }
+        };
+        Ok((self.index - 1, to_packing(&raw, opts, self.lines.path())?))
+    }
+
     /// Read the frame that `sel` names (the first one it names for `All` and `Every`).
     pub fn read_one(mut self, sel: FrameSelection, opts: &ReadOptions) -> Result<(usize, Packing)> {
         if sel == FrameSelection::Last
@@ -426,35 +477,7 @@ impl DumpReader {
             return Ok((k, self.packing_of(&raw, opts)?));
         }
         if sel == FrameSelection::Last {
-            // Keep only the newest frame's raw text; parse it once at the end.
-            let mut last: Option<(frame::FrameHeader, Vec<u8>)> = None;
-            let mut spare = Vec::new();
-            while let Some(h) = frame::read_header(&mut self.lines, self.previous_count)? {
-                frame::read_block(&mut self.lines, &h, &mut spare)?;
-                self.previous_count = Some(h.count);
-                self.index += 1;
-                let old = last.replace((h, std::mem::take(&mut spare)));
-                if let Some((_, buf)) = old {
-                    spare = buf;
-                }
-            }
-            let Some((h, block)) = last else {
-                return Err(self.lines.error_at(
-                    0,
-                    ParseErrorKind::NoSuchFrame {
-                        requested: "last".into(),
-                        available: 0,
-                    },
-                ));
-            };
-            drop(spare);
-            let mut h = h;
-            h.row_digits = frame::first_row_digits(&block);
-            let data = frame::parse_block(&self.lines, &h, &block)?;
-            // The text is not needed once parsed: free it before the packing is built.
-            drop(block);
-            let raw = RawFrame { header: h, data };
-            return Ok((self.index - 1, to_packing(&raw, opts, self.lines.path())?));
+            return self.read_last(opts);
         }
         let path = self.path().to_path_buf();
         loop {

@@ -266,17 +266,30 @@ pub fn read_block(r: &mut LineReader, header: &FrameHeader, block: &mut Vec<u8>)
 
 fn read_block_lines(r: &mut LineReader, header: &FrameHeader, block: &mut Vec<u8>) -> Result<()> {
     block.clear();
-    let (got, hit_item) = r.read_block(header.count, block)?;
-    if got < header.count {
+    read_lines(r, header, 0, header.count, block)
+}
+
+/// Append the next `want` data lines of the frame to `out`, `before` of its lines having been
+/// read already; an error (without the frame) if the frame ends first.
+pub(super) fn read_lines(
+    r: &mut LineReader,
+    header: &FrameHeader,
+    before: usize,
+    want: usize,
+    out: &mut Vec<u8>,
+) -> Result<()> {
+    let (got, hit_item) = r.read_block(want, out)?;
+    if got < want {
+        let found = before + got;
         let kind = if hit_item {
             ParseErrorKind::CountMismatch {
                 declared: header.count,
-                found: got,
+                found,
             }
         } else {
             ParseErrorKind::Truncated {
                 expected: format!(
-                    "{} data lines from line {}, found {got}",
+                    "{} data lines from line {}, found {found}",
                     header.count, header.data_line
                 ),
             }
@@ -314,10 +327,9 @@ pub fn read_frame(
     let Some(header) = read_header(r, previous_count)? else {
         return Ok(None);
     };
-    read_block(r, &header, block)?;
+    let (data, digits) = super::streamed::read_and_parse(r, &header, block)??;
     let mut header = header;
-    header.row_digits = first_row_digits(block);
-    let data = parse_block(r, &header, block)?;
+    header.row_digits = digits;
     Ok(Some(RawFrame { header, data }))
 }
 

@@ -18,6 +18,7 @@ mod rows;
 pub mod source;
 mod split;
 pub mod stl;
+mod streamed;
 pub mod vtk;
 mod vtk_legacy;
 mod vtk_xml;

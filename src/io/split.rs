@@ -22,14 +22,42 @@ pub(crate) type LineError = (usize, ParseErrorKind);
 /// row-major numbers, `columns.len()` a line; on failure the first failing line (0-based
 /// within the block) and what was wrong.
 pub(crate) fn parse_table(block: &[u8], columns: &[String]) -> Result<Vec<f64>, LineError> {
-    let ncol = columns.len();
     let chunks = cut(block);
     let lines: Vec<usize> = chunks.par_iter().map(|c| count_lines(c)).collect();
     let rows: usize = lines.iter().sum();
-    let mut data = vec![0.0; rows * ncol];
+    let mut data = vec![0.0; rows * columns.len()];
+    parse_chunks(&chunks, &lines, columns, &mut data)?;
+    Ok(data)
+}
+
+/// [`parse_table`] into `out`, which has room for exactly the block's lines (the caller knows
+/// how many it read).
+pub(crate) fn parse_table_into(
+    block: &[u8],
+    columns: &[String],
+    out: &mut [f64],
+) -> Result<(), LineError> {
+    let chunks = cut(block);
+    let lines: Vec<usize> = chunks.par_iter().map(|c| count_lines(c)).collect();
+    assert_eq!(
+        lines.iter().sum::<usize>() * columns.len(),
+        out.len(),
+        "a table's rows and its place"
+    );
+    parse_chunks(&chunks, &lines, columns, out)
+}
+
+/// Parse `chunks` (with `lines` lines each) into `out`, on every core.
+fn parse_chunks(
+    chunks: &[&[u8]],
+    lines: &[usize],
+    columns: &[String],
+    out: &mut [f64],
+) -> Result<(), LineError> {
+    let ncol = columns.len();
     let mut outs = Vec::with_capacity(chunks.len());
-    let mut rest = data.as_mut_slice();
-    for n in &lines {
+    let mut rest = out;
+    for n in lines {
         let (head, tail) = rest.split_at_mut(n * ncol);
         outs.push(head);
         rest = tail;
@@ -40,13 +68,13 @@ pub(crate) fn parse_table(block: &[u8], columns: &[String]) -> Result<Vec<f64>, 
         .map(|(c, out)| parse_chunk(c, columns, out))
         .collect();
     let mut first_line = 0;
-    for (p, n) in parsed.into_iter().zip(&lines) {
+    for (p, n) in parsed.into_iter().zip(lines) {
         if let Err((k, kind)) = p {
             return Err((first_line + k, kind));
         }
         first_line += n;
     }
-    Ok(data)
+    Ok(())
 }
 
 /// `block` cut after a newline about every [`CHUNK`] bytes.
