@@ -3,6 +3,7 @@
 use super::detect::Contacts;
 use rayon::prelude::*;
 use serde::Serialize;
+use std::sync::atomic::{AtomicU32, Ordering};
 
 /// How rattlers are identified.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -142,14 +143,14 @@ const GONE: u8 = 2;
 /// `fixed[i]` more contacts of particle `i` are with bodies that are never removed (walls).
 fn remove_rattlers(contacts: &Contacts, z: &[u32], fixed: &[u32], k: usize) -> Vec<bool> {
     let n = z.len();
-    let mut live: Vec<u32> = z
+    let mut live: Vec<AtomicU32> = z
         .iter()
         .enumerate()
-        .map(|(i, zi)| zi + fixed.get(i).copied().unwrap_or(0))
+        .map(|(i, zi)| AtomicU32::new(zi + fixed.get(i).copied().unwrap_or(0)))
         .collect();
     let mut state = vec![LIVE; n];
     let mut fresh: Vec<u32> = (0..n as u32)
-        .filter(|&i| (live[i as usize] as usize) < k)
+        .filter(|&i| (*live[i as usize].get_mut() as usize) < k)
         .collect();
     if !fresh.is_empty() {
         // The detector refuses more than u32::MAX - 1 particles, so every index fits.
@@ -162,7 +163,7 @@ fn remove_rattlers(contacts: &Contacts, z: &[u32], fixed: &[u32], k: usize) -> V
             if fresh.is_empty() {
                 break;
             }
-            fresh = removal_round(&pairs, &mut state, &mut live, &fresh, k);
+            fresh = removal_round(&pairs, &mut state, &live, &fresh, k);
         }
         if !fresh.is_empty() {
             work_list(&pairs, &mut state, &mut live, fresh, k);
@@ -171,30 +172,43 @@ fn remove_rattlers(contacts: &Contacts, z: &[u32], fixed: &[u32], k: usize) -> V
     state.into_iter().map(|s| s != LIVE).collect()
 }
 
+/// Pairs scanned per parallel task of a removal round.
+const ROUND_CHUNK: usize = 1 << 16;
+
 /// Remove the particles `fresh` (live, below `k`) and lower their live neighbours' counts:
-/// the particles that fall below `k` by it, to be removed next.
+/// the particles that fall below `k` by it, to be removed next. The pass over the pairs runs
+/// on every core; a count is lowered atomically, and the particle is listed by the one
+/// decrement that takes it below `k`, so each is listed once (in an order that may vary: the
+/// list is a set, and the set removed in the end does not depend on it).
 fn removal_round(
     pairs: &[[u32; 2]],
     state: &mut [u8],
-    live: &mut [u32],
+    live: &[AtomicU32],
     fresh: &[u32],
     k: usize,
 ) -> Vec<u32> {
     for &i in fresh {
         state[i as usize] = FRESH;
     }
-    let mut next = Vec::new();
-    for &[a, b] in pairs {
-        let (a, b) = (a as usize, b as usize);
-        for (x, y) in [(a, b), (b, a)] {
-            if state[x] == FRESH && state[y] == LIVE {
-                live[y] -= 1;
-                if live[y] as usize + 1 == k {
-                    next.push(y as u32);
+    let seen: &[u8] = state;
+    let next = pairs
+        .par_chunks(ROUND_CHUNK)
+        .flat_map_iter(|chunk| {
+            let mut out = Vec::new();
+            for &[a, b] in chunk {
+                let (a, b) = (a as usize, b as usize);
+                for (x, y) in [(a, b), (b, a)] {
+                    if seen[x] == FRESH
+                        && seen[y] == LIVE
+                        && live[y].fetch_sub(1, Ordering::Relaxed) as usize == k
+                    {
+                        out.push(y as u32);
+                    }
                 }
             }
-        }
-    }
+            out
+        })
+        .collect();
     for &i in fresh {
         state[i as usize] = GONE;
     }
@@ -204,7 +218,13 @@ fn removal_round(
 /// The removal finished on a work list, from the particles `stack` (live, below `k`), with
 /// the neighbours in one CSR array of 32-bit indices (a vector per particle cost 10^6
 /// allocations at 10^6 spheres).
-fn work_list(pairs: &[[u32; 2]], state: &mut [u8], live: &mut [u32], stack: Vec<u32>, k: usize) {
+fn work_list(
+    pairs: &[[u32; 2]],
+    state: &mut [u8],
+    live: &mut [AtomicU32],
+    stack: Vec<u32>,
+    k: usize,
+) {
     let n = state.len();
     let mut offsets = vec![0usize; n + 1];
     for &[a, b] in pairs {
@@ -233,11 +253,79 @@ fn work_list(pairs: &[[u32; 2]], state: &mut [u8], live: &mut [u32], stack: Vec<
         for &j in &neighbours[offsets[i]..offsets[i + 1]] {
             let j = j as usize;
             if state[j] == LIVE {
-                live[j] -= 1;
-                if (live[j] as usize) < k {
+                let count = live[j].get_mut();
+                *count -= 1;
+                if (*count as usize) < k {
                     state[j] = FRESH;
                     stack.push(j as u32);
                 }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Dim;
+    use crate::contact::Contact;
+
+    /// The definition: remove every particle below `k` live contacts, recount from scratch,
+    /// until nothing changes.
+    fn naive(n: usize, pairs: &[(usize, usize)], k: usize) -> Vec<bool> {
+        let mut gone = vec![false; n];
+        loop {
+            let mut z = vec![0usize; n];
+            for &(a, b) in pairs {
+                if !gone[a] && !gone[b] {
+                    z[a] += 1;
+                    z[b] += 1;
+                }
+            }
+            let drop: Vec<usize> = (0..n).filter(|&i| !gone[i] && z[i] < k).collect();
+            if drop.is_empty() {
+                return gone;
+            }
+            drop.into_iter().for_each(|i| gone[i] = true);
+        }
+    }
+
+    /// The rounds on every core and the work list remove what the definition removes: on
+    /// random graphs with long chains (cascades of hundreds of rounds, past [`ROUNDS`]), dense
+    /// cores that survive, and self-images (a contact of a particle with itself), for
+    /// `k` = 2, 3 and 4, over pair lists of several parallel chunks.
+    #[test]
+    fn the_removal_is_the_definition_s() {
+        let mut seed = 99u64;
+        let mut rnd = |m: usize| {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 33) as usize) % m
+        };
+        for (n, extra, chain) in [(2_000, 3_000, 300), (200_000, 330_000, 700), (50, 0, 49)] {
+            let mut pairs: Vec<(usize, usize)> = (0..extra)
+                .map(|_| {
+                    let a = rnd(n);
+                    (a, if rnd(50) == 0 { a } else { rnd(n) })
+                })
+                .collect();
+            // A chain hanging off particle 0: it unravels one link a round.
+            pairs.extend((0..chain).map(|i| (n - 1 - i, n - 2 - i)));
+            let list: Vec<Contact> = pairs
+                .iter()
+                .map(|&(a, b)| Contact {
+                    a,
+                    b,
+                    l: [1.0, 0.0, 0.0],
+                    overlap: 0.0,
+                    image: [0, 0, if a == b { 1 } else { 0 }],
+                })
+                .collect();
+            let contacts = Contacts::from_contacts(Dim::Three, n, list);
+            for k in [2, 3, 4] {
+                let c = Coordination::new(&contacts, RattlerCriterion::Iterative(k));
+                assert_eq!(c.rattler, naive(n, &pairs, k), "n {n}, k {k}");
             }
         }
     }
