@@ -13,7 +13,7 @@
 //! - The particles are queried in the grid's order, cell after cell, so that consecutive
 //!   queries read the same and neighbouring rows of points, whatever order the file gave the
 //!   particles in. (On the fixture tiled to 10^6, whose order is LAMMPS's spatial sort within
-//!   each tile, the query loop took 204-223 ms of wall time in grid order against 265 ms in
+//!   each tile, the query loop took 204-223 ms of wall time in grid order against 234-265 ms in
 //!   index order, single runs on 2 cores, 2026-12-22.)
 //! - The blocks record a contact as the 32-bit index of its grid point (4 bytes instead of
 //!   the 64 of a [`Contact`]), with each queried particle's count, and the list is written
