@@ -169,7 +169,7 @@ impl ConditionStats {
 
 /// `‖A G A - E‖_max / ‖A‖_max` in the leading `d × d` block, `E` what `A G A` should be
 /// (`A` itself for an exact inverse or pseudo-inverse).
-/// Both matrices are zero outside that block (see [`super::sym3::mul`]).
+/// `g` and `a` are zero outside that block (see [`super::sym3::mul`]).
 fn penrose_residual(d: usize, g: &Mat3, a: &Mat3, expected: &Mat3) -> f64 {
     let mul = super::sym3::mul;
     let aga = mul(&mul(a, g), a);

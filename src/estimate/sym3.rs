@@ -51,8 +51,8 @@ fn eigenvalues3(m: &Mat3) -> [f64; 3] {
 }
 
 /// The product `x y` of two 3 × 3 arrays. On zero-padded `d × d` blocks it is the product of
-/// the blocks, zero-padded: the padding adds exact zeros. Written out for the fixed size, so
-/// that the compiler unrolls it (a loop over a run-time `d` was not).
+/// the blocks, zero-padded: the padding adds exact zeros. Written out for the fixed size
+/// instead of loops over a run-time `d`.
 #[inline]
 pub fn mul(x: &Mat3, y: &Mat3) -> Mat3 {
     std::array::from_fn(|i| {

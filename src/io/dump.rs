@@ -411,8 +411,9 @@ impl DumpReader {
 
     /// The last frame of a text dump. The first frame is read and parsed at once, so a dump of
     /// one frame (the usual form of a large packing) is read once, its parse overlapping its
-    /// reading; if more frames follow, that parse is dropped (with any error it met), only the
-    /// newest frame's raw text is kept, and it is parsed at the end.
+    /// reading; if more frames follow, that parse is dropped (with any error it met) as soon as
+    /// the second header is read, only the newest frame's raw text is kept, and it is parsed
+    /// at the end.
     fn read_last(mut self, opts: &ReadOptions) -> Result<(usize, Packing)> {
         let no_frame = |lines: &super::lines::LineReader| {
             lines.error_at(
@@ -430,8 +431,18 @@ impl DumpReader {
         let parsed = super::streamed::read_and_parse(&mut self.lines, &first, &mut spare)?;
         self.previous_count = Some(first.count);
         self.index += 1;
+        let Some(second) = frame::read_header(&mut self.lines, self.previous_count)? else {
+            let (data, digits) = parsed?;
+            let mut header = first;
+            header.row_digits = digits;
+            let raw = RawFrame { header, data };
+            return Ok((self.index - 1, to_packing(&raw, opts, self.lines.path())?));
+        };
+        // More frames follow: the first one's values are not needed.
+        drop(parsed);
+        let mut next = Some(second);
         let mut last: Option<(frame::FrameHeader, Vec<u8>)> = None;
-        while let Some(h) = frame::read_header(&mut self.lines, self.previous_count)? {
+        while let Some(h) = next {
             frame::read_block(&mut self.lines, &h, &mut spare)?;
             self.previous_count = Some(h.count);
             self.index += 1;
@@ -439,24 +450,17 @@ impl DumpReader {
             if let Some((_, buf)) = old {
                 spare = buf;
             }
+            next = frame::read_header(&mut self.lines, self.previous_count)?;
         }
         drop(spare);
-        let raw = match last {
-            None => {
-                let (data, digits) = parsed?;
-                let mut header = first;
-                header.row_digits = digits;
-                RawFrame { header, data }
-            }
-            Some((mut h, block)) => {
-                drop(parsed);
-                h.row_digits = frame::first_row_digits(&block);
-                let data = frame::parse_block(&self.lines, &h, &block)?;
-                // The text is not needed once parsed: free it before the packing is built.
-                drop(block);
-                RawFrame { header: h, data }
-            }
+        let Some((mut h, block)) = last else {
+            return Err(no_frame(&self.lines));
         };
+        h.row_digits = frame::first_row_digits(&block);
+        let data = frame::parse_block(&self.lines, &h, &block)?;
+        // The text is not needed once parsed: free it before the packing is built.
+        drop(block);
+        let raw = RawFrame { header: h, data };
         Ok((self.index - 1, to_packing(&raw, opts, self.lines.path())?))
     }
 
