@@ -291,8 +291,8 @@ mod tests {
     }
 
     /// The rounds on every core and the work list remove what the definition removes: on
-    /// random graphs with long chains (cascades of hundreds of rounds, past [`ROUNDS`]), dense
-    /// cores that survive, and self-images (a contact of a particle with itself), for
+    /// random graphs with chains (cascades longer than [`ROUNDS`], which the work list
+    /// finishes), dense cores that survive, and self-images (a contact of a particle with itself), for
     /// `k` = 2, 3 and 4, over pair lists of several parallel chunks.
     #[test]
     fn the_removal_is_the_definition_s() {
@@ -310,7 +310,7 @@ mod tests {
                     (a, if rnd(50) == 0 { a } else { rnd(n) })
                 })
                 .collect();
-            // A chain hanging off particle 0: it unravels one link a round.
+            // A chain through the last particles: it unravels one link a round from each end.
             pairs.extend((0..chain).map(|i| (n - 1 - i, n - 2 - i)));
             let list: Vec<Contact> = pairs
                 .iter()

@@ -96,8 +96,7 @@ pub(super) fn search(
         .iter()
         .flat_map(|b| b.coincident.iter().copied())
         .collect();
-    let contact = |i: u32, s: u32| {
-        let (i, s) = (i as usize, s as usize);
+    let contact = |i: usize, s: usize| {
         let p = points[s];
         let xi = f.wrapped[i];
         let l = [p[0] - xi[0], p[1] - xi[1], p[2] - xi[2]];
@@ -128,7 +127,7 @@ const WRITE_CHUNK: usize = 16_384;
 /// records as its query sorted them), written once, on every core, straight into the list.
 fn in_index_order<C>(n: usize, blocks: &mut [BlockFound], contact: C) -> Vec<Contact>
 where
-    C: Fn(u32, u32) -> Contact + Sync,
+    C: Fn(usize, usize) -> Contact + Sync,
 {
     // Where each particle's records are: (block, first record, count).
     let mut span = vec![(0u32, 0u32, 0u32); n];
@@ -162,8 +161,7 @@ where
         for (i, &(b, at, count)) in range.clone().zip(&span[range]) {
             let records = &blocks[b as usize].records[at as usize..(at + count) as usize];
             for &s in records {
-                let i = i as u32;
-                out[k].write(contact(i, s));
+                out[k].write(contact(i, s as usize));
                 k += 1;
             }
         }

@@ -272,16 +272,12 @@ impl ContactLaw {
             ContactLaw::HertzMindlin { materials } => {
                 let mat = |i: usize| -> Result<Material> {
                     let t = packing.types[i] as usize;
-                    if materials.len() == 1 {
-                        Ok(materials[0])
-                    } else {
-                        materials.get(t.wrapping_sub(1)).copied().ok_or_else(|| {
-                            Error::Invalid(format!(
-                                "particle type {t} has no material ({} given)",
-                                materials.len()
-                            ))
-                        })
-                    }
+                    material_of_type(materials, t).ok_or_else(|| {
+                        Error::Invalid(format!(
+                            "particle type {t} has no material ({} given)",
+                            materials.len()
+                        ))
+                    })
                 };
                 let (ma, mb) = (mat(c.a)?, mat(c.b)?);
                 let (e_star, g_star) = hertz_moduli(ma, mb);
@@ -302,6 +298,16 @@ impl ContactLaw {
             ContactLaw::Linear { .. } => kn * d,
             ContactLaw::HertzLammps { .. } | ContactLaw::HertzMindlin { .. } => 2.0 / 3.0 * kn * d,
         }
+    }
+}
+
+/// The material of particle type `t` (1-based, as dumps number them): the only one when one
+/// is given for all, else the `t`-th; `None` when there is no `t`-th.
+pub fn material_of_type(materials: &[Material], t: usize) -> Option<Material> {
+    if materials.len() == 1 {
+        Some(materials[0])
+    } else {
+        materials.get(t.wrapping_sub(1)).copied()
     }
 }
 

@@ -126,9 +126,11 @@ impl Acc {
     /// tensor and the symmetric part are fixed linear maps of the sum of those, applied once
     /// at the end. `w u uᵀ` is symmetric, so only its upper triangle is summed (45 products,
     /// not 81: these sums were the largest single cost of the estimates at 10^6 spheres), and
-    /// the raw tensor is exactly major-symmetric. Its entries on and above the diagonal are
-    /// the very products [`Acc::rank_one`] adds (`(w p_i q_j)(p_k q_l)`); below it they are
-    /// their mirror images, which differ from `rank_one`'s own products by rounding. The
+    /// `M` is exactly symmetric (its part of the raw flexibility `H_ijkl = M[3i+j][3k+l]` is
+    /// exactly major-symmetric; the frame terms added to it are symmetric to rounding). `M`'s
+    /// entries on and above the diagonal are the very products [`Acc::rank_one`] adds
+    /// (`(w p_i q_j)(p_k q_l)`); below it they are their mirror images, which differ from
+    /// `rank_one`'s own products by rounding. The
     /// symmetric part is no longer summed term by term, and its volumetric coordinate is
     /// then a sum of products rather than the dot product `p·q`, not exactly small when
     /// `p ⟂ q`: terms whose vectors are orthogonal by construction (the tangential terms of a

@@ -13,7 +13,7 @@
 
 use super::{Shape, Wall, WallContact, WallLaw};
 use crate::contact::ContactLaw;
-use crate::contact::law::{Tangential, hertz_moduli};
+use crate::contact::law::{Tangential, hertz_moduli, material_of_type};
 use crate::error::{Error, Result};
 use crate::packing::Packing;
 
@@ -42,16 +42,12 @@ pub fn wall_stiffness(
         }
         (WallLaw::Pair, ContactLaw::HertzMindlin { materials }) => {
             let t = packing.types[c.particle] as usize;
-            let m = if materials.len() == 1 {
-                materials[0]
-            } else {
-                *materials.get(t.wrapping_sub(1)).ok_or_else(|| {
-                    Error::Invalid(format!(
-                        "particle type {t} has no material ({} given) for its wall contact",
-                        materials.len()
-                    ))
-                })?
-            };
+            let m = material_of_type(materials, t).ok_or_else(|| {
+                Error::Invalid(format!(
+                    "particle type {t} has no material ({} given) for its wall contact",
+                    materials.len()
+                ))
+            })?;
             let (e_star, g_star) = hertz_moduli(m, m);
             // LIGGGHTS's walls are taken flat (its cylinder rule is not checked here).
             (2.0 * e_star * a(r), 8.0 * g_star * a(r))
