@@ -90,3 +90,67 @@ fn closed_form_inverse_equals_the_eigendecomposition() {
         "{fast_regular} fabrics took the closed form"
     );
 }
+
+/// Near the closed form's limit (condition 9 000) the pseudo-inverse filter moves the weight
+/// of the weakest direction by `(μ/λ)² = 8.1e-9` of itself, far above the rounding of the
+/// adjugate there (about 1e-12): the closed form must carry that shift, and the same one as
+/// the eigendecomposition's `λ / (λ² + μ²)`, not just invert `F`.
+#[test]
+fn the_closed_form_carries_the_pseudo_inverse_filter() {
+    let lam = [1.0 / 9000.0, 0.4, 1.0];
+    // A rotation (Rodrigues, about a skew axis), so that no entry is trivially zero.
+    let (axis, angle) = ([0.48f64, -0.6, 0.64], 0.9f64);
+    let (s, c) = angle.sin_cos();
+    let mut r = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            let cross = match (i, j) {
+                (0, 1) => -axis[2],
+                (1, 0) => axis[2],
+                (0, 2) => axis[1],
+                (2, 0) => -axis[1],
+                (1, 2) => -axis[0],
+                (2, 1) => axis[0],
+                _ => 0.0,
+            };
+            r[i][j] = if i == j { c } else { 0.0 } + s * cross + (1.0 - c) * axis[i] * axis[j];
+        }
+    }
+    let mut f: Mat3 = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            f[i][j] = (0..3).map(|k| r[i][k] * lam[k] * r[j][k]).sum();
+        }
+    }
+    let fast = invert_fast(Dim::Three, f, LocalPolicy::PseudoInverse);
+    let slow = invert(Dim::Three, f, LocalPolicy::PseudoInverse);
+    let plain = invert_fast(Dim::Three, f, LocalPolicy::Exclude);
+    assert_eq!(fast.status, LocalStatus::Regular);
+    assert!(
+        (fast.condition / 9000.0 - 1.0).abs() < 1e-9,
+        "{}",
+        fast.condition
+    );
+    // The filter's weights from the construction, against which both are measured.
+    let mu = 1.0 / LocalPolicy::condition_limit();
+    let mut want = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            want[i][j] = (0..3)
+                .map(|k| r[i][k] * (lam[k] / (lam[k] * lam[k] + mu * mu)) * r[j][k])
+                .sum();
+        }
+    }
+    let scale = max_abs(&want);
+    let gap = |a: &Mat3| {
+        (0..9)
+            .map(|t| (a[t / 3][t % 3] - want[t / 3][t % 3]).abs())
+            .fold(0.0, f64::max)
+            / scale
+    };
+    // The shift itself: 8.1e-9 of the largest weight (9000).
+    assert!(gap(&plain.a) > 5e-9, "{}", gap(&plain.a));
+    assert!(gap(&fast.a) < 1e-11, "closed form {}", gap(&fast.a));
+    assert!(gap(&slow.a) < 1e-11, "eigendecomposition {}", gap(&slow.a));
+    assert!(fast.residual < 1e-11, "{}", fast.residual);
+}

@@ -5,25 +5,27 @@
 
 use super::assemble::{Acc, Layout, assemble, split_ok};
 use super::fabric::{Fabric, Mat3, apply};
-use super::{Estimate, EstimateKind, FrameView, tangents};
+use super::{Estimate, EstimateKind, FrameView, dot, tangents};
 
 /// Add the flexibility terms of one contact seen through the fabric inverse `a`, with weight
 /// factor `share` (1 for a whole contact, 1/2 for one end of it): `S ⊗ g ⊗ g` with
 /// `S = hn n⊗n + hs (I - n⊗n)`, as one rank-one and one frame term when `hn` and `hs` are
-/// close ([`split_ok`]), else as a normal and `d - 1` tangential terms. An infinite compliance
+/// close ([`split_ok`]), else as a normal and `d - 1` tangential terms. The rank-one term
+/// `w (n⊗g)(n⊗g)ᵀ` is summed as `(w / l·l) (l⊗g)(l⊗g)ᵀ`: no square root and no division of
+/// the vector (they were a quarter of these terms' time at 10^6 spheres). An infinite compliance
 /// (`kn = 0` or `ks = 0`) goes to the infinite part with unit weight.
 pub(crate) fn flexibility_terms(net: &FrameView, c: usize, a: &Mat3, share: f64, acc: &mut Acc) {
     let k = &net.contacts[c];
-    let n = k.n();
     let g = apply(a, k.l);
     let (kn, ks) = (net.kn[c], net.ks[c]);
     const F: Layout = Layout::Flexibility;
     if split_ok(kn, ks) {
         let (hn, hs) = (share / kn, share / ks);
-        acc.outer(hn - hs, n, g);
+        acc.outer((hn - hs) / dot(k.l, k.l), k.l, g);
         acc.frame(hs, g);
         return;
     }
+    let n = k.n();
     // A contact without normal stiffness transmits nothing in the normal direction: infinite
     // normal compliance, like ks = 0 tangentially.
     if kn == 0.0 {

@@ -426,7 +426,8 @@ const CLOSED_FORM_LIMIT: f64 = 1e4;
 /// The inverse of a clearly regular fabric without its eigenvectors: the closed-form
 /// eigenvalues give the condition number, and the inverse is the adjugate one. Under
 /// [`LocalPolicy::PseudoInverse`] each direction's weight `λ / (λ² + μ²)` is `1 / (λ + μ²/λ)`,
-/// so `A = (F + μ² F⁻¹)⁻¹`; the other policies leave regular fabrics as they are, `A = F⁻¹`.
+/// so `A = (F + μ² F⁻¹)⁻¹` (summed to first order in `μ²`, which is exact to rounding for these
+/// fabrics); the other policies leave regular fabrics as they are, `A = F⁻¹`.
 /// `None` when the fabric is not clearly regular.
 ///
 /// The residual is the same Penrose-type check as the eigen path's, `A F A` against what the
@@ -445,16 +446,19 @@ fn invert_regular(dim: Dim, f: Mat3, policy: LocalPolicy) -> Option<Fabric> {
     let mul = super::sym3::mul;
     let (a, expected) = match policy {
         LocalPolicy::PseudoInverse => {
-            let mut g = f;
-            for i in 0..d {
-                for j in 0..d {
-                    g[i][j] += mu2 * f_inv[i][j];
+            // `(F + μ² F⁻¹)⁻¹ = F⁻¹ - μ² F⁻³ + O(ε²)` relative to each direction's weight,
+            // with `ε = (μ/λ)² ≤ (CLOSED_FORM_LIMIT / condition_limit)² = 1e-8`: the
+            // first-order term is exact to rounding here, and costs two products where the
+            // second adjugate inverse cost more. The Penrose target `A - μ² A² F⁻¹` is
+            // `F⁻¹ - 2 μ² F⁻³` to the same order.
+            let f_inv3 = mul(&mul(&f_inv, &f_inv), &f_inv);
+            let (mut a, mut e) = (f_inv, f_inv);
+            for i in 0..3 {
+                for j in 0..3 {
+                    a[i][j] -= mu2 * f_inv3[i][j];
+                    e[i][j] -= 2.0 * mu2 * f_inv3[i][j];
                 }
             }
-            let a = super::sym3::inverse(dim, &g)?;
-            let aaf = mul(&mul(&a, &a), &f_inv);
-            let e: Mat3 =
-                std::array::from_fn(|i| std::array::from_fn(|j| a[i][j] - mu2 * aaf[i][j]));
             (a, e)
         }
         _ => (f_inv, f_inv),

@@ -16,7 +16,7 @@ pub mod voigt;
 use crate::cell::Dim;
 use crate::contact::Contact;
 use crate::tensor::{InversionReport, Isotropic, SymTensor4, SymmetryDefects, Tensor4};
-pub(crate) use crate::vec3::{cross, norm};
+pub(crate) use crate::vec3::{cross, dot, norm};
 use serde::{Deserialize, Serialize};
 
 /// A prepared frame as the estimates read it ([`crate::analysis::PreparedFrame::view`]): the

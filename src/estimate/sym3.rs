@@ -35,8 +35,11 @@ fn eigenvalues3(m: &Mat3) -> [f64; 3] {
         return [m[0][0], m[1][1], m[2][2]];
     }
     let p = (p2 / 6.0).sqrt();
-    // det((M - qI) / p) / 2, in [-1, 1] up to rounding.
-    let b = |i: usize, j: usize| if i == j { d[i] / p } else { m[i][j] / p };
+    // det((M - qI) / p) / 2, in [-1, 1] up to rounding. Scaled by a reciprocal (a division
+    // per entry had been a third of this function's time at 10^6 fabrics), before the
+    // products, so that no scale of the fabric over- or underflows.
+    let s = 1.0 / p;
+    let b = |i: usize, j: usize| if i == j { d[i] * s } else { m[i][j] * s };
     let det = b(0, 0) * (b(1, 1) * b(2, 2) - b(1, 2) * b(1, 2))
         - b(0, 1) * (b(0, 1) * b(2, 2) - b(1, 2) * b(0, 2))
         + b(0, 2) * (b(0, 1) * b(1, 2) - b(1, 1) * b(0, 2));
@@ -55,9 +58,14 @@ fn eigenvalues3(m: &Mat3) -> [f64; 3] {
 /// instead of loops over a run-time `d`.
 #[inline]
 pub fn mul(x: &Mat3, y: &Mat3) -> Mat3 {
-    std::array::from_fn(|i| {
-        std::array::from_fn(|j| x[i][0] * y[0][j] + x[i][1] * y[1][j] + x[i][2] * y[2][j])
-    })
+    // Plain loops: `array::from_fn` closures were left as calls (profiled at 10^6 spheres).
+    let mut z = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            z[i][j] = x[i][0] * y[0][j] + x[i][1] * y[1][j] + x[i][2] * y[2][j];
+        }
+    }
+    z
 }
 
 /// The inverse of the leading `d × d` block of the symmetric `m` by the adjugate (zero-padded
@@ -82,15 +90,23 @@ pub fn inverse(dim: Dim, m: &Mat3) -> Option<Mat3> {
                 let (c0, c1) = ((j + 1) % 3, (j + 2) % 3);
                 m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]
             };
-            let cof = [0, 1, 2].map(|i| [0, 1, 2].map(|j| c(i, j)));
+            let mut cof = [[0.0; 3]; 3];
+            for (i, row) in cof.iter_mut().enumerate() {
+                for (j, x) in row.iter_mut().enumerate() {
+                    *x = c(i, j);
+                }
+            }
             let det = m[0][0] * cof[0][0] + m[0][1] * cof[0][1] + m[0][2] * cof[0][2];
             if det == 0.0 || !det.is_finite() {
                 return None;
             }
+            // One division, not nine (they were most of this function's time at 10^6
+            // fabrics); the reciprocal adds at most an ulp to each entry.
+            let r = 1.0 / det;
             for i in 0..3 {
                 for j in 0..3 {
                     // The adjugate is the transposed cofactor matrix.
-                    a[i][j] = cof[j][i] / det;
+                    a[i][j] = cof[j][i] * r;
                 }
             }
         }
