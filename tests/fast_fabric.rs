@@ -98,24 +98,10 @@ fn closed_form_inverse_equals_the_eigendecomposition() {
 #[test]
 fn the_closed_form_carries_the_pseudo_inverse_filter() {
     let lam = [1.0 / 9000.0, 0.4, 1.0];
-    // A rotation (Rodrigues, about a skew axis), so that no entry is trivially zero.
-    let (axis, angle) = ([0.48f64, -0.6, 0.64], 0.9f64);
-    let (s, c) = angle.sin_cos();
-    let mut r = [[0.0; 3]; 3];
-    for i in 0..3 {
-        for j in 0..3 {
-            let cross = match (i, j) {
-                (0, 1) => -axis[2],
-                (1, 0) => axis[2],
-                (0, 2) => axis[1],
-                (2, 0) => -axis[1],
-                (1, 2) => -axis[0],
-                (2, 1) => axis[0],
-                _ => 0.0,
-            };
-            r[i][j] = if i == j { c } else { 0.0 } + s * cross + (1.0 - c) * axis[i] * axis[j];
-        }
-    }
+    // A rotation about a skew axis (as the closed forms' own tests build theirs), so that no
+    // entry is trivially zero.
+    let rot = nalgebra::Rotation3::from_euler_angles(0.4, -0.9, 1.3);
+    let r: Mat3 = std::array::from_fn(|i| std::array::from_fn(|j| rot.matrix()[(i, j)]));
     let mut f: Mat3 = [[0.0; 3]; 3];
     for i in 0..3 {
         for j in 0..3 {
