@@ -68,10 +68,11 @@ pub struct Acc {
     /// Raw tensor, row `3i + j`, column `3k + l`.
     raw: [[f64; 9]; 9],
     /// `M = Σ w vec(p⊗q) vec(p⊗q)ᵀ` of the [`Acc::outer`] terms (row `3i + j`, column
-    /// `3k + l`), its upper triangle packed row by row ([`PACKED`] entries): both the raw
-    /// tensor and the symmetric part are fixed linear maps of it, applied once at the end
-    /// (see [`Acc::fold_outer`]).
-    outer: [f64; PACKED],
+    /// `3k + l`), held as its distinct entries: `M[3i+j][3k+l] = Σ (w p_i p_k)(q_j q_l)`
+    /// depends only on the unordered pairs `{i, k}` and `{j, l}`, so it is the 6 × 6 sum
+    /// `pairs[PAIR[i][k]][PAIR[j][l]]`. Both the raw tensor and the symmetric part are fixed
+    /// linear maps of it, applied once at the end (see [`Acc::fold_outer`]).
+    pairs: [[f64; 6]; 6],
     /// Symmetric part, volumetric-deviatoric coordinates (the first 3 in 2D).
     sym: [[f64; 6]; 6],
     /// Symmetric part of the infinite terms.
@@ -88,7 +89,7 @@ impl Acc {
         Acc {
             dim,
             raw: [[0.0; 9]; 9],
-            outer: [0.0; PACKED],
+            pairs: [[0.0; 6]; 6],
             sym: [[0.0; 6]; 6],
             inf: [[0.0; 6]; 6],
             frame: [[0.0; 3]; 3],
@@ -124,45 +125,38 @@ impl Acc {
     /// Add `w (p⊗q)⊗(p⊗q)` in the pairing of the sum's layout, as [`Acc::rank_one`] does,
     /// without its symmetric part: the term is `w u uᵀ` with `u = vec(p⊗q)`, and both the raw
     /// tensor and the symmetric part are fixed linear maps of the sum of those, applied once
-    /// at the end. `w u uᵀ` is symmetric, so only its upper triangle is summed (45 products,
-    /// not 81: these sums were the largest single cost of the estimates at 10^6 spheres), and
-    /// `M` is exactly symmetric (its part of the raw flexibility `H_ijkl = M[3i+j][3k+l]` is
-    /// exactly major-symmetric; the frame terms added to it are symmetric to rounding). `M`'s
-    /// entries on and above the diagonal are the very products [`Acc::rank_one`] adds
-    /// (`(w p_i q_j)(p_k q_l)`); below it they are their mirror images, which differ from
-    /// `rank_one`'s own products by rounding. The
-    /// symmetric part is no longer summed term by term, and its volumetric coordinate is
-    /// then a sum of products rather than the dot product `p·q`, not exactly small when
-    /// `p ⟂ q`: terms whose vectors are orthogonal by construction (the tangential terms of a
-    /// stiffness) take [`Acc::rank_one`].
+    /// at the end. Its entry `(w p_i p_k)(q_j q_l)` depends only on the pairs `{i, k}` and
+    /// `{j, l}`, so a term is one 6 × 6 rank-one update `(w p⊗p) ⊗ (q⊗q)` (36 products, where
+    /// the upper triangle of `w u uᵀ` took 45 and the full one 81: these sums were the
+    /// largest single cost of the estimates at 10^6 spheres). Entries of `M` that are equal
+    /// in exact arithmetic (`M` and its transpose, and the raw flexibility's major
+    /// symmetry) are then the same float. The symmetric part is no longer summed term by
+    /// term, and its volumetric coordinate is then a sum of products rather than the dot
+    /// product `p·q`, not exactly small when `p ⟂ q`: terms whose vectors are orthogonal by
+    /// construction (the tangential terms of a stiffness) take [`Acc::rank_one`].
     #[inline(always)]
     pub fn outer(&mut self, w: f64, p: [f64; 3], q: [f64; 3]) {
-        let mut left = [0.0; 9];
-        let mut u = [0.0; 9];
-        for i in 0..3 {
-            for j in 0..3 {
-                left[3 * i + j] = w * p[i] * q[j];
-                u[3 * i + j] = p[i] * q[j];
-            }
+        let wp = [w * p[0], w * p[1], w * p[2]];
+        let mut pp = [0.0; 6];
+        let mut qq = [0.0; 6];
+        for (s, &(i, k)) in PAIRS.iter().enumerate() {
+            pp[s] = wp[i] * p[k];
+            qq[s] = q[i] * q[k];
         }
-        let mut at = 0;
-        for (r, l) in left.iter().enumerate() {
-            for x in &u[r..] {
-                self.outer[at] += l * x;
-                at += 1;
+        for (row, a) in self.pairs.iter_mut().zip(pp) {
+            for (x, b) in row.iter_mut().zip(qq) {
+                *x += a * b;
             }
         }
     }
 
-    /// The full 9 × 9 `M` from its packed upper triangle.
+    /// The full 9 × 9 `M` from its distinct entries.
     fn outer_full(&self) -> [[f64; 9]; 9] {
         let mut full = [[0.0; 9]; 9];
-        let mut at = 0;
-        for r in 0..9 {
-            for c in r..9 {
-                full[r][c] = self.outer[at];
-                full[c][r] = self.outer[at];
-                at += 1;
+        for (r, row) in full.iter_mut().enumerate() {
+            for (c, x) in row.iter_mut().enumerate() {
+                let (i, j, k, l) = (r / 3, r % 3, c / 3, c % 3);
+                *x = self.pairs[PAIR[i][k]][PAIR[j][l]];
             }
         }
         full
@@ -246,10 +240,11 @@ impl Acc {
                 *x += y;
             }
         }
-        for (x, y) in self.outer.iter_mut().zip(&o.outer) {
-            *x += y;
-        }
-        for (s, t) in [(&mut self.sym, &o.sym), (&mut self.inf, &o.inf)] {
+        for (s, t) in [
+            (&mut self.pairs, &o.pairs),
+            (&mut self.sym, &o.sym),
+            (&mut self.inf, &o.inf),
+        ] {
             for (a, b) in s.iter_mut().zip(t) {
                 for (x, y) in a.iter_mut().zip(b) {
                     *x += y;
@@ -305,8 +300,11 @@ fn expand_frame_sym(dim: Dim, g: &[[f64; 3]; 3], out: &mut [[f64; 6]; 6]) {
 
 const CHUNK: usize = 1024;
 
-/// Entries of the packed upper triangle of a symmetric 9 × 9 matrix.
-const PACKED: usize = 45;
+/// The unordered index pairs `{i, k}` of [`Acc::outer`]'s sums, in the order of their rows.
+const PAIRS: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)];
+
+/// The row of [`PAIRS`] that holds `{i, k}`.
+const PAIR: [[usize; 3]; 3] = [[0, 3, 4], [3, 1, 5], [4, 5, 2]];
 
 /// A contact's stiffness (or flexibility) split as `(a - b) n⊗n + b I` loses the smaller part
 /// `a` to rounding in proportion to `b / a`: the split is used only while the two parts are

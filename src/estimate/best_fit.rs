@@ -10,21 +10,36 @@ use super::{Estimate, EstimateKind, FrameView, dot, tangents};
 /// Add the flexibility terms of one contact seen through the fabric inverse `a`, with weight
 /// factor `share` (1 for a whole contact, 1/2 for one end of it): `S ⊗ g ⊗ g` with
 /// `S = hn n⊗n + hs (I - n⊗n)`, as one rank-one and one frame term when `hn` and `hs` are
-/// close ([`split_ok`]), else as a normal and `d - 1` tangential terms. The rank-one term
-/// `w (n⊗g)(n⊗g)ᵀ` is summed as `(w / l·l) (l⊗g)(l⊗g)ᵀ`: no square root and no division of
-/// the vector (they were a quarter of these terms' time at 10^6 spheres). An infinite compliance
-/// (`kn = 0` or `ks = 0`) goes to the infinite part with unit weight.
+/// close ([`split_ok`]), else as a normal and `d - 1` tangential terms
+/// ([`flexibility_terms_apart`]). The rank-one term `w (n⊗g)(n⊗g)ᵀ` is summed as
+/// `(w / l·l) (l⊗g)(l⊗g)ᵀ`: no square root and no division of the vector (they were a
+/// quarter of these terms' time at 10^6 spheres). The common case is inlined into the loops
+/// over contacts and its divisions are independent of each other (`1/l·l` beside `share/kn`
+/// and `share/ks`), so that consecutive contacts overlap: the chain of dependent divisions
+/// was the largest cost of piece-wise at 10^6 spheres.
+#[inline(always)]
 pub(crate) fn flexibility_terms(net: &FrameView, c: usize, a: &Mat3, share: f64, acc: &mut Acc) {
+    let k = &net.contacts[c];
+    let (kn, ks) = (net.kn[c], net.ks[c]);
+    if !split_ok(kn, ks) {
+        flexibility_terms_apart(net, c, a, share, acc);
+        return;
+    }
+    let g = apply(a, k.l);
+    let (hn, hs, inv_ll) = (share / kn, share / ks, 1.0 / dot(k.l, k.l));
+    acc.outer((hn - hs) * inv_ll, k.l, g);
+    acc.frame(hs, g);
+}
+
+/// [`flexibility_terms`] for a contact whose normal and tangential compliances are far apart
+/// or not both finite: the normal and tangential terms written out. An infinite compliance
+/// (`kn = 0` or `ks = 0`) goes to the infinite part with unit weight.
+#[inline(never)]
+fn flexibility_terms_apart(net: &FrameView, c: usize, a: &Mat3, share: f64, acc: &mut Acc) {
     let k = &net.contacts[c];
     let g = apply(a, k.l);
     let (kn, ks) = (net.kn[c], net.ks[c]);
     const F: Layout = Layout::Flexibility;
-    if split_ok(kn, ks) {
-        let (hn, hs) = (share / kn, share / ks);
-        acc.outer((hn - hs) / dot(k.l, k.l), k.l, g);
-        acc.frame(hs, g);
-        return;
-    }
     let n = k.n();
     // A contact without normal stiffness transmits nothing in the normal direction: infinite
     // normal compliance, like ks = 0 tangentially.
