@@ -8,7 +8,6 @@ use crate::error::{Error, Result};
 use nalgebra::{Matrix2, Matrix3, SymmetricEigen};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::sync::atomic::{AtomicU32, Ordering};
 
 /// A second-order tensor as a plain array (row-major), `[[0.0; 3]; 3]`-padded in 2D.
 pub type Mat3 = [[f64; 3]; 3];
@@ -514,69 +513,9 @@ pub fn global(net: &FrameView) -> Result<Fabric> {
     }
 }
 
-/// For each particle, the indices of its contacts in ascending order (CSR layout:
-/// `offsets[a]..offsets[a+1]`; a self-image contact is listed twice).
-///
-/// Built on every core: the degrees and the slots are claimed with atomic counters, so the
-/// contacts land in each particle's segment in no fixed order, and each segment (about four
-/// entries) is then sorted, which gives the one ascending order whatever the thread count.
-/// The indices are 32-bit (a contact list of 2^32 entries would take 256 GB).
-pub fn incidence(
-    n_particles: usize,
-    contacts: &[crate::contact::Contact],
-) -> (Vec<usize>, Vec<u32>) {
-    let degree: Vec<AtomicU32> = (0..n_particles)
-        .into_par_iter()
-        .map(|_| AtomicU32::new(0))
-        .collect();
-    contacts.par_iter().for_each(|c| {
-        degree[c.a].fetch_add(1, Ordering::Relaxed);
-        degree[c.b].fetch_add(1, Ordering::Relaxed);
-    });
-    let mut offsets = Vec::with_capacity(n_particles + 1);
-    let mut total = 0usize;
-    offsets.push(0);
-    for d in &degree {
-        total += d.swap(0, Ordering::Relaxed) as usize;
-        offsets.push(total);
-    }
-    let slots: Vec<AtomicU32> = (0..total)
-        .into_par_iter()
-        .map(|_| AtomicU32::new(0))
-        .collect();
-    contacts.par_iter().enumerate().for_each(|(k, c)| {
-        for p in [c.a, c.b] {
-            let at = offsets[p] + degree[p].fetch_add(1, Ordering::Relaxed) as usize;
-            slots[at].store(k as u32, Ordering::Relaxed);
-        }
-    });
-    drop(degree);
-    // The same layout: collected in place, without a second array.
-    let mut idx: Vec<u32> = slots.into_iter().map(AtomicU32::into_inner).collect();
-    // Sort each particle's segment, in blocks of particles split off the array in order.
-    const SORT_BLOCK: usize = 4096;
-    let mut pieces = Vec::with_capacity(n_particles.div_ceil(SORT_BLOCK));
-    let mut rest: &mut [u32] = &mut idx;
-    let mut p0 = 0;
-    while p0 < n_particles {
-        let p1 = (p0 + SORT_BLOCK).min(n_particles);
-        let (head, tail) = std::mem::take(&mut rest).split_at_mut(offsets[p1] - offsets[p0]);
-        pieces.push((p0, p1, head));
-        rest = tail;
-        p0 = p1;
-    }
-    pieces.into_par_iter().for_each(|(p0, p1, seg)| {
-        let base = offsets[p0];
-        for p in p0..p1 {
-            seg[offsets[p] - base..offsets[p + 1] - base].sort_unstable();
-        }
-    });
-    (offsets, idx)
-}
-
 /// The local fabric of every particle, eqn 16.
 pub fn local(net: &FrameView, policy: LocalPolicy) -> LocalFabrics {
-    let (offsets, idx) = incidence(net.n_particles, net.contacts);
+    let (offsets, idx) = super::incidence::incidence(net.n_particles, net.contacts);
     let fabrics: Vec<Fabric> = (0..net.n_particles)
         .into_par_iter()
         .map(|a| {
@@ -618,52 +557,4 @@ pub fn apply(a: &Mat3, v: [f64; 3]) -> [f64; 3] {
         a[1][0] * v[0] + a[1][1] * v[1] + a[1][2] * v[2],
         a[2][0] * v[0] + a[2][1] * v[1] + a[2][2] * v[2],
     ]
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::contact::Contact;
-
-    /// The parallel incidence lists each particle's contacts in ascending index order (a
-    /// self-image twice), as the serial counting pass of the definition does, on a list that
-    /// is not sorted and spans many blocks of particles.
-    #[test]
-    fn incidence_matches_the_serial_definition() {
-        let n = 10_000;
-        let mut seed = 7u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 33) as usize
-        };
-        let contacts: Vec<Contact> = (0..40_000)
-            .map(|k| {
-                let (p, q) = (next() % n, next() % n);
-                let (a, b) = if k % 97 == 0 {
-                    (p, p)
-                } else {
-                    (p.min(q), p.max(q))
-                };
-                Contact {
-                    a,
-                    b,
-                    l: [1.0, 0.0, 0.0],
-                    overlap: 0.0,
-                    image: [0, 0, 0],
-                }
-            })
-            .collect();
-        let mut want: Vec<Vec<u32>> = vec![Vec::new(); n];
-        for (k, c) in contacts.iter().enumerate() {
-            want[c.a].push(k as u32);
-            want[c.b].push(k as u32);
-        }
-        let (offsets, idx) = incidence(n, &contacts);
-        assert_eq!(offsets.len(), n + 1);
-        for (p, w) in want.iter().enumerate() {
-            assert_eq!(&idx[offsets[p]..offsets[p + 1]], &w[..], "particle {p}");
-        }
-    }
 }

@@ -6,6 +6,7 @@
 pub mod assemble;
 pub mod best_fit;
 pub mod fabric;
+pub mod incidence;
 pub mod kinematics;
 pub mod network;
 pub mod piecewise;

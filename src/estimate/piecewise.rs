@@ -15,6 +15,7 @@
 use super::assemble::{Acc, Layout, assemble};
 use super::best_fit::flexibility_terms;
 use super::fabric::{self, ConditionStats, LocalCounts, LocalFabrics, LocalPolicy, LocalStatus};
+use super::incidence::incidence;
 use super::{Estimate, EstimateKind, FrameView};
 use crate::chunked;
 use rayon::prelude::*;
@@ -100,7 +101,7 @@ pub struct LocalSummary {
 /// [`piecewise`] with [`fabric::local`] (to rounding: the terms are added in another order),
 /// in the memory of the contact incidence instead of 184 bytes of fabric per particle.
 pub fn piecewise_streamed(net: &FrameView, policy: LocalPolicy) -> (Estimate, LocalSummary) {
-    let (offsets, idx) = fabric::incidence(net.n_particles, net.contacts);
+    let (offsets, idx) = incidence(net.n_particles, net.contacts);
     // Per particle: its class and, for the fabrics that enter, the bit pattern of its
     // condition number (non-negative floats order as integers; UNUSED marks the rest), so
     // that counts, the median and the excluded volume are summed in particle order after the
