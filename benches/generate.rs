@@ -17,6 +17,7 @@ fn size() -> usize {
 }
 
 fn bench(c: &mut Criterion) {
+    granmod::app::memory::reuse_freed_memory();
     let n = size();
     let mut g = c.benchmark_group("generate");
     g.sample_size(10);

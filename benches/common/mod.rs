@@ -89,6 +89,15 @@ pub fn write_dump(p: &Packing) -> Result<(tempfile::TempDir, PathBuf, u64)> {
     Ok((dir, path, size))
 }
 
+/// The allocation policy of the `granmod` process
+/// ([`granmod::app::memory::reuse_freed_memory`]), set first in every bench so that a stage is
+/// timed as the program runs it. Without it every iteration's large blocks are mapped afresh
+/// and faulted in page by page: at 10^6 spheres the parse and the contact search benches ran
+/// slower than the same stages of `large_pipeline`, which sets it.
+pub fn allocate_as_granmod() {
+    granmod::app::memory::reuse_freed_memory();
+}
+
 /// Stage: parse a dump.
 pub fn parse(path: &Path) -> Result<Packing> {
     read_packing(path, FrameSelection::Last, &ReadOptions::default())

@@ -1,6 +1,7 @@
 //! Closed forms for small symmetric matrices (the leading `d × d` block of a 3 × 3 array,
-//! `d` = 2 or 3): eigenvalues by the trigonometric solution of the characteristic cubic
-//! (Smith 1961) and the inverse by the adjugate. They cost tens of nanoseconds where an
+//! `d` = 2 or 3): eigenvalues from the characteristic cubic in the normal form of Smith
+//! (1961), its one well-separated root by Newton's method and the other two from the
+//! quadratic that remains, and the inverse by the adjugate. They cost tens of nanoseconds where an
 //! iterative eigendecomposition costs a microsecond. Separated eigenvalues come out to a few
 //! ulps of the largest; a pair that (nearly) coincides only to about 1e-8 of it (a double root
 //! of the cubic moves by the square root of the rounding). That is ample to tell a
@@ -43,14 +44,40 @@ fn eigenvalues3(m: &Mat3) -> [f64; 3] {
     let det = b(0, 0) * (b(1, 1) * b(2, 2) - b(1, 2) * b(1, 2))
         - b(0, 1) * (b(0, 1) * b(2, 2) - b(1, 2) * b(0, 2))
         + b(0, 2) * (b(0, 1) * b(1, 2) - b(1, 1) * b(0, 2));
-    let phi = (0.5 * det).clamp(-1.0, 1.0).acos() / 3.0;
-    let top = q + 2.0 * p * phi.cos();
-    let low = q + 2.0 * p * (phi + 2.0 * std::f64::consts::FRAC_PI_3).cos();
+    let r = (0.5 * det).clamp(-1.0, 1.0);
+    // The eigenvalues of (M - qI)/p are the roots of x³ - 3x - 2r, `2 cos((acos r - 2πk)/3)`;
+    // with `x → -x` the polynomial of `-r`, so the root farthest from the other two (the
+    // largest for r ≥ 0) is `far_root(|r|)` up to sign. It is a simple root for every r (at
+    // least √3 from the others), and the other two are those of the quadratic left by
+    // dividing it out: `(-y ± √(12 - 3y²))/2`.
+    let y = far_root(r.abs());
+    // `12 - 3y²` factored: `2 - y` is exact, so the small difference where the other two
+    // nearly coincide (y near 2) is not the rounding of `3y²`.
+    let rest = (3.0 * (2.0 - y) * (2.0 + y)).max(0.0).sqrt();
+    let (x_top, x_low) = if r >= 0.0 {
+        (y, -0.5 * (y + rest))
+    } else {
+        (0.5 * (y + rest), -y)
+    };
+    let top = q + p * x_top;
+    let low = q + p * x_low;
     let mid = 3.0 * q - top - low;
     // Rounding can swap the middle one with a neighbour when two are close.
     let mut e = [low, mid, top];
     e.sort_by(f64::total_cmp);
     e
+}
+
+/// The largest root of `y³ - 3y - 2s` for `s` in `[0, 1]`, `2 cos(acos(s) / 3)`, in
+/// `[√3, 2]`: a least-squares cubic in `s` (within 1.4e-4 of it) and two Newton steps, which
+/// leave it within an ulp or two (the error squares each step, and `3y² - 3 ≥ 6` there).
+/// `acos` and two `cos` had cost a fifth of piece-wise's time at 10^6 fabrics.
+fn far_root(s: f64) -> f64 {
+    let mut y = ((0.018_748_87 * s - 0.081_260_7) * s + 0.330_429_21) * s + 1.732_185_08;
+    for _ in 0..2 {
+        y -= (y * (y * y - 3.0) - 2.0 * s) / (3.0 * (y * y - 1.0));
+    }
+    y
 }
 
 /// The product `x y` of two 3 × 3 arrays. On zero-padded `d × d` blocks it is the product of
@@ -152,6 +179,68 @@ mod tests {
         }
         let m2 = [[3.0, 1.0, 0.0], [1.0, 3.0, 0.0], [0.0; 3]];
         assert_eq!(eigenvalues(Dim::Two, &m2), [2.0, 4.0, 0.0]);
+    }
+
+    /// The far root against its trigonometric form `2 cos(acos(s)/3)`, over `[0, 1]` and at
+    /// both ends, to 4 ulps of 2.
+    #[test]
+    fn the_far_root_is_the_trigonometric_one() {
+        for i in 0..=100_000 {
+            let s = f64::from(i) / 100_000.0;
+            let want = 2.0 * (s.acos() / 3.0).cos();
+            let got = far_root(s);
+            assert!(
+                (got - want).abs() <= 4.0 * 2.0 * f64::EPSILON,
+                "{s}: {got} {want}"
+            );
+        }
+    }
+
+    /// Random rotations of random spectra (spreads up to 1e8, signs mixed, pairs that nearly
+    /// coincide) against nalgebra: where every gap is above 1e-3 of the largest magnitude, to
+    /// `2e-15 (1 + largest / gap)` of it (the closest pair's sensitivity to the rounding of the
+    /// cubic's coefficients); to 1e-7 where two nearly coincide. (The trigonometric form this
+    /// replaced met the same bounds: worst 0.85 of the first in both, 1.5e-8 against 1.3e-8
+    /// now for the second.)
+    #[test]
+    fn eigenvalues_of_random_matrices_meet_nalgebra_s() {
+        let mut seed = 99u64;
+        let mut unit = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for k in 0..20_000 {
+            let spread = 10f64.powf(8.0 * unit());
+            let mut lam = [unit(), unit() * spread, unit() * spread];
+            if k % 3 == 0 {
+                lam[1] = lam[2] * (1.0 + 1e-9 * unit());
+            }
+            if k % 5 == 0 {
+                lam[0] = -lam[0] * spread;
+            }
+            lam.sort_by(f64::total_cmp);
+            let r = rotation(6.0 * unit(), 6.0 * unit(), 6.0 * unit());
+            let m = r * Matrix3::from_diagonal(&lam.into()) * r.transpose();
+            let arr: Mat3 = std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]));
+            let got = eigenvalues(Dim::Three, &arr);
+            let mut nal: Vec<f64> = SymmetricEigen::new(m).eigenvalues.iter().copied().collect();
+            nal.sort_by(f64::total_cmp);
+            let scale = nal.iter().map(|x| x.abs()).fold(0.0, f64::max);
+            let gap = (nal[1] - nal[0]).min(nal[2] - nal[1]);
+            let tol = if gap > 1e-3 * scale {
+                2e-15 * (1.0 + scale / gap)
+            } else {
+                1e-7
+            };
+            for i in 0..3 {
+                assert!(
+                    (got[i] - nal[i]).abs() <= tol * scale,
+                    "{k}: {nal:?} against {got:?}"
+                );
+            }
+        }
     }
 
     /// `M · M⁻¹ = I` to rounding, and singular blocks are refused.
