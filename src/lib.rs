@@ -59,6 +59,8 @@ pub mod packing;
 pub mod plan;
 pub mod prestress;
 pub mod tensor;
+#[cfg(test)]
+mod test_rng;
 pub mod tile;
 mod vec3;
 pub mod volume;

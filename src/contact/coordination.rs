@@ -296,13 +296,8 @@ mod tests {
     /// `k` = 2, 3 and 4, over pair lists of several parallel chunks.
     #[test]
     fn the_removal_is_the_definition_s() {
-        let mut seed = 99u64;
-        let mut rnd = |m: usize| {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 33) as usize) % m
-        };
+        let mut rng = crate::test_rng::Lcg::new(99);
+        let mut rnd = |m: usize| rng.index() % m;
         for (n, extra, chain) in [(2_000, 3_000, 300), (200_000, 330_000, 700), (50, 0, 49)] {
             let mut pairs: Vec<(usize, usize)> = (0..extra)
                 .map(|_| {

@@ -142,13 +142,8 @@ mod tests {
     /// random points in boxes of several shapes (flat, thin, cubic) and radii.
     #[test]
     fn near_covers_every_point_within_the_radius() {
-        let mut seed = 12345u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::test_rng::Lcg::new(12345);
+        let mut rnd = || rng.unit();
         for (ext, radius) in [
             ([10.0, 10.0, 10.0], 1.0),
             ([50.0, 3.0, 0.0], 0.7),

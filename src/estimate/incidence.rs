@@ -232,15 +232,7 @@ fn claimed(n_particles: usize, contacts: &[Contact]) -> (Vec<usize>, Vec<u32>) {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn rng(mut seed: u64) -> impl FnMut() -> usize {
-        move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 33) as usize
-        }
-    }
+    use crate::test_rng::Lcg;
 
     fn contact(a: usize, b: usize, image: [i32; 3]) -> Contact {
         Contact {
@@ -275,7 +267,8 @@ mod tests {
     /// particles without contacts (every third index is never drawn), and self-images, up to
     /// three of one particle, which lead that particle's run.
     fn sorted_list(n: usize, m: usize, seed: u64) -> Vec<Contact> {
-        let mut next = rng(seed);
+        let mut rng = Lcg::new(seed);
+        let mut next = || rng.index();
         let mut contacts: Vec<Contact> = (0..m)
             .map(|k| {
                 let draw = |x: usize| x % (n / 3) * 3 + 1;
@@ -335,13 +328,8 @@ mod tests {
     #[test]
     fn incidence_matches_the_serial_definition() {
         let n = 10_000;
-        let mut seed = 7u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 33) as usize
-        };
+        let mut rng = Lcg::new(7);
+        let mut next = || rng.index();
         let contacts: Vec<Contact> = (0..40_000)
             .map(|k| {
                 let (p, q) = (next() % n, next() % n);

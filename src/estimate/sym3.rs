@@ -204,13 +204,8 @@ mod tests {
     /// now for the second.)
     #[test]
     fn eigenvalues_of_random_matrices_meet_nalgebra_s() {
-        let mut seed = 99u64;
-        let mut unit = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::test_rng::Lcg::new(99);
+        let mut unit = || rng.unit();
         for k in 0..20_000 {
             let spread = 10f64.powf(8.0 * unit());
             let mut lam = [unit(), unit() * spread, unit() * spread];

@@ -7,19 +7,7 @@ use super::operator::ContactOperator;
 use super::{NetworkOptions, Solver, network};
 use crate::cell::Dim;
 use crate::contact::Contact;
-
-/// A deterministic pseudo-random stream in [0, 1).
-struct Lcg(u64);
-
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+use crate::test_rng::Lcg;
 
 /// A random network: `n` particles, each touching particles 1, 7 and 49 further on
 /// (cyclically: a well-connected graph, not a chain) along random directions, with random radii and spring constants. Not a packing, but its stiffness has the
@@ -36,13 +24,13 @@ struct Random {
 
 impl Random {
     fn new(dim: Dim, n: usize, seed: u64) -> Random {
-        let mut g = Lcg(seed);
-        let radii: Vec<f64> = (0..n).map(|_| 0.5 + 0.5 * g.next()).collect();
+        let mut g = Lcg::new(seed);
+        let radii: Vec<f64> = (0..n).map(|_| 0.5 + 0.5 * g.unit()).collect();
         let mut contacts = Vec::new();
         for a in 0..n {
             for step in [1, 7, 49] {
                 let b = (a + step) % n;
-                let mut dir = [g.next() - 0.5, g.next() - 0.5, g.next() - 0.5];
+                let mut dir = [g.unit() - 0.5, g.unit() - 0.5, g.unit() - 0.5];
                 if dim == Dim::Two {
                     dir[2] = 0.0;
                 }
@@ -60,9 +48,9 @@ impl Random {
         let nc = contacts.len();
         Random {
             dim,
-            kn: (0..nc).map(|_| 1.0 + g.next()).collect(),
-            ks: (0..nc).map(|_| 0.2 + 0.5 * g.next()).collect(),
-            forces: (0..nc).map(|_| 0.01 * g.next()).collect(),
+            kn: (0..nc).map(|_| 1.0 + g.unit()).collect(),
+            ks: (0..nc).map(|_| 0.2 + 0.5 * g.unit()).collect(),
+            forces: (0..nc).map(|_| 0.01 * g.unit()).collect(),
             local: vec![1.0; n],
             contacts,
             radii,
@@ -113,9 +101,9 @@ fn the_operator_is_the_assembled_matrix() {
         let op = ContactOperator::new(&net, &rnd.radii, &lay, prestress).expect("operator");
         let m = lay.m;
         let free: Vec<bool> = asm.map.iter().map(|g| *g != usize::MAX).collect();
-        let mut g = Lcg(3);
+        let mut g = Lcg::new(3);
         let x: Vec<f64> = (0..free.len() * m)
-            .map(|i| if free[i / m] { g.next() - 0.5 } else { 0.0 })
+            .map(|i| if free[i / m] { g.unit() - 0.5 } else { 0.0 })
             .collect();
         let mut y = vec![0.0; x.len()];
         op.apply(&x, &mut y, &free);

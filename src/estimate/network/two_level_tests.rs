@@ -24,13 +24,8 @@ fn fixture() -> (Packing, crate::contact::Contacts) {
 
 /// A deterministic stream in [-0.5, 0.5).
 fn stream(seed: u64) -> impl FnMut() -> f64 {
-    let mut s = seed;
-    move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    }
+    let mut rng = crate::test_rng::Lcg::new(seed);
+    move || rng.unit() - 0.5
 }
 
 struct Case {
