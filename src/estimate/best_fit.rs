@@ -15,8 +15,8 @@ use super::{Estimate, EstimateKind, FrameView, dot, tangents};
 /// `(w / l·l) (l⊗g)(l⊗g)ᵀ`: no square root and no division of the vector (they were a
 /// quarter of these terms' time at 10^6 spheres). The common case is inlined into the loops
 /// over contacts and its divisions are independent of each other (`1/l·l` beside `share/kn`
-/// and `share/ks`), so that consecutive contacts overlap: the chain of dependent divisions
-/// was the largest cost of piece-wise at 10^6 spheres.
+/// and `share/ks`), so that consecutive contacts overlap: waiting on the chain
+/// `share/kn → hn - hs → / l·l` had held a quarter of this function's samples at 10^6 spheres.
 #[inline(always)]
 pub(crate) fn flexibility_terms(net: &FrameView, c: usize, a: &Mat3, share: f64, acc: &mut Acc) {
     let k = &net.contacts[c];
