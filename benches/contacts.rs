@@ -11,7 +11,7 @@ use granmod::contact::{DetectOptions, Search, detect_with};
 use std::hint::black_box;
 
 fn contacts(c: &mut Criterion) {
-    common::allocate_as_granmod();
+    granmod::app::memory::reuse_freed_memory();
     let base = common::fixture().expect("the fixture reads");
     let mut g = c.benchmark_group("contacts");
     g.sample_size(10);

@@ -9,7 +9,7 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use std::hint::black_box;
 
 fn end_to_end(c: &mut Criterion) {
-    common::allocate_as_granmod();
+    granmod::app::memory::reuse_freed_memory();
     let base = common::fixture().expect("the fixture reads");
     let mut g = c.benchmark_group("end_to_end");
     g.sample_size(10);

@@ -22,7 +22,7 @@ use std::hint::black_box;
 mod common;
 
 fn bench(c: &mut Criterion) {
-    common::allocate_as_granmod();
+    granmod::app::memory::reuse_freed_memory();
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("fixtures/lmp_hooke_frictionless/packing.dump.gz");
     let base = read_packing(&path, FrameSelection::Last, &ReadOptions::default()).expect("fixture");
@@ -97,7 +97,7 @@ fn bench(c: &mut Criterion) {
 }
 
 fn bench_prestress(c: &mut Criterion) {
-    common::allocate_as_granmod();
+    granmod::app::memory::reuse_freed_memory();
     use common::prestress::{Variant, forces, hertz_law, hertz_packing, prestress};
     use granmod::estimate::network::network_prestressed;
     let mut g = c.benchmark_group("prestress");

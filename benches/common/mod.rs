@@ -6,6 +6,12 @@
 //! Sizes: `GRANMOD_BENCH_SIZES` is a comma-separated list of `1e4`, `1e5`, `1e6` (the tilings
 //! 2³, 4³, 8³: 16 000, 128 000 and 1 024 000 spheres); the default `1e4` keeps `cargo bench`
 //! short. `GRANMOD_BENCH_SIZES=1e4,1e5,1e6 cargo bench` runs them all.
+//!
+//! Every bench first sets the allocation policy of the `granmod` process
+//! (`granmod::app::memory::reuse_freed_memory`), so that a stage is timed as the program runs
+//! it. Without it every iteration's large blocks are mapped afresh and faulted in page by page:
+//! at 10^6 spheres the parse and the contact search benches ran slower than the same stages of
+//! `large_pipeline`, which sets it.
 
 #![allow(dead_code)] // each bench uses a part
 
@@ -87,15 +93,6 @@ pub fn write_dump(p: &Packing) -> Result<(tempfile::TempDir, PathBuf, u64)> {
     granmod::io::write::write_file(&path, |w| granmod::io::write::write_dump(w, p, &[]))?;
     let size = std::fs::metadata(&path).map_err(io)?.len();
     Ok((dir, path, size))
-}
-
-/// The allocation policy of the `granmod` process
-/// ([`granmod::app::memory::reuse_freed_memory`]), set first in every bench so that a stage is
-/// timed as the program runs it. Without it every iteration's large blocks are mapped afresh
-/// and faulted in page by page: at 10^6 spheres the parse and the contact search benches ran
-/// slower than the same stages of `large_pipeline`, which sets it.
-pub fn allocate_as_granmod() {
-    granmod::app::memory::reuse_freed_memory();
 }
 
 /// Stage: parse a dump.
