@@ -98,7 +98,7 @@ fn closed_form_inverse_equals_the_eigendecomposition() {
 #[test]
 fn the_closed_form_carries_the_pseudo_inverse_filter() {
     let lam = [1.0 / 9000.0, 0.4, 1.0];
-    // A rotation about a skew axis (as the closed forms' own tests build theirs), so that no
+    // A generic rotation (built as the closed forms' own tests build theirs), so that no
     // entry is trivially zero.
     let rot = nalgebra::Rotation3::from_euler_angles(0.4, -0.9, 1.3);
     let r: Mat3 = std::array::from_fn(|i| std::array::from_fn(|j| rot.matrix()[(i, j)]));

@@ -15,6 +15,7 @@
 
 use crate::contact::Contact;
 use rayon::prelude::*;
+use std::collections::HashMap;
 use std::sync::atomic::{AtomicU32, Ordering};
 
 /// For each particle, the indices of its contacts in ascending order (CSR layout:
@@ -64,13 +65,11 @@ fn by_lower_end(n: usize, contacts: &[Contact]) -> Option<(Vec<usize>, Vec<u32>)
     }
     let run: Vec<u32> = run.into_iter().map(AtomicU32::into_inner).collect();
     let offsets = segment_offsets(n, &run, &mut pieces);
-    let selves: std::collections::HashMap<usize, u32> = pieces
-        .iter()
-        .flat_map(|p| p.selves.iter().copied())
-        .fold(std::collections::HashMap::new(), |mut s, (p, k)| {
-            *s.entry(p).or_insert(0) += k;
-            s
-        });
+    // Self-images of one particle may straddle two pieces: their counts add up.
+    let mut selves: HashMap<usize, u32> = HashMap::new();
+    for &(p, count) in pieces.iter().flat_map(|piece| &piece.selves) {
+        *selves.entry(p).or_insert(0) += count;
+    }
     let idx: Vec<AtomicU32> = (0..offsets[n])
         .into_par_iter()
         .map(|_| AtomicU32::new(0))

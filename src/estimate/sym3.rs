@@ -1,11 +1,11 @@
 //! Closed forms for small symmetric matrices (the leading `d × d` block of a 3 × 3 array,
 //! `d` = 2 or 3): eigenvalues from the characteristic cubic in the normal form of Smith
 //! (1961), its one well-separated root by Newton's method and the other two from the
-//! quadratic that remains, and the inverse by the adjugate. They cost tens of nanoseconds where an
-//! iterative eigendecomposition costs a microsecond. Separated eigenvalues come out to a few
-//! ulps of the largest; a pair that (nearly) coincides only to about 1e-8 of it (a double root
-//! of the cubic moves by the square root of the rounding). That is ample to tell a
-//! well-conditioned fabric, whose adjugate inverse is exact to `condition × 1e-16`, from one
+//! quadratic that remains, and the inverse by the adjugate. They cost tens of nanoseconds
+//! where an iterative eigendecomposition costs a microsecond. Separated eigenvalues come out
+//! to a few ulps of the largest; a pair that (nearly) coincides only to about 1e-8 of it (a
+//! double root of the cubic moves by the square root of the rounding). That is ample to tell
+//! a well-conditioned fabric, whose adjugate inverse is exact to `condition × 1e-16`, from one
 //! that needs the full decomposition, but not for reporting eigenvalues.
 
 use super::fabric::Mat3;
