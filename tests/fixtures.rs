@@ -38,10 +38,12 @@ fn deck(d: &Path) -> HashMap<String, f64> {
     let mut v = HashMap::new();
     for line in std::fs::read_to_string(path).unwrap().lines() {
         let w: Vec<&str> = line.split_whitespace().collect();
-        if w.len() == 4 && w[0] == "variable" && w[2] == "equal" {
-            if let Ok(x) = w[3].parse::<f64>() {
-                v.insert(w[1].to_string(), x);
-            }
+        if w.len() == 4
+            && w[0] == "variable"
+            && w[2] == "equal"
+            && let Ok(x) = w[3].parse::<f64>()
+        {
+            v.insert(w[1].to_string(), x);
         }
     }
     v

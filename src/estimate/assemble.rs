@@ -98,6 +98,15 @@ impl Acc {
         }
     }
 
+    /// Add the terms of one item (`terms(self)`), counting it among the items with an
+    /// infinite term if it added one.
+    #[inline(always)]
+    pub fn item(&mut self, terms: impl FnOnce(&mut Acc)) {
+        self.item_infinite = false;
+        terms(self);
+        self.n_infinite += usize::from(self.item_infinite);
+    }
+
     /// Add `w (p⊗q)⊗(p⊗q)` in the pairing of `layout`.
     #[inline]
     pub fn rank_one(&mut self, layout: Layout, w: f64, p: [f64; 3], q: [f64; 3]) {
@@ -323,15 +332,26 @@ pub fn assemble<F>(dim: Dim, layout: Layout, n_items: usize, scale: f64, terms: 
 where
     F: Fn(usize, &mut Acc) + Sync,
 {
+    assemble_chunks(dim, layout, n_items, scale, |items, acc| {
+        for item in items {
+            acc.item(|acc| terms(item, acc));
+        }
+    })
+}
+
+/// [`assemble`] with the terms of a chunk of items at a time: `terms(items, acc)` adds those
+/// of the items in the range `items`, each inside [`Acc::item`], in order. For estimates that
+/// prepare their items in batches; the chunks are those of [`assemble`], so the sums are the
+/// same bit for bit.
+pub fn assemble_chunks<F>(dim: Dim, layout: Layout, n_items: usize, scale: f64, terms: F) -> Sums
+where
+    F: Fn(std::ops::Range<usize>, &mut Acc) + Sync,
+{
     let chunks: Vec<Acc> = (0..n_items.div_ceil(CHUNK))
         .into_par_iter()
         .map(|c| {
             let mut acc = Acc::new(dim);
-            for item in c * CHUNK..((c + 1) * CHUNK).min(n_items) {
-                acc.item_infinite = false;
-                terms(item, &mut acc);
-                acc.n_infinite += usize::from(acc.item_infinite);
-            }
+            terms(c * CHUNK..((c + 1) * CHUNK).min(n_items), &mut acc);
             acc
         })
         .collect();

@@ -19,23 +19,46 @@ use super::{Estimate, EstimateKind, FrameView, dot, tangents};
 /// `share/kn → hn - hs → / l·l` had held a quarter of this function's samples at 10^6 spheres.
 #[inline(always)]
 pub(crate) fn flexibility_terms(net: &FrameView, c: usize, a: &Mat3, share: f64, acc: &mut Acc) {
-    let k = &net.contacts[c];
-    let (kn, ks) = (net.kn[c], net.ks[c]);
-    if !split_ok(kn, ks) {
-        flexibility_terms_apart(net, c, a, share, acc);
-        return;
+    let l = net.contacts[c].l;
+    match split_weights(net.kn[c], net.ks[c], l, share) {
+        Some(w) => split_terms(a, l, w, acc),
+        None => flexibility_terms_apart(net, c, a, share, acc),
     }
-    let g = apply(a, k.l);
-    let (hn, hs, inv_ll) = (share / kn, share / ks, 1.0 / dot(k.l, k.l));
-    acc.outer((hn - hs) * inv_ll, k.l, g);
-    acc.frame(hs, g);
+}
+
+/// The weights `((hn - hs) / l·l, hs)` of a contact's split terms (see
+/// [`flexibility_terms`]), `hn = share / kn`, `hs = share / ks`; `None` where the contact's
+/// terms are written out ([`split_ok`] fails). A function of the contact alone, so that a
+/// caller that sees a contact many times can compute it once.
+#[inline(always)]
+pub(crate) fn split_weights(kn: f64, ks: f64, l: [f64; 3], share: f64) -> Option<(f64, f64)> {
+    if !split_ok(kn, ks) {
+        return None;
+    }
+    let (hn, hs, inv_ll) = (share / kn, share / ks, 1.0 / dot(l, l));
+    Some(((hn - hs) * inv_ll, hs))
+}
+
+/// The split terms of a contact with branch vector `l` seen through `a`, with the weights of
+/// [`split_weights`].
+#[inline(always)]
+pub(crate) fn split_terms(a: &Mat3, l: [f64; 3], (outer, frame): (f64, f64), acc: &mut Acc) {
+    let g = apply(a, l);
+    acc.outer(outer, l, g);
+    acc.frame(frame, g);
 }
 
 /// [`flexibility_terms`] for a contact whose normal and tangential compliances are far apart
 /// or not both finite: the normal and tangential terms written out. An infinite compliance
 /// (`kn = 0` or `ks = 0`) goes to the infinite part with unit weight.
 #[inline(never)]
-fn flexibility_terms_apart(net: &FrameView, c: usize, a: &Mat3, share: f64, acc: &mut Acc) {
+pub(crate) fn flexibility_terms_apart(
+    net: &FrameView,
+    c: usize,
+    a: &Mat3,
+    share: f64,
+    acc: &mut Acc,
+) {
     let k = &net.contacts[c];
     let g = apply(a, k.l);
     let (kn, ks) = (net.kn[c], net.ks[c]);

@@ -169,7 +169,8 @@ impl ConditionStats {
 /// `‖A G A - E‖_max / ‖A‖_max` in the leading `d × d` block, `E` what `A G A` should be
 /// (`A` itself for an exact inverse or pseudo-inverse).
 /// `g` and `a` are zero outside that block (see [`super::sym3::mul`]).
-fn penrose_residual(d: usize, g: &Mat3, a: &Mat3, expected: &Mat3) -> f64 {
+#[inline(always)]
+pub(super) fn penrose_residual(d: usize, g: &Mat3, a: &Mat3, expected: &Mat3) -> f64 {
     let mul = super::sym3::mul;
     let aga = mul(&mul(a, g), a);
     let mut num = 0.0f64;
@@ -266,6 +267,7 @@ pub fn used_volume(total: f64, excluded: f64) -> f64 {
     if v > 0.0 { v } else { total }
 }
 
+#[inline(always)]
 pub(crate) fn outer_sum(dim: Dim, l: impl IntoIterator<Item = [f64; 3]>, scale: f64) -> Mat3 {
     let d = dim.n();
     let mut f = [[0.0; 3]; 3];
@@ -398,7 +400,7 @@ pub fn invert(dim: Dim, f: Mat3, policy: LocalPolicy) -> Fabric {
 }
 
 /// [`invert`] for the fabrics whose eigenvalues and eigenvectors are not kept (the streamed
-/// piece-wise sum): clearly regular fabrics are inverted in closed form ([`invert_regular`]),
+/// piece-wise sum): clearly regular fabrics are inverted in closed form ([`super::regular`]),
 /// the others as by [`invert`]. `A` is the same to rounding (about the condition number times
 /// 1e-16); the condition number is the closed form's: to rounding where the eigenvalues are
 /// separated, to about 1e-8 times itself (at most 1e-4 relative below the closed form's limit)
@@ -409,67 +411,11 @@ pub fn invert_fast(dim: Dim, f: Mat3, policy: LocalPolicy) -> Fabric {
     let finite = f.iter().flatten().all(|x| x.is_finite());
     if trace != 0.0
         && finite
-        && let Some(fab) = invert_regular(dim, f, policy)
+        && let Some(fab) = super::regular::invert_regular(dim, f, policy)
     {
         return fab;
     }
     invert(dim, f, policy)
-}
-
-/// Fabrics whose closed-form condition number is below this are inverted by the adjugate
-/// ([`invert_regular`]); the rest take the full eigendecomposition. Far below
-/// [`LocalPolicy::condition_limit`], so that the closed form's rounding (a few ulps of the
-/// largest eigenvalue, 1e-12 of the smallest here) cannot move a fabric across the limit.
-const CLOSED_FORM_LIMIT: f64 = 1e4;
-
-/// The inverse of a clearly regular fabric without its eigenvectors: the closed-form
-/// eigenvalues give the condition number, and the inverse is the adjugate one. Under
-/// [`LocalPolicy::PseudoInverse`] each direction's weight `λ / (λ² + μ²)` is `1 / (λ + μ²/λ)`,
-/// so `A = (F + μ² F⁻¹)⁻¹` (summed to first order in `μ²`, which is exact to rounding for these
-/// fabrics); the other policies leave regular fabrics as they are, `A = F⁻¹`.
-/// `None` when the fabric is not clearly regular.
-///
-/// The residual is the same Penrose-type check as the eigen path's, `A F A` against what the
-/// weights make of it: `A - μ² A² F⁻¹` (the weights' `w - w²λ = μ² w² / λ`), which is `A` for
-/// the other policies.
-fn invert_regular(dim: Dim, f: Mat3, policy: LocalPolicy) -> Option<Fabric> {
-    let d = dim.n();
-    let ev = super::sym3::eigenvalues(dim, &f);
-    let (low, top) = (ev[0], ev[d - 1]);
-    if !(low > 0.0 && top <= CLOSED_FORM_LIMIT * low) {
-        return None;
-    }
-    let f_inv = super::sym3::inverse(dim, &f)?;
-    let mu = top / LocalPolicy::condition_limit();
-    let mu2 = mu * mu;
-    let mul = super::sym3::mul;
-    let (a, expected) = match policy {
-        LocalPolicy::PseudoInverse => {
-            // `(F + μ² F⁻¹)⁻¹ = F⁻¹ - μ² F⁻³ + O(ε²)` relative to each direction's weight,
-            // with `ε = (μ/λ)² ≤ (CLOSED_FORM_LIMIT / condition_limit)² = 1e-8`: the
-            // first-order term is exact to rounding here, and costs two products where the
-            // second adjugate inverse cost more. The Penrose target `A - μ² A² F⁻¹` is
-            // `F⁻¹ - 2 μ² F⁻³` to the same order.
-            let f_inv3 = mul(&mul(&f_inv, &f_inv), &f_inv);
-            let (mut a, mut e) = (f_inv, f_inv);
-            for i in 0..3 {
-                for j in 0..3 {
-                    a[i][j] -= mu2 * f_inv3[i][j];
-                    e[i][j] -= 2.0 * mu2 * f_inv3[i][j];
-                }
-            }
-            (a, e)
-        }
-        _ => (f_inv, f_inv),
-    };
-    Some(Fabric {
-        f,
-        a,
-        eigenvalues: ev,
-        condition: top / low,
-        status: LocalStatus::Regular,
-        residual: penrose_residual(d, &f, &a, &expected),
-    })
 }
 
 /// The global fabric `F = (1/V) Σ_c l⊗l` and its inverse. An error if the contacts do not

@@ -10,6 +10,7 @@ pub mod incidence;
 pub mod kinematics;
 pub mod network;
 pub mod piecewise;
+mod regular;
 pub mod soft;
 pub mod sym3;
 pub mod voigt;

@@ -12,14 +12,16 @@
 //! The energy-consistent variant uses one fabric per contact, `Ā = (A^a + A^b)/2`:
 //! `H = (1/V) Σ_c S_ik (Ā l)_j (Ā l)_l`. With equal local fabrics both equal eqn 30.
 
-use super::assemble::{Acc, Layout, assemble};
-use super::best_fit::flexibility_terms;
+use super::assemble::{Acc, Layout, assemble, assemble_chunks};
+use super::best_fit::{flexibility_terms, flexibility_terms_apart, split_terms, split_weights};
 use super::fabric::{self, ConditionStats, LocalCounts, LocalFabrics, LocalPolicy, LocalStatus};
 use super::incidence::incidence;
+use super::regular::{FabricBatch, LANES};
 use super::{Estimate, EstimateKind, FrameView};
 use crate::chunked;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::ops::Range;
 use std::sync::atomic::{AtomicU8, AtomicU64, Ordering};
 
 /// Which piece-wise form.
@@ -117,28 +119,33 @@ pub fn piecewise_streamed(net: &FrameView, policy: LocalPolicy) -> (Estimate, Lo
         .into_par_iter()
         .map(|_| AtomicU8::new(0))
         .collect();
-    let sums = assemble(
+    // Each chunk of particles in batches: the fabrics of a batch are built, inverted together
+    // where they are clearly regular (`FabricBatch`, on vector registers) and one by one
+    // where not, and then used in particle order.
+    let sums = assemble_chunks(
         net.dim,
         Layout::Flexibility,
         net.n_particles,
         1.0,
-        |a, acc: &mut Acc| {
-            let mine = &idx[offsets[a]..offsets[a + 1]];
-            let f = fabric::outer_sum(
-                net.dim,
-                mine.iter().map(|&c| net.contacts[c as usize].l),
-                1.0 / (2.0 * net.local_volume[a]),
-            );
-            let fab = fabric::invert_fast(net.dim, f, policy);
-            classes[a].store(status_code(fab.status), Ordering::Relaxed);
-            if fab.status == LocalStatus::Regular {
-                raise(&worst, fab.condition);
-            }
-            if policy.includes(fab.status) {
-                conditions[a].store(fab.condition.to_bits(), Ordering::Relaxed);
-                raise(&max_residual, fab.residual);
-                for &c in mine {
-                    flexibility_terms(net, c as usize, &fab.a, 0.5, acc);
+        |particles, acc: &mut Acc| {
+            let mut batch = Batch::new();
+            let end = particles.end;
+            for start in particles.step_by(LANES) {
+                batch.load(net, &offsets, &idx, start..(start + LANES).min(end));
+                batch.fabrics.invert(net.dim, policy);
+                for (lane, a) in batch.particles.clone().enumerate() {
+                    let fab = batch.fabrics.regular(lane).unwrap_or_else(|| {
+                        fabric::invert(net.dim, batch.fabrics.fabric(lane), policy)
+                    });
+                    classes[a].store(status_code(fab.status), Ordering::Relaxed);
+                    if fab.status == LocalStatus::Regular {
+                        raise(&worst, fab.condition);
+                    }
+                    if policy.includes(fab.status) {
+                        conditions[a].store(fab.condition.to_bits(), Ordering::Relaxed);
+                        raise(&max_residual, fab.residual);
+                        acc.item(|acc| batch.add_terms(net, lane, &fab.a, acc));
+                    }
                 }
             }
         },
@@ -180,6 +187,84 @@ pub fn piecewise_streamed(net: &FrameView, policy: LocalPolicy) -> (Estimate, Lo
             ),
         },
     )
+}
+
+/// One end of a contact, as a batch of the streamed sum holds it.
+struct End {
+    /// The contact's branch vector.
+    l: [f64; 3],
+    /// The weights of its split terms seen from one end ([`split_weights`] with share 1/2),
+    /// or `None` where its terms are written out.
+    weights: Option<(f64, f64)>,
+    /// The contact.
+    c: u32,
+}
+
+/// Up to [`LANES`] consecutive particles of the streamed piece-wise sum: their contacts' ends
+/// in particle order and their local fabrics. Loading a batch reads every contact it touches
+/// (the reads that miss the cache) in one loop whose iterations are independent, and the
+/// divisions of each contact's weights are done there too, off the chain of the sums.
+struct Batch {
+    particles: std::ops::Range<usize>,
+    ends: Vec<End>,
+    /// Where each particle's ends start in `ends` (and, last, where they stop).
+    starts: [usize; LANES + 1],
+    fabrics: FabricBatch,
+}
+
+impl Batch {
+    fn new() -> Batch {
+        Batch {
+            particles: 0..0,
+            ends: Vec::new(),
+            starts: [0; LANES + 1],
+            fabrics: FabricBatch::new(),
+        }
+    }
+
+    /// Load the particles `particles` (at most [`LANES`]) from the incidence `offsets`, `idx`;
+    /// each fabric is `F^a = (1/(2V^a)) Σ_{c∈a} l⊗l` (eqn 16).
+    fn load(&mut self, net: &FrameView, offsets: &[usize], idx: &[u32], particles: Range<usize>) {
+        self.ends.clear();
+        for (lane, a) in particles.clone().enumerate() {
+            self.starts[lane] = self.ends.len();
+            self.ends
+                .extend(idx[offsets[a]..offsets[a + 1]].iter().map(|&c| {
+                    let k = c as usize;
+                    let l = net.contacts[k].l;
+                    End {
+                        l,
+                        weights: split_weights(net.kn[k], net.ks[k], l, 0.5),
+                        c,
+                    }
+                }));
+        }
+        self.starts[particles.len()] = self.ends.len();
+        for (lane, a) in particles.clone().enumerate() {
+            let f = fabric::outer_sum(
+                net.dim,
+                self.lane_ends(lane).iter().map(|e| e.l),
+                1.0 / (2.0 * net.local_volume[a]),
+            );
+            self.fabrics.set(lane, &f);
+        }
+        self.particles = particles;
+    }
+
+    fn lane_ends(&self, lane: usize) -> &[End] {
+        &self.ends[self.starts[lane]..self.starts[lane + 1]]
+    }
+
+    /// Add the terms of the particle in lane `lane`, seen through its fabric inverse `a`.
+    #[inline(always)]
+    fn add_terms(&self, net: &FrameView, lane: usize, a: &fabric::Mat3, acc: &mut Acc) {
+        for e in self.lane_ends(lane) {
+            match e.weights {
+                Some(w) => split_terms(a, e.l, w, acc),
+                None => flexibility_terms_apart(net, e.c as usize, a, 0.5, acc),
+            }
+        }
+    }
 }
 
 /// Raise the running maximum `max` (the bits of a non-negative float) to `x`. The maximum

@@ -26,15 +26,15 @@ pub fn eigenvalues(dim: Dim, m: &Mat3) -> [f64; 3] {
     }
 }
 
-fn eigenvalues3(m: &Mat3) -> [f64; 3] {
+/// The 3D eigenvalues, ascending. Branch-free (both outcomes of each test are computed and
+/// one is selected), so that a loop over many fabrics vectorises
+/// ([`super::regular::FabricBatch`]).
+#[inline(always)]
+pub(crate) fn eigenvalues3(m: &Mat3) -> [f64; 3] {
     let off = m[0][1] * m[0][1] + m[0][2] * m[0][2] + m[1][2] * m[1][2];
     let q = (m[0][0] + m[1][1] + m[2][2]) / 3.0;
     let d = [m[0][0] - q, m[1][1] - q, m[2][2] - q];
     let p2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] + 2.0 * off;
-    if !(p2 > 0.0) {
-        // A multiple of the identity (or not finite: the caller checks).
-        return [m[0][0], m[1][1], m[2][2]];
-    }
     let p = (p2 / 6.0).sqrt();
     // det((M - qI) / p) / 2, in [-1, 1] up to rounding. Scaled by a reciprocal (a division
     // per entry had been a third of this function's time at 10^6 fabrics), before the
@@ -54,24 +54,29 @@ fn eigenvalues3(m: &Mat3) -> [f64; 3] {
     // `12 - 3y²` factored: `2 - y` is exact, so the small difference where the other two
     // nearly coincide (y near 2) is not the rounding of `3y²`.
     let rest = (3.0 * (2.0 - y) * (2.0 + y)).max(0.0).sqrt();
-    let (x_top, x_low) = if r >= 0.0 {
-        (y, -0.5 * (y + rest))
-    } else {
-        (0.5 * (y + rest), -y)
-    };
+    let up = r >= 0.0;
+    let x_top = if up { y } else { 0.5 * (y + rest) };
+    let x_low = if up { -0.5 * (y + rest) } else { -y };
     let top = q + p * x_top;
     let low = q + p * x_low;
     let mid = 3.0 * q - top - low;
-    // Rounding can swap the middle one with a neighbour when two are close.
-    let mut e = [low, mid, top];
-    e.sort_by(f64::total_cmp);
-    e
+    // Rounding can swap the middle one with a neighbour when two are close: sorted by a
+    // network of min and max (the same as a sort for numbers).
+    let (lo, hi) = (low.min(mid), low.max(mid));
+    let sorted = [lo.min(top), hi.min(top).max(lo), hi.max(top)];
+    // A multiple of the identity (or not finite: the caller checks) has `p = 0`.
+    if p2 > 0.0 {
+        sorted
+    } else {
+        [m[0][0], m[1][1], m[2][2]]
+    }
 }
 
 /// The largest root of `y³ - 3y - 2s` for `s` in `[0, 1]`, `2 cos(acos(s) / 3)`, in
 /// `[√3, 2]`: a least-squares cubic in `s` (within 1.4e-4 of it) and two Newton steps, which
 /// leave it within an ulp or two (the error squares each step, and `3y² - 3 ≥ 6` there).
 /// `acos` and two `cos` had cost a fifth of piece-wise's time at 10^6 fabrics.
+#[inline(always)]
 fn far_root(s: f64) -> f64 {
     let mut y = ((0.018_748_87 * s - 0.081_260_7) * s + 0.330_429_21) * s + 1.732_185_08;
     for _ in 0..2 {
@@ -83,7 +88,7 @@ fn far_root(s: f64) -> f64 {
 /// The product `x y` of two 3 × 3 arrays. On zero-padded `d × d` blocks it is the product of
 /// the blocks, zero-padded: the padding adds exact zeros. Written out for the fixed size
 /// instead of loops over a run-time `d`.
-#[inline]
+#[inline(always)]
 pub fn mul(x: &Mat3, y: &Mat3) -> Mat3 {
     // Plain loops: `array::from_fn` closures were left as calls (profiled at 10^6 spheres).
     let mut z = [[0.0; 3]; 3];
@@ -93,6 +98,36 @@ pub fn mul(x: &Mat3, y: &Mat3) -> Mat3 {
         }
     }
     z
+}
+
+/// The adjugate inverse of a 3 × 3 array and the determinant it divides by; not a number
+/// where the determinant is zero or not finite (the caller checks `det`). Branch-free, for
+/// the vectorised loop of [`super::regular::FabricBatch`].
+#[inline(always)]
+pub(crate) fn adjugate_inverse3(m: &Mat3) -> (Mat3, f64) {
+    let c = |i: usize, j: usize| {
+        let (r0, r1) = ((i + 1) % 3, (i + 2) % 3);
+        let (c0, c1) = ((j + 1) % 3, (j + 2) % 3);
+        m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]
+    };
+    let mut cof = [[0.0; 3]; 3];
+    for (i, row) in cof.iter_mut().enumerate() {
+        for (j, x) in row.iter_mut().enumerate() {
+            *x = c(i, j);
+        }
+    }
+    let det = m[0][0] * cof[0][0] + m[0][1] * cof[0][1] + m[0][2] * cof[0][2];
+    // One division, not nine (they were most of this function's time at 10^6 fabrics); the
+    // reciprocal adds at most an ulp to each entry.
+    let r = 1.0 / det;
+    let mut a = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            // The adjugate is the transposed cofactor matrix.
+            a[i][j] = cof[j][i] * r;
+        }
+    }
+    (a, det)
 }
 
 /// The inverse of the leading `d × d` block of the symmetric `m` by the adjugate (zero-padded
@@ -112,30 +147,11 @@ pub fn inverse(dim: Dim, m: &Mat3) -> Option<Mat3> {
             a[1][0] = -m[1][0] / det;
         }
         Dim::Three => {
-            let c = |i: usize, j: usize| {
-                let (r0, r1) = ((i + 1) % 3, (i + 2) % 3);
-                let (c0, c1) = ((j + 1) % 3, (j + 2) % 3);
-                m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]
-            };
-            let mut cof = [[0.0; 3]; 3];
-            for (i, row) in cof.iter_mut().enumerate() {
-                for (j, x) in row.iter_mut().enumerate() {
-                    *x = c(i, j);
-                }
-            }
-            let det = m[0][0] * cof[0][0] + m[0][1] * cof[0][1] + m[0][2] * cof[0][2];
+            let (inv, det) = adjugate_inverse3(m);
             if det == 0.0 || !det.is_finite() {
                 return None;
             }
-            // One division, not nine (they were most of this function's time at 10^6
-            // fabrics); the reciprocal adds at most an ulp to each entry.
-            let r = 1.0 / det;
-            for i in 0..3 {
-                for j in 0..3 {
-                    // The adjugate is the transposed cofactor matrix.
-                    a[i][j] = cof[j][i] * r;
-                }
-            }
+            a = inv;
         }
     }
     Some(a)

@@ -100,7 +100,7 @@ impl FrameSelection {
             FrameSelection::First => index == 0,
             FrameSelection::Last => false,
             FrameSelection::Index(k) => index == k,
-            FrameSelection::Every(k) => index % k == 0,
+            FrameSelection::Every(k) => index.is_multiple_of(k),
         }
     }
 }
@@ -251,13 +251,13 @@ pub fn to_packing(raw: &RawFrame, opts: &ReadOptions, file: &Path) -> Result<Pac
         super::boxbounds::rotate_vector_fields(r, &mut fields);
     }
     let mut warnings = Vec::new();
-    if let Some(d) = h.row_digits {
-        if d <= 8 {
-            warnings.push(format!(
+    if let Some(d) = h.row_digits
+        && d <= 8
+    {
+        warnings.push(format!(
                 "{}: the numbers carry at most {d} significant digits (a `%g` dump?): overlaps below about 1e-{d} of a coordinate are lost to rounding; write full precision with `dump_modify ID format float %.16g`, or give a contact tolerance",
                 file.display()
             ));
-        }
     }
     Ok(Packing {
         warnings,

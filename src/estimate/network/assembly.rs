@@ -176,12 +176,12 @@ pub(super) fn free_dofs(
     let mut gauge = None;
     if pin && boundary_particles == 0 {
         // Pin the translations of the best-connected particle.
-        if let Some(p) = (0..n).max_by(|&a, &b| diag[a * per].total_cmp(&diag[b * per])) {
-            if !empty[p * per] {
-                gauge = Some(p);
-                for q in 0..d {
-                    fixed[p * per + q] = true;
-                }
+        if let Some(p) = (0..n).max_by(|&a, &b| diag[a * per].total_cmp(&diag[b * per]))
+            && !empty[p * per]
+        {
+            gauge = Some(p);
+            for q in 0..d {
+                fixed[p * per + q] = true;
             }
         }
     }

@@ -288,17 +288,16 @@ fn prestressed_with(
         max_iter,
         precond,
     } = opts.solver
+        && prestress.is_none_or(normal_only)
     {
-        if prestress.is_none_or(normal_only) {
-            let elems = stream::Elements {
-                net,
-                radii,
-                lay,
-                basis: &basis,
-                prestress,
-            };
-            return matrix_free::solve_cg(&elems, boundary, tol, max_iter, precond);
-        }
+        let elems = stream::Elements {
+            net,
+            radii,
+            lay,
+            basis: &basis,
+            prestress,
+        };
+        return matrix_free::solve_cg(&elems, boundary, tol, max_iter, precond);
     }
     let asm = assembly::assemble(net, radii, boundary, &lay, &basis, prestress)?;
     let symmetric = !prestress.is_some_and(|p| p.non_symmetric());
