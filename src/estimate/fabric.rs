@@ -400,7 +400,7 @@ pub fn invert(dim: Dim, f: Mat3, policy: LocalPolicy) -> Fabric {
 }
 
 /// [`invert`] for the fabrics whose eigenvalues and eigenvectors are not kept (the streamed
-/// piece-wise sum): clearly regular fabrics are inverted in closed form ([`super::regular`]),
+/// piece-wise sum): clearly regular fabrics are inverted in closed form (`super::regular`),
 /// the others as by [`invert`]. `A` is the same to rounding (about the condition number times
 /// 1e-16); the condition number is the closed form's: to rounding where the eigenvalues are
 /// separated, to about 1e-8 times itself (at most 1e-4 relative below the closed form's limit)

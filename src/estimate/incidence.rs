@@ -6,9 +6,9 @@
 //! Two ways to build the same lists. The searches give the contacts sorted by `(a, b)` with
 //! `a ≤ b`; then each particle's lower-end contacts are one run of the list, and only the
 //! higher ends need sorting out: a counting sort (a transpose) in fixed pieces of the list,
-//! with no atomic read-modify-write and no sort ([`by_lower_end`]). Any other list (read from
+//! with no atomic read-modify-write and no sort (`by_lower_end`). Any other list (read from
 //! a contact dump, say) is sorted by claiming each slot with an atomic counter and sorting
-//! each particle's segment afterwards ([`claimed`]). The lists are the same whichever way and
+//! each particle's segment afterwards (`claimed`). The lists are the same whichever way and
 //! whatever the thread count.
 //!
 //! Indices are 32-bit (a contact list of 2^32 entries would take 256 GB).

@@ -112,7 +112,7 @@ pub struct GenerateOptions {
     /// How a pressure target is reached.
     pub control: PressureControl,
     /// Pressure of the first (jamming) stage of a pressure target; `None`: the control's
-    /// default ([`FIRST_STAGE_PRESSURE`], [`FIRST_STAGE_PRESSURE_FRACTION`]).
+    /// default (`FIRST_STAGE_PRESSURE`, `FIRST_STAGE_PRESSURE_FRACTION`).
     pub first_pressure: Option<f64>,
 }
 

@@ -299,7 +299,7 @@ pub(super) fn read_lines(
     Ok(())
 }
 
-/// Parse a data block into row-major numbers, on every core (see [`super::split`]). Errors
+/// Parse a data block into row-major numbers, on every core (see `super::split`). Errors
 /// carry the line number in the file and the frame's timestep.
 pub fn parse_block(r: &LineReader, header: &FrameHeader, block: &[u8]) -> Result<Vec<f64>> {
     parse_block_rows(r, header, block).map_err(|e| e.in_frame(None, Some(header.timestep)))

@@ -1,5 +1,5 @@
 //! The figures of the paper, recomputed (`granmod paper --out DIR`): Figs 1-4 (closed forms
-//! with the code's estimates on DEM fixtures on top, [`closed_forms`]), Fig. 5 (piece-wise `E`
+//! with the code's estimates on DEM fixtures on top, [`closed_form_figures`]), Fig. 5 (piece-wise `E`
 //! from random particle groups, [`random_groups`]) and Fig. 6 (Voigt, piece-wise and the exact
 //! network response on the DEM fixtures, [`fixtures`]; in 3D also on the dense frictionless
 //! fixture), each in 2D and 3D, written as SVG

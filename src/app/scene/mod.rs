@@ -2,7 +2,7 @@
 //! scene.toml`) or as the `analyze` flags that stand for one (`--print-scene` prints it).
 //!
 //! A scene names the input, the contact law, the effects the computation includes, the
-//! estimates, the policies for hard cases and the outputs. [`plan`] turns it into the stages
+//! estimates, the policies for hard cases and the outputs. [`Scene::plan`] turns it into the stages
 //! that must run and no others; [`run`] runs them. Unknown keys and values of the wrong type are
 //! errors that name the file and the line.
 //!

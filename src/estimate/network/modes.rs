@@ -30,7 +30,7 @@ pub struct UnstableModes {
     /// The eigenvectors iterated together to find the worst mode.
     pub searched: usize,
     /// The shift `σ` over the median diagonal entry `s` of the first `K_s + σ I` that factored
-    /// by Cholesky ([`mode_shift`](super::mode_shift)): the search's preconditioner.
+    /// by Cholesky (`mode_shift`): the search's preconditioner.
     pub shift: f64,
     /// The shifted Cholesky factorizations tried, the successful one included.
     pub attempts: usize,

@@ -1,5 +1,5 @@
 //! The network held between rigid walls: every particle translates and rotates, the pair
-//! contacts are the elements of [`super::element`], and each sphere–wall contact is a spring
+//! contacts are the elements of `super::element`, and each sphere–wall contact is a spring
 //! (`kn`, `kt`, moment arm `R`) from the sphere's contact point to a rigid plane. Each load
 //! case moves one wall rigidly by a given displacement (the others stay); the response gives
 //! every wall's force change, and from it the moduli the walls impose (see
