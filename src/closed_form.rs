@@ -134,8 +134,8 @@ impl ContactSetStats {
             .map(|_| AtomicBool::new(false))
             .collect();
         contacts.par_iter().for_each(|c| {
-            touched[c.a].store(true, Ordering::Relaxed);
-            touched[c.b].store(true, Ordering::Relaxed);
+            touched[c.a()].store(true, Ordering::Relaxed);
+            touched[c.b()].store(true, Ordering::Relaxed);
         });
         let (r_sum, r_n) = chunked::reduce_indices(
             radii.len(),

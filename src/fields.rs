@@ -177,11 +177,11 @@ fn local_strain(a: &AnalysisResult, eps: Mat3, fluct: &[Vec<[f64; 3]>]) -> Resul
     for ct in &data.contacts {
         let mut delta = [0.0; 3];
         for i in 0..d {
-            delta[i] =
-                (0..d).map(|j| eps[i][j] * ct.l[j]).sum::<f64>() + disp[ct.b][i] - disp[ct.a][i];
+            delta[i] = (0..d).map(|j| eps[i][j] * ct.l[j]).sum::<f64>() + disp[ct.b()][i]
+                - disp[ct.a()][i];
         }
         // Seen from b, both Δ and l change sign: the product does not.
-        for p in [ct.a, ct.b] {
+        for p in [ct.a(), ct.b()] {
             if !data.local.included[p] {
                 continue;
             }

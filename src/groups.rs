@@ -316,13 +316,13 @@ impl GroupSet {
         for g in &self.groups {
             for (k, u) in g.iter().enumerate() {
                 let l = 2.0 * self.radius;
-                out.push(Contact {
-                    a: first,
-                    b: first + 1 + k,
-                    l: [l * u[0], l * u[1], l * u[2]],
-                    overlap: 0.0,
-                    image: [0; 3],
-                });
+                out.push(Contact::new(
+                    first,
+                    first + 1 + k,
+                    [l * u[0], l * u[1], l * u[2]],
+                    0.0,
+                    [0; 3],
+                ));
             }
             first += g.len() + 1;
         }

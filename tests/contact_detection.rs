@@ -120,7 +120,7 @@ proptest! {
     #[test]
     fn detect_equals_brute_force((p, tol) in arb_packing()) {
         let found = detect(&p, &DetectOptions { tolerance: tol }).unwrap();
-        let got: BTreeSet<Key> = found.list.iter().map(|c| (c.a, c.b, c.image)).collect();
+        let got: BTreeSet<Key> = found.list.iter().map(|c| (c.a(), c.b(), c.image)).collect();
         prop_assert_eq!(got.len(), found.list.len(), "duplicate contacts");
         // No image beyond reach/width cells away can be within reach.
         let reach = 2.0 * p.radii.iter().copied().fold(0.0, f64::max) + tol;
@@ -129,7 +129,7 @@ proptest! {
         prop_assert_eq!(got, want);
         for c in &found.list {
             let len = c.length();
-            prop_assert!((c.overlap - (p.radii[c.a] + p.radii[c.b] - len)).abs() < 1e-12);
+            prop_assert!((c.overlap - (p.radii[c.a()] + p.radii[c.b()] - len)).abs() < 1e-12);
             let n = c.n();
             let nn = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
             prop_assert!((nn - 1.0).abs() < 1e-12);
@@ -157,7 +157,7 @@ proptest! {
         } else {
             prop_assert_eq!(grid.list.len(), trees.list.len());
             for (g, t) in grid.list.iter().zip(&trees.list) {
-                prop_assert_eq!((g.a, g.b, g.image), (t.a, t.b, t.image));
+                prop_assert_eq!((g.a(), g.b(), g.image), (t.a(), t.b(), t.image));
                 for k in 0..3 {
                     prop_assert!((g.l[k] - t.l[k]).abs() <= 1e-12 * (1.0 + t.length()));
                 }

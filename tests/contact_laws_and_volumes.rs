@@ -149,7 +149,7 @@ fn written_contact_lists_read_back() {
     let again = granmod::contact::from_list(&p, &idx).unwrap();
     assert_eq!(again.len(), c.len());
     for (x, y) in again.list.iter().zip(&c.list) {
-        assert_eq!((x.a, x.b, x.image), (y.a, y.b, y.image));
+        assert_eq!((x.a(), x.b(), x.image), (y.a(), y.b(), y.image));
         assert!((x.overlap - y.overlap).abs() < 1e-14);
     }
     let dist = back.dist.unwrap();
@@ -195,16 +195,16 @@ fn a_missing_material_is_reported_at_the_first_contact_in_list_order() {
     let c = detect(&p, &DetectOptions::default()).unwrap();
     assert!(c.len() > 100_000);
     // Type 3 on a particle of a late contact, type 4 on one of an earlier contact.
-    let late = c.list[c.len() - 10].b;
-    let early = c.list[c.len() / 3].a;
+    let late = c.list[c.len() - 10].b();
+    let early = c.list[c.len() / 3].a();
     p.types[late] = 3;
     p.types[early] = 4;
     let first = c
         .list
         .iter()
-        .find(|k| [k.a, k.b].iter().any(|&i| i == late || i == early))
+        .find(|k| [k.a(), k.b()].iter().any(|&i| i == late || i == early))
         .unwrap();
-    let want = if first.a == early || first.b == early {
+    let want = if first.a() == early || first.b() == early {
         4
     } else {
         3

@@ -93,7 +93,7 @@ fn hertz_mindlin_law_meets_the_liggghts_contact_forces() {
         let (i, j) = ends[row];
         let (vi, vj) = (vel(i), vel(j));
         let v_n: f64 = (0..3).map(|i| (vi[i] - vj[i]) * n[i]).sum();
-        let m_star = mass(ct.a) * mass(ct.b) / (mass(ct.a) + mass(ct.b));
+        let m_star = mass(ct.a()) * mass(ct.b()) / (mass(ct.a()) + mass(ct.b()));
         let gamma = 2.0 * (5.0f64 / 6.0).sqrt() * beta * (k.kn[row] * m_star).sqrt();
         damping_max = damping_max.max((gamma * v_n).abs());
         let ratio = norm(f_n) / (spring - gamma * v_n);

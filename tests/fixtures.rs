@@ -227,7 +227,7 @@ fn engine_contact_lists_equal_the_kd_tree_pair_for_pair() {
             .list
             .iter()
             .map(|c| {
-                let (a, b) = (p.ids[c.a], p.ids[c.b]);
+                let (a, b) = (p.ids[c.a()], p.ids[c.b()]);
                 ((a.min(b), a.max(b)), c.overlap)
             })
             .collect();

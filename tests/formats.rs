@@ -349,7 +349,7 @@ fn local_gran_vtk_contacts_are_the_touching_pairs_of_the_text_dump() {
         .list
         .iter()
         .map(|k| {
-            let (a, b) = (want.ids[k.a], want.ids[k.b]);
+            let (a, b) = (want.ids[k.a()], want.ids[k.b()]);
             (a.min(b), a.max(b))
         })
         .collect();
@@ -363,7 +363,7 @@ fn local_gran_vtk_contacts_are_the_touching_pairs_of_the_text_dump() {
         let k2 = c
             .list
             .iter()
-            .find(|x| (x.a == ia && x.b == ib) || (x.a == ib && x.b == ia))
+            .find(|x| (x.a() == ia && x.b() == ib) || (x.a() == ib && x.b() == ia))
             .unwrap();
         assert!((ov[k] - k2.overlap).abs() < 1e-12, "pair {a}-{b}");
     }

@@ -37,8 +37,8 @@ fn pressure_and_balance(p: &Packing, c: &Contacts, d_mean: f64) -> (f64, f64) {
         virial += k.overlap * len;
         fsum += k.overlap;
         for a in 0..3 {
-            net[k.a][a] -= k.overlap * n[a];
-            net[k.b][a] += k.overlap * n[a];
+            net[k.a()][a] -= k.overlap * n[a];
+            net[k.b()][a] += k.overlap * n[a];
         }
     }
     let pressure = virial / (d as f64 * p.cell.volume()) * d_mean.powi(d as i32 - 2);
@@ -71,7 +71,7 @@ fn dump_reads_back_exactly_and_a_fresh_search_finds_the_same_contacts() {
     let c = detect(&p, &DetectOptions::default()).expect("search");
     assert_eq!(c.len(), g.contacts.len());
     for (a, b) in c.list.iter().zip(&g.contacts.list) {
-        assert_eq!((a.a, a.b, a.image), (b.a, b.b, b.image));
+        assert_eq!((a.a(), a.b(), a.image), (b.a(), b.b(), b.image));
         assert!((a.overlap - b.overlap).abs() < 1e-13);
     }
     let record: serde_json::Value = serde_json::from_str(

@@ -63,7 +63,7 @@ fn particles_with_one_and_two_contacts() {
     for k in [1usize, 2] {
         let p = lattice_with_loose_particle(k);
         let c = detect(&p, &DetectOptions::default()).unwrap();
-        let z0 = c.list.iter().filter(|x| x.a == 0 || x.b == 0).count();
+        let z0 = c.list.iter().filter(|x| x.a() == 0 || x.b() == 0).count();
         assert_eq!(z0, k, "the loose particle has {k} contacts");
         for policy in [
             LocalPolicy::PseudoInverse,
@@ -202,7 +202,7 @@ fn a_periodic_cell_thinner_than_two_diameters() {
     let cell = Cell::orthogonal([0.0; 3], [6.0, 6.0, 1.5], [true; 3], Dim::Three);
     let p = Packing::new(cell, vec![[1.0, 1.0, 0.2], [1.5, 1.0, 0.9]], vec![0.5, 0.5]);
     let c = detect(&p, &DetectOptions::default()).unwrap();
-    let keys: Vec<_> = c.list.iter().map(|k| (k.a, k.b, k.image)).collect();
+    let keys: Vec<_> = c.list.iter().map(|k| (k.a(), k.b(), k.image)).collect();
     assert_eq!(keys, vec![(0, 1, [0, 0, -1]), (0, 1, [0, 0, 0])]);
     assert!((c.list[0].length() - 0.89f64.sqrt()).abs() < 1e-12);
     // Thinner still: 0.9 diameters, each particle touches its own image.
@@ -211,7 +211,7 @@ fn a_periodic_cell_thinner_than_two_diameters() {
     let c = detect(&p, &DetectOptions::default()).unwrap();
     assert_eq!(c.len(), 1);
     assert_eq!(
-        (c.list[0].a, c.list[0].b, c.list[0].image),
+        (c.list[0].a(), c.list[0].b(), c.list[0].image),
         (0, 0, [0, 0, 1])
     );
     assert!((c.list[0].overlap - 0.1).abs() < 1e-12);
@@ -401,7 +401,7 @@ fn a_rattler_is_flagged_and_carries_no_load_in_the_network() {
     assert!(d < 1e-10, "network moved by {d:e} without the rattler");
     // Voigt: the difference is the rattler's contact alone, kn n⊗n⊗n⊗n |l|² / V plus the
     // tangential part; its xxxx component is kn l_x² n_x² / V (the contact lies along x).
-    let k = c.list.iter().find(|k| k.a == 0 || k.b == 0).unwrap();
+    let k = c.list.iter().find(|k| k.a() == 0 || k.b() == 0).unwrap();
     let dv = find(&base, EstimateKind::Voigt).raw.get(0, 0, 0, 0)
         - find(&cut, EstimateKind::Voigt).raw.get(0, 0, 0, 0);
     let expect = 1e5 * k.l[0] * k.l[0] * k.n()[0] * k.n()[0] / 64.0;
@@ -551,7 +551,7 @@ fn branch_vectors_at_an_offset_of_a_million_with_millimetre_radii() {
     assert!(c.len() > 100);
     let mut crossing = 0;
     for k in &c.list {
-        let (xa, xb) = (p.positions[k.a], p.positions[k.b]);
+        let (xa, xb) = (p.positions[k.a()], p.positions[k.b()]);
         if k.image != [0; 3] {
             crossing += 1;
         }
@@ -573,7 +573,7 @@ fn branch_vectors_at_an_offset_of_a_million_with_millimetre_radii() {
     let ulp = 1e6f64.next_up() - 1e6;
     assert_eq!(c.len(), c0.len());
     for (x, y) in c.list.iter().zip(&c0.list) {
-        assert_eq!((x.a, x.b, x.image), (y.a, y.b, y.image));
+        assert_eq!((x.a(), x.b(), x.image), (y.a(), y.b(), y.image));
         for i in 0..3 {
             assert!((x.l[i] - y.l[i]).abs() <= ulp, "{} vs {}", x.l[i], y.l[i]);
         }

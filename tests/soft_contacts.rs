@@ -50,13 +50,7 @@ fn lattice(extra: usize) -> Packing {
 }
 
 fn contact(a: usize, b: usize, l: [f64; 3], overlap: f64) -> Contact {
-    Contact {
-        a,
-        b,
-        l,
-        overlap,
-        image: [0; 3],
-    }
+    Contact::new(a, b, l, overlap, [0; 3])
 }
 
 /// The 24 lattice contacts, each with overlap `overlap`.
@@ -255,7 +249,7 @@ fn lattice_with_two_planar_particles(policy: LocalPolicy) -> AnalysisResult {
 fn planar_case(policy: LocalPolicy, estimates: &str) -> AnalysisResult {
     let list: Vec<Contact> = lattice_contacts(0.0)
         .into_iter()
-        .filter(|c| !(c.l == EZ && ((c.a, c.b) == (0, 1) || (c.a, c.b) == (1, 0))))
+        .filter(|c| !(c.l == EZ && ((c.a(), c.b()) == (0, 1) || (c.a(), c.b()) == (1, 0))))
         .collect();
     assert_eq!(list.len(), 22);
     let mut o = AnalysisConfig::new(ContactLaw::Linear {

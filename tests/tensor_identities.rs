@@ -74,12 +74,14 @@ fn star(normals: &[[f64; 3]], r: f64) -> Vec<Contact> {
     normals
         .iter()
         .enumerate()
-        .map(|(k, n)| Contact {
-            a: 0,
-            b: k + 1,
-            l: [2.0 * r * n[0], 2.0 * r * n[1], 2.0 * r * n[2]],
-            overlap: 0.0,
-            image: [0; 3],
+        .map(|(k, n)| {
+            Contact::new(
+                0,
+                k + 1,
+                [2.0 * r * n[0], 2.0 * r * n[1], 2.0 * r * n[2]],
+                0.0,
+                [0; 3],
+            )
         })
         .collect()
 }

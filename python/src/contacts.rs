@@ -39,7 +39,7 @@ impl PyContacts {
             .inner
             .list
             .iter()
-            .flat_map(|c| [c.a as i64, c.b as i64])
+            .flat_map(|c| [c.a() as i64, c.b() as i64])
             .collect();
         arrays::shaped(py, v, &[self.inner.len(), 2])
     }

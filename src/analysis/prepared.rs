@@ -25,7 +25,7 @@ pub struct PreparedFrame<'a> {
     /// Coordination and rattlers, over every contact.
     pub coordination: Coordination,
     /// The contacts the estimates use: borrowed from the caller unless rattlers are removed
-    /// (a copy is 64 bytes a contact, the largest array of a run).
+    /// (a copy is 56 bytes a contact, the largest array of a run).
     pub contacts: Cow<'a, [Contact]>,
     /// Normal stiffness of each used contact.
     pub kn: Vec<f64>,
@@ -206,7 +206,7 @@ impl<'a> PreparedFrame<'a> {
         let keep: Vec<bool> = self
             .contacts
             .iter()
-            .map(|c| !rattler[c.a] && !rattler[c.b])
+            .map(|c| !rattler[c.a()] && !rattler[c.b()])
             .collect();
         let pick = |v: &[f64]| -> Vec<f64> {
             v.iter()

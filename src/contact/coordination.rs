@@ -57,15 +57,15 @@ impl Coordination {
         let n = contacts.n_particles;
         let mut z = vec![0u32; n];
         for c in &contacts.list {
-            z[c.a] += 1;
-            z[c.b] += 1;
+            z[c.a()] += 1;
+            z[c.b()] += 1;
         }
         let RattlerCriterion::Iterative(k) = criterion;
         let rattler = remove_rattlers(contacts, &z, &[], k);
         let contacts_without_rattlers = contacts
             .list
             .par_iter()
-            .filter(|c| !rattler[c.a] && !rattler[c.b])
+            .filter(|c| !rattler[c.a()] && !rattler[c.b()])
             .count();
         let kept = rattler.iter().filter(|r| !**r).count();
         let zmax = z.iter().copied().max().unwrap_or(0) as usize;
@@ -108,7 +108,7 @@ impl Coordination {
         self.contacts_without_rattlers = contacts
             .list
             .par_iter()
-            .filter(|c| !rattler[c.a] && !rattler[c.b])
+            .filter(|c| !rattler[c.a()] && !rattler[c.b()])
             .count();
         self.mean_without_rattlers = if kept > 0 {
             2.0 * self.contacts_without_rattlers as f64 / kept as f64
@@ -154,11 +154,7 @@ fn remove_rattlers(contacts: &Contacts, z: &[u32], fixed: &[u32], k: usize) -> V
         .collect();
     if !fresh.is_empty() {
         // The detector refuses more than u32::MAX - 1 particles, so every index fits.
-        let pairs: Vec<[u32; 2]> = contacts
-            .list
-            .par_iter()
-            .map(|c| [c.a as u32, c.b as u32])
-            .collect();
+        let pairs: Vec<[u32; 2]> = contacts.list.par_iter().map(|c| c.ends()).collect();
         for _ in 0..ROUNDS {
             if fresh.is_empty() {
                 break;
@@ -309,12 +305,14 @@ mod tests {
             pairs.extend((0..chain).map(|i| (n - 1 - i, n - 2 - i)));
             let list: Vec<Contact> = pairs
                 .iter()
-                .map(|&(a, b)| Contact {
-                    a,
-                    b,
-                    l: [1.0, 0.0, 0.0],
-                    overlap: 0.0,
-                    image: [0, 0, if a == b { 1 } else { 0 }],
+                .map(|&(a, b)| {
+                    Contact::new(
+                        a,
+                        b,
+                        [1.0, 0.0, 0.0],
+                        0.0,
+                        [0, 0, if a == b { 1 } else { 0 }],
+                    )
                 })
                 .collect();
             let contacts = Contacts::from_contacts(Dim::Three, n, list);

@@ -23,13 +23,30 @@ use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use rayon::prelude::*;
 use serde::Serialize;
 
+/// The most particles a packing can have for its contacts to be held: a contact keeps its
+/// two particle indices in 32 bits ([`Contact::a`]), which makes it 56 bytes instead of 64.
+/// At two contacts a particle that is 16 bytes a particle, and every pass over the contacts
+/// reads an eighth less. Every way of making contacts checks the count first
+/// ([`check_particle_count`]).
+pub const MAX_PARTICLES: usize = u32::MAX as usize;
+
+/// An error unless a packing of `n` particles can have contacts ([`MAX_PARTICLES`]).
+pub fn check_particle_count(n: usize) -> Result<()> {
+    if n > MAX_PARTICLES {
+        return Err(Error::Invalid(format!(
+            "{n} particles: contacts index particles in 32 bits, so at most {MAX_PARTICLES} are supported"
+        )));
+    }
+    Ok(())
+}
+
 /// One contact between particles `a < b` (or `a == b` through a periodic image).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Contact {
-    /// Index of the first particle in the packing.
-    pub a: usize,
+    /// Index of the first particle in the packing (see [`Contact::a`]).
+    a: u32,
     /// Index of the second particle.
-    pub b: usize,
+    b: u32,
     /// Branch vector from the centre of `a` to the centre of (the image of) `b`.
     pub l: [f64; 3],
     /// `r_a + r_b - |l|` (negative for pairs inside the tolerance but not touching).
@@ -40,6 +57,39 @@ pub struct Contact {
 }
 
 impl Contact {
+    /// The contact between particles `a` and `b` with branch vector `l`, overlap `overlap`
+    /// and periodic image `image`. The indices must be below [`MAX_PARTICLES`] (the packing
+    /// having been checked by [`check_particle_count`]).
+    #[inline]
+    pub fn new(a: usize, b: usize, l: [f64; 3], overlap: f64, image: [i32; 3]) -> Contact {
+        debug_assert!(a <= MAX_PARTICLES && b <= MAX_PARTICLES);
+        Contact {
+            a: a as u32,
+            b: b as u32,
+            l,
+            overlap,
+            image,
+        }
+    }
+
+    /// Index of the first particle in the packing.
+    #[inline(always)]
+    pub fn a(&self) -> usize {
+        self.a as usize
+    }
+
+    /// Index of the second particle.
+    #[inline(always)]
+    pub fn b(&self) -> usize {
+        self.b as usize
+    }
+
+    /// Both indices as the contact holds them, for lists of 32-bit indices.
+    #[inline(always)]
+    pub fn ends(&self) -> [u32; 2] {
+        [self.a, self.b]
+    }
+
     /// `|l|`.
     pub fn length(&self) -> f64 {
         norm(self.l)
@@ -248,13 +298,7 @@ impl Folded<'_> {
             found.1.push((a, b));
             return;
         }
-        found.0.push(Contact {
-            a,
-            b,
-            l,
-            overlap: reach - len,
-            image,
-        });
+        found.0.push(Contact::new(a, b, l, reach - len, image));
     }
 }
 
@@ -342,6 +386,7 @@ pub fn detect(packing: &Packing, opts: &DetectOptions) -> Result<Contacts> {
 /// [`detect`] with the neighbour search named: every choice finds the same contacts; only
 /// the time, [`Contacts::trees`] and [`Contacts::candidates`] differ.
 pub fn detect_with(packing: &Packing, opts: &DetectOptions, search: Search) -> Result<Contacts> {
+    check_particle_count(packing.len())?;
     let tol = opts.tolerance;
     if !(tol.is_finite()) {
         return Err(Error::Invalid(format!(
@@ -568,6 +613,7 @@ fn gather(
 /// (less coincident pairs); `source` says which entry each came from, so that per-entry data
 /// such as the engine's forces stay aligned.
 pub fn from_list(packing: &Packing, pairs: &[(usize, usize)]) -> Result<Contacts> {
+    check_particle_count(packing.len())?;
     let geom =
         CellGeometry::new(&packing.cell).ok_or_else(|| Error::Invalid("degenerate cell".into()))?;
     let wrapped = packing.wrapped();
@@ -606,13 +652,13 @@ pub fn from_list(packing: &Packing, pairs: &[(usize, usize)]) -> Result<Contacts
             coincident.push((a, b));
             continue;
         }
-        list.push(Contact {
+        list.push(Contact::new(
             a,
             b,
             l,
-            overlap: packing.radii[a] + packing.radii[b] - len,
+            packing.radii[a] + packing.radii[b] - len,
             image,
-        });
+        ));
         source.push(entry);
     }
     Ok(Contacts {
@@ -632,6 +678,22 @@ pub fn from_list(packing: &Packing, pairs: &[(usize, usize)]) -> Result<Contacts
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A contact is 56 bytes (two 32-bit indices), the indices come back as they went in up
+    /// to the largest supported, and a packing with one particle more is refused with the
+    /// count named.
+    #[test]
+    fn contacts_index_particles_in_32_bits() {
+        assert_eq!(std::mem::size_of::<Contact>(), 56);
+        let top = MAX_PARTICLES - 1;
+        let c = Contact::new(7, top, [1.0, 0.0, 0.0], 0.0, [0; 3]);
+        assert_eq!((c.a(), c.b()), (7, top));
+        assert!(check_particle_count(MAX_PARTICLES).is_ok());
+        let e = check_particle_count(MAX_PARTICLES + 1)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(&(MAX_PARTICLES + 1).to_string()), "{e}");
+    }
 
     /// The shortcut that picks the grid agrees with the class lists it stands for, on sets
     /// within and across a factor of two, with zero, infinite and missing radii.

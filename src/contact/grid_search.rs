@@ -104,13 +104,7 @@ pub(super) fn search(
         let b = sites[s].particle as usize;
         // The same sum as the query's, whose sorted radii held `f.radii[b]`.
         let reach = f.radii[i] + f.radii[b];
-        Contact {
-            a: i,
-            b,
-            l,
-            overlap: reach - len,
-            image: sites[s].image,
-        }
+        Contact::new(i, b, l, reach - len, sites[s].image)
     };
     let list = in_index_order(n, &mut blocks, contact);
     GridFound {

@@ -256,7 +256,7 @@ impl ContactLaw {
     /// `(kn, ks)` of one contact.
     fn pair_stiffness(&self, packing: &Packing, c: &super::detect::Contact) -> Result<(f64, f64)> {
         let r = &packing.radii;
-        let r_star = || r[c.a] * r[c.b] / (r[c.a] + r[c.b]);
+        let r_star = || r[c.a()] * r[c.b()] / (r[c.a()] + r[c.b()]);
         Ok(match self {
             ContactLaw::Linear { kn, ks } => (
                 *kn,
@@ -279,7 +279,7 @@ impl ContactLaw {
                         ))
                     })
                 };
-                let (ma, mb) = (mat(c.a)?, mat(c.b)?);
+                let (ma, mb) = (mat(c.a())?, mat(c.b())?);
                 let (e_star, g_star) = hertz_moduli(ma, mb);
                 let a = (r_star() * c.overlap.max(0.0)).sqrt();
                 (2.0 * e_star * a, 8.0 * g_star * a)

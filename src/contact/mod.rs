@@ -9,5 +9,8 @@ mod grid_search;
 pub mod law;
 
 pub use coordination::{Coordination, RattlerCriterion};
-pub use detect::{Contact, Contacts, DetectOptions, Search, detect, detect_with, from_list};
+pub use detect::{
+    Contact, Contacts, DetectOptions, MAX_PARTICLES, Search, check_particle_count, detect,
+    detect_with, from_list,
+};
 pub use law::{ContactLaw, Stiffness};

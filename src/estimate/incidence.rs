@@ -77,19 +77,19 @@ fn by_lower_end(n: usize, contacts: &[Contact]) -> Option<(Vec<usize>, Vec<u32>)
     pieces.into_par_iter().for_each(|mut piece| {
         for k in piece.range.clone() {
             let c = &contacts[k];
-            let end = offsets[c.a + 1];
-            let from_end = (run[c.a + 1] as usize) - k;
-            if c.a < c.b {
-                let at = &mut piece.higher[c.b];
+            let end = offsets[c.a() + 1];
+            let from_end = (run[c.a() + 1] as usize) - k;
+            if c.a() < c.b() {
+                let at = &mut piece.higher[c.b()];
                 idx[*at as usize].store(k as u32, Ordering::Relaxed);
                 *at += 1;
                 idx[end - from_end].store(k as u32, Ordering::Relaxed);
             } else {
                 // The j-th self-image of `a` lands at 2j in the part of its segment after
                 // its higher-end contacts: that part is `2 s + (length of its run - s)` long.
-                let s = selves.get(&c.a).copied().unwrap_or(0) as usize;
-                let length = (run[c.a + 1] - run[c.a]) as usize;
-                let j = k - run[c.a] as usize;
+                let s = selves.get(&c.a()).copied().unwrap_or(0) as usize;
+                let length = (run[c.a() + 1] - run[c.a()]) as usize;
+                let j = k - run[c.a()] as usize;
                 let at = end - length - s + 2 * j;
                 idx[at].store(k as u32, Ordering::Relaxed);
                 idx[at + 1].store(k as u32, Ordering::Relaxed);
@@ -117,25 +117,25 @@ fn first_pass(
     // The contact before the piece: the runs of particles up to its `a` started earlier.
     let mut prev: Option<(usize, usize)> = range.start.checked_sub(1).map(|k| {
         let c = &contacts[k];
-        (c.a, c.b)
+        (c.a(), c.b())
     });
     for k in range.clone() {
         let c = &contacts[k];
-        ordered &= c.a <= c.b && prev.is_none_or(|p| p <= (c.a, c.b));
+        ordered &= c.a() <= c.b() && prev.is_none_or(|p| p <= (c.a(), c.b()));
         let first = prev.map_or(0, |(a, _)| a + 1);
-        if first <= c.a {
-            for r in &run[first..=c.a] {
+        if first <= c.a() {
+            for r in &run[first..=c.a()] {
                 r.store(k as u32, Ordering::Relaxed);
             }
         }
-        higher[c.b] += 1;
-        if c.a == c.b {
+        higher[c.b()] += 1;
+        if c.a() == c.b() {
             match selves.last_mut() {
-                Some((p, s)) if *p == c.a => *s += 1,
-                _ => selves.push((c.a, 1)),
+                Some((p, s)) if *p == c.a() => *s += 1,
+                _ => selves.push((c.a(), 1)),
             }
         }
-        prev = Some((c.a, c.b));
+        prev = Some((c.a(), c.b()));
     }
     if range.end == contacts.len() {
         let first = prev.map_or(0, |(a, _)| a + 1);
@@ -184,8 +184,8 @@ fn claimed(n_particles: usize, contacts: &[Contact]) -> (Vec<usize>, Vec<u32>) {
         .map(|_| AtomicU32::new(0))
         .collect();
     contacts.par_iter().for_each(|c| {
-        degree[c.a].fetch_add(1, Ordering::Relaxed);
-        degree[c.b].fetch_add(1, Ordering::Relaxed);
+        degree[c.a()].fetch_add(1, Ordering::Relaxed);
+        degree[c.b()].fetch_add(1, Ordering::Relaxed);
     });
     let mut offsets = Vec::with_capacity(n_particles + 1);
     let mut total = 0usize;
@@ -199,7 +199,7 @@ fn claimed(n_particles: usize, contacts: &[Contact]) -> (Vec<usize>, Vec<u32>) {
         .map(|_| AtomicU32::new(0))
         .collect();
     contacts.par_iter().enumerate().for_each(|(k, c)| {
-        for p in [c.a, c.b] {
+        for p in [c.a(), c.b()] {
             let at = offsets[p] + degree[p].fetch_add(1, Ordering::Relaxed) as usize;
             slots[at].store(k as u32, Ordering::Relaxed);
         }
@@ -234,21 +234,15 @@ mod tests {
     use crate::test_rng::Lcg;
 
     fn contact(a: usize, b: usize, image: [i32; 3]) -> Contact {
-        Contact {
-            a,
-            b,
-            l: [1.0, 0.0, 0.0],
-            overlap: 0.0,
-            image,
-        }
+        Contact::new(a, b, [1.0, 0.0, 0.0], 0.0, image)
     }
 
     /// The definition: each contact's index appended to both ends' lists, in list order.
     fn by_definition(n: usize, contacts: &[Contact]) -> Vec<Vec<u32>> {
         let mut want: Vec<Vec<u32>> = vec![Vec::new(); n];
         for (k, c) in contacts.iter().enumerate() {
-            want[c.a].push(k as u32);
-            want[c.b].push(k as u32);
+            want[c.a()].push(k as u32);
+            want[c.b()].push(k as u32);
         }
         want
     }
@@ -280,7 +274,7 @@ mod tests {
                 }
             })
             .collect();
-        contacts.sort_by_key(|c| (c.a, c.b, c.image));
+        contacts.sort_by_key(|c| (c.a(), c.b(), c.image));
         contacts
     }
 
@@ -310,9 +304,9 @@ mod tests {
     fn a_list_out_of_order_is_claimed() {
         let mut swapped = sorted_list(100, 500, 8);
         let c = swapped[200];
-        assert!(c.a < c.b);
-        swapped[200] = contact(c.b, c.a, c.image);
-        swapped.sort_by_key(|c| (c.a, c.b, c.image));
+        assert!(c.a() < c.b());
+        swapped[200] = contact(c.b(), c.a(), c.image);
+        swapped.sort_by_key(|c| (c.a(), c.b(), c.image));
         let mut reordered = sorted_list(100, 500, 9);
         reordered.swap(10, 400);
         for list in [swapped, reordered] {
@@ -337,19 +331,13 @@ mod tests {
                 } else {
                     (p.min(q), p.max(q))
                 };
-                Contact {
-                    a,
-                    b,
-                    l: [1.0, 0.0, 0.0],
-                    overlap: 0.0,
-                    image: [0, 0, 0],
-                }
+                Contact::new(a, b, [1.0, 0.0, 0.0], 0.0, [0, 0, 0])
             })
             .collect();
         let mut want: Vec<Vec<u32>> = vec![Vec::new(); n];
         for (k, c) in contacts.iter().enumerate() {
-            want[c.a].push(k as u32);
-            want[c.b].push(k as u32);
+            want[c.a()].push(k as u32);
+            want[c.b()].push(k as u32);
         }
         let (offsets, idx) = claimed(n, &contacts);
         assert_eq!(offsets.len(), n + 1);

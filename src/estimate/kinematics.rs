@@ -25,7 +25,7 @@ pub fn average_strain(net: &FrameView, a: &Mat3, delta: &[[f64; 3]]) -> Mat3 {
 pub fn average_strain_piecewise(net: &FrameView, local: &LocalFabrics, delta: &[[f64; 3]]) -> Mat3 {
     let mut e = [[0.0; 3]; 3];
     for (c, dl) in net.contacts.iter().zip(delta) {
-        for p in [c.a, c.b] {
+        for p in [c.a(), c.b()] {
             if !local.included[p] {
                 continue;
             }
@@ -60,8 +60,8 @@ pub fn mean_field_forces_local(
         .iter()
         .map(|c| {
             (
-                apply(sigma, apply(&local.fabrics[c.a].a, c.l)),
-                apply(sigma, apply(&local.fabrics[c.b].a, c.l)),
+                apply(sigma, apply(&local.fabrics[c.a()].a, c.l)),
+                apply(sigma, apply(&local.fabrics[c.b()].a, c.l)),
             )
         })
         .collect()

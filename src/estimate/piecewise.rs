@@ -53,15 +53,15 @@ pub fn piecewise(net: &FrameView, local: &LocalFabrics, form: PiecewiseForm) -> 
             let k = &net.contacts[c];
             match form {
                 PiecewiseForm::Paper => {
-                    for p in [k.a, k.b] {
+                    for p in [k.a(), k.b()] {
                         if inc[p] {
                             flexibility_terms(net, c, &fab[p].a, 0.5, out);
                         }
                     }
                 }
                 PiecewiseForm::EnergyConsistent => {
-                    let (a, b) = (&fab[k.a].a, &fab[k.b].a);
-                    let (ia, ib) = (inc[k.a], inc[k.b]);
+                    let (a, b) = (&fab[k.a()].a, &fab[k.b()].a);
+                    let (ia, ib) = (inc[k.a()], inc[k.b()]);
                     if !(ia || ib) {
                         return;
                     }

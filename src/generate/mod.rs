@@ -161,7 +161,7 @@ impl GenerateOptions {
         if !(self.skin > 0.0 && self.skin <= 2.0) {
             return bad(format!("skin {}: expected a value in (0, 2]", self.skin));
         }
-        Ok(())
+        crate::contact::detect::check_particle_count(self.n)
     }
 }
 
@@ -357,25 +357,13 @@ fn contacts_of(sys: &forces::System, packing: &Packing) -> Result<Contacts> {
             let (a, b) = (sys.order[s], sys.order[t]);
             // Seen from the other end, the branch vector and the image change sign.
             if a < b {
-                Contact {
-                    a,
-                    b,
-                    l,
-                    overlap,
-                    image,
-                }
+                Contact::new(a, b, l, overlap, image)
             } else {
-                Contact {
-                    a: b,
-                    b: a,
-                    l: l.map(|v| -v),
-                    overlap,
-                    image: image.map(|v| -v),
-                }
+                Contact::new(b, a, l.map(|v| -v), overlap, image.map(|v| -v))
             }
         })
         .collect();
-    list.sort_unstable_by_key(|c| (c.a, c.b));
+    list.sort_unstable_by_key(|c| (c.a(), c.b()));
     let candidates = sys.neighbours.pairs();
     if list.iter().any(|c| c.length() == 0.0) {
         return Err(Error::Invalid("two particles at the same point".into()));

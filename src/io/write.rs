@@ -171,8 +171,8 @@ pub fn write_dump(w: &mut dyn Write, p: &Packing, extra: &[(&str, &[f64])]) -> s
 fn row(c: &Contact, p: &Packing, force: Option<[f64; 3]>) -> String {
     let mut s = format!(
         "{} {} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {} {} {}",
-        p.ids[c.a],
-        p.ids[c.b],
+        p.ids[c.a()],
+        p.ids[c.b()],
         c.length(),
         c.overlap,
         c.l[0],

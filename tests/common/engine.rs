@@ -37,7 +37,7 @@ pub fn engine_contacts(p: &Packing, path: &Path, ids: &str, groups: &[usize]) ->
                     *v += list.columns[g - 1 + x].values[k];
                 }
             }
-            let s = if pairs[k].0 == ct.a { -1.0 } else { 1.0 };
+            let s = if pairs[k].0 == ct.a() { -1.0 } else { 1.0 };
             f.map(|v| s * v)
         })
         .collect();

@@ -55,7 +55,7 @@ impl Fixture {
         let mut contacts = all.clone();
         contacts
             .list
-            .retain(|c| !coord.rattler[c.a] && !coord.rattler[c.b]);
+            .retain(|c| !coord.rattler[c.a()] && !coord.rattler[c.b()]);
         contacts.source = None;
         Ok(Fixture {
             name: dir

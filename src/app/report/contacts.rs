@@ -82,7 +82,7 @@ impl ContactSummary {
             source: source.to_string(),
             particles: p.len(),
             contacts: c.len(),
-            self_image_contacts: c.list.iter().filter(|k| k.a == k.b).count(),
+            self_image_contacts: c.list.iter().filter(|k| k.a() == k.b()).count(),
             coincident_pairs: c.coincident.len(),
             overlap,
             relative_mean_overlap: overlap.mean / (2.0 * p.radius_stats().mean),

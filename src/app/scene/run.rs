@@ -443,7 +443,7 @@ pub fn contacts_of(input: &InputSpec, frame: Option<usize>, p: &Packing) -> Resu
                     src.iter()
                         .zip(&c.list)
                         .map(|(&k, ct)| {
-                            let s = if pairs[k].0 == ct.a { -1.0 } else { 1.0 };
+                            let s = if pairs[k].0 == ct.a() { -1.0 } else { 1.0 };
                             f[k].map(|v| s * v)
                         })
                         .collect(),

@@ -107,7 +107,7 @@ pub(super) fn assemble(
 /// Global unknown of local index `q` of contact `c`.
 fn gdof(net: &FrameView, per: usize, c: usize, q: usize) -> usize {
     let k = &net.contacts[c];
-    let p = if q < per { k.a } else { k.b };
+    let p = if q < per { k.a() } else { k.b() };
     p * per + q % per
 }
 

@@ -237,7 +237,7 @@ pub(super) fn factor_size(net: &FrameView, agg: &Aggregates, k: usize) -> Result
         (0..na).map(|a| Triplet::new(a, a, 1.0)).collect();
     let mut seen = std::collections::HashSet::new();
     for c in net.contacts {
-        let (a, b) = (agg.of[c.a], agg.of[c.b]);
+        let (a, b) = (agg.of[c.a()], agg.of[c.b()]);
         if a != super::aggregates::NONE && b != super::aggregates::NONE && a != b {
             let (hi, lo) = (a.max(b) as usize, a.min(b) as usize);
             if seen.insert((hi, lo)) {

@@ -131,7 +131,7 @@ fn prestressed_element(
         n,
         len: k.length(),
         overlap: k.overlap,
-        radii: [radii[k.a], radii[k.b]],
+        radii: [radii[k.a()], radii[k.b()]],
         kn: net.kn[c],
         ks: net.ks[c],
         normal_force: p.normal[c],
@@ -168,7 +168,7 @@ fn spring_element(
     let kmat = spring_matrix(d, nn, net.kn[c], net.ks[c]);
     // Contact arms: split |l| in proportion to the radii.
     let len = k.length();
-    let (ra, rb) = (radii[k.a], radii[k.b]);
+    let (ra, rb) = (radii[k.a()], radii[k.b()]);
     let rho_a = len * ra / (ra + rb);
     let rho_b = len * rb / (ra + rb);
     let g = kinematic_matrix(lay, nn, rho_a / ra, rho_b / rb);

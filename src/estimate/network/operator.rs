@@ -63,7 +63,7 @@ impl ContactOperator {
                 let k = &net.contacts[c];
                 Term {
                     n: k.n(),
-                    arm: k.length() / (radii[k.a] + radii[k.b]),
+                    arm: k.length() / (radii[k.a()] + radii[k.b()]),
                     k: [net.kn[c], net.ks[c]],
                 }
             })
@@ -74,11 +74,7 @@ impl ContactOperator {
                 .map(|c| -f[c].max(0.0) / net.contacts[c].length())
                 .collect()
         });
-        let ends: Vec<[u32; 2]> = net
-            .contacts
-            .iter()
-            .map(|k| [k.a as u32, k.b as u32])
-            .collect();
+        let ends: Vec<[u32; 2]> = net.contacts.iter().map(|k| k.ends()).collect();
         let mut start = vec![0usize; net.n_particles + 1];
         for e in &ends {
             start[e[0] as usize + 1] += 1;

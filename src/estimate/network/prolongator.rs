@@ -44,8 +44,8 @@ fn relative_positions(net: &FrameView, agg: &Aggregates) -> Vec<[f64; 3]> {
     let n = net.n_particles;
     let mut start = vec![0usize; n + 1];
     for k in net.contacts {
-        start[k.a + 1] += 1;
-        start[k.b + 1] += 1;
+        start[k.a() + 1] += 1;
+        start[k.b() + 1] += 1;
     }
     for p in 0..n {
         start[p + 1] += start[p];
@@ -53,10 +53,10 @@ fn relative_positions(net: &FrameView, agg: &Aggregates) -> Vec<[f64; 3]> {
     let mut fill = start.clone();
     let mut inc = vec![0u32; start[n]];
     for (c, k) in net.contacts.iter().enumerate() {
-        inc[fill[k.a]] = c as u32;
-        fill[k.a] += 1;
-        inc[fill[k.b]] = c as u32;
-        fill[k.b] += 1;
+        inc[fill[k.a()]] = c as u32;
+        fill[k.a()] += 1;
+        inc[fill[k.b()]] = c as u32;
+        fill[k.b()] += 1;
     }
     let mut pos = vec![[0.0; 3]; n];
     let mut seen = vec![false; n];
@@ -72,7 +72,11 @@ fn relative_positions(net: &FrameView, agg: &Aggregates) -> Vec<[f64; 3]> {
             head += 1;
             for &c in &inc[start[u]..start[u + 1]] {
                 let k = &net.contacts[c as usize];
-                let (v, s) = if k.a == u { (k.b, 1.0) } else { (k.a, -1.0) };
+                let (v, s) = if k.a() == u {
+                    (k.b(), 1.0)
+                } else {
+                    (k.a(), -1.0)
+                };
                 if v == u || seen[v] || agg.of[v] != a as u32 {
                     continue;
                 }

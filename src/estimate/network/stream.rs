@@ -65,7 +65,7 @@ impl Elements<'_> {
     /// The particle of local unknown block `side` (0 or 1) of contact `c`.
     pub fn end(&self, c: usize, side: usize) -> usize {
         let k = &self.net.contacts[c];
-        if side == 0 { k.a } else { k.b }
+        if side == 0 { k.a() } else { k.b() }
     }
 
     /// The diagonal, the diagonal blocks, `K_ee` and the right-hand sides.

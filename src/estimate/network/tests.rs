@@ -36,13 +36,13 @@ impl Random {
                 }
                 let s = dir.iter().map(|v| v * v).sum::<f64>().sqrt();
                 let len = 0.99 * (radii[a] + radii[b]);
-                contacts.push(Contact {
+                contacts.push(Contact::new(
                     a,
                     b,
-                    l: [len * dir[0] / s, len * dir[1] / s, len * dir[2] / s],
-                    overlap: 0.01 * (radii[a] + radii[b]),
-                    image: [0; 3],
-                });
+                    [len * dir[0] / s, len * dir[1] / s, len * dir[2] / s],
+                    0.01 * (radii[a] + radii[b]),
+                    [0; 3],
+                ));
             }
         }
         let nc = contacts.len();

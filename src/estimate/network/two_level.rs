@@ -68,7 +68,7 @@ impl TwoLevel {
     pub fn new(elems: &Elements, free: &[bool], jacobi: BlockJacobi) -> Result<TwoLevel> {
         let (net, lay) = (elems.net, elems.lay);
         let active = active_particles(free, &lay, net.n_particles);
-        let edges = net.contacts.iter().map(|c| (c.a, c.b));
+        let edges = net.contacts.iter().map(|c| (c.a(), c.b()));
         let mut passes = PASSES;
         let agg = loop {
             let agg = Aggregates::new(net.n_particles, edges.clone(), &active, passes, CAP);

@@ -90,7 +90,7 @@ fn the_prolongator_reproduces_each_aggregates_rigid_motions() {
     };
     let (free, _) = free_rows(&elems);
     let active = active_particles(&free, &lay, net.n_particles);
-    let edges = net.contacts.iter().map(|c| (c.a, c.b));
+    let edges = net.contacts.iter().map(|c| (c.a(), c.b()));
     let agg = Aggregates::new(net.n_particles, edges, &active, PASSES, CAP);
     let geo = CellGeometry::new(&case.p.cell).expect("cell");
     let (per, m) = (lay.per, 1);

@@ -189,9 +189,9 @@ fn elements(
         let k = &net.contacts[c];
         let g = |q: usize| {
             if q < per {
-                k.a * per + q
+                k.a() * per + q
             } else {
-                k.b * per + q - per
+                k.b() * per + q - per
             }
         };
         for p in 0..nloc {
@@ -428,9 +428,9 @@ fn pair_virial(
             let k = &net.contacts[c];
             for p in 0..nloc {
                 let g = if p < per {
-                    k.a * per + p
+                    k.a() * per + p
                 } else {
-                    k.b * per + p - per
+                    k.b() * per + p - per
                 };
                 let v = q(g, j);
                 if v == 0.0 {
