@@ -19,11 +19,18 @@ use super::{Estimate, EstimateKind, FrameView, dot, tangents};
 /// `share/kn → hn - hs → / l·l` had held a quarter of this function's samples at 10^6 spheres.
 #[inline(always)]
 pub(crate) fn flexibility_terms(net: &FrameView, c: usize, a: &Mat3, share: f64, acc: &mut Acc) {
-    let l = net.contacts[c].l;
-    match split_weights(net.kn[c], net.ks[c], l, share) {
-        Some(w) => split_terms(a, l, w, acc),
-        None => flexibility_terms_apart(net, c, a, share, acc),
+    let k = &net.contacts[c];
+    let (kn, ks) = (net.kn[c], net.ks[c]);
+    if !split_ok(kn, ks) {
+        flexibility_terms_apart(net, c, a, share, acc);
+        return;
     }
+    // `g` first, then the weights: in this order (not through `split_weights`' `Option`) the
+    // best-fit loop ran 25-26 ms at 10^6 spheres, against 28-29 ms.
+    let g = apply(a, k.l);
+    let (outer, frame) = weights(kn, ks, k.l, share);
+    acc.outer(outer, k.l, g);
+    acc.frame(frame, g);
 }
 
 /// The weights `((hn - hs) / l·l, hs)` of a contact's split terms (see
@@ -32,11 +39,14 @@ pub(crate) fn flexibility_terms(net: &FrameView, c: usize, a: &Mat3, share: f64,
 /// caller that sees a contact many times can compute it once.
 #[inline(always)]
 pub(crate) fn split_weights(kn: f64, ks: f64, l: [f64; 3], share: f64) -> Option<(f64, f64)> {
-    if !split_ok(kn, ks) {
-        return None;
-    }
+    split_ok(kn, ks).then(|| weights(kn, ks, l, share))
+}
+
+/// [`split_weights`] for a contact that passes [`split_ok`].
+#[inline(always)]
+fn weights(kn: f64, ks: f64, l: [f64; 3], share: f64) -> (f64, f64) {
     let (hn, hs, inv_ll) = (share / kn, share / ks, 1.0 / dot(l, l));
-    Some(((hn - hs) * inv_ll, hs))
+    ((hn - hs) * inv_ll, hs)
 }
 
 /// The split terms of a contact with branch vector `l` seen through `a`, with the weights of
