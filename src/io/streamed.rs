@@ -5,7 +5,9 @@
 //! Why: reading is serial (the lines must be found one after another, and a fresh process
 //! faults in every page it copies them into), and at 10^6 spheres it was about 40 % of the
 //! parse stage with the other core idle. Pieces also bound the text held at once: each is
-//! freed when parsed, so the frame's text is never all in memory (69 MB at 10^6 spheres).
+//! freed when parsed, and the reader waits (parsing a piece itself meanwhile) while
+//! [`MAX_PENDING_BYTES`] of text are read but not parsed, so the frame's text is never all in memory
+//! (200 MB for a 13-column dump of 10^6 spheres).
 //!
 //! The values and the errors are the whole-block pass's ([`super::frame::read_block`] then
 //! [`super::frame::parse_block`]): a short or truncated block is reported first, as there,
@@ -16,9 +18,18 @@ use super::lines::LineReader;
 use super::split::{LineError, parse_table_into};
 use crate::error::{ParseErrorKind, Result};
 use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Lines read and handed to the parse at a time (about 4 MB of a typical 6-column dump).
 const PIECE_LINES: usize = 1 << 16;
+
+/// The text of the pieces read and not yet parsed, at most, in bytes (the reader stops
+/// reading while more is waiting). Without a bound the reader, faster than the parse, ran
+/// ahead of it: at 10^6 spheres (a 13-column, 200 MB dump) the process's peak when the frame
+/// had been parsed was 243-257 MB, against 161 MB with at most two of its 12.8 MB pieces
+/// waiting, and that had been the run's peak. A budget in bytes rather than pieces keeps as
+/// many of a narrow table's smaller pieces in flight as of a wide one's.
+const MAX_PENDING_BYTES: usize = 48 << 20;
 
 /// A frame's values row by row, and the most significant digits of its first row (see
 /// [`first_row_digits`]).
@@ -33,15 +44,17 @@ pub fn read_and_parse(
     header: &FrameHeader,
     block: &mut Vec<u8>,
 ) -> Result<Result<Parsed>> {
-    read_in_pieces(r, header, block, PIECE_LINES)
+    read_in_pieces(r, header, block, PIECE_LINES, MAX_PENDING_BYTES)
 }
 
-/// [`read_and_parse`] with pieces of `piece_lines` lines.
+/// [`read_and_parse`] with pieces of `piece_lines` lines, and at most `budget` bytes of text
+/// waiting for their parse.
 fn read_in_pieces(
     r: &mut LineReader,
     header: &FrameHeader,
     block: &mut Vec<u8>,
     piece_lines: usize,
+    budget: usize,
 ) -> Result<Result<Parsed>> {
     if header.columns.is_empty() || header.count <= 2 * piece_lines {
         read_block(r, header, block)?;
@@ -53,10 +66,12 @@ fn read_in_pieces(
     let first_error: Mutex<Option<LineError>> = Mutex::new(None);
     let mut digits = None;
     let mut read = Ok(());
+    let pending = AtomicUsize::new(0);
     rayon::scope(|s| {
         let mut rest: &mut [f64] = &mut data;
         let mut done = 0;
         while done < header.count {
+            wait_for_parses(&pending, budget);
             let want = piece_lines.min(header.count - done);
             let mut piece = Vec::new();
             if let Err(e) = read_lines(r, header, done, want, &mut piece) {
@@ -68,11 +83,15 @@ fn read_in_pieces(
             }
             let (head, tail) = std::mem::take(&mut rest).split_at_mut(want * ncol);
             rest = tail;
-            let (first, columns, errors) = (done, &header.columns, &first_error);
+            let (first, columns, errors, pending) = (done, &header.columns, &first_error, &pending);
+            let bytes = piece.len();
+            pending.fetch_add(bytes, Ordering::AcqRel);
             s.spawn(move |_| {
                 if let Err((k, kind)) = parse_table_into(&piece, columns, head) {
                     note_error(errors, first + k, kind);
                 }
+                drop(piece);
+                pending.fetch_sub(bytes, Ordering::AcqRel);
             });
             done += want;
         }
@@ -85,6 +104,18 @@ fn read_in_pieces(
             .in_frame(None, Some(header.timestep))),
         None => Ok((data, digits)),
     })
+}
+
+/// Return once less than `budget` bytes of text wait for their parse. The reader runs on a
+/// worker of the pool (`rayon::scope` runs there), so it parses waiting pieces itself
+/// (`rayon::yield_now`) rather than block: with a pool of one thread nobody else would.
+fn wait_for_parses(pending: &AtomicUsize, budget: usize) {
+    while pending.load(Ordering::Acquire) >= budget {
+        if rayon::yield_now() != Some(rayon::Yield::Executed) {
+            // The waiting pieces are being parsed on other threads.
+            std::thread::sleep(std::time::Duration::from_micros(20));
+        }
+    }
 }
 
 /// Keep the earliest of the errors the pieces report.
@@ -133,7 +164,7 @@ mod tests {
             let mut r = reader(text);
             let h = read_header(&mut r, None).unwrap().unwrap();
             let mut block = Vec::new();
-            format!("{:?}", read_in_pieces(&mut r, &h, &mut block, piece))
+            format!("{:?}", read_in_pieces(&mut r, &h, &mut block, piece, 200))
         };
         (run(7), run(usize::MAX / 4))
     }
@@ -171,11 +202,39 @@ mod tests {
         let text = dump(100, 100, |_, l| l);
         let mut r = reader(&text);
         let h = read_header(&mut r, None).unwrap().unwrap();
-        let (data, digits) = read_in_pieces(&mut r, &h, &mut Vec::new(), 7)
+        let (data, digits) = read_in_pieces(&mut r, &h, &mut Vec::new(), 7, MAX_PENDING_BYTES)
             .unwrap()
             .unwrap();
         assert_eq!(data.len(), 600);
         assert_eq!(data[6 * 99 + 2], 99.0 / 7.0);
         assert_eq!(digits, Some(1));
+    }
+
+    /// With one thread in the pool the reader, held back by the budget of text waiting,
+    /// parses them itself: the frame of 143 pieces is read in full and gives the whole
+    /// block's values (a reader that only waited would wait for ever; the test would fail
+    /// on the timeout).
+    #[test]
+    fn one_thread_reads_a_frame_of_many_pieces() {
+        let text = dump(1000, 1000, |_, l| l);
+        let (tx, rx) = std::sync::mpsc::channel();
+        let t = text.clone();
+        std::thread::spawn(move || {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(1)
+                .build()
+                .unwrap();
+            let got = pool.install(|| {
+                let mut r = reader(&t);
+                let h = read_header(&mut r, None).unwrap().unwrap();
+                // A budget of about one piece (7 lines of about 40 bytes).
+                format!("{:?}", read_in_pieces(&mut r, &h, &mut Vec::new(), 7, 200))
+            });
+            let _ = tx.send(got);
+        });
+        let got = rx
+            .recv_timeout(std::time::Duration::from_secs(60))
+            .expect("the one-thread read finishes");
+        assert_eq!(got, both(&text).1);
     }
 }
