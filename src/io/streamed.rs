@@ -26,9 +26,10 @@ const PIECE_LINES: usize = 1 << 16;
 /// The text of the pieces read and not yet parsed, at most, in bytes (the reader stops
 /// reading while more is waiting). Without a bound the reader, faster than the parse, ran
 /// ahead of it: at 10^6 spheres (a 13-column, 200 MB dump) the process's peak when the frame
-/// had been parsed was 243-257 MB, against 161 MB with at most two of its 12.8 MB pieces
-/// waiting, and that had been the run's peak. A budget in bytes rather than pieces keeps as
-/// many of a narrow table's smaller pieces in flight as of a wide one's.
+/// had been parsed was 243-257 MB, and that had been the run's peak. With this budget it is
+/// 187-193 MB (161 MB with at most two of its 12.8 MB pieces waiting, which made the parse
+/// bench slower), below the 283 MB of the contact search. A budget in bytes rather than
+/// pieces keeps as many of a narrow table's smaller pieces in flight as of a wide one's.
 const MAX_PENDING_BYTES: usize = 48 << 20;
 
 /// A frame's values row by row, and the most significant digits of its first row (see
