@@ -25,12 +25,9 @@ pub(crate) fn flexibility_terms(net: &FrameView, c: usize, a: &Mat3, share: f64,
         flexibility_terms_apart(net, c, a, share, acc);
         return;
     }
-    // `g` first, then the weights: in this order (not through `split_weights`' `Option`) the
-    // best-fit loop ran 25-26 ms at 10^6 spheres, against 28-29 ms.
-    let g = apply(a, k.l);
-    let (outer, frame) = weights(kn, ks, k.l, share);
-    acc.outer(outer, k.l, g);
-    acc.frame(frame, g);
+    // `split_ok` tested here rather than through `split_weights`' `Option`: with the `Option`
+    // the best-fit loop ran 28-29 ms at 10^6 spheres, against 25-26 ms.
+    split_terms(a, k.l, weights(kn, ks, k.l, share), acc);
 }
 
 /// The weights `((hn - hs) / l·l, hs)` of a contact's split terms (see

@@ -205,7 +205,7 @@ struct End {
 /// (the reads that miss the cache) in one loop whose iterations are independent, and the
 /// divisions of each contact's weights are done there too, off the chain of the sums.
 struct Batch {
-    particles: std::ops::Range<usize>,
+    particles: Range<usize>,
     ends: Vec<End>,
     /// Where each particle's ends start in `ends` (and, last, where they stop).
     starts: [usize; LANES + 1],

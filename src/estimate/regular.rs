@@ -15,7 +15,7 @@ use crate::cell::Dim;
 /// the rest take the full eigendecomposition ([`super::fabric::invert`]). Far below
 /// [`LocalPolicy::condition_limit`], so that the closed form's rounding (a few ulps of the
 /// largest eigenvalue, 1e-12 of the smallest here) cannot move a fabric across the limit.
-pub(super) const CLOSED_FORM_LIMIT: f64 = 1e4;
+const CLOSED_FORM_LIMIT: f64 = 1e4;
 
 /// The closed form of one fabric, computed whether or not the fabric is clearly regular
 /// (`regular` says which), so that computing it takes no branch.
@@ -221,21 +221,23 @@ impl FabricBatch {
     /// The inverted fabric in lane `lane`, if it is clearly regular (after [`Self::invert`]).
     #[inline]
     pub(super) fn regular(&self, lane: usize) -> Option<Fabric> {
-        if !self.regular[lane] {
-            return None;
-        }
+        self.regular[lane].then(|| self.closed(lane).fabric(self.fabric(lane)))
+    }
+
+    /// What [`Self::store`] put in lane `lane`.
+    #[inline(always)]
+    fn closed(&self, lane: usize) -> Closed {
         let mut a = [[0.0; 3]; 3];
         for (k, row) in self.a.iter().enumerate() {
             a[k / 3][k % 3] = row[lane];
         }
-        Some(Fabric {
-            f: self.fabric(lane),
+        Closed {
             a,
             eigenvalues: std::array::from_fn(|k| self.eigenvalues[k][lane]),
             condition: self.condition[lane],
-            status: LocalStatus::Regular,
             residual: self.residual[lane],
-        })
+            regular: self.regular[lane],
+        }
     }
 }
 

@@ -64,7 +64,8 @@ pub(crate) fn eigenvalues3(m: &Mat3) -> [f64; 3] {
     // network of min and max (the same as a sort for numbers).
     let (lo, hi) = (low.min(mid), low.max(mid));
     let sorted = [lo.min(top), hi.min(top).max(lo), hi.max(top)];
-    // A multiple of the identity (or not finite: the caller checks) has `p = 0`.
+    // A multiple of the identity has `p2 = 0` (and a fabric that is not finite may have `p2`
+    // not a number: the caller checks).
     if p2 > 0.0 {
         sorted
     } else {
