@@ -695,6 +695,10 @@ fn to_json<T: serde::Serialize>(v: &T) -> Result<String, Error> {
     serde_json::to_string_pretty(v).map_err(|e| Error::Invalid(format!("JSON: {e}")))
 }
 
+/// Large blocks on huge pages (see `granmod::app::memory`).
+#[global_allocator]
+static HEAP: granmod::app::memory::HugePageHeap = granmod::app::memory::HugePageHeap;
+
 fn main() -> ExitCode {
     granmod::app::memory::reuse_freed_memory();
     match run(Cli::parse()) {

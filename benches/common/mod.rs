@@ -11,9 +11,14 @@
 //! (`granmod::app::memory::reuse_freed_memory`), so that a stage is timed as the program runs
 //! it. Without it every iteration's large blocks are mapped afresh and faulted in page by page:
 //! at 10^6 spheres the parse and the contact search benches ran slower than the same stages of
-//! `large_pipeline`, which sets it.
+//! `large_pipeline`, which sets it. The binary's allocator (large blocks on huge pages) is
+//! this module's global allocator for the same reason.
 
 #![allow(dead_code)] // each bench uses a part
+
+/// The `granmod` binary's allocator, so that a stage's blocks sit on the pages they get there.
+#[global_allocator]
+static HEAP: granmod::app::memory::HugePageHeap = granmod::app::memory::HugePageHeap;
 
 pub mod prestress;
 
