@@ -47,6 +47,23 @@ pub struct Sums {
 }
 
 impl Sums {
+    /// Every entry's bits and the infinite count, for tests that two ways of summing agree
+    /// exactly.
+    #[cfg(test)]
+    pub(crate) fn bits(&self) -> Vec<u64> {
+        let entries = |m: &faer::Mat<f64>| {
+            (0..m.nrows())
+                .flat_map(|r| (0..m.ncols()).map(move |c| (r, c)))
+                .map(|(r, c)| m[(r, c)].to_bits())
+                .collect::<Vec<_>>()
+        };
+        let mut all = entries(&self.raw.m);
+        all.extend(entries(&self.sym.vd));
+        all.extend(entries(&self.infinite.vd));
+        all.push(self.n_infinite as u64);
+        all
+    }
+
     /// The sums with the finite parts (`raw`, `sym`) scaled by `s`; the infinite part keeps
     /// its unit weights.
     pub fn scaled(self, s: f64) -> Sums {

@@ -3,7 +3,7 @@
 //! displacement field is the least-squares fit of the particle displacements, which gives a
 //! lower bound in the paper's sense.
 
-use super::assemble::{Acc, Layout, assemble, split_ok};
+use super::assemble::{self, Acc, Layout, assemble, split_ok};
 use super::fabric::{Fabric, Mat3, apply};
 use super::{Estimate, EstimateKind, FrameView, dot, tangents};
 
@@ -42,8 +42,41 @@ pub(crate) fn split_weights(kn: f64, ks: f64, l: [f64; 3], share: f64) -> Option
 /// [`split_weights`] for a contact that passes [`split_ok`].
 #[inline(always)]
 fn weights(kn: f64, ks: f64, l: [f64; 3], share: f64) -> (f64, f64) {
-    let (hn, hs, inv_ll) = (share / kn, share / ks, 1.0 / dot(l, l));
-    ((hn - hs) * inv_ll, hs)
+    SplitCompliance::of(kn, ks, share).weights(l)
+}
+
+/// The part of [`split_weights`] that depends on the stiffness alone, `(hn - hs, hs)`: for
+/// contacts that all have the same `kn` and `ks`, computed once, so that each contact's
+/// weights are one division (the same operations in the same order, so the same bits).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SplitCompliance {
+    /// `hn - hs`.
+    difference: f64,
+    /// `hs`.
+    hs: f64,
+}
+
+impl SplitCompliance {
+    /// The compliances of a contact that passes [`split_ok`], with weight factor `share`.
+    #[inline(always)]
+    fn of(kn: f64, ks: f64, share: f64) -> SplitCompliance {
+        let (hn, hs) = (share / kn, share / ks);
+        SplitCompliance {
+            difference: hn - hs,
+            hs,
+        }
+    }
+
+    /// The compliances of `(kn, ks)`, or `None` where [`split_ok`] fails.
+    pub(crate) fn new(kn: f64, ks: f64, share: f64) -> Option<SplitCompliance> {
+        split_ok(kn, ks).then(|| SplitCompliance::of(kn, ks, share))
+    }
+
+    /// The weights of a contact with branch vector `l` (as [`split_weights`] gives them).
+    #[inline(always)]
+    pub(crate) fn weights(&self, l: [f64; 3]) -> (f64, f64) {
+        (self.difference * (1.0 / dot(l, l)), self.hs)
+    }
 }
 
 /// The split terms of a contact with branch vector `l` seen through `a`, with the weights of
@@ -90,12 +123,66 @@ pub(crate) fn flexibility_terms_apart(
 
 /// The best-fit estimate from the global fabric.
 pub fn best_fit(net: &FrameView, fabric: &Fabric) -> Estimate {
-    let sums = assemble(
-        net.dim,
-        Layout::Flexibility,
-        net.contacts.len(),
-        1.0 / net.volume,
-        |c, out| flexibility_terms(net, c, &fabric.a, 1.0, out),
-    );
-    Estimate::from_flexibility(EstimateKind::BestFit, sums)
+    // With one stiffness for all contacts (a linear law) the compliances are computed once.
+    let uniform = net
+        .uniform_stiffness()
+        .and_then(|(kn, ks)| SplitCompliance::new(kn, ks, 1.0));
+    Estimate::from_flexibility(EstimateKind::BestFit, sums(net, fabric, uniform))
+}
+
+/// The best-fit sums, with the compliances `uniform` of every contact where they are all
+/// the same, else from each contact's stiffness: the same sums either way, bit for bit.
+fn sums(net: &FrameView, fabric: &Fabric, uniform: Option<SplitCompliance>) -> assemble::Sums {
+    fn sum(net: &FrameView, terms: impl Fn(usize, &mut Acc) + Sync) -> assemble::Sums {
+        let n = net.contacts.len();
+        assemble(net.dim, Layout::Flexibility, n, 1.0 / net.volume, terms)
+    }
+    match uniform {
+        Some(s) => sum(net, |c, out| {
+            let l = net.contacts[c].l;
+            split_terms(&fabric.a, l, s.weights(l), out)
+        }),
+        None => sum(net, |c, out| flexibility_terms(net, c, &fabric.a, 1.0, out)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::estimate::tests::random_network;
+
+    /// A linear law's best fit, summed with the compliances computed once, is the sum from
+    /// each contact's own stiffness, bit for bit; and `uniform_stiffness` finds the law.
+    #[test]
+    fn one_stiffness_for_all_contacts_gives_the_same_sums() {
+        for (kn, ks) in [(1e5, 2.857e4), (3.0, 3.0), (1.0, 40.0)] {
+            let net = random_network(500, 2_000, kn, ks, 11);
+            let view = net.view();
+            assert_eq!(view.uniform_stiffness(), Some((kn, ks)));
+            let fabric = crate::estimate::fabric::global(&view).unwrap();
+            let uniform = SplitCompliance::new(kn, ks, 1.0);
+            assert_eq!(uniform.is_some(), split_ok(kn, ks));
+            let once = sums(&view, &fabric, uniform);
+            let each = sums(&view, &fabric, None);
+            assert_eq!(once.bits(), each.bits(), "kn {kn}, ks {ks}");
+        }
+    }
+
+    /// The weights are those of the earlier releases' formula, operation for operation (the
+    /// fixtures' results are unchanged bit for bit only so).
+    #[test]
+    fn the_weights_keep_their_order_of_operations() {
+        let mut rng = crate::test_rng::Lcg::new(9);
+        for _ in 0..1000 {
+            let (kn, ks, share) = (1.0 + 1e5 * rng.unit(), 1.0 + 1e5 * rng.unit(), 0.5);
+            let l = [0; 3].map(|_| rng.unit() - 0.5);
+            let (hn, hs) = (share / kn, share / ks);
+            let want = ((hn - hs) * (1.0 / dot(l, l)), hs);
+            let got = SplitCompliance::of(kn, ks, share).weights(l);
+            assert_eq!(
+                (got.0.to_bits(), got.1.to_bits()),
+                (want.0.to_bits(), want.1.to_bits())
+            );
+        }
+    }
 }

@@ -461,15 +461,18 @@ pub fn global(net: &FrameView) -> Result<Fabric> {
 
 /// The local fabric of every particle, eqn 16.
 pub fn local(net: &FrameView, policy: LocalPolicy) -> LocalFabrics {
-    let (offsets, idx) = super::incidence::incidence(net.n_particles, net.contacts);
+    let incidence = super::incidence::Incidence::new(net.n_particles, net.contacts);
     let fabrics: Vec<Fabric> = (0..net.n_particles)
         .into_par_iter()
-        .map(|a| {
+        .map_init(Vec::new, |l, a| {
             let scale = 1.0 / (2.0 * net.local_volume[a]);
-            let l = idx[offsets[a]..offsets[a + 1]]
-                .iter()
-                .map(|&k| net.contacts[k as usize].l);
-            invert(net.dim, outer_sum(net.dim, l, scale), policy)
+            l.clear();
+            incidence.for_each(a, net.contacts, |k| l.push(net.contacts[k].l));
+            invert(
+                net.dim,
+                outer_sum(net.dim, l.iter().copied(), scale),
+                policy,
+            )
         })
         .collect();
     let mut counts = LocalCounts::default();

@@ -1,141 +1,216 @@
 //! Each particle's contacts: for every particle the indices of the contacts it takes part in,
-//! ascending, in CSR layout (`offsets[p]..offsets[p + 1]` into one index array; a self-image
-//! contact, whose two ends are the same particle, is listed twice). Piece-wise sums over a
-//! particle's contacts read them from here.
+//! ascending (a self-image contact, whose two ends are the same particle, is listed twice).
+//! Piece-wise sums over a particle's contacts read them from here ([`Incidence::for_each`]).
 //!
-//! Two ways to build the same lists. The searches give the contacts sorted by `(a, b)` with
-//! `a ≤ b`; then each particle's lower-end contacts are one run of the list, and only the
-//! higher ends need sorting out: a counting sort (a transpose) in fixed pieces of the list,
-//! with no atomic read-modify-write and no sort (`by_lower_end`). Any other list (read from
-//! a contact dump, say) is sorted by claiming each slot with an atomic counter and sorting
-//! each particle's segment afterwards (`claimed`). The lists are the same whichever way and
-//! whatever the thread count.
+//! Two layouts of the same lists. The searches give the contacts sorted by `(a, b)` with
+//! `a ≤ b`; then each particle's lower-end contacts are one run of the list, already in place,
+//! and only the higher ends are listed apart: a counting sort (a transpose) in fixed pieces of
+//! the list, with no atomic read-modify-write and no sort ([`Incidence::Runs`]). Its first
+//! pass also copies each contact's higher end into a compact array, so that the transpose
+//! reads 4 bytes a contact instead of the whole contact: the two passes over the 56-byte
+//! contacts, and the second copy of every lower end, had made this index a fifth of the
+//! piece-wise estimate's time at 10^6 spheres. Any other list (read from a contact dump, say)
+//! is sorted by claiming each slot with an atomic counter and sorting each particle's segment
+//! afterwards ([`Incidence::Listed`]). The lists are the same whichever way and whatever the
+//! thread count.
 //!
 //! Indices are 32-bit (a contact list of 2^32 entries would take 256 GB).
 
 use crate::contact::Contact;
 use rayon::prelude::*;
-use std::collections::HashMap;
 use std::sync::atomic::{AtomicU32, Ordering};
 
-/// For each particle, the indices of its contacts in ascending order (CSR layout:
-/// `offsets[a]..offsets[a+1]`; a self-image contact is listed twice).
-pub fn incidence(n_particles: usize, contacts: &[Contact]) -> (Vec<usize>, Vec<u32>) {
-    by_lower_end(n_particles, contacts).unwrap_or_else(|| claimed(n_particles, contacts))
+/// For each particle, the indices of its contacts in ascending order, a self-image twice.
+pub enum Incidence {
+    /// A list sorted by `(a, b)` with `a ≤ b`. Particle `p`'s contacts are those it is the
+    /// higher end of (`a < p = b`, all before `p`'s own run in the list):
+    /// `higher[offsets[p]..offsets[p + 1]]`; then its run `run[p]..run[p + 1]` of the list,
+    /// whose self-image contacts (`b = p`, the least `b`) lead it and count twice.
+    Runs {
+        /// Where each particle's run of lower-end contacts starts (and, last, the list's end).
+        run: Vec<u32>,
+        /// Where each particle's higher-end contacts start in `higher`.
+        offsets: Vec<u32>,
+        /// The higher-end contacts, particle by particle.
+        higher: Vec<u32>,
+        /// Whether the list has self-image contacts at all (only cells narrower than a few
+        /// diameters do): without them no run needs checking for one.
+        selves: bool,
+    },
+    /// Any list, in CSR layout: `idx[offsets[p]..offsets[p + 1]]`.
+    Listed {
+        /// Where each particle's contacts start in `idx`.
+        offsets: Vec<usize>,
+        /// The contacts, particle by particle.
+        idx: Vec<u32>,
+    },
 }
 
-/// The most pieces [`by_lower_end`] splits the list into: each holds a count per particle
-/// (4 bytes), so more pieces than cores would cost memory for no speed.
+impl Incidence {
+    /// The incidence of `contacts` among `n_particles` particles.
+    pub fn new(n_particles: usize, contacts: &[Contact]) -> Incidence {
+        runs(n_particles, contacts).unwrap_or_else(|| {
+            let (offsets, idx) = claimed(n_particles, contacts);
+            Incidence::Listed { offsets, idx }
+        })
+    }
+
+    /// Call `f` with each of particle `p`'s contacts in ascending order, a self-image twice;
+    /// `contacts` is the list the incidence was made of.
+    #[inline(always)]
+    pub fn for_each(&self, p: usize, contacts: &[Contact], mut f: impl FnMut(usize)) {
+        let (listed, run) = self.parts(p);
+        listed.iter().for_each(|&k| f(k as usize));
+        if self.has_self_images() {
+            for k in run {
+                f(k);
+                if contacts[k].b() == p {
+                    f(k);
+                }
+            }
+        } else {
+            run.for_each(f);
+        }
+    }
+
+    /// Particle `p`'s contacts in two parts, in ascending order: those listed apart, then a
+    /// range of the list (empty for [`Incidence::Listed`]), whose self-images
+    /// ([`Incidence::has_self_images`]) count twice. For loops that extend a buffer from
+    /// each part at once rather than one call at a time.
+    #[inline(always)]
+    pub fn parts(&self, p: usize) -> (&[u32], std::ops::Range<usize>) {
+        match self {
+            Incidence::Runs {
+                run,
+                offsets,
+                higher,
+                ..
+            } => (
+                &higher[offsets[p] as usize..offsets[p + 1] as usize],
+                run[p] as usize..run[p + 1] as usize,
+            ),
+            Incidence::Listed { offsets, idx } => (&idx[offsets[p]..offsets[p + 1]], 0..0),
+        }
+    }
+
+    /// Whether a run of [`Incidence::parts`] may hold self-image contacts.
+    #[inline(always)]
+    pub fn has_self_images(&self) -> bool {
+        matches!(self, Incidence::Runs { selves: true, .. })
+    }
+}
+
+/// The most pieces [`runs`] splits the list into: each holds a count per particle (4 bytes),
+/// so more pieces than cores would cost memory for no speed.
 const MAX_PIECES: usize = 4;
+
+/// Marks a contact of the compact copy that is nobody's higher end (a self-image).
+const NO_HIGHER_END: u32 = u32::MAX;
 
 /// What one piece of a sorted list holds, from its first pass.
 struct Piece {
     /// The piece's contacts, `range` of the whole list.
     range: std::ops::Range<usize>,
-    /// Per particle, the piece's contacts with it as the higher end (`a < b`) or as both ends
-    /// (`a = b`); after [`by_lower_end`]'s second step, where the next of them is written.
+    /// Per particle, the piece's contacts with it as the higher end (`a < b`); after
+    /// [`higher_offsets`], where the next of them is written.
     higher: Vec<u32>,
-    /// The particles with self-image contacts in the piece, each with their number.
-    selves: Vec<(usize, u32)>,
     /// Whether the piece is sorted by `(a, b)` with `a ≤ b` throughout (and after the last
     /// contact of the piece before it).
     ordered: bool,
+    /// Whether the piece has a self-image contact.
+    selves: bool,
 }
 
 /// The incidence of a list sorted by `(a, b)` with `a ≤ b` in every contact, or `None` when
-/// the list is not. Particle `p`'s segment is then its higher-end contacts (`a < p`, all
-/// before `p`'s own run in the list), then its self-image contacts (each twice; they lead its
-/// run, `b = p` being the least `b`), then the rest of its run: the ascending order.
-fn by_lower_end(n: usize, contacts: &[Contact]) -> Option<(Vec<usize>, Vec<u32>)> {
+/// the list is not.
+fn runs(n: usize, contacts: &[Contact]) -> Option<Incidence> {
     let m = contacts.len();
-    if m >= u32::MAX as usize {
+    if m >= u32::MAX as usize || n >= u32::MAX as usize {
         return None;
     }
     let pieces_n = rayon::current_num_threads()
         .clamp(1, MAX_PIECES)
         .min(m.max(1));
+    let bounds = |t: usize| t * m / pieces_n..(t + 1) * m / pieces_n;
     // `run[p]..run[p + 1]` is p's run of lower-end contacts.
     let run: Vec<AtomicU32> = (0..=n).into_par_iter().map(|_| AtomicU32::new(0)).collect();
-    let mut pieces: Vec<Piece> = (0..pieces_n)
+    // Each contact's higher end, or `NO_HIGHER_END`: the transpose reads this, not the list.
+    let mut ends = vec![0u32; m];
+    let mut slices = Vec::with_capacity(pieces_n);
+    let mut rest: &mut [u32] = &mut ends;
+    for t in 0..pieces_n {
+        let (head, tail) = std::mem::take(&mut rest).split_at_mut(bounds(t).len());
+        slices.push((t, head));
+        rest = tail;
+    }
+    let mut pieces: Vec<Piece> = slices
         .into_par_iter()
-        .map(|t| first_pass(n, contacts, t * m / pieces_n..(t + 1) * m / pieces_n, &run))
+        .map(|(t, out)| first_pass(n, contacts, bounds(t), &run, out))
         .collect();
     if !pieces.iter().all(|p| p.ordered) {
         return None;
     }
     let run: Vec<u32> = run.into_iter().map(AtomicU32::into_inner).collect();
-    let offsets = segment_offsets(n, &run, &mut pieces);
-    // Self-images of one particle may straddle two pieces: their counts add up.
-    let mut selves: HashMap<usize, u32> = HashMap::new();
-    for &(p, count) in pieces.iter().flat_map(|piece| &piece.selves) {
-        *selves.entry(p).or_insert(0) += count;
-    }
-    let idx: Vec<AtomicU32> = (0..offsets[n])
+    let selves = pieces.iter().any(|p| p.selves);
+    let offsets = higher_offsets(n, &mut pieces);
+    let higher: Vec<AtomicU32> = (0..offsets[n])
         .into_par_iter()
         .map(|_| AtomicU32::new(0))
         .collect();
     pieces.into_par_iter().for_each(|mut piece| {
-        for k in piece.range.clone() {
-            let c = &contacts[k];
-            let end = offsets[c.a() + 1];
-            let from_end = (run[c.a() + 1] as usize) - k;
-            if c.a() < c.b() {
-                let at = &mut piece.higher[c.b()];
-                idx[*at as usize].store(k as u32, Ordering::Relaxed);
+        for (k, &b) in piece.range.clone().zip(&ends[piece.range.clone()]) {
+            if b != NO_HIGHER_END {
+                let at = &mut piece.higher[b as usize];
+                higher[*at as usize].store(k as u32, Ordering::Relaxed);
                 *at += 1;
-                idx[end - from_end].store(k as u32, Ordering::Relaxed);
-            } else {
-                // The j-th self-image of `a` lands at 2j in the part of its segment after
-                // its higher-end contacts: that part is `2 s + (length of its run - s)` long.
-                let s = selves.get(&c.a()).copied().unwrap_or(0) as usize;
-                let length = (run[c.a() + 1] - run[c.a()]) as usize;
-                let j = k - run[c.a()] as usize;
-                let at = end - length - s + 2 * j;
-                idx[at].store(k as u32, Ordering::Relaxed);
-                idx[at + 1].store(k as u32, Ordering::Relaxed);
             }
         }
     });
-    Some((
+    Some(Incidence::Runs {
+        run,
         offsets,
-        idx.into_iter().map(AtomicU32::into_inner).collect(),
-    ))
+        higher: higher.into_iter().map(AtomicU32::into_inner).collect(),
+        selves,
+    })
 }
 
-/// One piece's counts and order check; it also writes `run[p]` for the particles whose runs
-/// start in the piece (each entry is written by exactly one piece: the one holding the first
-/// contact with `a ≥ p`; the last piece writes the entries past the last contact's `a`).
+/// One piece's counts and order check; it writes each contact's higher end into `ends` (the
+/// piece's part of the compact copy), and `run[p]` for the particles whose runs start in the
+/// piece (each entry is written by exactly one piece: the one holding the first contact with
+/// `a ≥ p`; the last piece writes the entries past the last contact's `a`).
 fn first_pass(
     n: usize,
     contacts: &[Contact],
     range: std::ops::Range<usize>,
     run: &[AtomicU32],
+    ends: &mut [u32],
 ) -> Piece {
     let mut higher = vec![0u32; n];
-    let mut selves: Vec<(usize, u32)> = Vec::new();
     let mut ordered = true;
+    let mut selves = false;
     // The contact before the piece: the runs of particles up to its `a` started earlier.
     let mut prev: Option<(usize, usize)> = range.start.checked_sub(1).map(|k| {
         let c = &contacts[k];
         (c.a(), c.b())
     });
-    for k in range.clone() {
+    for (k, end) in range.clone().zip(ends.iter_mut()) {
         let c = &contacts[k];
-        ordered &= c.a() <= c.b() && prev.is_none_or(|p| p <= (c.a(), c.b()));
+        let (a, b) = (c.a(), c.b());
+        ordered &= a <= b && prev.is_none_or(|p| p <= (a, b));
         let first = prev.map_or(0, |(a, _)| a + 1);
-        if first <= c.a() {
-            for r in &run[first..=c.a()] {
+        if first <= a {
+            for r in &run[first..=a] {
                 r.store(k as u32, Ordering::Relaxed);
             }
         }
-        higher[c.b()] += 1;
-        if c.a() == c.b() {
-            match selves.last_mut() {
-                Some((p, s)) if *p == c.a() => *s += 1,
-                _ => selves.push((c.a(), 1)),
-            }
+        if a < b {
+            higher[b] += 1;
+            *end = b as u32;
+        } else {
+            *end = NO_HIGHER_END;
+            selves = true;
         }
-        prev = Some((c.a(), c.b()));
+        prev = Some((a, b));
     }
     if range.end == contacts.len() {
         let first = prev.map_or(0, |(a, _)| a + 1);
@@ -146,28 +221,23 @@ fn first_pass(
     Piece {
         range,
         higher,
-        selves,
         ordered,
+        selves,
     }
 }
 
-/// The segments' offsets (each particle's count: its higher-end entries in every piece and
-/// its run, whose self-images count twice, being also among the higher ends), and each
-/// piece's `higher` turned into where its next higher-end entry of each particle goes: after
-/// those of the pieces before it, from the start of the particle's segment.
-fn segment_offsets(n: usize, run: &[u32], pieces: &mut [Piece]) -> Vec<usize> {
+/// Where each particle's higher-end contacts start (the counts of every piece added in piece
+/// order), and each piece's `higher` turned into where its next entry of each particle goes:
+/// after those of the pieces before it.
+fn higher_offsets(n: usize, pieces: &mut [Piece]) -> Vec<u32> {
     let mut offsets = Vec::with_capacity(n + 1);
-    let mut total = 0usize;
+    let mut total = 0u32;
     offsets.push(0);
     for p in 0..n {
-        let mut at = total;
-        total += (run[p + 1] - run[p]) as usize;
         for piece in pieces.iter_mut() {
-            let count = piece.higher[p] as usize;
-            piece.higher[p] = at as u32;
-            // Self-images are written by the lower-end branch, both copies there.
+            let count = piece.higher[p];
+            piece.higher[p] = total;
             total += count;
-            at += count;
         }
         offsets.push(total);
     }
@@ -247,12 +317,11 @@ mod tests {
         want
     }
 
-    fn assert_meets(n: usize, contacts: &[Contact], got: &(Vec<usize>, Vec<u32>)) {
-        let (offsets, idx) = got;
-        assert_eq!(offsets.len(), n + 1);
-        assert_eq!(offsets[n], idx.len());
+    fn assert_meets(n: usize, contacts: &[Contact], got: &Incidence) {
         for (p, w) in by_definition(n, contacts).iter().enumerate() {
-            assert_eq!(&idx[offsets[p]..offsets[p + 1]], &w[..], "particle {p}");
+            let mut listed = Vec::new();
+            got.for_each(p, contacts, |k| listed.push(k as u32));
+            assert_eq!(listed, *w, "particle {p}");
         }
     }
 
@@ -290,8 +359,9 @@ mod tests {
                     .num_threads(threads)
                     .build()
                     .unwrap();
-                let got = pool.install(|| by_lower_end(n, &contacts));
+                let got = pool.install(|| runs(n, &contacts));
                 let got = got.expect("a sorted list takes the transpose");
+                assert!(matches!(got, Incidence::Runs { .. }));
                 assert_meets(n, &contacts, &got);
             }
         }
@@ -310,8 +380,10 @@ mod tests {
         let mut reordered = sorted_list(100, 500, 9);
         reordered.swap(10, 400);
         for list in [swapped, reordered] {
-            assert!(by_lower_end(100, &list).is_none());
-            assert_meets(100, &list, &incidence(100, &list));
+            assert!(runs(100, &list).is_none());
+            let got = Incidence::new(100, &list);
+            assert!(matches!(got, Incidence::Listed { .. }));
+            assert_meets(100, &list, &got);
         }
     }
 

@@ -19,6 +19,7 @@ use crate::cell::Dim;
 use crate::contact::Contact;
 use crate::tensor::{InversionReport, Isotropic, SymTensor4, SymmetryDefects, Tensor4};
 pub(crate) use crate::vec3::{cross, dot, norm};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// A prepared frame as the estimates read it ([`crate::analysis::PreparedFrame::view`]): the
@@ -39,6 +40,19 @@ pub struct FrameView<'a> {
     pub ks: &'a [f64],
     /// Local volumes `V^a` per particle.
     pub local_volume: &'a [f64],
+}
+
+impl FrameView<'_> {
+    /// The one `(kn, ks)` of every contact, where all contacts have the same (the same bits:
+    /// a linear law); `None` otherwise, or without contacts. A pass over the stiffness that
+    /// stops at the first contact that differs: the sums over contacts' ends then need not
+    /// read two more cache lines and divide twice for each end.
+    pub fn uniform_stiffness(&self) -> Option<(f64, f64)> {
+        let (&kn, &ks) = (self.kn.first()?, self.ks.first()?);
+        let same = |v: &[f64], x: f64| v.par_iter().all(|y| y.to_bits() == x.to_bits());
+        let (kn_same, ks_same) = rayon::join(|| same(self.kn, kn), || same(self.ks, ks));
+        (kn_same && ks_same).then_some((kn, ks))
+    }
 }
 
 /// Which estimate: the identity of a row of results, of a flag value and of a scene key.
@@ -250,5 +264,83 @@ pub(crate) fn tangents(dim: Dim, n: [f64; 3]) -> ([f64; 3], Option<[f64; 3]>) {
             let t1 = [t1[0] / k, t1[1] / k, t1[2] / k];
             (t1, Some(cross(n, t1)))
         }
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::test_rng::Lcg;
+
+    /// A network to own for a [`FrameView`]: `m` random contacts among `n` particles (sorted
+    /// by `(a, b)` with `a ≤ b`, as the searches give them), branch vectors of length about
+    /// one in every direction, all with stiffness `(kn, ks)`, local volumes in `[1, 2)`.
+    pub(crate) struct Network {
+        n: usize,
+        contacts: Vec<Contact>,
+        kn: Vec<f64>,
+        ks: Vec<f64>,
+        local_volume: Vec<f64>,
+    }
+
+    impl Network {
+        /// The estimates' view of the network.
+        pub(crate) fn view(&self) -> FrameView<'_> {
+            FrameView {
+                dim: Dim::Three,
+                volume: self.local_volume.iter().sum(),
+                n_particles: self.n,
+                contacts: &self.contacts,
+                kn: &self.kn,
+                ks: &self.ks,
+                local_volume: &self.local_volume,
+            }
+        }
+    }
+
+    /// See [`Network`].
+    pub(crate) fn random_network(n: usize, m: usize, kn: f64, ks: f64, seed: u64) -> Network {
+        let mut rng = Lcg::new(seed);
+        let mut contacts: Vec<Contact> = (0..m)
+            .map(|_| {
+                let (p, q) = (rng.index() % n, rng.index() % n);
+                let l = [0; 3].map(|_| 2.0 * rng.unit() - 1.0);
+                Contact::new(
+                    p.min(q),
+                    p.max(q).max(p.min(q) + 1).min(n - 1),
+                    l,
+                    0.0,
+                    [0; 3],
+                )
+            })
+            .collect();
+        contacts.sort_by_key(|c| (c.a(), c.b()));
+        Network {
+            n,
+            kn: vec![kn; m],
+            ks: vec![ks; m],
+            local_volume: (0..n).map(|_| 1.0 + rng.unit()).collect(),
+            contacts,
+        }
+    }
+
+    #[test]
+    fn uniform_stiffness_is_found_only_where_every_contact_has_it() {
+        let net = random_network(50, 200, 2.0, 0.5, 3);
+        assert_eq!(net.view().uniform_stiffness(), Some((2.0, 0.5)));
+        for at in [0, 77, 199] {
+            for (kn_off, ks_off) in [(true, false), (false, true)] {
+                let mut other = random_network(50, 200, 2.0, 0.5, 3);
+                if kn_off {
+                    other.kn[at] = f64::from_bits(2.0f64.to_bits() + 1);
+                }
+                if ks_off {
+                    other.ks[at] = -0.5;
+                }
+                assert_eq!(other.view().uniform_stiffness(), None, "contact {at}");
+            }
+        }
+        let empty = random_network(5, 0, 1.0, 1.0, 4);
+        assert_eq!(empty.view().uniform_stiffness(), None);
     }
 }

@@ -13,16 +13,19 @@
 //! `H = (1/V) Σ_c S_ik (Ā l)_j (Ā l)_l`. With equal local fabrics both equal eqn 30.
 
 use super::assemble::{Acc, Layout, assemble, assemble_chunks};
-use super::best_fit::{flexibility_terms, flexibility_terms_apart, split_terms, split_weights};
+use super::best_fit::{
+    SplitCompliance, flexibility_terms, flexibility_terms_apart, split_terms, split_weights,
+};
 use super::fabric::{self, ConditionStats, LocalCounts, LocalFabrics, LocalPolicy, LocalStatus};
-use super::incidence::incidence;
+use super::incidence::Incidence;
 use super::regular::{FabricBatch, LANES};
 use super::{Estimate, EstimateKind, FrameView};
 use crate::chunked;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::ops::Range;
-use std::sync::atomic::{AtomicU8, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Mutex, PoisonError};
 
 /// Which piece-wise form.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -103,11 +106,26 @@ pub struct LocalSummary {
 /// [`piecewise`] with [`fabric::local`] (to rounding: the terms are added in another order),
 /// in the memory of the contact incidence instead of 184 bytes of fabric per particle.
 pub fn piecewise_streamed(net: &FrameView, policy: LocalPolicy) -> (Estimate, LocalSummary) {
-    let (offsets, idx) = incidence(net.n_particles, net.contacts);
-    // Per particle: its class and, for the fabrics that enter, the bit pattern of its
-    // condition number (non-negative floats order as integers; UNUSED marks the rest), so
-    // that counts, the median and the excluded volume are summed in particle order after the
-    // parallel loop (8 + 1 bytes a particle).
+    // Where every contact has the same stiffness (a linear law), the weights' compliances
+    // once for all, and no end reads its contact's stiffness.
+    let uniform = net
+        .uniform_stiffness()
+        .and_then(|(kn, ks)| SplitCompliance::new(kn, ks, 0.5));
+    streamed(net, policy, uniform)
+}
+
+/// [`piecewise_streamed`] with the compliances `uniform` of every contact where they are all
+/// the same, else from each contact's stiffness: the same estimate either way, bit for bit.
+fn streamed(
+    net: &FrameView,
+    policy: LocalPolicy,
+    uniform: Option<SplitCompliance>,
+) -> (Estimate, LocalSummary) {
+    let incidence = Incidence::new(net.n_particles, net.contacts);
+    // Per particle, for the fabrics that enter, the bit pattern of its condition number
+    // (non-negative floats order as integers; UNUSED marks the rest), so that the median is
+    // found after the parallel loop; and, where the policy leaves fabrics out, which ones,
+    // so that their volume is summed in particle order (8 + 1 bytes a particle).
     const UNUSED: u64 = u64::MAX;
     let worst = AtomicU64::new(0f64.to_bits());
     let max_residual = AtomicU64::new(0f64.to_bits());
@@ -115,10 +133,16 @@ pub fn piecewise_streamed(net: &FrameView, policy: LocalPolicy) -> (Estimate, Lo
         .into_par_iter()
         .map(|_| AtomicU64::new(UNUSED))
         .collect();
-    let classes: Vec<AtomicU8> = (0..net.n_particles)
-        .into_par_iter()
-        .map(|_| AtomicU8::new(0))
-        .collect();
+    let left_out: Vec<AtomicBool> = if policy == LocalPolicy::Exclude {
+        (0..net.n_particles)
+            .into_par_iter()
+            .map(|_| AtomicBool::new(false))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    // Counts are integers: merged in any order, they are the same.
+    let counts = Mutex::new(LocalCounts::default());
     // Each chunk of particles in batches: the fabrics of a batch are built, inverted together
     // where they are clearly regular (`FabricBatch`, on vector registers) and one by one
     // where not, and then used in particle order.
@@ -129,15 +153,22 @@ pub fn piecewise_streamed(net: &FrameView, policy: LocalPolicy) -> (Estimate, Lo
         1.0,
         |particles, acc: &mut Acc| {
             let mut batch = Batch::new();
+            let mut chunk_counts = LocalCounts::default();
             let end = particles.end;
             for start in particles.step_by(LANES) {
-                batch.load(net, &offsets, &idx, start..(start + LANES).min(end));
+                let particles = start..(start + LANES).min(end);
+                match uniform {
+                    Some(s) => batch.load(net, &incidence, particles, |_, l| Some(s.weights(l))),
+                    None => batch.load(net, &incidence, particles, |k, l| {
+                        split_weights(net.kn[k], net.ks[k], l, 0.5)
+                    }),
+                }
                 batch.fabrics.invert(net.dim, policy);
                 for (lane, a) in batch.particles.clone().enumerate() {
                     let fab = batch.fabrics.regular(lane).unwrap_or_else(|| {
                         fabric::invert(net.dim, batch.fabrics.fabric(lane), policy)
                     });
-                    classes[a].store(status_code(fab.status), Ordering::Relaxed);
+                    chunk_counts.add(fab.status);
                     if fab.status == LocalStatus::Regular {
                         raise(&worst, fab.condition);
                     }
@@ -145,31 +176,34 @@ pub fn piecewise_streamed(net: &FrameView, policy: LocalPolicy) -> (Estimate, Lo
                         conditions[a].store(fab.condition.to_bits(), Ordering::Relaxed);
                         raise(&max_residual, fab.residual);
                         acc.item(|acc| batch.add_terms(net, lane, &fab.a, acc));
+                    } else if policy.excludes(fab.status) {
+                        left_out[a].store(true, Ordering::Relaxed);
                     }
                 }
             }
+            let mut total = counts.lock().unwrap_or_else(PoisonError::into_inner);
+            *total = total.merged(chunk_counts);
         },
     );
     // In particle order, in fixed chunks on every core (`crate::chunked`).
-    let (counts, excluded) = chunked::reduce_indices(
-        net.n_particles,
-        || (LocalCounts::default(), 0.0),
-        |(mut counts, excluded), a| {
-            let status = STATUSES[usize::from(classes[a].load(Ordering::Relaxed))];
-            counts.add(status);
-            let v = net.local_volume[a];
-            (
-                counts,
-                if policy.excludes(status) {
-                    excluded + v
+    let excluded = if left_out.is_empty() {
+        0.0
+    } else {
+        chunked::reduce_indices(
+            net.n_particles,
+            || 0.0,
+            |excluded, a| {
+                if left_out[a].load(Ordering::Relaxed) {
+                    excluded + net.local_volume[a]
                 } else {
                     excluded
-                },
-            )
-        },
-        |x, y| (x.0.merged(y.0), x.1 + y.1),
-    );
-    drop(classes);
+                }
+            },
+            |x, y| x + y,
+        )
+    };
+    drop(left_out);
+    let counts = counts.into_inner().unwrap_or_else(PoisonError::into_inner);
     let sums = sums.scaled(1.0 / fabric::used_volume(net.volume, excluded));
     (
         Estimate::from_flexibility(EstimateKind::Piecewise, sums),
@@ -222,22 +256,42 @@ impl Batch {
         }
     }
 
-    /// Load the particles `particles` (at most [`LANES`]) from the incidence `offsets`, `idx`;
-    /// each fabric is `F^a = (1/(2V^a)) Σ_{c∈a} l⊗l` (eqn 16).
-    fn load(&mut self, net: &FrameView, offsets: &[usize], idx: &[u32], particles: Range<usize>) {
+    /// Load the particles `particles` (at most [`LANES`]) from the incidence, each end with
+    /// `weights(contact, l)` (see [`End::weights`]); each fabric is
+    /// `F^a = (1/(2V^a)) Σ_{c∈a} l⊗l` (eqn 16). Kept out of line: inlined into the loop of
+    /// sums it made that loop slower (93-99 ms against 88-94 ms for the whole estimate).
+    #[inline(never)]
+    fn load(
+        &mut self,
+        net: &FrameView,
+        incidence: &Incidence,
+        particles: Range<usize>,
+        weights: impl Fn(usize, [f64; 3]) -> Option<(f64, f64)>,
+    ) {
         self.ends.clear();
         for (lane, a) in particles.clone().enumerate() {
             self.starts[lane] = self.ends.len();
-            self.ends
-                .extend(idx[offsets[a]..offsets[a + 1]].iter().map(|&c| {
-                    let k = c as usize;
-                    let l = net.contacts[k].l;
-                    End {
-                        l,
-                        weights: split_weights(net.kn[k], net.ks[k], l, 0.5),
-                        c,
+            let end = |k: usize| {
+                let l = net.contacts[k].l;
+                End {
+                    l,
+                    weights: weights(k, l),
+                    c: k as u32,
+                }
+            };
+            let (listed, run) = incidence.parts(a);
+            self.ends.extend(listed.iter().map(|&k| end(k as usize)));
+            if incidence.has_self_images() {
+                for k in run {
+                    let e = end(k);
+                    if net.contacts[k].b() == a {
+                        self.ends.push(end(k));
                     }
-                }));
+                    self.ends.push(e);
+                }
+            } else {
+                self.ends.extend(run.map(end));
+            }
         }
         self.starts[particles.len()] = self.ends.len();
         for (lane, a) in particles.clone().enumerate() {
@@ -277,21 +331,37 @@ fn raise(max: &AtomicU64, x: f64) {
     }
 }
 
-/// The classes in the order of [`status_code`].
-const STATUSES: [LocalStatus; 5] = [
-    LocalStatus::Regular,
-    LocalStatus::NoContacts,
-    LocalStatus::Singular,
-    LocalStatus::IllConditioned,
-    LocalStatus::NonFinite,
-];
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::estimate::tests::random_network;
 
-fn status_code(s: LocalStatus) -> u8 {
-    match s {
-        LocalStatus::Regular => 0,
-        LocalStatus::NoContacts => 1,
-        LocalStatus::Singular => 2,
-        LocalStatus::IllConditioned => 3,
-        LocalStatus::NonFinite => 4,
+    /// Every bit of an estimate's tensors.
+    fn bits(e: &Estimate) -> Vec<u64> {
+        let m = &e.raw.m;
+        let mut all: Vec<u64> = (0..m.nrows())
+            .flat_map(|r| (0..m.ncols()).map(move |c| m[(r, c)].to_bits()))
+            .collect();
+        let s = &e.stiffness.vd;
+        all.extend((0..s.nrows()).flat_map(|r| (0..s.ncols()).map(move |c| s[(r, c)].to_bits())));
+        all
+    }
+
+    /// A linear law's piece-wise estimate, summed with the compliances computed once, is the
+    /// one from each contact's own stiffness, bit for bit, with the same classes of fabrics.
+    #[test]
+    fn one_stiffness_for_all_contacts_gives_the_same_estimate() {
+        for (kn, ks) in [(1e5, 2.857e4), (1.0, 40.0)] {
+            // 3 contacts a particle on average: singular and ill-conditioned fabrics too.
+            let net = random_network(600, 900, kn, ks, 5);
+            let view = net.view();
+            for policy in [LocalPolicy::PseudoInverse, LocalPolicy::Exclude] {
+                let (once, once_summary) = piecewise_streamed(&view, policy);
+                let (each, each_summary) = streamed(&view, policy, None);
+                assert_eq!(bits(&once), bits(&each), "kn {kn}, ks {ks}, {policy:?}");
+                assert_eq!(once_summary.counts, each_summary.counts);
+                assert!(once_summary.counts.singular > 0 && once_summary.counts.regular > 0);
+            }
+        }
     }
 }
