@@ -122,17 +122,10 @@ fn streamed(
     uniform: Option<SplitCompliance>,
 ) -> (Estimate, LocalSummary) {
     let incidence = Incidence::new(net.n_particles, net.contacts);
-    // Per particle, for the fabrics that enter, the bit pattern of its condition number
-    // (non-negative floats order as integers; UNUSED marks the rest), so that the median is
-    // found after the parallel loop; and, where the policy leaves fabrics out, which ones,
-    // so that their volume is summed in particle order (8 + 1 bytes a particle).
-    const UNUSED: u64 = u64::MAX;
+    // Where the policy leaves fabrics out, which ones, so that their volume is summed in
+    // particle order after the parallel loop (1 byte a particle).
     let worst = AtomicU64::new(0f64.to_bits());
     let max_residual = AtomicU64::new(0f64.to_bits());
-    let conditions: Vec<AtomicU64> = (0..net.n_particles)
-        .into_par_iter()
-        .map(|_| AtomicU64::new(UNUSED))
-        .collect();
     let left_out: Vec<AtomicBool> = if policy == LocalPolicy::Exclude {
         (0..net.n_particles)
             .into_par_iter()
@@ -141,8 +134,9 @@ fn streamed(
     } else {
         Vec::new()
     };
-    // Counts are integers: merged in any order, they are the same.
-    let counts = Mutex::new(LocalCounts::default());
+    // The chunks' counts and condition numbers, merged as the chunks end: counts are
+    // integers, and the median and maximum of a set do not depend on its order.
+    let tally = Mutex::new(Tally::default());
     // Each chunk of particles in batches: the fabrics of a batch are built, inverted together
     // where they are clearly regular (`FabricBatch`, on vector registers) and one by one
     // where not, and then used in particle order.
@@ -153,7 +147,7 @@ fn streamed(
         1.0,
         |particles, acc: &mut Acc| {
             let mut batch = Batch::new();
-            let mut chunk_counts = LocalCounts::default();
+            let mut chunk = Tally::default();
             let end = particles.end;
             for start in particles.step_by(LANES) {
                 let particles = start..(start + LANES).min(end);
@@ -168,12 +162,12 @@ fn streamed(
                     let fab = batch.fabrics.regular(lane).unwrap_or_else(|| {
                         fabric::invert(net.dim, batch.fabrics.fabric(lane), policy)
                     });
-                    chunk_counts.add(fab.status);
+                    chunk.counts.add(fab.status);
                     if fab.status == LocalStatus::Regular {
                         raise(&worst, fab.condition);
                     }
                     if policy.includes(fab.status) {
-                        conditions[a].store(fab.condition.to_bits(), Ordering::Relaxed);
+                        chunk.conditions.push(fab.condition);
                         raise(&max_residual, fab.residual);
                         acc.item(|acc| batch.add_terms(net, lane, &fab.a, acc));
                     } else if policy.excludes(fab.status) {
@@ -181,8 +175,10 @@ fn streamed(
                     }
                 }
             }
-            let mut total = counts.lock().unwrap_or_else(PoisonError::into_inner);
-            *total = total.merged(chunk_counts);
+            tally
+                .lock()
+                .unwrap_or_else(PoisonError::into_inner)
+                .merge(chunk);
         },
     );
     // In particle order, in fixed chunks on every core (`crate::chunked`).
@@ -203,24 +199,33 @@ fn streamed(
         )
     };
     drop(left_out);
-    let counts = counts.into_inner().unwrap_or_else(PoisonError::into_inner);
+    let Tally { counts, conditions } = tally.into_inner().unwrap_or_else(PoisonError::into_inner);
     let sums = sums.scaled(1.0 / fabric::used_volume(net.volume, excluded));
     (
         Estimate::from_flexibility(EstimateKind::Piecewise, sums),
         LocalSummary {
             counts,
             conditions: ConditionStats::from_conditions(
-                conditions
-                    .into_par_iter()
-                    .map(AtomicU64::into_inner)
-                    .filter(|&b| b != UNUSED)
-                    .map(f64::from_bits)
-                    .collect(),
+                conditions,
                 f64::from_bits(worst.load(Ordering::Relaxed)),
                 f64::from_bits(max_residual.load(Ordering::Relaxed)),
             ),
         },
     )
+}
+
+/// The classes of a set of local fabrics and the condition numbers of those that enter.
+#[derive(Default)]
+struct Tally {
+    counts: LocalCounts,
+    conditions: Vec<f64>,
+}
+
+impl Tally {
+    fn merge(&mut self, o: Tally) {
+        self.counts = self.counts.merged(o.counts);
+        self.conditions.extend(o.conditions);
+    }
 }
 
 /// One end of a contact, as a batch of the streamed sum holds it.
