@@ -276,11 +276,11 @@ pub(crate) mod tests {
     /// by `(a, b)` with `a ≤ b`, as the searches give them), branch vectors of length about
     /// one in every direction, all with stiffness `(kn, ks)`, local volumes in `[1, 2)`.
     pub(crate) struct Network {
-        n: usize,
-        contacts: Vec<Contact>,
-        kn: Vec<f64>,
-        ks: Vec<f64>,
-        local_volume: Vec<f64>,
+        pub(crate) n: usize,
+        pub(crate) contacts: Vec<Contact>,
+        pub(crate) kn: Vec<f64>,
+        pub(crate) ks: Vec<f64>,
+        pub(crate) local_volume: Vec<f64>,
     }
 
     impl Network {

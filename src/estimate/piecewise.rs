@@ -284,17 +284,11 @@ impl Batch {
                     c: k as u32,
                 }
             };
-            let (listed, run) = incidence.parts(a);
-            self.ends.extend(listed.iter().map(|&k| end(k as usize)));
             if incidence.has_self_images() {
-                for k in run {
-                    let e = end(k);
-                    if net.contacts[k].b() == a {
-                        self.ends.push(end(k));
-                    }
-                    self.ends.push(e);
-                }
+                incidence.for_each(a, net.contacts, |k| self.ends.push(end(k)));
             } else {
+                let (listed, run) = incidence.parts(a);
+                self.ends.extend(listed.iter().map(|&k| end(k as usize)));
                 self.ends.extend(run.map(end));
             }
         }
@@ -339,6 +333,7 @@ fn raise(max: &AtomicU64, x: f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::contact::Contact;
     use crate::estimate::tests::random_network;
 
     /// Every bit of an estimate's tensors.
@@ -350,6 +345,39 @@ mod tests {
         let s = &e.stiffness.vd;
         all.extend((0..s.nrows()).flat_map(|r| (0..s.ncols()).map(move |c| s[(r, c)].to_bits())));
         all
+    }
+
+    /// The streamed sum is the stored fabrics' sum to rounding, on a list in the searches'
+    /// order with self-image contacts (each counted from both of its ends, which are one
+    /// particle) and on the same list in another order (the other layout of the incidence).
+    #[test]
+    fn the_streamed_sum_is_the_stored_one_with_self_images() {
+        let mut net = random_network(400, 1_600, 1e5, 3e4, 8);
+        for p in (0..400).step_by(7) {
+            let l = [1.0, 0.1 * (p % 5) as f64, -0.3];
+            net.contacts.push(Contact::new(p, p, l, 0.0, [1, 0, 0]));
+            net.kn.push(1e5);
+            net.ks.push(3e4);
+        }
+        net.contacts.sort_by_key(|c| (c.a(), c.b()));
+        for shuffle in [false, true] {
+            if shuffle {
+                net.contacts.reverse();
+            }
+            let view = net.view();
+            let (streamed, _) = piecewise_streamed(&view, LocalPolicy::PseudoInverse);
+            let local = fabric::local(&view, LocalPolicy::PseudoInverse);
+            let stored = piecewise(&view, &local, PiecewiseForm::Paper);
+            let (a, b) = (&streamed.raw.m, &stored.raw.m);
+            let scale = (0..81).map(|i| b[(i / 9, i % 9)].abs()).fold(0.0, f64::max);
+            for i in 0..81 {
+                let (x, y) = (a[(i / 9, i % 9)], b[(i / 9, i % 9)]);
+                assert!(
+                    (x - y).abs() <= 1e-12 * scale,
+                    "shuffled {shuffle}: {x} against {y}"
+                );
+            }
+        }
     }
 
     /// A linear law's piece-wise estimate, summed with the compliances computed once, is the
