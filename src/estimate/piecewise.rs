@@ -24,7 +24,7 @@ use crate::chunked;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::ops::Range;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Mutex, PoisonError};
 
 /// Which piece-wise form.
@@ -124,8 +124,6 @@ fn streamed(
     let incidence = Incidence::new(net.n_particles, net.contacts);
     // Where the policy leaves fabrics out, which ones, so that their volume is summed in
     // particle order after the parallel loop (1 byte a particle).
-    let worst = AtomicU64::new(0f64.to_bits());
-    let max_residual = AtomicU64::new(0f64.to_bits());
     let left_out: Vec<AtomicBool> = if policy == LocalPolicy::Exclude {
         (0..net.n_particles)
             .into_par_iter()
@@ -134,7 +132,7 @@ fn streamed(
     } else {
         Vec::new()
     };
-    // The chunks' counts and condition numbers, merged as the chunks end: counts are
+    // The chunks' counts, condition numbers and maxima, merged as the chunks end: counts are
     // integers, and the median and maximum of a set do not depend on its order.
     let tally = Mutex::new(Tally::default());
     // Each chunk of particles in batches: the fabrics of a batch are built, inverted together
@@ -164,11 +162,11 @@ fn streamed(
                     });
                     chunk.counts.add(fab.status);
                     if fab.status == LocalStatus::Regular {
-                        raise(&worst, fab.condition);
+                        chunk.worst = larger(chunk.worst, fab.condition);
                     }
                     if policy.includes(fab.status) {
                         chunk.conditions.push(fab.condition);
-                        raise(&max_residual, fab.residual);
+                        chunk.max_residual = larger(chunk.max_residual, fab.residual);
                         acc.item(|acc| batch.add_terms(net, lane, &fab.a, acc));
                     } else if policy.excludes(fab.status) {
                         left_out[a].store(true, Ordering::Relaxed);
@@ -181,51 +179,67 @@ fn streamed(
                 .merge(chunk);
         },
     );
-    // In particle order, in fixed chunks on every core (`crate::chunked`).
-    let excluded = if left_out.is_empty() {
-        0.0
-    } else {
-        chunked::reduce_indices(
-            net.n_particles,
-            || 0.0,
-            |excluded, a| {
-                if left_out[a].load(Ordering::Relaxed) {
-                    excluded + net.local_volume[a]
-                } else {
-                    excluded
-                }
-            },
-            |x, y| x + y,
-        )
-    };
+    let excluded = excluded_volume(net, &left_out);
     drop(left_out);
-    let Tally { counts, conditions } = tally.into_inner().unwrap_or_else(PoisonError::into_inner);
+    let Tally {
+        counts,
+        conditions,
+        worst,
+        max_residual,
+    } = tally.into_inner().unwrap_or_else(PoisonError::into_inner);
     let sums = sums.scaled(1.0 / fabric::used_volume(net.volume, excluded));
     (
         Estimate::from_flexibility(EstimateKind::Piecewise, sums),
         LocalSummary {
             counts,
-            conditions: ConditionStats::from_conditions(
-                conditions,
-                f64::from_bits(worst.load(Ordering::Relaxed)),
-                f64::from_bits(max_residual.load(Ordering::Relaxed)),
-            ),
+            conditions: ConditionStats::from_conditions(conditions, worst, max_residual),
         },
     )
 }
 
-/// The classes of a set of local fabrics and the condition numbers of those that enter.
+/// The classes of a set of local fabrics, the condition numbers of those that enter, the
+/// largest condition number of the regular ones and the largest residual of those that enter.
 #[derive(Default)]
 struct Tally {
     counts: LocalCounts,
     conditions: Vec<f64>,
+    worst: f64,
+    max_residual: f64,
 }
 
 impl Tally {
     fn merge(&mut self, o: Tally) {
         self.counts = self.counts.merged(o.counts);
         self.conditions.extend(o.conditions);
+        self.worst = larger(self.worst, o.worst);
+        self.max_residual = larger(self.max_residual, o.max_residual);
     }
+}
+
+/// The larger of two non-negative floats by their bits (which order them as numbers, and put
+/// a NaN above infinity, where `f64::max` would drop it).
+fn larger(a: f64, b: f64) -> f64 {
+    if b.to_bits() > a.to_bits() { b } else { a }
+}
+
+/// The volume of the particles marked in `left_out` (none if it is empty), summed in
+/// particle order in fixed chunks on every core (`crate::chunked`).
+fn excluded_volume(net: &FrameView, left_out: &[AtomicBool]) -> f64 {
+    if left_out.is_empty() {
+        return 0.0;
+    }
+    chunked::reduce_indices(
+        net.n_particles,
+        || 0.0,
+        |excluded, a| {
+            if left_out[a].load(Ordering::Relaxed) {
+                excluded + net.local_volume[a]
+            } else {
+                excluded
+            }
+        },
+        |x, y| x + y,
+    )
 }
 
 /// One end of a contact, as a batch of the streamed sum holds it.
@@ -317,16 +331,6 @@ impl Batch {
                 None => flexibility_terms_apart(net, e.c as usize, a, 0.5, acc),
             }
         }
-    }
-}
-
-/// Raise the running maximum `max` (the bits of a non-negative float) to `x`. The maximum
-/// rarely changes, so it is read first: an unconditional `fetch_max` is a locked
-/// read-modify-write on a line that every core then keeps taking from the others.
-fn raise(max: &AtomicU64, x: f64) {
-    let bits = x.to_bits();
-    if bits > max.load(Ordering::Relaxed) {
-        max.fetch_max(bits, Ordering::Relaxed);
     }
 }
 
