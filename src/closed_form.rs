@@ -149,10 +149,6 @@ impl ContactSetStats {
             },
             |a, b| (a.0 + b.0, a.1 + b.1),
         );
-        let same = |v: &[f64]| {
-            let first = v[0];
-            chunked::reduce(v, || true, |a, x| a && *x == first, |a, b| a && b)
-        };
         // Each contact's length once: its half and its squared quarter, summed apart.
         let (half, quarter) = chunked::reduce(
             contacts,
@@ -167,7 +163,7 @@ impl ContactSetStats {
             n_contacts: contacts.len(),
             kn_mean: chunked::sum_by(kn, |x| *x) / n,
             ks_mean: chunked::sum_by(ks, |x| *x) / n,
-            uniform: same(kn) && same(ks),
+            uniform: crate::estimate::uniform_stiffness(kn, ks).is_some(),
             nominal_radius: r_sum / r_n as f64,
             mean_half_branch: half / n,
             rms_half_branch: (quarter / n).sqrt(),

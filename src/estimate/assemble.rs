@@ -46,20 +46,23 @@ pub struct Sums {
     pub n_infinite: usize,
 }
 
+/// Every entry's bits, row by row, for tests that two ways of computing a matrix agree
+/// exactly.
+#[cfg(test)]
+pub(crate) fn mat_bits(m: &Mat<f64>) -> Vec<u64> {
+    (0..m.nrows())
+        .flat_map(|r| (0..m.ncols()).map(move |c| m[(r, c)].to_bits()))
+        .collect()
+}
+
 impl Sums {
     /// Every entry's bits and the infinite count, for tests that two ways of summing agree
     /// exactly.
     #[cfg(test)]
     pub(crate) fn bits(&self) -> Vec<u64> {
-        let entries = |m: &faer::Mat<f64>| {
-            (0..m.nrows())
-                .flat_map(|r| (0..m.ncols()).map(move |c| (r, c)))
-                .map(|(r, c)| m[(r, c)].to_bits())
-                .collect::<Vec<_>>()
-        };
-        let mut all = entries(&self.raw.m);
-        all.extend(entries(&self.sym.vd));
-        all.extend(entries(&self.infinite.vd));
+        let mut all = mat_bits(&self.raw.m);
+        all.extend(mat_bits(&self.sym.vd));
+        all.extend(mat_bits(&self.infinite.vd));
         all.push(self.n_infinite as u64);
         all
     }

@@ -43,16 +43,23 @@ pub struct FrameView<'a> {
 }
 
 impl FrameView<'_> {
-    /// The one `(kn, ks)` of every contact, where all contacts have the same (the same bits:
-    /// a linear law); `None` otherwise, or without contacts. A pass over the stiffness that
-    /// stops at the first contact that differs: the sums over contacts' ends then need not
-    /// read two more cache lines and divide twice for each end.
+    /// [`uniform_stiffness`] of the view's contacts.
     pub fn uniform_stiffness(&self) -> Option<(f64, f64)> {
-        let (&kn, &ks) = (self.kn.first()?, self.ks.first()?);
-        let same = |v: &[f64], x: f64| v.par_iter().all(|y| y.to_bits() == x.to_bits());
-        let (kn_same, ks_same) = rayon::join(|| same(self.kn, kn), || same(self.ks, ks));
-        (kn_same && ks_same).then_some((kn, ks))
+        uniform_stiffness(self.kn, self.ks)
     }
+}
+
+/// The one `(kn, ks)` of every contact, where all contacts have the same (a linear law);
+/// `None` otherwise, or without contacts. Values compare as numbers, so the positive
+/// stiffnesses the split weights take are then the same bits on every contact. A pass that
+/// stops at the first contact that differs: the sums over contacts' ends then need not read
+/// two more cache lines and divide twice for each end, and the closed forms know they hold
+/// exactly ([`crate::closed_form::ContactSetStats::uniform`]).
+pub fn uniform_stiffness(kn: &[f64], ks: &[f64]) -> Option<(f64, f64)> {
+    let (&kn0, &ks0) = (kn.first()?, ks.first()?);
+    let same = |v: &[f64], x: f64| v.par_iter().all(|y| *y == x);
+    let (kn_same, ks_same) = rayon::join(|| same(kn, kn0), || same(ks, ks0));
+    (kn_same && ks_same).then_some((kn0, ks0))
 }
 
 /// Which estimate: the identity of a row of results, of a flag value and of a scene key.

@@ -338,16 +338,13 @@ impl Batch {
 mod tests {
     use super::*;
     use crate::contact::Contact;
+    use crate::estimate::assemble::mat_bits;
     use crate::estimate::tests::random_network;
 
     /// Every bit of an estimate's tensors.
     fn bits(e: &Estimate) -> Vec<u64> {
-        let m = &e.raw.m;
-        let mut all: Vec<u64> = (0..m.nrows())
-            .flat_map(|r| (0..m.ncols()).map(move |c| m[(r, c)].to_bits()))
-            .collect();
-        let s = &e.stiffness.vd;
-        all.extend((0..s.nrows()).flat_map(|r| (0..s.ncols()).map(move |c| s[(r, c)].to_bits())));
+        let mut all = mat_bits(&e.raw.m);
+        all.extend(mat_bits(&e.stiffness.vd));
         all
     }
 
