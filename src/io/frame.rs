@@ -106,24 +106,198 @@ pub(crate) fn shorten(s: &str) -> String {
     }
 }
 
+/// The items a frame header may hold, as named after `ITEM:`.
+enum Item<'a> {
+    /// `UNITS`: one line, the unit style.
+    Units,
+    /// `TIME`: one number.
+    Time,
+    /// `TIMESTEP`: one integer.
+    Timestep,
+    /// `NUMBER OF ATOMS` or `NUMBER OF ENTRIES`, or what else followed `NUMBER OF`.
+    Count(std::result::Result<Section, &'a str>),
+    /// `BOX BOUNDS` and its flags.
+    Bounds(&'a str),
+    /// `ATOMS` or `ENTRIES` and the column names: the last item of a header.
+    Table(Section, &'a str),
+}
+
+impl<'a> Item<'a> {
+    /// The item named by `item` (the text after `ITEM:`, trimmed); `None` for an unknown one.
+    fn named(item: &'a str) -> Option<Item<'a>> {
+        Some(match item {
+            "UNITS" => Item::Units,
+            "TIME" => Item::Time,
+            "TIMESTEP" => Item::Timestep,
+            _ => {
+                if let Some(what) = item.strip_prefix("NUMBER OF ") {
+                    Item::Count(match what.trim() {
+                        "ATOMS" => Ok(Section::Atoms),
+                        "ENTRIES" => Ok(Section::Entries),
+                        other => Err(other),
+                    })
+                } else if let Some(rest) = item.strip_prefix("BOX BOUNDS") {
+                    Item::Bounds(rest.trim())
+                } else if let Some(rest) = item.strip_prefix("ATOMS") {
+                    Item::Table(Section::Atoms, rest)
+                } else if let Some(rest) = item.strip_prefix("ENTRIES") {
+                    Item::Table(Section::Entries, rest)
+                } else {
+                    return None;
+                }
+            }
+        })
+    }
+}
+
+/// The header items read so far, until the table's item completes them.
+#[derive(Default)]
+struct PartialHeader {
+    timestep: Option<u64>,
+    time: Option<f64>,
+    units: Option<String>,
+    count: Option<(Section, usize)>,
+    bounds: Option<BoxBounds>,
+    first_line: usize,
+}
+
+impl PartialHeader {
+    /// Whether no item that starts a frame has been read (a clean end of file here).
+    fn is_empty(&self) -> bool {
+        self.timestep.is_none() && self.units.is_none() && self.time.is_none()
+    }
+
+    /// Read the value of `item` (its `ITEM:` line `line` just read); the header once the
+    /// item is the table's.
+    fn read(&mut self, r: &mut LineReader, item: Item, line: &str) -> Result<Option<FrameHeader>> {
+        let at = r.line_number();
+        match item {
+            Item::Units => {
+                let l = r.next_line()?.ok_or_else(|| {
+                    r.error(ParseErrorKind::Truncated {
+                        expected: "the units".into(),
+                    })
+                })?;
+                self.units = Some(l.trim().to_string());
+            }
+            Item::Time => {
+                let l = r.next_line()?;
+                self.time = Some(parse_num::<f64>(r, l.as_deref(), "TIME")?);
+            }
+            Item::Timestep => {
+                self.first_line = at;
+                self.timestep = Some(read_timestep(r)?);
+            }
+            Item::Count(Ok(section)) => self.count = Some((section, read_count(r, section)?)),
+            Item::Count(Err(other)) => {
+                return Err(r.error(ParseErrorKind::UnexpectedItem {
+                    expected: "`NUMBER OF ATOMS` or `NUMBER OF ENTRIES`".into(),
+                    found: format!("NUMBER OF {other}"),
+                }));
+            }
+            Item::Bounds(flags) => self.bounds = Some(BoxBounds::read(r, flags)?),
+            Item::Table(section, columns) => {
+                return self.table(r, section, columns, line).map(Some);
+            }
+        }
+        Ok(None)
+    }
+
+    /// The whole header, from the table's item (`line`, naming `columns`), once the items a
+    /// table needs before it have been read.
+    fn table(
+        &mut self,
+        r: &LineReader,
+        section: Section,
+        columns: &str,
+        line: &str,
+    ) -> Result<FrameHeader> {
+        let missing = |expected: String| {
+            r.error(ParseErrorKind::UnexpectedItem {
+                expected,
+                found: shorten(line),
+            })
+        };
+        let Some(timestep) = self.timestep else {
+            return Err(missing("`ITEM: TIMESTEP` before the table".into()));
+        };
+        let Some((declared, count)) = self.count else {
+            return Err(missing(
+                "`ITEM: NUMBER OF ATOMS` (or ENTRIES) before the table".into(),
+            ));
+        };
+        if declared != section {
+            return Err(missing(
+                format!("a table matching `NUMBER OF {declared:?}`").to_uppercase(),
+            ));
+        }
+        if section == Section::Atoms && self.bounds.is_none() {
+            return Err(missing("`ITEM: BOX BOUNDS` before `ITEM: ATOMS`".into()));
+        }
+        let columns: Vec<String> = columns.split_whitespace().map(str::to_string).collect();
+        if columns.is_empty() {
+            return Err(r.error(ParseErrorKind::MissingColumn {
+                needed: "column names after `ITEM: ATOMS` / `ITEM: ENTRIES`".into(),
+            }));
+        }
+        Ok(FrameHeader {
+            timestep,
+            time: self.time,
+            units: self.units.take(),
+            section,
+            count,
+            bounds: self.bounds.take(),
+            columns,
+            first_line: self.first_line,
+            data_line: r.line_number() + 1,
+            row_digits: None,
+        })
+    }
+}
+
+/// The value of `ITEM: TIMESTEP`. LAMMPS writes a bigint; some tools write it as a float.
+fn read_timestep(r: &mut LineReader) -> Result<u64> {
+    let l = r.next_line()?;
+    let t: f64 = parse_num(r, l.as_deref(), "TIMESTEP")?;
+    if !(t.is_finite() && t >= 0.0 && t.fract() == 0.0) {
+        return Err(r.error(ParseErrorKind::OutOfRange {
+            column: "TIMESTEP".into(),
+            why: format!("{t} is not a non-negative integer"),
+        }));
+    }
+    Ok(t as u64)
+}
+
+/// The value of `ITEM: NUMBER OF ATOMS` (or `ENTRIES`, as `section` says).
+fn read_count(r: &mut LineReader, section: Section) -> Result<usize> {
+    let what = match section {
+        Section::Atoms => "NUMBER OF ATOMS",
+        Section::Entries => "NUMBER OF ENTRIES",
+    };
+    let l = r.next_line()?;
+    let n: i64 = parse_num(r, l.as_deref(), what)?;
+    if n < 0 {
+        return Err(r.error(ParseErrorKind::OutOfRange {
+            column: what.into(),
+            why: format!("{n} is negative"),
+        }));
+    }
+    Ok(n as usize)
+}
+
 /// Read the next frame header, leaving the reader at the first data line.
 ///
-/// `after_data` says whether the previous call ended a data block, so that a stray data line
-/// is reported as surplus data rather than as an unknown item. Returns `None` at a clean end
-/// of file.
+/// `previous_count` is the row count of the frame just read, if any, so that a stray data
+/// line after its table is reported as surplus data rather than as an unknown item. Returns
+/// `None` at a clean end of file.
 pub fn read_header(
     r: &mut LineReader,
     previous_count: Option<usize>,
 ) -> Result<Option<FrameHeader>> {
-    let mut timestep = None;
-    let mut time = None;
-    let mut units = None;
-    let mut count: Option<(Section, usize)> = None;
-    let mut bounds = None;
-    let mut first_line = 0;
+    let mut partial = PartialHeader::default();
     loop {
         let Some(line) = r.next_line()? else {
-            if timestep.is_none() && units.is_none() && time.is_none() {
+            if partial.is_empty() {
                 return Ok(None);
             }
             return Err(r
@@ -133,13 +307,13 @@ pub fn read_header(
                         expected: "the rest of the frame header and its `ITEM: ATOMS` table".into(),
                     },
                 )
-                .in_frame(None, timestep));
+                .in_frame(None, partial.timestep));
         };
         if line.trim().is_empty() {
             continue;
         }
         let Some(item) = line.trim_start().strip_prefix("ITEM:") else {
-            let kind = match (previous_count, timestep.is_none()) {
+            let kind = match (previous_count, partial.timestep.is_none()) {
                 (Some(n), true) => ParseErrorKind::CountMismatch {
                     declared: n,
                     found: n + 1,
@@ -151,109 +325,14 @@ pub fn read_header(
             };
             return Err(r.error(kind));
         };
-        let item = item.trim();
-        let at = r.line_number();
-        if item == "UNITS" {
-            let l = r.next_line()?;
-            let l = l.ok_or_else(|| {
-                r.error(ParseErrorKind::Truncated {
-                    expected: "the units".into(),
-                })
-            })?;
-            units = Some(l.trim().to_string());
-        } else if item == "TIME" {
-            let l = r.next_line()?;
-            time = Some(parse_num::<f64>(r, l.as_deref(), "TIME")?);
-        } else if item == "TIMESTEP" {
-            first_line = at;
-            let l = r.next_line()?;
-            // LAMMPS writes a bigint; some tools write it as a float.
-            let t: f64 = parse_num(r, l.as_deref(), "TIMESTEP")?;
-            if !(t.is_finite() && t >= 0.0 && t.fract() == 0.0) {
-                return Err(r.error(ParseErrorKind::OutOfRange {
-                    column: "TIMESTEP".into(),
-                    why: format!("{t} is not a non-negative integer"),
-                }));
-            }
-            timestep = Some(t as u64);
-        } else if let Some(what) = item.strip_prefix("NUMBER OF ") {
-            let section = match what.trim() {
-                "ATOMS" => Section::Atoms,
-                "ENTRIES" => Section::Entries,
-                other => {
-                    return Err(r.error(ParseErrorKind::UnexpectedItem {
-                        expected: "`NUMBER OF ATOMS` or `NUMBER OF ENTRIES`".into(),
-                        found: format!("NUMBER OF {other}"),
-                    }));
-                }
-            };
-            let l = r.next_line()?;
-            let n: i64 = parse_num(r, l.as_deref(), &format!("NUMBER OF {}", what.trim()))?;
-            if n < 0 {
-                return Err(r.error(ParseErrorKind::OutOfRange {
-                    column: format!("NUMBER OF {}", what.trim()),
-                    why: format!("{n} is negative"),
-                }));
-            }
-            count = Some((section, n as usize));
-        } else if let Some(rest) = item.strip_prefix("BOX BOUNDS") {
-            bounds = Some(BoxBounds::read(r, rest.trim())?);
-        } else if let Some(rest) = item
-            .strip_prefix("ATOMS")
-            .or_else(|| item.strip_prefix("ENTRIES"))
-        {
-            let section = if item.starts_with("ATOMS") {
-                Section::Atoms
-            } else {
-                Section::Entries
-            };
-            let Some(timestep) = timestep else {
-                return Err(r.error(ParseErrorKind::UnexpectedItem {
-                    expected: "`ITEM: TIMESTEP` before the table".into(),
-                    found: shorten(&line),
-                }));
-            };
-            let Some((declared, count)) = count else {
-                return Err(r.error(ParseErrorKind::UnexpectedItem {
-                    expected: "`ITEM: NUMBER OF ATOMS` (or ENTRIES) before the table".into(),
-                    found: shorten(&line),
-                }));
-            };
-            if declared != section {
-                return Err(r.error(ParseErrorKind::UnexpectedItem {
-                    expected: format!("a table matching `NUMBER OF {declared:?}`").to_uppercase(),
-                    found: shorten(&line),
-                }));
-            }
-            if section == Section::Atoms && bounds.is_none() {
-                return Err(r.error(ParseErrorKind::UnexpectedItem {
-                    expected: "`ITEM: BOX BOUNDS` before `ITEM: ATOMS`".into(),
-                    found: shorten(&line),
-                }));
-            }
-            let columns: Vec<String> = rest.split_whitespace().map(str::to_string).collect();
-            if columns.is_empty() {
-                return Err(r.error(ParseErrorKind::MissingColumn {
-                    needed: "column names after `ITEM: ATOMS` / `ITEM: ENTRIES`".into(),
-                }));
-            }
-            return Ok(Some(FrameHeader {
-                timestep,
-                time,
-                units,
-                section,
-                count,
-                bounds,
-                columns,
-                first_line,
-                data_line: r.line_number() + 1,
-                row_digits: None,
-            }));
-        } else {
+        let Some(item) = Item::named(item.trim()) else {
             return Err(r.error(ParseErrorKind::UnexpectedItem {
                 expected: "one of TIMESTEP, NUMBER OF ATOMS/ENTRIES, BOX BOUNDS, ATOMS, ENTRIES, UNITS, TIME".into(),
                 found: shorten(&line),
             }));
+        };
+        if let Some(header) = partial.read(r, item, &line)? {
+            return Ok(Some(header));
         }
     }
 }
