@@ -439,25 +439,7 @@ fn run_scene(
 #[derive(Subcommand)]
 enum Command {
     /// The contact network: counts, overlaps, coordination, rattlers, void ratio; writes the list.
-    Contacts {
-        #[command(flatten)]
-        input: Input,
-        #[command(flatten)]
-        contacts: ContactFlags,
-        /// Rattlers: particles left with fewer than K contacts after removing rattlers
-        /// repeatedly (default d + 1, for frictionless packings; 2 suits frictional ones).
-        #[arg(long, value_name = "K")]
-        rattler_min: Option<usize>,
-        /// Write the contacts as CSV.
-        #[arg(long, value_name = "FILE")]
-        csv: Option<PathBuf>,
-        /// Write the contacts as a LAMMPS `dump local` (named columns; .gz to compress).
-        #[arg(long, value_name = "FILE")]
-        local: Option<PathBuf>,
-        /// Print JSON instead of a table.
-        #[arg(long)]
-        json: bool,
-    },
+    Contacts(ContactsArgs),
     /// The elastic estimates of Liao et al. (1997): Voigt, best fit, piece-wise, the exact
     /// network response; closed forms. The flags stand for a scene (`--print-scene`).
     Analyze {
@@ -485,24 +467,7 @@ enum Command {
     },
     /// What accuracy costs in time: every estimate and CG tolerance against the exact response
     /// (the direct solve up to 20 000 particles, CG to 1e-12 beyond).
-    Cost {
-        #[command(flatten)]
-        input: Input,
-        #[command(flatten)]
-        contacts: ContactFlags,
-        #[command(flatten)]
-        law: Law,
-        /// Write the table as CSV.
-        #[arg(long, value_name = "FILE")]
-        csv: Option<PathBuf>,
-        /// Write the charts (time against error; piece-wise error against groups) as SVG + CSV
-        /// into DIR.
-        #[arg(long, value_name = "DIR")]
-        plots: Option<PathBuf>,
-        /// Print JSON instead of a table.
-        #[arg(long)]
-        json: bool,
-    },
+    Cost(CostArgs),
     /// Tile a periodic packing NX x NY x NZ times and write it as a dump (for large tests).
     Tile {
         #[command(flatten)]
@@ -526,23 +491,137 @@ enum Command {
     /// dump with its protocol in OUT.json.
     Generate(Box<granmod::generate::cli::GenerateArgs>),
     /// Recompute the paper's Figs 1-6 (2D and 3D) as SVG charts and CSV tables in OUT.
-    Paper {
-        /// Output folder (created).
-        #[arg(long, short)]
-        out: PathBuf,
-        /// Random particle groups per set in Fig. 5 (the paper used 800).
-        #[arg(long, default_value_t = 800)]
-        groups: usize,
-        /// Seed of the random groups.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        /// Ks/Kn values per decade in the sweeps from 1e-3 to 1.
-        #[arg(long, default_value_t = 4)]
-        ratios_per_decade: usize,
-        /// The fixtures folder (lmp_2d_disks/, lmp_hooke_history/, lmp_hooke_frictionless/).
-        #[arg(long, default_value = "fixtures")]
-        fixtures: PathBuf,
-    },
+    Paper(PaperArgs),
+}
+
+/// `granmod contacts`.
+#[derive(clap::Args)]
+struct ContactsArgs {
+    #[command(flatten)]
+    input: Input,
+    #[command(flatten)]
+    contacts: ContactFlags,
+    /// Rattlers: particles left with fewer than K contacts after removing rattlers
+    /// repeatedly (default d + 1, for frictionless packings; 2 suits frictional ones).
+    #[arg(long, value_name = "K")]
+    rattler_min: Option<usize>,
+    /// Write the contacts as CSV.
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+    /// Write the contacts as a LAMMPS `dump local` (named columns; .gz to compress).
+    #[arg(long, value_name = "FILE")]
+    local: Option<PathBuf>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+impl ContactsArgs {
+    /// Search (or read) the frame's contacts, write the lists asked for, print the summary.
+    fn run(self) -> Result<(), Error> {
+        let spec = self.input.spec(&self.contacts);
+        guard(&spec, &[("--csv", &self.csv), ("--local", &self.local)])?;
+        let (_, p) = spec.read_frame()?;
+        let found = spec.contacts_of_frame(&p)?;
+        let c = &found.contacts;
+        if let Some(path) = &self.csv {
+            write::write_file(path, |w| write::write_contacts_csv(w, &p, c))?;
+        }
+        if let Some(path) = &self.local {
+            write::write_file(path, |w| write::write_contacts_local(w, &p, c))?;
+        }
+        let summary = granmod::app::report::contacts::ContactSummary::compute(
+            &found.source,
+            &p,
+            c,
+            self.rattler_min,
+        )?;
+        emit_result(self.json, &summary)
+    }
+}
+
+/// `granmod cost`.
+#[derive(clap::Args)]
+struct CostArgs {
+    #[command(flatten)]
+    input: Input,
+    #[command(flatten)]
+    contacts: ContactFlags,
+    #[command(flatten)]
+    law: Law,
+    /// Write the table as CSV.
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+    /// Write the charts (time against error; piece-wise error against groups) as SVG + CSV
+    /// into DIR.
+    #[arg(long, value_name = "DIR")]
+    plots: Option<PathBuf>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+impl CostArgs {
+    /// Time every estimate and solver setting against the exact response; print the table.
+    fn run(self) -> Result<(), Error> {
+        use granmod::app::cost;
+        let spec = self.input.spec(&self.contacts);
+        guard(&spec, &[("--csv", &self.csv)])?;
+        let (_, p) = spec.read_frame()?;
+        let c = spec.contacts_of_frame(&p)?.contacts;
+        let opts = cost::CostOptions {
+            law: self.law.law()?,
+            exact_by: cost::ExactBy::for_particles(p.len()),
+            ..Default::default()
+        };
+        let rows = cost::cost(&p, &c, &opts)?;
+        for path in cost::write_files(&rows, self.csv.as_deref(), self.plots.as_deref())? {
+            eprintln!("wrote {}", path.display());
+        }
+        if self.json {
+            emit(&format!("{}\n", to_json(&rows)?));
+        } else {
+            emit(&cost::table(&rows));
+        }
+        Ok(())
+    }
+}
+
+/// `granmod paper`.
+#[derive(clap::Args)]
+struct PaperArgs {
+    /// Output folder (created).
+    #[arg(long, short)]
+    out: PathBuf,
+    /// Random particle groups per set in Fig. 5 (the paper used 800).
+    #[arg(long, default_value_t = 800)]
+    groups: usize,
+    /// Seed of the random groups.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Ks/Kn values per decade in the sweeps from 1e-3 to 1.
+    #[arg(long, default_value_t = 4)]
+    ratios_per_decade: usize,
+    /// The fixtures folder (lmp_2d_disks/, lmp_hooke_history/, lmp_hooke_frictionless/).
+    #[arg(long, default_value = "fixtures")]
+    fixtures: PathBuf,
+}
+
+impl PaperArgs {
+    /// Write the paper's figures and tables; print the files written.
+    fn run(self) -> Result<(), Error> {
+        let opts = granmod::app::paper::PaperOptions {
+            groups: self.groups,
+            seed: self.seed,
+            ratios_per_decade: self.ratios_per_decade,
+            fixtures: self.fixtures,
+            ..Default::default()
+        };
+        for f in granmod::app::paper::write_all(&self.out, &opts)? {
+            println!("{}", f.display());
+        }
+        Ok(())
+    }
 }
 
 fn run(cli: Cli) -> Result<ExitCode, Error> {
@@ -554,33 +633,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             let info = granmod::app::report::info::PackingInfo::new(&file, index, frames, &p);
             emit_result(json, &info)?;
         }
-        Command::Contacts {
-            input,
-            contacts,
-            rattler_min,
-            csv,
-            local,
-            json,
-        } => {
-            let spec = input.spec(&contacts);
-            guard(&spec, &[("--csv", &csv), ("--local", &local)])?;
-            let (_, p) = spec.read_frame()?;
-            let found = spec.contacts_of_frame(&p)?;
-            let c = &found.contacts;
-            if let Some(path) = &csv {
-                write::write_file(path, |w| write::write_contacts_csv(w, &p, c))?;
-            }
-            if let Some(path) = &local {
-                write::write_file(path, |w| write::write_contacts_local(w, &p, c))?;
-            }
-            let summary = granmod::app::report::contacts::ContactSummary::compute(
-                &found.source,
-                &p,
-                c,
-                rattler_min,
-            )?;
-            emit_result(json, &summary)?;
-        }
+        Command::Contacts(args) => args.run()?,
         Command::Analyze {
             input,
             contacts,
@@ -601,33 +654,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             show,
             faults,
         } => return run_scene(&Scene::read(&scene)?, &show, &faults, Some(&scene)),
-        Command::Cost {
-            input,
-            contacts,
-            law,
-            csv,
-            plots,
-            json,
-        } => {
-            let spec = input.spec(&contacts);
-            guard(&spec, &[("--csv", &csv)])?;
-            let (_, p) = spec.read_frame()?;
-            let c = spec.contacts_of_frame(&p)?.contacts;
-            let opts = granmod::app::cost::CostOptions {
-                law: law.law()?,
-                exact_by: granmod::app::cost::ExactBy::for_particles(p.len()),
-                ..Default::default()
-            };
-            let rows = granmod::app::cost::cost(&p, &c, &opts)?;
-            for path in granmod::app::cost::write_files(&rows, csv.as_deref(), plots.as_deref())? {
-                eprintln!("wrote {}", path.display());
-            }
-            if json {
-                emit(&format!("{}\n", to_json(&rows)?));
-            } else {
-                emit(&granmod::app::cost::table(&rows));
-            }
-        }
+        Command::Cost(args) => args.run()?,
         Command::Tile { input, reps, out } => {
             guard(&input.alone(), &[("--out", &Some(out.clone()))])?;
             let (_, p) = input.alone().read_frame()?;
@@ -636,24 +663,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             eprintln!("wrote {} particles to {}", t.len(), out.display());
         }
         Command::Generate(args) => emit(&granmod::generate::cli::run(&args)?),
-        Command::Paper {
-            out,
-            groups,
-            seed,
-            ratios_per_decade,
-            fixtures,
-        } => {
-            let opts = granmod::app::paper::PaperOptions {
-                groups,
-                seed,
-                ratios_per_decade,
-                fixtures,
-                ..Default::default()
-            };
-            for f in granmod::app::paper::write_all(&out, &opts)? {
-                println!("{}", f.display());
-            }
-        }
+        Command::Paper(args) => args.run()?,
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -51,116 +51,30 @@ impl BoxBounds {
     /// Parse the rest of an `ITEM: BOX BOUNDS` line and the three lines after it.
     pub fn read(r: &mut LineReader, rest: &str) -> Result<BoxBounds> {
         let words: Vec<&str> = rest.split_whitespace().collect();
-        let unknown = |r: &LineReader| {
+        let (form, flag_words) = match words.as_slice() {
+            ["xy", "xz", "yz", f @ ..] => (BoundsForm::Triclinic, f),
+            ["abc", "origin", f @ ..] => (BoundsForm::General, f),
+            f => (BoundsForm::Orthogonal, f),
+        };
+        let boundary = parse_flags(flag_words).ok_or_else(|| {
             r.error(ParseErrorKind::UnknownBoxFormat {
                 found: shorten(&format!("ITEM: BOX BOUNDS {rest}")),
             })
-        };
-        let (form, flag_words) = match words.as_slice() {
-            ["xy", "xz", "yz", f @ ..] => (1, f),
-            ["abc", "origin", f @ ..] => (2, f),
-            f => (0, f),
-        };
-        let boundary = match flag_words {
-            [] => [[Boundary::Periodic; 2]; 3],
-            [a, b, c] => {
-                let mut out = [[Boundary::Periodic; 2]; 3];
-                for (k, w) in [a, b, c].iter().enumerate() {
-                    let cs: Vec<char> = w.chars().collect();
-                    match cs.as_slice() {
-                        [lo, hi] => match (Boundary::from_char(*lo), Boundary::from_char(*hi)) {
-                            (Some(lo), Some(hi)) => out[k] = [lo, hi],
-                            _ => return Err(unknown(r)),
-                        },
-                        _ => return Err(unknown(r)),
-                    }
-                }
-                out
-            }
-            _ => return Err(unknown(r)),
-        };
-        let ncol = if form == 0 {
-            2
-        } else if form == 1 {
-            3
-        } else {
-            4
-        };
-        let mut rows = [[0.0f64; 4]; 3];
-        for row in rows.iter_mut() {
-            let line = r.next_line()?.ok_or_else(|| {
-                r.error_at(
-                    r.line_number() + 1,
-                    ParseErrorKind::Truncated {
-                        expected: "three lines of box bounds".into(),
-                    },
-                )
-            })?;
-            let toks: Vec<&str> = line.split_whitespace().collect();
-            if toks.len() != ncol {
-                return Err(r.error(ParseErrorKind::UnknownBoxFormat {
-                    found: format!(
-                        "a bounds line with {} values where `ITEM: BOX BOUNDS {rest}` needs {ncol}",
-                        toks.len()
-                    ),
-                }));
-            }
-            for (k, t) in toks.iter().enumerate() {
-                let v: f64 = t.parse().map_err(|_| {
-                    r.error(ParseErrorKind::NotANumber {
-                        column: "BOX BOUNDS".into(),
-                        token: shorten(t),
-                    })
-                })?;
-                if !v.is_finite() {
-                    return Err(r.error(ParseErrorKind::NonFinite {
-                        column: "BOX BOUNDS".into(),
-                    }));
-                }
-                row[k] = v;
-            }
-        }
-        let shape = match form {
-            0 => BoxShape::Orthogonal {
-                lo: [rows[0][0], rows[1][0], rows[2][0]],
-                hi: [rows[0][1], rows[1][1], rows[2][1]],
-            },
-            1 => BoxShape::Triclinic {
-                lo_bound: [rows[0][0], rows[1][0], rows[2][0]],
-                hi_bound: [rows[0][1], rows[1][1], rows[2][1]],
-                tilt: [rows[0][2], rows[1][2], rows[2][2]],
-            },
-            _ => BoxShape::General {
-                edges: [
-                    [rows[0][0], rows[0][1], rows[0][2]],
-                    [rows[1][0], rows[1][1], rows[1][2]],
-                    [rows[2][0], rows[2][1], rows[2][2]],
-                ],
-                origin: [rows[0][3], rows[1][3], rows[2][3]],
-            },
-        };
+        })?;
+        let rows = read_rows(r, form.columns(), rest)?;
         let b = BoxBounds {
-            shape,
+            shape: form.shape(&rows),
             boundary,
             flags_given: !flag_words.is_empty(),
         };
         // Reject degenerate boxes here, where the line number is known.
-        b.to_cell(Dim::Three)
-            .map_err(|kind| r.error(kind))
-            .and_then(|c| {
-                let bad = c
-                    .edges
-                    .iter()
-                    .enumerate()
-                    .any(|(k, e)| e[k] <= 0.0 && !matches!(b.shape, BoxShape::General { .. }));
-                if bad {
-                    Err(r.error(ParseErrorKind::DegenerateBox {
-                        why: "an edge has zero or negative length (hi <= lo)".into(),
-                    }))
-                } else {
-                    Ok(())
-                }
-            })?;
+        let cell = b.to_cell(Dim::Three).map_err(|kind| r.error(kind))?;
+        let flat = |(k, e): (usize, &[f64; 3])| e[k] <= 0.0;
+        if form != BoundsForm::General && cell.edges.iter().enumerate().any(flat) {
+            return Err(r.error(ParseErrorKind::DegenerateBox {
+                why: "an edge has zero or negative length (hi <= lo)".into(),
+            }));
+        }
         Ok(b)
     }
 
@@ -246,6 +160,108 @@ impl BoxBounds {
         }
         Ok(cell)
     }
+}
+
+/// The three forms of `ITEM: BOX BOUNDS`, by the words before the flags.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum BoundsForm {
+    /// No words: `lo hi` per axis.
+    Orthogonal,
+    /// `xy xz yz`: `lo_bound hi_bound tilt` per axis.
+    Triclinic,
+    /// `abc origin`: an edge vector and one origin component per line.
+    General,
+}
+
+impl BoundsForm {
+    /// The numbers on each of the three bounds lines.
+    fn columns(self) -> usize {
+        match self {
+            BoundsForm::Orthogonal => 2,
+            BoundsForm::Triclinic => 3,
+            BoundsForm::General => 4,
+        }
+    }
+
+    /// The shape from the three bounds lines (each padded to four numbers).
+    fn shape(self, rows: &[[f64; 4]; 3]) -> BoxShape {
+        let column = |k: usize| [rows[0][k], rows[1][k], rows[2][k]];
+        match self {
+            BoundsForm::Orthogonal => BoxShape::Orthogonal {
+                lo: column(0),
+                hi: column(1),
+            },
+            BoundsForm::Triclinic => BoxShape::Triclinic {
+                lo_bound: column(0),
+                hi_bound: column(1),
+                tilt: column(2),
+            },
+            BoundsForm::General => BoxShape::General {
+                edges: rows.map(|row| [row[0], row[1], row[2]]),
+                origin: column(3),
+            },
+        }
+    }
+}
+
+/// The boundary flags (`pp ff sm` ...), one word per axis; none means periodic everywhere
+/// (LAMMPS's default); `None` where the words are not three flag pairs.
+fn parse_flags(words: &[&str]) -> Option<[[Boundary; 2]; 3]> {
+    let mut out = [[Boundary::Periodic; 2]; 3];
+    match words {
+        [] => {}
+        [_, _, _] => {
+            for (axis, w) in out.iter_mut().zip(words) {
+                let mut chars = w.chars();
+                let (Some(lo), Some(hi), None) = (chars.next(), chars.next(), chars.next()) else {
+                    return None;
+                };
+                *axis = [Boundary::from_char(lo)?, Boundary::from_char(hi)?];
+            }
+        }
+        _ => return None,
+    }
+    Some(out)
+}
+
+/// The three bounds lines after `ITEM: BOX BOUNDS {rest}`, each of `columns` finite numbers
+/// (padded with zeros to four).
+fn read_rows(r: &mut LineReader, columns: usize, rest: &str) -> Result<[[f64; 4]; 3]> {
+    let mut rows = [[0.0f64; 4]; 3];
+    for row in rows.iter_mut() {
+        let line = r.next_line()?.ok_or_else(|| {
+            r.error_at(
+                r.line_number() + 1,
+                ParseErrorKind::Truncated {
+                    expected: "three lines of box bounds".into(),
+                },
+            )
+        })?;
+        let toks: Vec<&str> = line.split_whitespace().collect();
+        if toks.len() != columns {
+            return Err(r.error(ParseErrorKind::UnknownBoxFormat {
+                found: format!(
+                    "a bounds line with {} values where `ITEM: BOX BOUNDS {rest}` needs {columns}",
+                    toks.len()
+                ),
+            }));
+        }
+        for (x, t) in row.iter_mut().zip(&toks) {
+            let v: f64 = t.parse().map_err(|_| {
+                r.error(ParseErrorKind::NotANumber {
+                    column: "BOX BOUNDS".into(),
+                    token: shorten(t),
+                })
+            })?;
+            if !v.is_finite() {
+                return Err(r.error(ParseErrorKind::NonFinite {
+                    column: "BOX BOUNDS".into(),
+                }));
+            }
+            *x = v;
+        }
+    }
+    Ok(rows)
 }
 
 fn unit(a: [f64; 3]) -> Option<[f64; 3]> {

@@ -151,27 +151,11 @@ pub fn to_packing(raw: &RawFrame, opts: &ReadOptions, file: &Path) -> Result<Pac
         ));
     }
     let col_line = h.data_line.saturating_sub(1);
-    let n = h.count;
-    let col = |name: &str| raw.column(name);
-    // Coordinates.
-    let mut coord = None;
-    for (names, scaled, unwrapped) in COORDS {
-        if let (Some(cx), Some(cy)) = (col(names[0]), col(names[1])) {
-            coord = Some(([cx, cy], col(names[2]), scaled, unwrapped));
-            break;
-        }
-    }
-    let Some(([cx, cy], cz, scaled, _unwrapped)) = coord else {
-        return Err(err(
-            col_line,
-            ParseErrorKind::MissingColumn {
-                needed: "coordinates: x y z, xu yu zu, xs ys zs or xsu ysu zsu".into(),
-            },
-        ));
-    };
-    let dim = opts
-        .dim
-        .unwrap_or_else(|| detect_dim(cz.is_some(), (0..n).map(|i| raw.at(i, cz.unwrap_or(0)))));
+    let named = NamedColumns::find(raw, opts).map_err(|k| err(col_line, k))?;
+    let dim = opts.dim.unwrap_or_else(|| {
+        let z = named.z.unwrap_or(0);
+        detect_dim(named.z.is_some(), (0..h.count).map(|i| raw.at(i, z)))
+    });
     let bounds = h.bounds.as_ref().ok_or_else(|| {
         err(
             col_line,
@@ -190,44 +174,15 @@ pub fn to_packing(raw: &RawFrame, opts: &ReadOptions, file: &Path) -> Result<Pac
             },
         )
     })?;
-    // Radii.
-    let (rcol, rscale) = match (col("radius"), col("diameter")) {
-        (Some(c), _) => (Some(c), 1.0),
-        (None, Some(c)) => (Some(c), 0.5),
-        (None, None) => (None, 1.0),
-    };
-    if rcol.is_none() && opts.default_radius.is_none() {
-        return Err(err(
-            col_line,
-            ParseErrorKind::MissingColumn {
-                needed: "radius or diameter (or give a default radius)".into(),
-            },
-        ));
-    }
-    let id_col = col("id");
-    let type_col = col("type");
-    let img = match (col("ix"), col("iy"), col("iz")) {
-        (Some(a), Some(b), c) => Some([Some(a), Some(b), c]),
-        _ => None,
-    };
-    let mut used = vec![cx, cy];
-    used.extend(cz);
-    used.extend(rcol);
-    used.extend(id_col);
-    used.extend(type_col);
-    if let Some(i) = img {
-        used.extend(i.iter().flatten());
-    }
-
     let columns = super::rows::Columns {
-        coords: [cx, cy],
-        z: cz,
-        scaled,
-        radius: rcol.map(|c| (c, rscale)),
+        coords: named.coords,
+        z: named.z,
+        scaled: named.scaled,
+        radius: named.radius,
         default_radius: opts.default_radius.unwrap_or(1.0),
-        id: id_col,
-        kind: type_col,
-        images: img,
+        id: named.id,
+        kind: named.kind,
+        images: named.images,
         dim,
         geom: &geom,
         cell: &cell,
@@ -236,31 +191,16 @@ pub fn to_packing(raw: &RawFrame, opts: &ReadOptions, file: &Path) -> Result<Pac
         rotation: bounds.rotation(),
     };
     let rows = super::rows::convert(raw, &columns, file)?;
-    let rotation = columns.rotation;
-    let mut fields: Vec<Field> = h
-        .columns
-        .iter()
-        .enumerate()
-        .filter(|(k, _)| opts.keep_other_columns && !used.contains(k))
-        .map(|(k, name)| Field {
-            name: name.clone(),
-            values: raw.column_values(k),
-        })
-        .collect();
-    if let Some(r) = &rotation {
+    let mut fields = if opts.keep_other_columns {
+        named.other_fields(raw)
+    } else {
+        Vec::new()
+    };
+    if let Some(r) = &columns.rotation {
         super::boxbounds::rotate_vector_fields(r, &mut fields);
     }
-    let mut warnings = Vec::new();
-    if let Some(d) = h.row_digits
-        && d <= 8
-    {
-        warnings.push(format!(
-                "{}: the numbers carry at most {d} significant digits (a `%g` dump?): overlaps below about 1e-{d} of a coordinate are lost to rounding; write full precision with `dump_modify ID format float %.16g`, or give a contact tolerance",
-                file.display()
-            ));
-    }
     Ok(Packing {
-        warnings,
+        warnings: precision_warning(h.row_digits, file).into_iter().collect(),
         timestep: h.timestep,
         cell,
         ids: rows.ids,
@@ -270,6 +210,97 @@ pub fn to_packing(raw: &RawFrame, opts: &ReadOptions, file: &Path) -> Result<Pac
         images: rows.images,
         fields,
     })
+}
+
+/// The columns of a particle dump that make the packing, by their names in the header.
+struct NamedColumns {
+    /// `x` and `y` (or their unwrapped or scaled forms).
+    coords: [usize; 2],
+    /// `z`, where the dump has it.
+    z: Option<usize>,
+    /// Whether the coordinates are scaled (fractions of the box edges).
+    scaled: bool,
+    /// The radius's column and the factor to a radius (1/2 for a `diameter` column).
+    radius: Option<(usize, f64)>,
+    id: Option<usize>,
+    kind: Option<usize>,
+    /// `ix iy [iz]`, where the dump has at least the first two.
+    images: Option<[Option<usize>; 3]>,
+}
+
+impl NamedColumns {
+    /// Find the columns in `raw`'s header; the error says which needed one is missing.
+    fn find(
+        raw: &RawFrame,
+        opts: &ReadOptions,
+    ) -> std::result::Result<NamedColumns, ParseErrorKind> {
+        let col = |name: &str| raw.column(name);
+        let Some((coords, z, scaled)) = COORDS.iter().find_map(|(names, scaled, _unwrapped)| {
+            Some(([col(names[0])?, col(names[1])?], col(names[2]), *scaled))
+        }) else {
+            return Err(ParseErrorKind::MissingColumn {
+                needed: "coordinates: x y z, xu yu zu, xs ys zs or xsu ysu zsu".into(),
+            });
+        };
+        let radius = match (col("radius"), col("diameter")) {
+            (Some(c), _) => Some((c, 1.0)),
+            (None, Some(c)) => Some((c, 0.5)),
+            (None, None) => None,
+        };
+        if radius.is_none() && opts.default_radius.is_none() {
+            return Err(ParseErrorKind::MissingColumn {
+                needed: "radius or diameter (or give a default radius)".into(),
+            });
+        }
+        let images = match (col("ix"), col("iy"), col("iz")) {
+            (Some(a), Some(b), c) => Some([Some(a), Some(b), c]),
+            _ => None,
+        };
+        Ok(NamedColumns {
+            coords,
+            z,
+            scaled,
+            radius,
+            id: col("id"),
+            kind: col("type"),
+            images,
+        })
+    }
+
+    /// Whether column `k` is one of these.
+    fn uses(&self, k: usize) -> bool {
+        let radius = self.radius.map(|(c, _)| c);
+        let images = self.images.into_iter().flatten().flatten();
+        (self.coords.into_iter().chain(self.z).chain(radius))
+            .chain(self.id)
+            .chain(self.kind)
+            .chain(images)
+            .any(|c| c == k)
+    }
+
+    /// The dump's other columns (velocities, forces, ...), as fields of the packing.
+    fn other_fields(&self, raw: &RawFrame) -> Vec<Field> {
+        raw.header
+            .columns
+            .iter()
+            .enumerate()
+            .filter(|&(k, _)| !self.uses(k))
+            .map(|(k, name)| Field {
+                name: name.clone(),
+                values: raw.column_values(k),
+            })
+            .collect()
+    }
+}
+
+/// The warning for a dump whose rows carry at most `row_digits` significant digits, where
+/// that is few enough (8 or fewer) to lose small overlaps.
+fn precision_warning(row_digits: Option<usize>, file: &Path) -> Option<String> {
+    let d = row_digits.filter(|&d| d <= 8)?;
+    Some(format!(
+        "{}: the numbers carry at most {d} significant digits (a `%g` dump?): overlaps below about 1e-{d} of a coordinate are lost to rounding; write full precision with `dump_modify ID format float %.16g`, or give a contact tolerance",
+        file.display()
+    ))
 }
 
 /// A streaming reader over the frames of a dump file.

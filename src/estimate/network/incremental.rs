@@ -248,65 +248,9 @@ pub fn element(
     basis: &[[[f64; 3]; 3]],
     rate: StressRate,
 ) -> Element {
-    let d = dim.n();
-    let r = match (rotations, dim) {
-        (false, _) => 0,
-        (true, Dim::Three) => 3,
-        (true, Dim::Two) => 1,
-    };
-    let per = d + r;
-    let nloc = 2 * per;
-    let m = basis.len();
-    // Local unknown q → (particle, kind, component).
-    let unit = |q: usize| -> ([[f64; 3]; 2], [[f64; 3]; 2]) {
-        let (x, j) = (q / per, q % per);
-        let mut du = [[0.0; 3]; 2];
-        let mut dth = [[0.0; 3]; 2];
-        if j < d {
-            du[x][j] = 1.0;
-        } else {
-            let comp = if d == 2 { 2 } else { j - d };
-            dth[x][comp] = 1.0 / s.radii[x];
-        }
-        (du, dth)
-    };
-    let f_b = {
-        let mut f = s.tangential_force;
-        axpy(&mut f, s.normal_force, s.n);
-        f
-    };
-    let generalized = |inc: &ForceIncrement| -> Vec<f64> {
-        let mut g = vec![0.0; nloc];
-        for x in 0..2 {
-            let sign = if x == 0 { -1.0 } else { 1.0 };
-            let tq = if x == 0 { inc.torque_a } else { inc.torque_b };
-            for j in 0..d {
-                g[x * per + j] = sign * inc.force_b[j];
-            }
-            for j in 0..r {
-                let comp = if d == 2 { 2 } else { j };
-                g[x * per + d + j] = tq[comp] / s.radii[x];
-            }
-        }
-        g
-    };
-    let stress = |inc: &ForceIncrement| -> Vec<f64> {
-        (0..m)
-            .map(|a| {
-                let mut v = 0.0;
-                for i in 0..d {
-                    for j in 0..d {
-                        let mut t = inc.force_b[i] * l[j];
-                        if rate == StressRate::Virial {
-                            t += f_b[i] * inc.dl[j];
-                        }
-                        v -= basis[a][i][j] * t;
-                    }
-                }
-                v
-            })
-            .collect()
-    };
+    let local = LocalUnknowns::new(dim, rotations, s);
+    let (nloc, m) = (local.count(), basis.len());
+    let stress = StressRows::new(dim, s, l, basis, rate);
     let spring_only = IncrementalTerms {
         arms: terms.arms,
         ..IncrementalTerms::default()
@@ -315,30 +259,30 @@ pub fn element(
     let mut spring_diagonal = vec![0.0; nloc];
     let mut stress_q = vec![0.0; m * nloc];
     for q in 0..nloc {
-        let (du, dth) = unit(q);
+        let (du, dth) = local.unit(q);
         let inc = force_increment(s, terms, du, dth, [0.0; 3]);
-        let g = generalized(&inc);
-        for p in 0..nloc {
-            k[p * nloc + q] = -g[p];
+        for (p, g) in local.generalized(&inc).into_iter().enumerate() {
+            k[p * nloc + q] = -g;
         }
         let base = force_increment(s, &spring_only, du, dth, [0.0; 3]);
-        spring_diagonal[q] = -generalized(&base)[q];
-        for (a, v) in stress(&inc).into_iter().enumerate() {
+        spring_diagonal[q] = -local.generalized(&base)[q];
+        for (a, v) in stress.of(&inc).enumerate() {
             stress_q[a * nloc + q] = v;
         }
     }
     let mut k_strain = vec![0.0; nloc * m];
     let mut stress_strain = vec![0.0; m * m];
+    let d = dim.n();
     for (b, e) in basis.iter().enumerate() {
         let mut el = [0.0; 3];
         for (i, v) in el.iter_mut().enumerate().take(d) {
             *v = (0..d).map(|j| e[i][j] * l[j]).sum();
         }
         let inc = force_increment(s, terms, [[0.0; 3]; 2], [[0.0; 3]; 2], el);
-        for (p, v) in generalized(&inc).into_iter().enumerate() {
+        for (p, v) in local.generalized(&inc).into_iter().enumerate() {
             k_strain[p * m + b] = -v;
         }
-        for (a, v) in stress(&inc).into_iter().enumerate() {
+        for (a, v) in stress.of(&inc).enumerate() {
             stress_strain[a * m + b] = v;
         }
     }
@@ -349,5 +293,115 @@ pub fn element(
         k_strain,
         stress_q,
         stress_strain,
+    }
+}
+
+/// The local unknowns of a contact: for each of its two particles `d` displacements and, with
+/// rotations, `r` arc lengths (`R θ`; one in 2D, three in 3D).
+struct LocalUnknowns<'a> {
+    d: usize,
+    r: usize,
+    s: &'a ContactState,
+}
+
+impl<'a> LocalUnknowns<'a> {
+    fn new(dim: Dim, rotations: bool, s: &'a ContactState) -> LocalUnknowns<'a> {
+        let r = match (rotations, dim) {
+            (false, _) => 0,
+            (true, Dim::Three) => 3,
+            (true, Dim::Two) => 1,
+        };
+        LocalUnknowns { d: dim.n(), r, s }
+    }
+
+    /// Unknowns per particle.
+    fn per(&self) -> usize {
+        self.d + self.r
+    }
+
+    /// Unknowns of the contact.
+    fn count(&self) -> usize {
+        2 * self.per()
+    }
+
+    /// The displacements and rotations of a unit increment of unknown `q`.
+    fn unit(&self, q: usize) -> ([[f64; 3]; 2], [[f64; 3]; 2]) {
+        let (x, j) = (q / self.per(), q % self.per());
+        let mut du = [[0.0; 3]; 2];
+        let mut dth = [[0.0; 3]; 2];
+        if j < self.d {
+            du[x][j] = 1.0;
+        } else {
+            // In 2D the one rotation turns about z.
+            let comp = if self.d == 2 { 2 } else { j - self.d };
+            dth[x][comp] = 1.0 / self.s.radii[x];
+        }
+        (du, dth)
+    }
+
+    /// The generalised forces of a force increment on the unknowns (the torques over the
+    /// radii, as the unknowns are arc lengths).
+    fn generalized(&self, inc: &ForceIncrement) -> Vec<f64> {
+        let (d, per) = (self.d, self.per());
+        let mut g = vec![0.0; self.count()];
+        for x in 0..2 {
+            let sign = if x == 0 { -1.0 } else { 1.0 };
+            let tq = if x == 0 { inc.torque_a } else { inc.torque_b };
+            for j in 0..d {
+                g[x * per + j] = sign * inc.force_b[j];
+            }
+            for j in 0..self.r {
+                let comp = if d == 2 { 2 } else { j };
+                g[x * per + d + j] = tq[comp] / self.s.radii[x];
+            }
+        }
+        g
+    }
+}
+
+/// The stress rows of a contact: the increments of `V σ_a` for each basis strain `a`.
+struct StressRows<'a> {
+    d: usize,
+    l: [f64; 3],
+    basis: &'a [[[f64; 3]; 3]],
+    rate: StressRate,
+    /// The contact force on `b`, which the virial rate carries along `dl`.
+    f_b: [f64; 3],
+}
+
+impl<'a> StressRows<'a> {
+    fn new(
+        dim: Dim,
+        s: &ContactState,
+        l: [f64; 3],
+        basis: &'a [[[f64; 3]; 3]],
+        rate: StressRate,
+    ) -> StressRows<'a> {
+        let mut f_b = s.tangential_force;
+        axpy(&mut f_b, s.normal_force, s.n);
+        StressRows {
+            d: dim.n(),
+            l,
+            basis,
+            rate,
+            f_b,
+        }
+    }
+
+    /// The stress increments of a force increment, one per basis strain.
+    fn of<'b>(&'b self, inc: &'b ForceIncrement) -> impl Iterator<Item = f64> + 'b {
+        self.basis.iter().map(move |e| {
+            let mut v = 0.0;
+            for i in 0..self.d {
+                for j in 0..self.d {
+                    let mut t = inc.force_b[i] * self.l[j];
+                    if self.rate == StressRate::Virial {
+                        t += self.f_b[i] * inc.dl[j];
+                    }
+                    v -= e[i][j] * t;
+                }
+            }
+            v
+        })
     }
 }

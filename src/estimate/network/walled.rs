@@ -261,54 +261,10 @@ pub fn walled_response(
     let lay = Layout::new(net.dim, rotations && tangential);
     let per = lay.per;
     let (raw, diag, elems) = elements(net, radii, &lay, springs, prestress);
-    // Rigid motions no spring resists (frictionless walls) are the gauge: one unknown each.
-    let free = free_dofs(
-        &diag,
-        &vec![false; net.n_particles],
-        &lay,
-        net.n_particles,
-        false,
-    );
-    let empty: Vec<bool> = free.map.iter().map(|m| *m == usize::MAX).collect();
-    let pins = gauge::rigid_pins(&raw, &diag, &empty, &lay, positions, radii);
-    let mut map = free.map;
-    for &g in &pins {
-        map[g] = usize::MAX;
-    }
-    let mut nfree = 0;
-    for m in map.iter_mut().filter(|m| **m != usize::MAX) {
-        *m = nfree;
-        nfree += 1;
-    }
-    if nfree == 0 {
-        return Err(Error::Invalid(
-            "walls as bodies: no particle carries stiffness (no contacts)".into(),
-        ));
-    }
-    let trip: Vec<Triplet<usize, usize, f64>> = raw
-        .iter()
-        .filter(|(i, j, _)| map[*i] != usize::MAX && map[*j] != usize::MAX)
-        .map(|(i, j, v)| Triplet::new(map[*i], map[*j], *v))
-        .collect();
-    let kff = SparseColMat::<usize, f64>::try_new_from_triplets(nfree, nfree, &trip)
-        .map_err(|e| Error::Invalid(format!("walled stiffness assembly failed: {e:?}")))?;
-    let rhs = load_columns(springs, loads, &lay, &map, nfree);
-    let lower_nnz = trip.iter().filter(|t| t.row >= t.col).count();
-    let asm = Assembly {
-        kff,
-        trip,
-        rhs,
-        lhs: None,
-        kee: Mat::zeros(3, 3),
-        diag,
-        map,
-        nfree,
-        dof_empty: free.dof_empty,
-        dof_fixed: pins.len(),
-        boundary_particles: 0,
-        gauge: pins.first().map(|g| g / per),
-        lower_nnz,
-    };
+    let unknowns = Unknowns::of(net, &raw, &diag, &lay, positions, radii)?;
+    let rhs = load_columns(springs, loads, &lay, &unknowns.map, unknowns.nfree);
+    let asm = unknowns.assembly(raw, diag, rhs, per)?;
+    let nfree = asm.nfree;
     let symmetric = !prestress.is_some_and(|p| p.non_symmetric());
     let nl = loads.len();
     let solved = super::direct::solve_assembly(&asm, nl, symmetric, prestress.is_some())?;
@@ -342,6 +298,88 @@ pub fn walled_response(
             prestress: prestress.is_some(),
         },
     })
+}
+
+/// The unknowns a walled network solves for: each particle's degrees of freedom that carry
+/// stiffness, less one pin per rigid motion no spring resists (frictionless walls: the gauge).
+struct Unknowns {
+    /// Each degree of freedom's unknown, `usize::MAX` for those not solved for.
+    map: Vec<usize>,
+    nfree: usize,
+    /// The pinned degrees of freedom.
+    pins: Vec<usize>,
+    dof_empty: usize,
+}
+
+impl Unknowns {
+    fn of(
+        net: &FrameView,
+        raw: &[(usize, usize, f64)],
+        diag: &[f64],
+        lay: &Layout,
+        positions: &[[f64; 3]],
+        radii: &[f64],
+    ) -> Result<Unknowns> {
+        let n = net.n_particles;
+        let free = free_dofs(diag, &vec![false; n], lay, n, false);
+        let empty: Vec<bool> = free.map.iter().map(|m| *m == usize::MAX).collect();
+        let pins = gauge::rigid_pins(raw, diag, &empty, lay, positions, radii);
+        let mut map = free.map;
+        for &g in &pins {
+            map[g] = usize::MAX;
+        }
+        let mut nfree = 0;
+        for m in map.iter_mut().filter(|m| **m != usize::MAX) {
+            *m = nfree;
+            nfree += 1;
+        }
+        if nfree == 0 {
+            return Err(Error::Invalid(
+                "walls as bodies: no particle carries stiffness (no contacts)".into(),
+            ));
+        }
+        Ok(Unknowns {
+            map,
+            nfree,
+            pins,
+            dof_empty: free.dof_empty,
+        })
+    }
+
+    /// The assembled system on these unknowns, from the triplets `raw` over all degrees of
+    /// freedom, with load columns `rhs`.
+    fn assembly(
+        self,
+        raw: Vec<(usize, usize, f64)>,
+        diag: Vec<f64>,
+        rhs: Mat<f64>,
+        per: usize,
+    ) -> Result<Assembly> {
+        let map = self.map;
+        let trip: Vec<Triplet<usize, usize, f64>> = raw
+            .iter()
+            .filter(|(i, j, _)| map[*i] != usize::MAX && map[*j] != usize::MAX)
+            .map(|(i, j, v)| Triplet::new(map[*i], map[*j], *v))
+            .collect();
+        let kff = SparseColMat::<usize, f64>::try_new_from_triplets(self.nfree, self.nfree, &trip)
+            .map_err(|e| Error::Invalid(format!("walled stiffness assembly failed: {e:?}")))?;
+        let lower_nnz = trip.iter().filter(|t| t.row >= t.col).count();
+        Ok(Assembly {
+            kff,
+            trip,
+            rhs,
+            lhs: None,
+            kee: Mat::zeros(3, 3),
+            diag,
+            map,
+            nfree: self.nfree,
+            dof_empty: self.dof_empty,
+            dof_fixed: self.pins.len(),
+            boundary_particles: 0,
+            gauge: self.pins.first().map(|g| g / per),
+            lower_nnz,
+        })
+    }
 }
 
 /// The loads `Gᵀ K d` of each load's wall's springs for its displacement `d`.
