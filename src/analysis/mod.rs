@@ -97,37 +97,11 @@ pub fn execute(plan: &Plan, packing: &Packing, contacts: &Contacts) -> Result<An
         rec.done(Stage::BestFit);
     }
     let local = piecewise_stage::run(plan, &fnet, flex.report, &mut rec, &mut estimates);
-    let mut fluctuations = None;
-    let mut walls = None;
-    let network = match plan.network {
-        Some(np) if np.bodies.is_some() => {
-            walls = Some(crate::wall::stage::run(
-                plan,
-                &np,
-                packing,
-                &frame,
-                &mut rec.notes,
-            )?);
-            rec.done(Stage::Network);
-            None
-        }
-        Some(np) => {
-            let r = network_stage::run(plan, &np, packing, &frame, &mut rec)?;
-            estimates.push(r.estimate.with_contacts(all_used));
-            fluctuations = plan.particle_data.then_some(r.fluctuations);
-            Some(r.report)
-        }
-        None => {
-            if plan.config.estimates.network == crate::config::Switch::Auto {
-                rec.note(format!(
-                    "the network row was skipped: {} particles is above the automatic limit of {}; ask for it with --estimates ...,network",
-                    packing.len(),
-                    crate::plan::NETWORK_CG_AUTO_LIMIT
-                ));
-            }
-            None
-        }
-    };
+    let NetworkOutcome {
+        network,
+        walls,
+        fluctuations,
+    } = network_stages(plan, packing, &frame, &mut rec, &mut estimates, all_used)?;
     notes::on_estimates(&estimates, net.dim, &mut rec.notes);
     let flexibilities =
         plan.runs(Stage::BestFit) || plan.local_fabrics != crate::plan::LocalFabrics::None;
@@ -167,6 +141,56 @@ pub fn execute(plan: &Plan, packing: &Packing, contacts: &Contacts) -> Result<An
         work: rec.work,
         particle_data,
     })
+}
+
+/// What the network stage leaves beside its row of estimates.
+#[derive(Default)]
+struct NetworkOutcome {
+    network: Option<crate::estimate::network::NetworkReport>,
+    walls: Option<crate::wall::stage::WallAnalysis>,
+    fluctuations: Option<Vec<Vec<[f64; 3]>>>,
+}
+
+/// The network row as the plan has it: walls as bodies, the periodic network (its estimate
+/// pushed onto `estimates`, over the contacts `used`), or nothing (with a note where the
+/// automatic limit left it out).
+fn network_stages(
+    plan: &Plan,
+    packing: &Packing,
+    frame: &PreparedFrame,
+    rec: &mut Record,
+    estimates: &mut Vec<crate::estimate::Estimate>,
+    used: soft::ContactUse,
+) -> Result<NetworkOutcome> {
+    match plan.network {
+        Some(np) if np.bodies.is_some() => {
+            let walls = crate::wall::stage::run(plan, &np, packing, frame, &mut rec.notes)?;
+            rec.done(Stage::Network);
+            Ok(NetworkOutcome {
+                walls: Some(walls),
+                ..NetworkOutcome::default()
+            })
+        }
+        Some(np) => {
+            let r = network_stage::run(plan, &np, packing, frame, rec)?;
+            estimates.push(r.estimate.with_contacts(used));
+            Ok(NetworkOutcome {
+                network: Some(r.report),
+                fluctuations: plan.particle_data.then_some(r.fluctuations),
+                ..NetworkOutcome::default()
+            })
+        }
+        None => {
+            if plan.config.estimates.network == crate::config::Switch::Auto {
+                rec.note(format!(
+                    "the network row was skipped: {} particles is above the automatic limit of {}; ask for it with --estimates ...,network",
+                    packing.len(),
+                    crate::plan::NETWORK_CG_AUTO_LIMIT
+                ));
+            }
+            Ok(NetworkOutcome::default())
+        }
+    }
 }
 
 /// The volumes, stiffness and coordination stages: the frame every estimate reads.

@@ -187,57 +187,9 @@ fn to_contacts(raw: &RawFrame, layout: &LocalLayout, file: &Path) -> Result<Cont
             },
         ));
     };
-    let mut pairs = Vec::with_capacity(h.count);
-    for i in 0..h.count {
-        let (a, b) = (raw.at(i, c1), raw.at(i, c2));
-        for v in [a, b] {
-            if v < 0.0 || v.fract() != 0.0 || v > 9.0e15 {
-                return Err(err(
-                    h.data_line + i,
-                    ParseErrorKind::OutOfRange {
-                        column: "particle id".into(),
-                        why: format!(
-                            "{v} is not a valid id (say which columns hold the ids with --contact-columns id1=N,id2=M; LIGGGHTS `pair/gran/local pos id ...` puts them in columns 7 and 8)"
-                        ),
-                    },
-                ));
-            }
-        }
-        pairs.push((a as u64, b as u64));
-    }
+    let pairs = id_pairs(raw, [c1, c2]).map_err(|(i, k)| err(h.data_line + i, k))?;
+    let force = forces(raw, &map).map_err(|k| err(h.data_line.saturating_sub(1), k))?;
     let take = |role| map.get(role).map(|c| raw.column_values(c));
-    let triple = |roles: [LocalRole; 3]| match roles.map(|r| map.get(r)) {
-        [Some(x), Some(y), z] => Some((x, y, z)),
-        _ => None,
-    };
-    let value = |i, (x, y, z): (usize, usize, Option<usize>)| {
-        [raw.at(i, x), raw.at(i, y), z.map_or(0.0, |z| raw.at(i, z))]
-    };
-    let normal = triple([LocalRole::Fx, LocalRole::Fy, LocalRole::Fz]);
-    let tangential = triple([LocalRole::Ftx, LocalRole::Fty, LocalRole::Ftz]);
-    if tangential.is_some() && normal.is_none() {
-        return Err(err(
-            h.data_line.saturating_sub(1),
-            ParseErrorKind::MissingColumn {
-                needed: "fx and fy beside ftx, fty (the second force triple adds to the first)"
-                    .into(),
-            },
-        ));
-    }
-    let force = normal.map(|n| {
-        (0..h.count)
-            .map(|i| {
-                let f = value(i, n);
-                match tangential {
-                    Some(t) => {
-                        let g = value(i, t);
-                        [f[0] + g[0], f[1] + g[1], f[2] + g[2]]
-                    }
-                    None => f,
-                }
-            })
-            .collect()
-    });
     Ok(ContactList {
         timestep: h.timestep,
         pairs,
@@ -255,6 +207,68 @@ fn to_contacts(raw: &RawFrame, layout: &LocalLayout, file: &Path) -> Result<Cont
             .collect(),
         data_line: h.data_line,
     })
+}
+
+/// The particle ids of each entry, from the columns `c1` and `c2`; the error names the entry.
+fn id_pairs(
+    raw: &RawFrame,
+    [c1, c2]: [usize; 2],
+) -> std::result::Result<Vec<(u64, u64)>, (usize, ParseErrorKind)> {
+    let mut pairs = Vec::with_capacity(raw.header.count);
+    for i in 0..raw.header.count {
+        let (a, b) = (raw.at(i, c1), raw.at(i, c2));
+        for v in [a, b] {
+            if v < 0.0 || v.fract() != 0.0 || v > 9.0e15 {
+                return Err((
+                    i,
+                    ParseErrorKind::OutOfRange {
+                        column: "particle id".into(),
+                        why: format!(
+                            "{v} is not a valid id (say which columns hold the ids with --contact-columns id1=N,id2=M; LIGGGHTS `pair/gran/local pos id ...` puts them in columns 7 and 8)"
+                        ),
+                    },
+                ));
+            }
+        }
+        pairs.push((a as u64, b as u64));
+    }
+    Ok(pairs)
+}
+
+/// Each entry's contact force, where the dump has one: `fx fy [fz]`, plus `ftx fty [ftz]`
+/// where a second triple holds the tangential part.
+fn forces(
+    raw: &RawFrame,
+    map: &LocalMap,
+) -> std::result::Result<Option<Vec<[f64; 3]>>, ParseErrorKind> {
+    let triple = |roles: [LocalRole; 3]| match roles.map(|r| map.get(r)) {
+        [Some(x), Some(y), z] => Some((x, y, z)),
+        _ => None,
+    };
+    let value = |i, (x, y, z): (usize, usize, Option<usize>)| {
+        [raw.at(i, x), raw.at(i, y), z.map_or(0.0, |z| raw.at(i, z))]
+    };
+    let normal = triple([LocalRole::Fx, LocalRole::Fy, LocalRole::Fz]);
+    let tangential = triple([LocalRole::Ftx, LocalRole::Fty, LocalRole::Ftz]);
+    if tangential.is_some() && normal.is_none() {
+        return Err(ParseErrorKind::MissingColumn {
+            needed: "fx and fy beside ftx, fty (the second force triple adds to the first)".into(),
+        });
+    }
+    Ok(normal.map(|n| {
+        (0..raw.header.count)
+            .map(|i| {
+                let f = value(i, n);
+                match tangential {
+                    Some(t) => {
+                        let g = value(i, t);
+                        [f[0] + g[0], f[1] + g[1], f[2] + g[2]]
+                    }
+                    None => f,
+                }
+            })
+            .collect()
+    }))
 }
 
 /// Read frame `index` (0-based; `None` for the last) of a contact dump.

@@ -78,29 +78,7 @@ pub fn run(
     let contacts = wall_contacts(packing, &walls, 0.0)?;
     notes.extend(super::checks::notes(packing, &walls, &contacts));
     let law = &plan.config.law;
-    let mut springs = Vec::with_capacity(contacts.len());
-    let mut normal_forces = Vec::with_capacity(contacts.len());
-    for c in &contacts {
-        let plane = &walls[c.wall];
-        let (kn, kt) = wall_stiffness(law, plane, c, packing, plan.tangential)?;
-        let f = wall_normal_force(law, plane, kn, c.overlap);
-        normal_forces.push(f);
-        if kn > 0.0 {
-            // The normal force turns with the normal on edges, vertices and cylinders.
-            let geometric = c
-                .turn
-                .filter(|_| np.prestress)
-                .map(|t| t.matrix(c.normal).map(|row| row.map(|v| -f * v)));
-            springs.push(WallSpring {
-                particle: c.particle,
-                normal: c.normal,
-                kn,
-                kt,
-                wall: c.wall,
-                geometric,
-            });
-        }
-    }
+    let (springs, normal_forces) = springs_of(plan, np, packing, &walls, &contacts)?;
     let prestress = if np.prestress {
         Some(crate::prestress::prestress_input(
             law,
@@ -115,26 +93,7 @@ pub fn run(
     };
     let view = prestress.as_ref().map(|p| p.view());
     let probe = probe_geometry(packing, &walls, notes);
-    let loads = match &probe {
-        Some(p) => p
-            .loads
-            .iter()
-            .map(|l| WallLoad {
-                wall: p.axes[l.walled].wall,
-                displacement: unit(l.direction.index()),
-            })
-            .collect(),
-        // No moduli: the moving walls' unit displacements, for the solve's report.
-        None => (0..walls.len())
-            .filter(|w| walls[*w].moves)
-            .flat_map(|w| {
-                (0..3).map(move |j| WallLoad {
-                    wall: w,
-                    displacement: unit(j),
-                })
-            })
-            .collect::<Vec<_>>(),
-    };
+    let loads = wall_loads(probe.as_ref(), &walls);
     let resp = walled_response(
         &frame.view(),
         &packing.radii,
@@ -164,6 +123,66 @@ pub fn run(
         rest,
         report: resp.report,
     })
+}
+
+/// The springs of the wall contacts that have normal stiffness, and every wall contact's
+/// normal force (the rest stress reads them all).
+fn springs_of(
+    plan: &Plan,
+    np: &NetworkPlan,
+    packing: &Packing,
+    walls: &[Wall],
+    contacts: &[WallContact],
+) -> Result<(Vec<WallSpring>, Vec<f64>)> {
+    let law = &plan.config.law;
+    let mut springs = Vec::with_capacity(contacts.len());
+    let mut normal_forces = Vec::with_capacity(contacts.len());
+    for c in contacts {
+        let plane = &walls[c.wall];
+        let (kn, kt) = wall_stiffness(law, plane, c, packing, plan.tangential)?;
+        let f = wall_normal_force(law, plane, kn, c.overlap);
+        normal_forces.push(f);
+        if kn > 0.0 {
+            // The normal force turns with the normal on edges, vertices and cylinders.
+            let geometric = c
+                .turn
+                .filter(|_| np.prestress)
+                .map(|t| t.matrix(c.normal).map(|row| row.map(|v| -f * v)));
+            springs.push(WallSpring {
+                particle: c.particle,
+                normal: c.normal,
+                kn,
+                kt,
+                wall: c.wall,
+                geometric,
+            });
+        }
+    }
+    Ok((springs, normal_forces))
+}
+
+/// The load cases of the solve: the probe's, or without a probe (no moduli) the moving
+/// walls' unit displacements, for the solve's report.
+fn wall_loads(probe: Option<&Probe>, walls: &[Wall]) -> Vec<WallLoad> {
+    match probe {
+        Some(p) => p
+            .loads
+            .iter()
+            .map(|l| WallLoad {
+                wall: p.axes[l.walled].wall,
+                displacement: unit(l.direction.index()),
+            })
+            .collect(),
+        None => (0..walls.len())
+            .filter(|w| walls[*w].moves)
+            .flat_map(|w| {
+                (0..3).map(move |j| WallLoad {
+                    wall: w,
+                    displacement: unit(j),
+                })
+            })
+            .collect(),
+    }
 }
 
 fn unit(j: usize) -> [f64; 3] {

@@ -272,24 +272,17 @@ fn prestressed_with(
     let rot = opts.rotations && tangential;
     let lay = Layout::new(net.dim, rot);
     let basis = element::basis_tensors(net.dim);
-    // The matrix-free CG takes the normal force's geometric term alone (what `network` asks
-    // for); the other incremental terms, and their non-symmetric stiffness, are assembled.
-    let normal_only = |p: &Prestress| {
-        p.tangential.is_none()
-            && p.rate == StressRate::ForceSum
-            && p.terms
-                == IncrementalTerms {
-                    normal_geometric: true,
-                    ..IncrementalTerms::default()
-                }
-    };
     if let Solver::Cg {
         tol,
         max_iter,
         precond,
     } = opts.solver
-        && prestress.is_none_or(normal_only)
     {
+        if !prestress.is_none_or(matrix_free_holds) {
+            return Err(crate::error::Error::Invalid(
+                "the incremental terms beyond the normal force's geometric term are assembled for the direct solver only: use --solver direct".into(),
+            ));
+        }
         let elems = stream::Elements {
             net,
             radii,
@@ -301,35 +294,7 @@ fn prestressed_with(
     }
     let asm = assembly::assemble(net, radii, boundary, &lay, &basis, prestress)?;
     let symmetric = !prestress.is_some_and(|p| p.non_symmetric());
-    if let Solver::Cg { .. } = opts.solver {
-        return Err(crate::error::Error::Invalid(
-            "the incremental terms beyond the normal force's geometric term are assembled for the direct solver only: use --solver direct".into(),
-        ));
-    }
-    let ks = symmetric_part::SymmetricPart::new(&asm)?;
-    // Without prestress the stiffness is positive semi-definite by construction; with it, a
-    // particle block with a negative eigenvalue proves it indefinite (interlacing).
-    let blocks = prestress.map(|_| ParticleBlocks::new(&asm, &ks, &lay));
-    let expect = match blocks.as_ref().map(ParticleBlocks::lowest_eigenvalue) {
-        None => Expect::Semidefinite,
-        Some(b) if b < -ks.zero_pivot => Expect::Indefinite,
-        Some(_) => Expect::Unknown,
-    };
-    let f0 = ks.factor(&ks.lower, expect)?;
-    let negative = f0.as_ref().map_or(0, |f| f.inertia().negative);
-    let unstable = blocks.as_ref().and_then(|b| {
-        modes::unstable_modes(
-            &asm,
-            &ks,
-            negative,
-            b,
-            &lay,
-            net.n_particles,
-            median_kn(net),
-            mode_unknowns,
-        )
-    });
-    let solved = direct::solve_direct(&asm, &ks, f0.as_ref(), lay.m, symmetric, unstable.as_ref())?;
+    let (solved, unstable) = solve_assembled(net, &asm, &lay, prestress, symmetric, mode_unknowns)?;
     let residuals = true_residuals(&asm, &solved.x, lay.m);
     let (stiffness, voigt) = moduli(net, &asm, &solved.x, lay.m);
     let fluctuations = fluctuations(&asm, &solved.x, &lay, net.n_particles);
@@ -359,6 +324,56 @@ fn prestressed_with(
             unstable,
         },
     })
+}
+
+/// Whether the matrix-free CG holds the prestress's terms: the normal force's geometric term
+/// alone (what `network` asks for). The other incremental terms, and their non-symmetric
+/// stiffness, are assembled.
+fn matrix_free_holds(p: &Prestress) -> bool {
+    p.tangential.is_none()
+        && p.rate == StressRate::ForceSum
+        && p.terms
+            == IncrementalTerms {
+                normal_geometric: true,
+                ..IncrementalTerms::default()
+            }
+}
+
+/// Solve the assembled system directly; with prestress, first look for the modes it makes
+/// unstable (at most `mode_unknowns` unknowns in their search).
+fn solve_assembled(
+    net: &FrameView,
+    asm: &assembly::Assembly,
+    lay: &Layout,
+    prestress: Option<&Prestress>,
+    symmetric: bool,
+    mode_unknowns: usize,
+) -> Result<(Solved, Option<UnstableModes>)> {
+    let ks = symmetric_part::SymmetricPart::new(asm)?;
+    // Without prestress the stiffness is positive semi-definite by construction; with it, a
+    // particle block with a negative eigenvalue proves it indefinite (interlacing).
+    let blocks = prestress.map(|_| ParticleBlocks::new(asm, &ks, lay));
+    let expect = match blocks.as_ref().map(ParticleBlocks::lowest_eigenvalue) {
+        None => Expect::Semidefinite,
+        Some(b) if b < -ks.zero_pivot => Expect::Indefinite,
+        Some(_) => Expect::Unknown,
+    };
+    let f0 = ks.factor(&ks.lower, expect)?;
+    let negative = f0.as_ref().map_or(0, |f| f.inertia().negative);
+    let unstable = blocks.as_ref().and_then(|b| {
+        modes::unstable_modes(
+            asm,
+            &ks,
+            negative,
+            b,
+            lay,
+            net.n_particles,
+            median_kn(net),
+            mode_unknowns,
+        )
+    });
+    let solved = direct::solve_direct(asm, &ks, f0.as_ref(), lay.m, symmetric, unstable.as_ref())?;
+    Ok((solved, unstable))
 }
 
 /// The median normal stiffness of the contacts that have one: the scale of the eigenvalues.
