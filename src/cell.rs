@@ -53,6 +53,16 @@ impl Boundary {
         }
     }
 
+    /// Parse the flags of one axis, its low and high end (`pp`, `fs`, ...); `None` unless the
+    /// word is exactly two flag letters.
+    pub fn pair(word: &str) -> Option<[Boundary; 2]> {
+        let mut chars = word.chars();
+        let (Some(lo), Some(hi), None) = (chars.next(), chars.next(), chars.next()) else {
+            return None;
+        };
+        Some([Boundary::from_char(lo)?, Boundary::from_char(hi)?])
+    }
+
     /// The flag letter.
     pub fn as_char(self) -> char {
         match self {

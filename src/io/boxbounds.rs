@@ -212,11 +212,7 @@ fn parse_flags(words: &[&str]) -> Option<[[Boundary; 2]; 3]> {
         [] => {}
         [_, _, _] => {
             for (axis, w) in out.iter_mut().zip(words) {
-                let mut chars = w.chars();
-                let (Some(lo), Some(hi), None) = (chars.next(), chars.next(), chars.next()) else {
-                    return None;
-                };
-                *axis = [Boundary::from_char(lo)?, Boundary::from_char(hi)?];
+                *axis = Boundary::pair(w)?;
             }
         }
         _ => return None,

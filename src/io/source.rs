@@ -100,12 +100,9 @@ pub fn parse_box(s: &str) -> Result<BoxBounds> {
     match flags.len() {
         0 => {}
         3 => {
-            for (k, w) in flags.iter().enumerate() {
-                let cs: Vec<Option<Boundary>> = w.chars().map(Boundary::from_char).collect();
-                match cs.as_slice() {
-                    [Some(lo), Some(hi)] => boundary[k] = [*lo, *hi],
-                    _ => return Err(bad(&format!("`{w}` is not a pair of p, f, s, m"))),
-                }
+            for (axis, w) in boundary.iter_mut().zip(flags) {
+                *axis = Boundary::pair(w)
+                    .ok_or_else(|| bad(&format!("`{w}` is not a pair of p, f, s, m")))?;
             }
         }
         _ => return Err(bad("unexpected words after the numbers")),
